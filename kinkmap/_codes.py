@@ -1,0 +1,31 @@
+"""Integer codes shared by kernels, wrappers and files.
+
+Per-point outcomes are data, not exceptions: every kernel writes one of these
+codes for every point, and every NaN in a result is explained by its code.
+"""
+
+import numpy as np
+
+# Regime of the orbit kappa(s) started at rest from kappa(0) = D (seed Eq. 9).
+OSCILLATION = 0   # periodic orbit between two turning points
+KINK = 1          # r|kappa| reaches 1 at finite arclength s_kink
+EQUILIBRIUM = 2   # f(D) = 0 to rounding: constant curvature
+SEPARATRIX = 3    # a turning point sits on a critical point of F: infinite period
+UNRESOLVED = 4    # the method could not decide within its budget
+INVALID = 5       # the point lies outside the model's domain (e.g. |D| >= 1/r)
+
+REGIME_NAMES = ("oscillation", "kink", "equilibrium", "separatrix", "unresolved", "invalid")
+REGIME_CODES = {name: code for code, name in enumerate(REGIME_NAMES)}
+FLAG_VALUES = np.arange(len(REGIME_NAMES), dtype=np.int8)
+FLAG_MEANINGS = " ".join(REGIME_NAMES)
+
+# Validity of the energy balance method (seed Eq. 11) at a point.
+EBM_VALID = 0            # zero-crossing periodic orbit, omega^2 > 0
+EBM_OMEGA_SQ_NONPOSITIVE = 1
+EBM_J_POSITIVE = 2       # trial function D cos(omega s) cannot keep one sign
+EBM_NOT_CROSSING = 3     # true orbit oscillates in one well
+EBM_TRUE_KINK = 4        # true orbit reaches r|kappa| = 1
+EBM_DEGENERATE = 5       # true orbit is an equilibrium, separatrix or unresolved
+EBM_STATUS_NAMES = ("valid", "omega_sq_nonpositive", "J_positive", "orbit_not_crossing_zero",
+                    "orbit_kinks", "degenerate_orbit")
+EBM_FLAG_MEANINGS = " ".join(EBM_STATUS_NAMES)
