@@ -1,0 +1,472 @@
+"""The exact method: Eq. 9 solved by energy conservation and quadrature.
+
+kappa'^2/2 + F(kappa) = F(D) (MODEL.md). From rest at D the orbit covers the
+connected piece of {F <= F(D)} that contains D, so the regime follows from F alone:
+
+* the critical points of F on (0, 1/r) are found from h(x) = f(k)/k, x = k^2, which is
+  strictly increasing for sigma1 <= 0 and concave for sigma1 > 0 (at most two zeros);
+  between 0, those zeros and 1/r, F is monotone;
+* walking from D downhill in F, the first segment end where F climbs back above F(D)
+  brackets the far turning point (a root of B, F(D) - F(k) = (D-k)(D+k) B(k));
+  reaching 1/r first is a kink; F(end) = F(D) to rounding at a critical point is a
+  separatrix.
+
+Periods and kink arclengths are integrals of dk / sqrt(2 (F(D) - F(k))). Their
+inverse-square-root endpoint singularities are removed by substitutions:
+
+* oscillation between k1 and k2: k = k1 + (k2-k1) sin^2(theta/2), giving a smooth,
+  even, periodic integrand in theta (the midpoint rule is spectrally accurate; it is
+  refined by tripling, which reuses every node);
+* kink path: k = cos(phi)/r with phi = phi_D (1 - t^2), which removes both the
+  turning point at D and the square-root cusp of F at r k = 1, leaving a smooth even
+  integrand in t for Gauss-Legendre rules doubled until they agree.
+
+Kernels work with |D| (F is even in k) and mirror the curvature range at the end.
+"""
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from .._codes import EQUILIBRIUM, INVALID, KINK, OSCILLATION, SEPARATRIX, UNRESOLVED
+from ._model import (
+    EPS, JIT, energy_bracket, energy_bracket_scale, energy_gap, force, force_scale,
+    reduced_force, reduced_force_slope, root_one_minus_sq,
+)
+from ._quadrature import GL_LEVELS, GL_NODES, GL_OFFSETS, GL_WEIGHTS
+
+MAX_ROOT_ITER = 200
+MIDPOINT_START = 10          # nodes of the first midpoint rule; tripled up to the cap
+MIDPOINT_LEVELS = 8          # 10 * 3**7 = 21870 nodes at most
+SEPARATRIX_ULPS = 32.0       # |F(D) - F(E)| below this many rounding units: separatrix
+
+# Root-finding targets (selected by an int so that kernels stay cacheable).
+_H_SLOPE = 0
+_H = 1
+_B = 2
+
+
+@njit(**JIT)
+def _target(mode, k, D, sD, sigma1, c, J, r):
+    s = root_one_minus_sq(r * k)
+    if mode == _H_SLOPE:
+        return reduced_force_slope(k, s, sigma1, c, J, r)
+    if mode == _H:
+        return reduced_force(k, s, sigma1, c, J, r)
+    return energy_bracket(k, s, D, sD, sigma1, c, J, r)
+
+
+@njit(**JIT)
+def _brent(mode, a, b, fa, fb, D, sD, sigma1, c, J, r):
+    """Root of a target on [a, b] with fa * fb < 0 (Brent-Dekker, bounded iterations)."""
+    if fa == 0.0:
+        return a
+    if fb == 0.0:
+        return b
+    cc, fc = a, fa
+    d = b - a
+    e = d
+    for _ in range(MAX_ROOT_ITER):
+        if (fb > 0.0) == (fc > 0.0):
+            cc, fc = a, fa
+            d = b - a
+            e = d
+        if abs(fc) < abs(fb):
+            a, b, cc = b, cc, b
+            fa, fb, fc = fb, fc, fb
+        tol = 2.0 * EPS * abs(b) + 1e-300
+        m = 0.5 * (cc - b)
+        if abs(m) <= tol or fb == 0.0:
+            return b
+        if abs(e) >= tol and abs(fa) > abs(fb):
+            s = fb / fa
+            if a == cc:
+                p = 2.0 * m * s
+                q = 1.0 - s
+            else:
+                q0 = fa / fc
+                r0 = fb / fc
+                p = s * (2.0 * m * q0 * (q0 - r0) - (b - a) * (r0 - 1.0))
+                q = (q0 - 1.0) * (r0 - 1.0) * (s - 1.0)
+            if p > 0.0:
+                q = -q
+            else:
+                p = -p
+            if 2.0 * p < min(3.0 * m * q - abs(tol * q), abs(e * q)):
+                e = d
+                d = p / q
+            else:
+                d = m
+                e = m
+        else:
+            d = m
+            e = m
+        a, fa = b, fb
+        if abs(d) > tol:
+            b += d
+        else:
+            b += tol if m > 0.0 else -tol
+        fb = _target(mode, b, D, sD, sigma1, c, J, r)
+    return b
+
+
+@njit(**JIT)
+def critical_points(sigma1, c, J, r):
+    """Zeros of f on (0, 1/r) in increasing order, as (n, z1, z2) with n in {0, 1, 2}.
+
+    k_top, the largest k with s = sqrt(1 - r^2 k^2) resolvable, stands in for 1/r.
+    """
+    k_top = (1.0 - 4.0 * EPS) / r
+    k_bot = 1e-300 ** 0.25 if J != 0.0 else 0.0
+    z1 = np.nan
+    z2 = np.nan
+    if sigma1 <= 0.0:
+        # h strictly increasing in k: at most one zero (a minimum of F).
+        h_lo = _target(_H, max(k_bot, 1e-30 / r), 0.0, 1.0, sigma1, c, J, r)
+        h_hi = _target(_H, k_top, 0.0, 1.0, sigma1, c, J, r)
+        if h_lo < 0.0 < h_hi:
+            z1 = _brent(_H, max(k_bot, 1e-30 / r), k_top, h_lo, h_hi, 0.0, 1.0, sigma1, c, J, r)
+            return 1, z1, z2
+        return 0, z1, z2
+    # sigma1 > 0: h concave in k^2 with h -> -inf at 1/r. Locate its peak first.
+    k_lo = max(k_bot, 1e-30 / r)
+    g_lo = _target(_H_SLOPE, k_lo, 0.0, 1.0, sigma1, c, J, r)
+    g_hi = _target(_H_SLOPE, k_top, 0.0, 1.0, sigma1, c, J, r)
+    if g_lo <= 0.0:
+        k_peak = k_lo
+    elif g_hi >= 0.0:
+        k_peak = k_top
+    else:
+        k_peak = _brent(_H_SLOPE, k_lo, k_top, g_lo, g_hi, 0.0, 1.0, sigma1, c, J, r)
+    h_peak = _target(_H, k_peak, 0.0, 1.0, sigma1, c, J, r)
+    if h_peak <= 0.0:
+        return 0, z1, z2
+    h_hi = _target(_H, k_top, 0.0, 1.0, sigma1, c, J, r)
+    n = 0
+    h_lo = _target(_H, k_lo, 0.0, 1.0, sigma1, c, J, r)
+    if h_lo < 0.0:
+        z1 = _brent(_H, k_lo, k_peak, h_lo, h_peak, 0.0, 1.0, sigma1, c, J, r)
+        n = 1
+    if h_hi < 0.0:
+        zb = _brent(_H, k_peak, k_top, h_peak, h_hi, 0.0, 1.0, sigma1, c, J, r)
+        if n == 0:
+            z1 = zb
+        else:
+            z2 = zb
+        n += 1
+    return n, z1, z2
+
+
+@njit(**JIT)
+def _gap_is_zero(gap, k, sk, a, sa, sigma1, c, J, r):
+    """|F(D) - F(k)| at rounding level (a turning point exactly on a critical point)."""
+    u = abs((a - k) * (a + k))
+    return abs(gap) <= SEPARATRIX_ULPS * EPS * u * energy_bracket_scale(k, sk, a, sa, sigma1, c, J, r)
+
+
+@njit(**JIT)
+def classify(a, sigma1, c, J, r, ncrit, z1, z2):
+    """Regime of the orbit from rest at a = |D| > 0 and its curvature range.
+
+    Returns (regime, k_lo, k_hi, crossing): for an oscillation the turning points
+    (crossing: the orbit is [-a, a], J = 0); for a kink [a, 1/r]; for a separatrix
+    the range up to the critical point approached; for an equilibrium [a, a].
+    """
+    sa = root_one_minus_sq(r * a)
+    fa = force(a, sa, sigma1, c, J, r)
+    if abs(fa) <= SEPARATRIX_ULPS * EPS * force_scale(a, sa, sigma1, c, J, r):
+        return EQUILIBRIUM, a, a, False
+    inv_r = 1.0 / r
+    # Segment ends 0 < z1 < z2 < 1/r; F is monotone between consecutive ends and its
+    # direction alternates from one segment to the next.
+    ends = (0.0, z1 if ncrit > 0 else inv_r, z2 if ncrit > 1 else inv_r, inv_r)
+    nseg = ncrit + 1
+    seg = 0
+    while seg < nseg - 1 and a > ends[seg + 1]:
+        seg += 1
+    k_mid0 = 0.5 * ends[1]
+    rising0 = _target(_H, k_mid0, 0.0, 1.0, sigma1, c, J, r) > 0.0
+    rising_seg = rising0 if seg % 2 == 0 else not rising0
+    if rising_seg != (fa > 0.0):
+        # a sits on a segment end to within the end's rounding: trust the sign of f(a)
+        if a - ends[seg] < ends[seg + 1] - a:
+            seg = max(seg - 1, 0)
+        else:
+            seg = min(seg + 1, nseg - 1)
+    if fa < 0.0:
+        # F falls to the right of a: the curvature grows. Every other segment rises.
+        for j in range(seg + 1, nseg, 2):
+            e = ends[j + 1]
+            se = root_one_minus_sq(r * e) if j + 1 < nseg else 0.0
+            gap = energy_gap(e, se, a, sa, sigma1, c, J, r)
+            if _gap_is_zero(gap, e, se, a, sa, sigma1, c, J, r):
+                if j + 1 < nseg:
+                    return SEPARATRIX, a, e, False
+                return KINK, a, inv_r, False        # reaches r k = 1 with zero speed
+            if gap < 0.0:
+                lo = ends[j]
+                slo = root_one_minus_sq(r * lo)
+                blo = energy_bracket(lo, slo, a, sa, sigma1, c, J, r)
+                bhi = energy_bracket(e, se, a, sa, sigma1, c, J, r)
+                return OSCILLATION, a, _brent(_B, lo, e, blo, bhi, a, sa, sigma1, c, J, r), False
+        return KINK, a, inv_r, False
+    # F rises to the right of a: the curvature shrinks. Segment seg is passed to its
+    # left end; on the next one to the left F climbs as kappa falls towards its left end.
+    j = seg
+    while j > 0:
+        j -= 1
+        e = ends[j]
+        hi = ends[j + 1]
+        shi = root_one_minus_sq(r * hi)
+        if j == 0 and J != 0.0:
+            # the wall J^2/(2k^2): halve k until F climbs above F(D) (bounded: F -> inf)
+            lo = hi
+            for _ in range(2100):
+                lo *= 0.5
+                slo = root_one_minus_sq(r * lo)
+                if energy_gap(lo, slo, a, sa, sigma1, c, J, r) < 0.0:
+                    break
+            blo = energy_bracket(lo, slo, a, sa, sigma1, c, J, r)
+            bhi = energy_bracket(hi, shi, a, sa, sigma1, c, J, r)
+            return OSCILLATION, _brent(_B, lo, hi, blo, bhi, a, sa, sigma1, c, J, r), a, False
+        se = root_one_minus_sq(r * e)
+        gap = energy_gap(e, se, a, sa, sigma1, c, J, r)
+        if _gap_is_zero(gap, e, se, a, sa, sigma1, c, J, r):
+            return SEPARATRIX, e, a, False
+        if gap < 0.0:
+            blo = energy_bracket(e, se, a, sa, sigma1, c, J, r)
+            bhi = energy_bracket(hi, shi, a, sa, sigma1, c, J, r)
+            return OSCILLATION, _brent(_B, e, hi, blo, bhi, a, sa, sigma1, c, J, r), a, False
+        j -= 1          # F falls again towards the next end on the left
+    # reached kappa = 0 with F(0) < F(D) (J = 0): the orbit crosses zero, symmetric in k
+    return OSCILLATION, -a, a, True
+
+
+@njit(**JIT)
+def _crossing_integrand(theta, a, sa, sigma1, c, r):
+    k = a * math.cos(theta)
+    sk = root_one_minus_sq(r * k)
+    b = energy_bracket(k, sk, a, sa, sigma1, c, 0.0, r)
+    return 1.0 / math.sqrt(2.0 * abs(b))
+
+
+@njit(**JIT)
+def _well_integrand(theta, a, sa, k1, k2, sigma1, c, J, r):
+    delta = k2 - k1
+    half = 0.5 * theta
+    sin2 = math.sin(half) ** 2
+    cos2 = math.cos(half) ** 2
+    k = k1 + delta * sin2 if sin2 < 0.5 else k2 - delta * cos2
+    far = delta * sin2 if a == k2 else delta * cos2      # distance to the far turning point
+    sk = root_one_minus_sq(r * k)
+    b = energy_bracket(k, sk, a, sa, sigma1, c, J, r)
+    den = 2.0 * (a + k) * abs(b)
+    if den <= 0.0:
+        den = 1e-300
+    return math.sqrt(far / den)
+
+
+@njit(**JIT)
+def _midpoint_sum(kind, width, n, offset_num, offset_den, a, sa, k1, k2, sigma1, c, J, r):
+    """Sum of the integrand at theta = width (j + offset_num/offset_den) / n, j < n."""
+    total = 0.0
+    step = width / n
+    shift = offset_num / offset_den
+    for j in range(n):
+        th = step * (j + shift)
+        if kind == 0:
+            total += _crossing_integrand(th, a, sa, sigma1, c, r)
+        else:
+            total += _well_integrand(th, a, sa, k1, k2, sigma1, c, J, r)
+    return total
+
+
+@njit(**JIT)
+def period(a, k1, k2, crossing, sigma1, c, J, r, rtol):
+    """Period of kappa(s) and an estimate of its relative error.
+
+    Midpoint rule in theta, tripled (nodes reused) until two levels agree to
+    rtol**(1/3): with geometric convergence the finer level's error is then ~rtol.
+    """
+    sa = root_one_minus_sq(r * a)
+    if crossing:
+        kind, width, factor = 0, 0.5 * math.pi, 4.0
+    else:
+        kind, width, factor = 1, math.pi, 2.0
+    n = MIDPOINT_START
+    total = _midpoint_sum(kind, width, n, 1.0, 2.0, a, sa, k1, k2, sigma1, c, J, r)
+    prev = factor * width * total / n
+    accept = rtol ** (1.0 / 3.0)
+    err = np.inf
+    for _ in range(MIDPOINT_LEVELS - 1):
+        total += _midpoint_sum(kind, width, n, 1.0, 6.0, a, sa, k1, k2, sigma1, c, J, r)
+        total += _midpoint_sum(kind, width, n, 5.0, 6.0, a, sa, k1, k2, sigma1, c, J, r)
+        n *= 3
+        cur = factor * width * total / n
+        diff = abs(cur - prev) / abs(cur)
+        prev = cur
+        if diff <= accept:
+            err = diff ** 3 if diff > 0.0 else 0.0
+            return cur, max(err, EPS)
+        err = diff
+    return prev, err
+
+
+@njit(**JIT)
+def _kink_integrand(t, a, sa, phi_a, sigma1, c, J, r):
+    phi = phi_a * (1.0 - t * t)
+    k = math.cos(phi) / r
+    sk = math.sin(phi)
+    x = 0.5 * phi_a * t * t
+    sinc = math.sin(x) / x if x > 1e-8 else 1.0 - x * x / 6.0
+    b = energy_bracket(k, sk, a, sa, sigma1, c, J, r)
+    den = (2.0 * phi_a / r) * math.sin(0.5 * (phi_a + phi)) * sinc * (a + k) * abs(b)
+    if den <= 0.0:
+        den = 1e-300
+    return (2.0 * phi_a * sk / r) / math.sqrt(den)
+
+
+@njit(**JIT)
+def kink_arclength(a, sigma1, c, J, r, rtol):
+    """Arclength from rest at a to r kappa = 1, and an estimate of its relative error.
+
+    Gauss-Legendre rules of 8, 16, ... nodes in t until two agree to sqrt(rtol).
+    """
+    sa = root_one_minus_sq(r * a)
+    phi_a = math.atan2(sa, r * a)
+    accept = math.sqrt(rtol)
+    prev = np.nan
+    err = np.inf
+    for lev in range(GL_LEVELS.size):
+        total = 0.0
+        for j in range(GL_OFFSETS[lev], GL_OFFSETS[lev + 1]):
+            total += GL_WEIGHTS[j] * _kink_integrand(GL_NODES[j], a, sa, phi_a, sigma1, c, J, r)
+        if lev > 0:
+            diff = abs(total - prev) / abs(total)
+            if diff <= accept:
+                return total, max(diff * diff, EPS)
+            err = diff
+        prev = total
+    return prev, err
+
+
+@njit(**JIT)
+def exact_point(D, sigma1, c, J, r, rtol, want_period, want_skink, ncrit, z1, z2, out):
+    """All outputs for one point; ``out`` = (period, s_kink, kappa_min, kappa_max, rel_err).
+
+    Returns the regime code. ``ncrit, z1, z2`` are ``critical_points(sigma1, c, J, r)``.
+    """
+    out[0] = np.nan
+    out[1] = np.nan
+    out[2] = np.nan
+    out[3] = np.nan
+    out[4] = 0.0
+    a = abs(D)
+    regime, k_lo, k_hi, crossing = classify(a, sigma1, c, J, r, ncrit, z1, z2)
+    if regime == OSCILLATION and want_period:
+        k1 = -a if crossing else k_lo
+        out[0], out[4] = period(a, k1, k_hi, crossing, sigma1, c, J, r, rtol)
+    elif regime == KINK and want_skink:
+        out[1], out[4] = kink_arclength(a, sigma1, c, J, r, rtol)
+    elif regime == SEPARATRIX:
+        out[0] = np.inf
+    if D >= 0.0:
+        out[2] = k_lo
+        out[3] = k_hi
+    else:
+        out[2] = -k_hi
+        out[3] = -k_lo
+    return regime
+
+
+@njit(**JIT)
+def in_domain(D, sigma1, c, J, r):
+    """The model's domain: r > 0, 0 < |D| < 1/r, J >= 0, all finite."""
+    if not (math.isfinite(D) and math.isfinite(sigma1) and math.isfinite(c)
+            and math.isfinite(J) and math.isfinite(r)):
+        return False
+    return r > 0.0 and J >= 0.0 and D != 0.0 and r * abs(D) < 1.0
+
+
+BLOCK = 64
+
+
+@njit(**JIT)
+def block_order(nblocks):
+    """A stride coprime to nblocks: blocks j -> (j * stride) % nblocks scatter over threads.
+
+    prange hands each thread a contiguous range; scattering the blocks keeps the
+    threads' loads equal when cheap kink points cluster in one part of the grid.
+    """
+    for stride in (7919, 104729, 1299709, 15485863):
+        if math.gcd(stride, nblocks) == 1:
+            return stride
+    return 1
+
+
+@njit(parallel=True, nogil=True, cache=True, error_model="numpy")
+def exact_batch(D, sigma1, c, J, r, rtol, want_period, want_skink,
+                regime, omega, s_kink, kappa_min, kappa_max, rel_err):
+    """The exact method over flat parameter arrays (all of one length n).
+
+    Points are processed in blocks of consecutive indices; the critical points of F,
+    which do not depend on D, are reused while (sigma1, c, J, r) repeat.
+    """
+    n = D.size
+    nblocks = (n + BLOCK - 1) // BLOCK
+    stride = block_order(nblocks)
+    for jb in prange(nblocks):
+        b = (jb * stride) % nblocks
+        out = np.empty(5)
+        last = (np.nan, np.nan, np.nan, np.nan)
+        ncrit, z1, z2 = 0, np.nan, np.nan
+        for i in range(b * BLOCK, min(n, (b + 1) * BLOCK)):
+            if not in_domain(D[i], sigma1[i], c[i], J[i], r[i]):
+                regime[i] = INVALID
+                omega[i] = np.nan
+                s_kink[i] = np.nan
+                kappa_min[i] = np.nan
+                kappa_max[i] = np.nan
+                rel_err[i] = np.nan
+                continue
+            key = (sigma1[i], c[i], J[i], r[i])
+            if key != last:
+                ncrit, z1, z2 = critical_points(sigma1[i], c[i], J[i], r[i])
+                last = key
+            code = exact_point(D[i], sigma1[i], c[i], J[i], r[i], rtol, want_period,
+                               want_skink, ncrit, z1, z2, out)
+            regime[i] = code
+            if code == SEPARATRIX:
+                omega[i] = 0.0
+            else:
+                omega[i] = 2.0 * math.pi / out[0]
+            s_kink[i] = out[1]
+            kappa_min[i] = out[2]
+            kappa_max[i] = out[3]
+            rel_err[i] = out[4]
+
+
+@njit(**JIT)
+def well_integrand_array(theta, a, k1, k2, sigma1, c, J, r, out):
+    """d s / d theta on the half-orbit k = k1 + (k2 - k1) sin^2(theta/2) (for trajectories)."""
+    sa = root_one_minus_sq(r * a)
+    for i in range(theta.size):
+        out[i] = _well_integrand(theta[i], a, sa, k1, k2, sigma1, c, J, r)
+
+
+@njit(**JIT)
+def kink_integrand_array(t, a, sigma1, c, J, r, out):
+    """d s / d t on the kink path k = cos(phi_D (1 - t^2)) / r (for trajectories)."""
+    sa = root_one_minus_sq(r * a)
+    phi_a = math.atan2(sa, r * a)
+    for i in range(t.size):
+        out[i] = _kink_integrand(t[i], a, sa, phi_a, sigma1, c, J, r)
+
+
+@njit(**JIT)
+def energy_gap_array(k, a, sigma1, c, J, r, out):
+    """F(a) - F(k) for each k (cancellation-free)."""
+    sa = root_one_minus_sq(r * a)
+    for i in range(k.size):
+        out[i] = energy_gap(k[i], root_one_minus_sq(r * k[i]), a, sa, sigma1, c, J, r)

@@ -1,0 +1,395 @@
+"""Reading and writing kinkmap maps: xarray Datasets in netCDF4 files.
+
+A kinkmap map is an :class:`xarray.Dataset` with this schema (format version 1):
+
+* global attributes ``kinkmap_format = "kinkmap-map"``, ``kinkmap_format_version = 1``
+  (int) and ``kinkmap_version`` (str);
+* at least one data variable named ``regime`` or ``regime_*``: int8 codes of
+  :mod:`kinkmap._codes` (the regime of seed Eq. 9's orbit), with attributes
+  ``flag_values`` (int8 0..5) and ``flag_meanings`` (CF flag conventions);
+* optional ``ebm_status*`` variables: int8 codes of the energy balance method's
+  validity (seed Eq. 11) with their own ``flag_values``/``flag_meanings``;
+* ``kink*`` variables: bool;
+* every other data variable: float64.
+
+:func:`save_map` checks the schema, writes atomically (temporary file in the same
+directory, fsync, :func:`os.replace`) and streams dask-backed data chunk by chunk;
+:func:`open_map` checks the file and the schema and returns a loaded Dataset with the
+file closed.
+
+In the file, bool variables are stored as int8 with the attribute ``dtype = "bool"``
+(xarray's convention, decoded back to bool by xarray); int8 flag and bool variables are
+written without ``_FillValue`` so that every code survives unmasked. Float variables
+keep xarray's default ``_FillValue = NaN``.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import secrets
+from collections.abc import Callable, Hashable
+from typing import Any
+
+import dask
+import dask.base
+import numpy as np
+import xarray as xr
+from dask.callbacks import Callback
+
+from kinkmap._codes import EBM_FLAG_MEANINGS, EBM_STATUS_NAMES, FLAG_MEANINGS, FLAG_VALUES
+
+__all__ = ["FORMAT_NAME", "FORMAT_VERSION", "save_map", "open_map", "regime_names"]
+
+FORMAT_NAME = "kinkmap-map"
+FORMAT_VERSION = 1
+
+_ENGINE = "netcdf4"
+_EBM_FLAG_VALUES = np.arange(len(EBM_STATUS_NAMES), dtype=np.int8)
+_COMPRESSION = {"zlib": True, "complevel": 1}
+# netCDF classic ("CDF\x01", "CDF\x02", "CDF\x05") and HDF5 (netCDF4) signatures.
+_CDF_SIGNATURE = b"CDF"
+_HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"
+
+
+# -- schema -----------------------------------------------------------------------------
+
+def _flag_kind(name: Hashable) -> tuple[np.ndarray, str] | None:
+    """Expected ``(flag_values, flag_meanings)`` of a flag variable, None for others."""
+    name = str(name)
+    if name == "regime" or name.startswith("regime_"):
+        return FLAG_VALUES, FLAG_MEANINGS
+    if name.startswith("ebm_status"):
+        return _EBM_FLAG_VALUES, EBM_FLAG_MEANINGS
+    return None
+
+
+def _schema_problems(ds: xr.Dataset, *, reading: bool) -> list[str]:
+    """Every way ``ds`` departs from the map schema (empty list if it conforms)."""
+    attrs = ds.attrs
+    if attrs.get("kinkmap_format") != FORMAT_NAME:
+        return [f"not a kinkmap map: global attribute kinkmap_format is "
+                f"{attrs.get('kinkmap_format')!r}, expected {FORMAT_NAME!r}"]
+    problems = []
+    version = attrs.get("kinkmap_format_version")
+    if isinstance(version, (bool, np.bool_)) or not isinstance(version, (int, np.integer)):
+        problems.append(f"global attribute kinkmap_format_version must be an int, "
+                        f"got {version!r}")
+    elif version > FORMAT_VERSION and reading:
+        problems.append(f"kinkmap_format_version {int(version)} is newer than the "
+                        f"supported version {FORMAT_VERSION}; upgrade kinkmap")
+    elif version != FORMAT_VERSION:
+        problems.append(f"kinkmap_format_version must be {FORMAT_VERSION}, "
+                        f"got {int(version)}")
+    if not isinstance(attrs.get("kinkmap_version"), str):
+        problems.append(f"global attribute kinkmap_version must be a str, got "
+                        f"{attrs.get('kinkmap_version')!r}")
+
+    regimes = [n for n in ds.data_vars if _flag_kind(n) is not None
+               and not str(n).startswith("ebm_status")]
+    if not regimes:
+        problems.append("no regime variable (a data variable named 'regime' or "
+                        f"'regime_*'); data variables are {sorted(map(str, ds.data_vars))}")
+    for name, var in ds.data_vars.items():
+        flags = _flag_kind(name)
+        if flags is not None:
+            problems += _flag_problems(name, var, *flags)
+        elif str(name).startswith("kink"):
+            if var.dtype != bool:
+                problems.append(f"variable {name!r} must be bool, got {var.dtype}")
+        elif var.dtype != np.float64:
+            problems.append(f"variable {name!r} must be float64, got {var.dtype}")
+    return problems
+
+
+def _flag_problems(name: Hashable, var: xr.DataArray, values: np.ndarray,
+                   meanings: str) -> list[str]:
+    """How the flag variable ``var`` departs from int8 codes with CF flag attributes."""
+    problems = []
+    if var.dtype != np.int8:
+        problems.append(f"flag variable {name!r} must be int8, got {var.dtype}")
+    got_values = var.attrs.get("flag_values")
+    if got_values is None or not np.array_equal(np.atleast_1d(got_values), values) \
+            or np.asarray(got_values).dtype != np.int8:
+        problems.append(f"flag variable {name!r} must have attribute flag_values = "
+                        f"int8 {values.tolist()}, got {got_values!r}")
+    if var.attrs.get("flag_meanings") != meanings:
+        problems.append(f"flag variable {name!r} must have attribute flag_meanings = "
+                        f"{meanings!r}, got {var.attrs.get('flag_meanings')!r}")
+    return problems
+
+
+# -- writing ----------------------------------------------------------------------------
+
+def save_map(ds: xr.Dataset, path: str | os.PathLike, *, compute: bool = True,
+             progress: Callable[[float], Any] | None = None):
+    """Write a kinkmap map to a netCDF4 file, atomically.
+
+    The map goes to a temporary file ``.{name}.tmp-{pid}-{random}`` in the directory of
+    `path`, is fsynced and then moved onto `path` with :func:`os.replace`. On any error
+    (including KeyboardInterrupt) the temporary file is deleted and the error re-raised:
+    `path` either keeps its previous content or receives the complete new map.
+
+    Dask-backed variables are written chunk by chunk, never loaded whole. Without a
+    ``distributed`` client the threaded scheduler is used (whatever the global dask
+    scheduler is); with an active client the chunks are computed and written by its
+    workers, which must see the directory of `path` (a shared or local filesystem).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        The map; must follow the schema in the module docstring.
+    path : str or os.PathLike
+        Destination file. Its directory must exist. An existing file is replaced.
+    compute : bool, default True
+        If False, nothing is written now and a :class:`dask.delayed.Delayed` is returned
+        whose ``.compute()`` performs the whole atomic save.
+    progress : callable, optional
+        Called with the fraction of dask tasks done, from 0.0 to 1.0 (non-decreasing).
+        For eager data, and under a distributed client, only 0.0 and 1.0 are reported.
+
+    Returns
+    -------
+    None or dask.delayed.Delayed
+        None when `compute` is True.
+
+    Raises
+    ------
+    ValueError
+        If `ds` is not an xarray.Dataset following the map schema, or `compute` or
+        `progress` has the wrong type.
+    OSError
+        If the file cannot be written.
+    """
+    if not isinstance(ds, xr.Dataset):
+        raise ValueError(f"ds must be an xarray.Dataset, got {type(ds).__name__}")
+    problems = _schema_problems(ds, reading=False)
+    if problems:
+        raise ValueError("ds is not a valid kinkmap map: " + "; ".join(problems))
+    if not isinstance(compute, bool):
+        raise ValueError(f"compute must be True or False, got {compute!r}")
+    if progress is not None and not callable(progress):
+        raise ValueError(f"progress must be a callable(done_fraction) or None, "
+                         f"got {progress!r}")
+    path = os.path.abspath(os.fspath(path))
+    if not compute:
+        return dask.delayed(_save_atomic, pure=False)(_Opaque(ds), path, progress)
+    _save_atomic(_Opaque(ds), path, progress)
+    return None
+
+
+class _Opaque:
+    """Hides a Dataset from dask.delayed, which would otherwise compute it whole."""
+
+    def __init__(self, ds: xr.Dataset):
+        self.ds = ds
+
+
+def _save_atomic(box: _Opaque, path: str, progress: Callable[[float], Any] | None) -> None:
+    """Write ``box.ds`` to a temporary file next to `path`, fsync, replace `path`."""
+    directory, name = os.path.split(path)
+    tmp = os.path.join(directory, f".{name}.tmp-{os.getpid()}-{secrets.token_hex(6)}")
+    try:
+        _write(box.ds, tmp, progress)
+        with open(tmp, "r+b") as f:  # r+ because Windows refuses fsync on read-only
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            os.remove(tmp)
+        raise
+    _fsync_directory(directory)
+
+
+def _write(ds: xr.Dataset, target: str, progress: Callable[[float], Any] | None) -> None:
+    """``ds.to_netcdf(target)`` with the map encoding, streaming dask chunks."""
+    ds = ds.copy(deep=False)  # shallow: no data copied; encodings below are our own
+    for var in ds.variables.values():
+        var.encoding = {}
+    encoding = {}
+    for name, var in ds.data_vars.items():
+        enc = dict(_COMPRESSION)
+        if var.dtype == np.int8 or var.dtype == bool:
+            enc["_FillValue"] = None  # no masking: every code is data
+        encoding[name] = enc
+
+    report = progress if progress is not None else (lambda fraction: None)
+    report(0.0)
+    lazy = any(var.chunks is not None for var in ds.variables.values())
+    if not lazy:
+        ds.to_netcdf(target, engine=_ENGINE, format="NETCDF4", encoding=encoding)
+    elif _distributed_active():
+        # xarray sees the distributed scheduler: its workers reopen the file one at a
+        # time under a distributed lock, so they need to see target's directory.
+        ds.to_netcdf(target, engine=_ENGINE, format="NETCDF4", encoding=encoding,
+                     compute=False).compute()
+    else:
+        # Threads, whatever the global scheduler: a "processes" scheduler cannot share
+        # the HDF5 handle. xarray picks its lock from the scheduler active at the call.
+        with dask.config.set(scheduler="threads"), _Progress(report):
+            ds.to_netcdf(target, engine=_ENGINE, format="NETCDF4", encoding=encoding,
+                         compute=False).compute()
+    report(1.0)
+
+
+class _Progress(Callback):
+    """dask local-scheduler callback reporting the fraction of tasks finished."""
+
+    def __init__(self, report: Callable[[float], Any]):
+        super().__init__()
+        self._report = report
+
+    def _posttask(self, key, result, dsk, state, worker_id) -> None:
+        done = len(state["finished"])
+        todo = sum(len(state[k]) for k in ("ready", "waiting", "running"))
+        self._report(done / max(done + todo, 1))
+
+
+def _distributed_active() -> bool:
+    """Whether dask's current scheduler is a ``distributed`` client."""
+    try:
+        from distributed import Client
+    except ImportError:
+        return False
+    return isinstance(getattr(dask.base.get_scheduler(), "__self__", None), Client)
+
+
+def _fsync_directory(directory: str) -> None:
+    """Make the rename durable on POSIX; a no-op where directories cannot be opened."""
+    try:
+        fd = os.open(directory, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+# -- reading ----------------------------------------------------------------------------
+
+def open_map(path: str | os.PathLike, *, chunks=None) -> xr.Dataset:
+    """Read a kinkmap map written by :func:`save_map`, checking file and schema.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The netCDF4 file.
+    chunks : optional
+        None (default): load everything and close the file, so that it can be
+        overwritten or deleted at once on any OS. Otherwise passed to
+        :func:`xarray.open_dataset` for a lazy, dask-backed Dataset; the file then stays
+        open until the Dataset is closed.
+
+    Returns
+    -------
+    xarray.Dataset
+        The map, with dtypes (int8 flags, bool ``kink*``, float64), coordinates and
+        attributes as written.
+
+    Raises
+    ------
+    FileNotFoundError
+        If `path` does not exist.
+    ValueError
+        If `path` is not a file, not a netCDF/HDF5 file, truncated or corrupt, not a
+        kinkmap map, of a newer format version, or violates the schema; the message
+        names the path and the problem.
+    """
+    path = os.fspath(path)
+    _check_file(path)
+    try:
+        ds = xr.open_dataset(path, engine=_ENGINE, chunks=chunks)
+    except Exception as exc:
+        raise ValueError(f"{path!r} cannot be read as netCDF, the file is truncated or "
+                         f"corrupt: {type(exc).__name__}: {exc}") from exc
+    try:
+        problems = _schema_problems(ds, reading=True)
+        if problems:
+            raise ValueError(f"{path!r}: " + "; ".join(problems))
+        if chunks is None:
+            try:
+                ds.load()
+            except Exception as exc:
+                raise ValueError(f"{path!r}: reading the data failed, the file is "
+                                 f"truncated or corrupt: {type(exc).__name__}: {exc}"
+                                 ) from exc
+    except BaseException:
+        ds.close()
+        raise
+    if chunks is None:
+        ds.close()
+    return ds
+
+
+def _check_file(path: str) -> None:
+    """Raise unless `path` is a non-empty file with a netCDF or HDF5 signature."""
+    if not os.path.exists(path):
+        raise FileNotFoundError(f"kinkmap map file {path!r} does not exist")
+    if not os.path.isfile(path):
+        raise ValueError(f"{path!r} is not a regular file")
+    size = os.path.getsize(path)
+    if size == 0:
+        raise ValueError(f"{path!r} is empty (0 bytes), not a kinkmap map")
+    with open(path, "rb") as f:
+        if f.read(3) == _CDF_SIGNATURE:
+            return
+        # HDF5 looks for its superblock at 0, 512, 1024, 2048, ... (user blocks).
+        offset = 0
+        while offset < size:
+            f.seek(offset)
+            if f.read(len(_HDF5_SIGNATURE)) == _HDF5_SIGNATURE:
+                return
+            offset = 512 if offset == 0 else 2 * offset
+    raise ValueError(f"{path!r} is not a netCDF/HDF5 file (no netCDF or HDF5 signature)")
+
+
+# -- decoding ---------------------------------------------------------------------------
+
+def regime_names(da: xr.DataArray) -> xr.DataArray:
+    """Decode an int8 flag variable (``regime*``, ``ebm_status*``) into its names.
+
+    Parameters
+    ----------
+    da : xarray.DataArray
+        Integer codes with CF attributes ``flag_values`` and ``flag_meanings``.
+
+    Returns
+    -------
+    xarray.DataArray
+        Same dims and coords, str dtype: ``flag_meanings.split()[i]`` where
+        ``da == flag_values[i]``. Lazy if `da` is dask-backed.
+
+    Raises
+    ------
+    ValueError
+        If `da` is not an integer DataArray with consistent flag attributes, or holds a
+        code not listed in ``flag_values`` (raised when computed, for dask data).
+    """
+    if not isinstance(da, xr.DataArray):
+        raise ValueError(f"da must be an xarray.DataArray, got {type(da).__name__}")
+    if da.dtype.kind not in "iu":
+        raise ValueError(f"da ({da.name!r}) must hold integer flag codes, got {da.dtype}")
+    if "flag_values" not in da.attrs or "flag_meanings" not in da.attrs:
+        raise ValueError(f"da ({da.name!r}) lacks the flag_values/flag_meanings attributes")
+    values = np.atleast_1d(np.asarray(da.attrs["flag_values"]))
+    meanings = np.array(str(da.attrs["flag_meanings"]).split())
+    if values.ndim != 1 or values.size != meanings.size or np.unique(values).size != values.size:
+        raise ValueError(f"da ({da.name!r}) has inconsistent flag attributes: flag_values "
+                         f"{values.tolist()}, flag_meanings {meanings.tolist()}")
+    order = np.argsort(values)
+    values, meanings = values[order], meanings[order]
+
+    def decode(codes: np.ndarray) -> np.ndarray:
+        index = np.clip(np.searchsorted(values, codes), 0, values.size - 1)
+        unknown = values[index] != codes
+        if unknown.any():
+            raise ValueError(f"da ({da.name!r}) holds codes {np.unique(codes[unknown]).tolist()} "
+                             f"not in flag_values {values.tolist()}")
+        return meanings[index]
+
+    out = xr.apply_ufunc(decode, da, dask="parallelized", output_dtypes=[meanings.dtype],
+                         keep_attrs=False)
+    return out.rename(da.name)

@@ -1,0 +1,144 @@
+"""The rod curvature equation (the seed's Eq. 9): parameters, validation, f and F.
+
+    kappa'' + f(kappa) = 0,  kappa(0) = D,  kappa'(0) = 0,
+    f(k) = -J^2/k^3 - c k + k^3/2 + (2 pi sigma1/(r k)) (1 - 1/sqrt(1 - r^2 k^2)),
+    F(k) = J^2/(2 k^2) - c k^2/2 + k^4/8 + (2 pi sigma1/r) ln(1 + sqrt(1 - r^2 k^2)).
+
+Lengths are in the scene's unit (the seed takes r = 1); sigma1 = sigma/A is the
+interfacial factor over the bending stiffness, c and J the integration constants.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from ._kernels import _model
+
+__all__ = ["Params", "validate_params", "validate_model", "force", "potential", "kink_limit"]
+
+
+@dataclass(frozen=True)
+class Params:
+    """One validated parameter point of Eq. 9.
+
+    Attributes
+    ----------
+    D : float
+        Initial curvature kappa(0) (1/length), 0 < |D| < 1/r.
+    sigma1 : float
+        Interfacial factor sigma/A (1/length^3 in the scene's units); any finite real.
+    c : float
+        Integration constant c of Eq. 8-9 (1/length^2); any finite real.
+    J : float
+        Integration constant J = kappa^2 (tau - m/2) (1/length^3), J >= 0.
+    r : float
+        Cross-section radius (length), r > 0.
+    """
+
+    D: float
+    sigma1: float
+    c: float = 0.0
+    J: float = 0.0
+    r: float = 1.0
+
+
+def _finite_float(name: str, value) -> float:
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a finite real number, got {value!r}") from None
+    if not math.isfinite(x):
+        raise ValueError(f"{name} must be a finite real number, got {x!r}")
+    return x
+
+
+def validate_model(sigma1, c=0.0, J=0.0, r=1.0) -> tuple[float, float, float, float]:
+    """Check the curvature-independent parameters: sigma1, c finite; J >= 0; r > 0.
+
+    Returns them as floats; raises ValueError naming the parameter otherwise.
+    """
+    sigma1 = _finite_float("sigma1", sigma1)
+    c = _finite_float("c", c)
+    J = _finite_float("J", J)
+    r = _finite_float("r", r)
+    if r <= 0.0:
+        raise ValueError(f"r must be > 0 (cross-section radius), got r={r!r}")
+    if J < 0.0:
+        raise ValueError(f"J must be >= 0, got J={J!r}")
+    return sigma1, c, J, r
+
+
+def validate_params(D, sigma1, c=0.0, J=0.0, r=1.0) -> Params:
+    """Check one parameter point against the model's domain.
+
+    Raises
+    ------
+    ValueError
+        Naming the parameter, its value and the valid range: r > 0, 0 < |D| < 1/r,
+        J >= 0, sigma1 and c any finite real.
+    """
+    sigma1, c, J, r = validate_model(sigma1, c, J, r)
+    D = _finite_float("D", D)
+    if D == 0.0 or r * abs(D) >= 1.0:
+        raise ValueError(
+            f"D must satisfy 0 < |D| < 1/r = {1.0 / r!r} (the kink limit r|kappa| = 1), got D={D!r}")
+    return Params(D, sigma1, c, J, r)
+
+
+@njit(cache=True)
+def _force_array(k, sigma1, c, J, r, out):
+    for i in range(k.size):
+        if r * abs(k[i]) < 1.0 and (k[i] != 0.0 or J == 0.0):
+            s = _model.root_one_minus_sq(r * k[i])
+            out[i] = _model.force(k[i], s, sigma1, c, J, r)
+        else:
+            out[i] = np.nan
+
+
+@njit(cache=True)
+def _potential_array(k, sigma1, c, J, r, out):
+    for i in range(k.size):
+        if r * abs(k[i]) <= 1.0 and (k[i] != 0.0 or J == 0.0):
+            s = _model.root_one_minus_sq(r * k[i])
+            out[i] = _model.potential(k[i], s, sigma1, c, J, r)
+        else:
+            out[i] = np.nan
+
+
+def _apply(kernel, k, sigma1, c, J, r):
+    sigma1, c, J, r = validate_model(sigma1, c, J, r)
+    karr = np.asarray(k, dtype=float)
+    out = np.empty(karr.size)
+    kernel(np.ascontiguousarray(karr.ravel()), sigma1, c, J, r, out)
+    out = out.reshape(karr.shape)
+    return float(out) if out.ndim == 0 else out
+
+
+def force(k, sigma1, c=0.0, J=0.0, r=1.0):
+    """f(kappa) of Eq. 9, cancellation-free; NaN outside |k| < 1/r (and at k = 0 if J > 0).
+
+    Parameters
+    ----------
+    k : float or array_like
+        Curvature (1/length).
+    sigma1, c, J, r : float
+        Model parameters (see :class:`Params`).
+    """
+    return _apply(_force_array, k, sigma1, c, J, r)
+
+
+def potential(k, sigma1, c=0.0, J=0.0, r=1.0):
+    """F(kappa), the potential of Eq. 9 with F' = f (includes the 1/r the seed drops).
+
+    Defined on |k| <= 1/r (k != 0 if J > 0), NaN elsewhere.
+    """
+    return _apply(_potential_array, k, sigma1, c, J, r)
+
+
+def kink_limit(r=1.0) -> float:
+    """The curvature 1/r at which Eq. 9's traction term diverges (the kink onset)."""
+    return 1.0 / _finite_float("r", r)
