@@ -14,9 +14,9 @@ g = [[Q, r], [0, 1]] in SE(3). Then g' = g xi(s) with the constant-shape twist
 xi = (d, e1), body Darboux vector d = (tau, 0, kappa) and body velocity e1 = (1, 0, 0).
 Each step [s_i, s_{i+1}] (length h) is a fourth-order Magnus step on SE(3):
 
-    B0 = h/6 (xi_i + 4 xi_mid + xi_{i+1})      (Simpson for the integral of xi)
-    B1 = h/12 (xi_{i+1} - xi_i)                (first moment, Simpson)
-    Omega = B0 + [B0, B1]                      (right-multiplied form of Magnus-4)
+    M0 = h/6 (xi_i + 4 xi_mid + xi_{i+1})      (Simpson for the integral of xi)
+    M1 = h/12 (xi_{i+1} - xi_i)                (its first moment, Simpson)
+    Omega = M0 + [M0, M1]                      (Magnus-4 for right multiplication)
     g_{i+1} = g_i exp(Omega)
 
 The samples at both ends are used as given; only the midpoint value comes from a local cubic
@@ -26,13 +26,17 @@ closed form (Rodrigues for the rotation, its integral for the translation), so
 * the frame is advanced by an exact rotation: orthonormality drift is rounding only;
 * Omega is a constant twist over the step, so r advances by the exact integral of the
   rotating tangent for that twist. For constant kappa and tau the commutator vanishes,
-  B0 is exact and the result is the exact helix (or circle) at any step size.
+  M0 is exact and the result is the exact helix (or circle) at any step size.
 
 For smooth kappa, tau the global error is O(h^4) in both frame and position. With fewer
-than four samples the interpolant drops to the highest degree the samples allow.
+than four samples the interpolant drops to the highest degree the samples allow; where the
+neighbouring steps are much shorter than the step itself (a 4-point stencil whose Lagrange
+weights sum in magnitude to more than 4, e.g. next to a nearly repeated s that encodes a jump
+in kappa), that step uses the endpoint average instead (second order locally), so a jump
+cannot make the cubic overshoot.
 
-Lengths (s, r, 1/kappa, 1/tau) are in the scene's length unit, the same unit as the seed's
-Eq. 9 (where the cross-section radius r = 1 in the seed's figures); the code is unit-agnostic.
+Lengths (s, position, 1/kappa, 1/tau) are in the scene's length unit, the unit of the seed's
+Eq. 9 (its figures take the cross-section radius as that unit); the code is unit-agnostic.
 """
 
 from dataclasses import dataclass
@@ -46,6 +50,12 @@ __all__ = ["CenterlineResult", "centerline", "torsion_from_curvature"]
 # re-orthonormalised exactly, so this only guards against a wrong frame, not rounding.
 _FRAME_TOL = 1e-10
 
+# Largest Lebesgue sum (sum of |Lagrange weights|) accepted for the midpoint cubic. It is
+# 1.25 on a uniform grid and grows without bound when the neighbouring steps are much shorter
+# than the step itself (e.g. a jump in kappa encoded by a nearly repeated s); beyond this the
+# cubic would amplify data errors, and the step falls back to the endpoint average.
+_MAX_LEBESGUE = 4.0
+
 
 # --------------------------------------------------------------------------- kernel
 # cache=True: the kernel has one signature (float64 arrays) and is compiled once per
@@ -53,10 +63,13 @@ _FRAME_TOL = 1e-10
 # safe under dask threads (nogil, no global state); numbagg's caveat concerns
 # concurrent cache *writes* from several processes on first compile, which at worst
 # recompiles.
+
+
 @njit(cache=True, nogil=True)
 def _midpoint_cubic(s, f, i):
     """Value at (s[i] + s[i+1]) / 2 of the Lagrange interpolant through up to 4 nodes
-    around the interval [s[i], s[i+1]] (i-1..i+2, shifted inwards at the ends)."""
+    around the interval [s[i], s[i+1]] (i-1..i+2, shifted inwards at the ends); the endpoint
+    average where that stencil is ill-conditioned (see _MAX_LEBESGUE)."""
     n = s.shape[0]
     npts = 4 if n >= 4 else n
     lo = i - 1
@@ -66,12 +79,16 @@ def _midpoint_cubic(s, f, i):
         lo = n - npts
     x = 0.5 * (s[i] + s[i + 1])
     val = 0.0
+    lebesgue = 0.0
     for a in range(lo, lo + npts):
         w = 1.0
         for b in range(lo, lo + npts):
             if b != a:
                 w *= (x - s[b]) / (s[a] - s[b])
         val += w * f[a]
+        lebesgue += abs(w)
+    if lebesgue > _MAX_LEBESGUE:
+        return 0.5 * (f[i] + f[i + 1])
     return val
 
 
@@ -121,13 +138,14 @@ def _frenet_serret_kernel(s, kappa, tau, frames, position):
         h = s[i + 1] - s[i]
         km = _midpoint_cubic(s, kappa, i)
         tm = _midpoint_cubic(s, tau, i)
-        # B0 rotation part: Simpson of the body Darboux vector (tau, 0, kappa) times h.
+        # M0, rotation part: Simpson of the body Darboux vector (tau, 0, kappa); M0's
+        # translation part is h e1.
         w1 = h / 6.0 * (tau[i] + 4.0 * tm + tau[i + 1])
         w3 = h / 6.0 * (kappa[i] + 4.0 * km + kappa[i + 1])
-        # B1 = h/12 (d_{i+1} - d_i), translation part zero.
+        # M1 = h/12 (d_{i+1} - d_i), translation part zero.
         b1 = h / 12.0 * (tau[i + 1] - tau[i])
         b3 = h / 12.0 * (kappa[i + 1] - kappa[i])
-        # Omega = B0 + [B0, B1]; [(w, h e1), (b, 0)] = (w x b, -b x h e1) = (w x b, h e1 x b).
+        # Omega = M0 + [M0, M1]; se(3) bracket [(w, h e1), (b, 0)] = (w x b, h e1 x b).
         o1 = w1
         o2 = w3 * b1 - w1 * b3
         o3 = w3
@@ -170,7 +188,7 @@ def _frenet_serret_kernel(s, kappa, tau, frames, position):
 
 
 # --------------------------------------------------------------------------- wrapper
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)      # eq=False: array fields have no scalar ==
 class CenterlineResult:
     """Centreline and Frenet frame of the rod on an arclength grid.
 
@@ -252,15 +270,17 @@ def _float_array(name, value):
     try:
         arr = np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be real numbers, got {value!r}") from exc
+        raise ValueError(f"{name} must be real numbers (a float or an array of floats), "
+                         f"got {value!r}") from exc
     return arr
 
 
 def _check_finite(name, arr):
-    if not np.all(np.isfinite(arr)):
-        bad = np.flatnonzero(~np.isfinite(np.atleast_1d(arr)))
-        raise ValueError(f"{name} must be finite, got non-finite value(s) at index "
-                         f"{bad[:5].tolist()} (e.g. {np.atleast_1d(arr)[bad[0]]!r})")
+    flat = np.ravel(arr)
+    bad = np.flatnonzero(~np.isfinite(flat))
+    if bad.size:
+        raise ValueError(f"{name} must be finite, got {float(flat[bad[0]])} at flat index "
+                         f"{bad[:5].tolist()}")
 
 
 def _vector3(name, value):
@@ -314,7 +334,9 @@ def centerline(s, kappa, tau, *, T0=(0.0, 0.0, 1.0), N0=(1.0, 0.0, 0.0),
     Accuracy: O(h^4) globally for smooth kappa, tau (h the largest step); kappa and tau
     are used as given at the samples and interpolated by a local cubic only at step
     midpoints, so data with a jump in value or slope converge at a lower order near it.
-    With 2 or 3 samples the interpolant is linear or quadratic.
+    A jump can be encoded by two samples a tiny distance apart: the steps next to it then
+    use the endpoint average rather than the cubic (see the module docstring). With 2 or 3
+    samples the interpolant is linear or quadratic.
     """
     s_arr = _float_array("s", s)
     if s_arr.ndim != 1:
@@ -326,8 +348,8 @@ def centerline(s, kappa, tau, *, T0=(0.0, 0.0, 1.0), N0=(1.0, 0.0, 0.0),
     ds = np.diff(s_arr)
     if not np.all(ds > 0.0):
         i = int(np.flatnonzero(~(ds > 0.0))[0])
-        raise ValueError(f"s must be strictly increasing, got s[{i}] = {s_arr[i]!r} >= "
-                         f"s[{i + 1}] = {s_arr[i + 1]!r}")
+        raise ValueError(f"s must be strictly increasing, got s[{i}] = {float(s_arr[i])} >= "
+                         f"s[{i + 1}] = {float(s_arr[i + 1])}")
 
     k_arr = _float_array("kappa", kappa)
     if k_arr.shape != (n,):

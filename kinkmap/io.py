@@ -26,6 +26,7 @@ keep xarray's default ``_FillValue = NaN``.
 from __future__ import annotations
 
 import contextlib
+import functools
 import os
 import secrets
 from collections.abc import Callable, Hashable
@@ -54,12 +55,15 @@ _HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"
 
 # -- schema -----------------------------------------------------------------------------
 
+def _is_regime(name: Hashable) -> bool:
+    return str(name) == "regime" or str(name).startswith("regime_")
+
+
 def _flag_kind(name: Hashable) -> tuple[np.ndarray, str] | None:
     """Expected ``(flag_values, flag_meanings)`` of a flag variable, None for others."""
-    name = str(name)
-    if name == "regime" or name.startswith("regime_"):
+    if _is_regime(name):
         return FLAG_VALUES, FLAG_MEANINGS
-    if name.startswith("ebm_status"):
+    if str(name).startswith("ebm_status"):
         return _EBM_FLAG_VALUES, EBM_FLAG_MEANINGS
     return None
 
@@ -85,9 +89,7 @@ def _schema_problems(ds: xr.Dataset, *, reading: bool) -> list[str]:
         problems.append(f"global attribute kinkmap_version must be a str, got "
                         f"{attrs.get('kinkmap_version')!r}")
 
-    regimes = [n for n in ds.data_vars if _flag_kind(n) is not None
-               and not str(n).startswith("ebm_status")]
-    if not regimes:
+    if not any(_is_regime(name) for name in ds.data_vars):
         problems.append("no regime variable (a data variable named 'regime' or "
                         f"'regime_*'); data variables are {sorted(map(str, ds.data_vars))}")
     for name, var in ds.data_vars.items():
@@ -143,7 +145,9 @@ def save_map(ds: xr.Dataset, path: str | os.PathLike, *, compute: bool = True,
         Destination file. Its directory must exist. An existing file is replaced.
     compute : bool, default True
         If False, nothing is written now and a :class:`dask.delayed.Delayed` is returned
-        whose ``.compute()`` performs the whole atomic save.
+        whose ``.compute()`` performs the whole atomic save (with the local scheduler:
+        under a distributed client call ``save_map(..., compute=True)`` instead, since
+        the delayed task would run, and nest its own computation, on a worker).
     progress : callable, optional
         Called with the fraction of dask tasks done, from 0.0 to 1.0 (non-decreasing).
         For eager data, and under a distributed client, only 0.0 and 1.0 are reported.
@@ -215,20 +219,20 @@ def _write(ds: xr.Dataset, target: str, progress: Callable[[float], Any] | None)
 
     report = progress if progress is not None else (lambda fraction: None)
     report(0.0)
-    lazy = any(var.chunks is not None for var in ds.variables.values())
-    if not lazy:
-        ds.to_netcdf(target, engine=_ENGINE, format="NETCDF4", encoding=encoding)
+    to_netcdf = functools.partial(ds.to_netcdf, target, engine=_ENGINE, format="NETCDF4",
+                                  encoding=encoding)
+    if all(var.chunks is None for var in ds.variables.values()):  # nothing dask-backed
+        to_netcdf()
     elif _distributed_active():
-        # xarray sees the distributed scheduler: its workers reopen the file one at a
-        # time under a distributed lock, so they need to see target's directory.
-        ds.to_netcdf(target, engine=_ENGINE, format="NETCDF4", encoding=encoding,
-                     compute=False).compute()
+        # xarray sees the distributed scheduler: the workers reopen the file one at a
+        # time under a distributed lock and write their chunks, so they must see
+        # target's directory.
+        to_netcdf(compute=False).compute()
     else:
-        # Threads, whatever the global scheduler: a "processes" scheduler cannot share
-        # the HDF5 handle. xarray picks its lock from the scheduler active at the call.
+        # Threads, whatever the global scheduler (a "processes" scheduler cannot share
+        # the HDF5 handle); xarray picks its lock from the scheduler active at the call.
         with dask.config.set(scheduler="threads"), _Progress(report):
-            ds.to_netcdf(target, engine=_ENGINE, format="NETCDF4", encoding=encoding,
-                         compute=False).compute()
+            to_netcdf(compute=False).compute()
     report(1.0)
 
 
@@ -359,8 +363,9 @@ def regime_names(da: xr.DataArray) -> xr.DataArray:
     Returns
     -------
     xarray.DataArray
-        Same dims and coords, str dtype: ``flag_meanings.split()[i]`` where
-        ``da == flag_values[i]``. Lazy if `da` is dask-backed.
+        Same name, dims, coords and attributes (less the flag attributes), str dtype:
+        ``flag_meanings.split()[i]`` where ``da == flag_values[i]``. Lazy if `da` is
+        dask-backed.
 
     Raises
     ------
@@ -391,5 +396,6 @@ def regime_names(da: xr.DataArray) -> xr.DataArray:
         return meanings[index]
 
     out = xr.apply_ufunc(decode, da, dask="parallelized", output_dtypes=[meanings.dtype],
-                         keep_attrs=False)
-    return out.rename(da.name)
+                         keep_attrs=True)
+    out.attrs = {k: v for k, v in da.attrs.items() if k not in ("flag_values", "flag_meanings")}
+    return out

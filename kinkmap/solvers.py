@@ -64,8 +64,11 @@ class Method:
     def _check(self, key, value):
         raise NotImplementedError
 
-    def compute(self, D, sigma1, c, J, r, outputs, options):
-        """Run the kernel on flat float64 arrays; returns a dict of output arrays."""
+    def compute(self, D, sigma1, c, J, r, outputs, options, parallel=True):
+        """Run the kernel on flat float64 arrays; returns a dict of output arrays.
+
+        ``parallel=False`` runs on the calling thread (dask workers own the cores).
+        """
         raise NotImplementedError
 
     @staticmethod
@@ -90,13 +93,14 @@ class Exact(Method):
     def _check(self, key, value):
         return _positive_float(self.name, key, value, 1e-15, 1e-2)
 
-    def compute(self, D, sigma1, c, J, r, outputs, options):
+    def compute(self, D, sigma1, c, J, r, outputs, options, parallel=True):
         n = D.size
         regime = np.empty(n, np.int8)
         omega, s_kink, kmin, kmax, err = (np.empty(n) for _ in range(5))
         want_period = bool({"omega", "period"} & set(outputs))
         want_skink = "s_kink" in outputs
-        _exact.exact_batch(D, sigma1, c, J, r, options["rtol"], want_period, want_skink,
+        kernel = _exact.exact_batch if parallel else _exact.exact_batch_serial
+        kernel(D, sigma1, c, J, r, options["rtol"], want_period, want_skink,
                            regime, omega, s_kink, kmin, kmax, err)
         return self._finish(regime, omega, s_kink, kmin, kmax, outputs, {"rel_error": err})
 
@@ -112,14 +116,15 @@ class RK4(Method):
             return _positive_float(self.name, key, value, 1e-6, 10.0)
         return _positive_float(self.name, key, value, 1e-6, 1e8)
 
-    def compute(self, D, sigma1, c, J, r, outputs, options):
+    def compute(self, D, sigma1, c, J, r, outputs, options, parallel=True):
         n = D.size
         regime = np.empty(n, np.int8)
         omega, s_kink, kmin, kmax = (np.empty(n) for _ in range(4))
         if options["s_max"] / options["h"] > 1e9:
             raise ValueError(f"rk4: s_max/h = {options['s_max'] / options['h']:.3g} steps per point "
                              "exceeds the bound 1e9; raise h or lower s_max")
-        _rk4.rk4_batch(D, sigma1, c, J, r, options["h"], options["s_max"],
+        kernel = _rk4.rk4_batch if parallel else _rk4.rk4_batch_serial
+        kernel(D, sigma1, c, J, r, options["h"], options["s_max"],
                        regime, omega, s_kink, kmin, kmax)
         return self._finish(regime, omega, s_kink, kmin, kmax, outputs)
 
@@ -139,12 +144,13 @@ class EBM(Method):
                              f"got variant={value!r}{_suggest(value, self.VARIANTS)}")
         return value
 
-    def compute(self, D, sigma1, c, J, r, outputs, options):
+    def compute(self, D, sigma1, c, J, r, outputs, options, parallel=True):
         n = D.size
         regime = np.empty(n, np.int8)
         omega = np.empty(n)
         status = np.empty(n, np.int8)
-        _ebm.ebm_batch(D, sigma1, c, J, r, self.VARIANTS[options["variant"]],
+        kernel = _ebm.ebm_batch if parallel else _ebm.ebm_batch_serial
+        kernel(D, sigma1, c, J, r, self.VARIANTS[options["variant"]],
                        "ebm_status" in outputs, regime, omega, status)
         ok = regime == _codes.OSCILLATION
         nan = np.full(n, np.nan)

@@ -182,6 +182,28 @@ def test_zero_torsion_stays_in_plane():
     assert scaled_error(res.binormal, np.broadcast_to(B_OBL, res.binormal.shape), 1e-13) <= 1
 
 
+def test_curvature_jump_at_repeated_node_gives_two_circular_arcs():
+    """Hard case: a jump kappa1 -> kappa2 encoded by samples 1e-9 apart. The exact curve is
+    two circular arcs glued with a common tangent; a 4-point cubic across the jump would
+    overshoot by ~1e8 and bend the curve far away from it."""
+    k1, k2, s1, L, eps = 0.7, -1.6, 3.0, 7.0, 1e-9
+    s = np.concatenate([np.linspace(0, s1, 13), np.linspace(s1 + eps, L, 17)])
+    kappa = np.where(s <= s1, k1, k2)
+    res = centerline(s, kappa, 0.0, T0=T_OBL, N0=N_OBL, origin=ORIGIN)
+
+    def arc(u, k, p0, t0, n0):
+        c, sn = np.cos(k * u)[:, None], np.sin(k * u)[:, None]
+        return (p0 + sn / k * t0 + (1 - c) / k * n0, c * t0 + sn * n0, -sn * t0 + c * n0)
+
+    p1, t1, n1 = (a[0] for a in arc(np.array([s1]), k1, ORIGIN, T_OBL, N_OBL))
+    first, second = s <= s1, s > s1
+    r_a, T_a, _ = arc(s[first], k1, ORIGIN, T_OBL, N_OBL)
+    r_b, T_b, _ = arc(s[second] - s1, k2, p1, t1, n1)
+    r_ref, T_ref = np.concatenate([r_a, r_b]), np.concatenate([T_a, T_b])
+    assert scaled_error(res.position, r_ref, atol=1e-8) <= 1
+    assert scaled_error(res.tangent, T_ref, atol=1e-8) <= 1
+
+
 def test_curvature_sign_flip_flips_normal_only():
     """(kappa, tau, N0) and (-kappa, tau, -N0) are the same curve with N, B negated."""
     s = nonuniform_grid(15.0, 500, seed=5)

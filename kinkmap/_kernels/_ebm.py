@@ -41,50 +41,62 @@ def ebm_omega_sq(D, sigma1, c, J, r, variant):
     return 4.0 * bracket / D2
 
 
-@njit(parallel=True, nogil=True, cache=True, error_model="numpy")
-def ebm_batch(D, sigma1, c, J, r, variant, want_status, regime, omega, status):
-    """Eq. 11 over flat arrays. regime: oscillation where omega^2 > 0, else kink (the
+@njit(**JIT)
+def _ebm_block(b, D, sigma1, c, J, r, variant, want_status, regime, omega, status):
+    """Eq. 11 on one block. regime: oscillation where omega^2 > 0, else kink (the
     method's own criterion). With ``want_status`` the validity of the trial function is
     checked against the exact classifier (costs a classification per point)."""
-    n = D.size
-    nblocks = (n + BLOCK - 1) // BLOCK
+    last = (np.nan, np.nan, np.nan, np.nan)
+    ncrit, z1, z2 = 0, np.nan, np.nan
+    for i in range(b * BLOCK, min(D.size, (b + 1) * BLOCK)):
+        if not in_domain(D[i], sigma1[i], c[i], J[i], r[i]):
+            regime[i] = INVALID
+            omega[i] = np.nan
+            status[i] = EBM_DEGENERATE
+            continue
+        w2 = ebm_omega_sq(D[i], sigma1[i], c[i], J[i], r[i], variant)
+        if w2 > 0.0:
+            regime[i] = OSCILLATION
+            omega[i] = math.sqrt(w2)
+        else:
+            regime[i] = KINK
+            omega[i] = np.nan
+        if J[i] != 0.0:
+            status[i] = EBM_J_POSITIVE
+            continue
+        if not w2 > 0.0:
+            status[i] = EBM_OMEGA_SQ_NONPOSITIVE
+            continue
+        if not want_status:
+            status[i] = EBM_VALID       # the orbit itself was not checked
+            continue
+        key = (sigma1[i], c[i], J[i], r[i])
+        if key != last:
+            ncrit, z1, z2 = critical_points(sigma1[i], c[i], J[i], r[i])
+            last = key
+        code, _, _, crossing = classify(abs(D[i]), sigma1[i], c[i], J[i], r[i], ncrit, z1, z2)
+        if code == OSCILLATION and crossing:
+            status[i] = EBM_VALID
+        elif code == OSCILLATION:
+            status[i] = EBM_NOT_CROSSING
+        elif code == KINK:
+            status[i] = EBM_TRUE_KINK
+        else:
+            status[i] = EBM_DEGENERATE
+
+
+@njit(parallel=True, nogil=True, cache=True, error_model="numpy")
+def ebm_batch(D, sigma1, c, J, r, variant, want_status, regime, omega, status):
+    """Eq. 11 over flat arrays of one length, on all cores."""
+    nblocks = (D.size + BLOCK - 1) // BLOCK
     stride = block_order(nblocks)
     for jb in prange(nblocks):
-        b = (jb * stride) % nblocks
-        last = (np.nan, np.nan, np.nan, np.nan)
-        ncrit, z1, z2 = 0, np.nan, np.nan
-        for i in range(b * BLOCK, min(n, (b + 1) * BLOCK)):
-            if not in_domain(D[i], sigma1[i], c[i], J[i], r[i]):
-                regime[i] = INVALID
-                omega[i] = np.nan
-                status[i] = EBM_DEGENERATE
-                continue
-            w2 = ebm_omega_sq(D[i], sigma1[i], c[i], J[i], r[i], variant)
-            if w2 > 0.0:
-                regime[i] = OSCILLATION
-                omega[i] = math.sqrt(w2)
-            else:
-                regime[i] = KINK
-                omega[i] = np.nan
-            if J[i] != 0.0:
-                status[i] = EBM_J_POSITIVE
-                continue
-            if not w2 > 0.0:
-                status[i] = EBM_OMEGA_SQ_NONPOSITIVE
-                continue
-            if not want_status:
-                status[i] = EBM_VALID       # the orbit itself was not checked
-                continue
-            key = (sigma1[i], c[i], J[i], r[i])
-            if key != last:
-                ncrit, z1, z2 = critical_points(sigma1[i], c[i], J[i], r[i])
-                last = key
-            code, _, _, crossing = classify(abs(D[i]), sigma1[i], c[i], J[i], r[i], ncrit, z1, z2)
-            if code == OSCILLATION and crossing:
-                status[i] = EBM_VALID
-            elif code == OSCILLATION:
-                status[i] = EBM_NOT_CROSSING
-            elif code == KINK:
-                status[i] = EBM_TRUE_KINK
-            else:
-                status[i] = EBM_DEGENERATE
+        _ebm_block((jb * stride) % nblocks, D, sigma1, c, J, r, variant, want_status,
+                   regime, omega, status)
+
+
+@njit(**JIT)
+def ebm_batch_serial(D, sigma1, c, J, r, variant, want_status, regime, omega, status):
+    """As ebm_batch on the calling thread only."""
+    for b in range((D.size + BLOCK - 1) // BLOCK):
+        _ebm_block(b, D, sigma1, c, J, r, variant, want_status, regime, omega, status)

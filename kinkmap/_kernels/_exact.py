@@ -405,46 +405,55 @@ def block_order(nblocks):
     return 1
 
 
+@njit(**JIT)
+def _exact_block(b, D, sigma1, c, J, r, rtol, want_period, want_skink,
+                 regime, omega, s_kink, kappa_min, kappa_max, rel_err):
+    """Points b*BLOCK ... of the flat arrays. The critical points of F, which do not
+    depend on D, are reused while (sigma1, c, J, r) repeat."""
+    out = np.empty(5)
+    last = (np.nan, np.nan, np.nan, np.nan)
+    ncrit, z1, z2 = 0, np.nan, np.nan
+    for i in range(b * BLOCK, min(D.size, (b + 1) * BLOCK)):
+        if not in_domain(D[i], sigma1[i], c[i], J[i], r[i]):
+            regime[i] = INVALID
+            omega[i] = np.nan
+            s_kink[i] = np.nan
+            kappa_min[i] = np.nan
+            kappa_max[i] = np.nan
+            rel_err[i] = np.nan
+            continue
+        key = (sigma1[i], c[i], J[i], r[i])
+        if key != last:
+            ncrit, z1, z2 = critical_points(sigma1[i], c[i], J[i], r[i])
+            last = key
+        code = exact_point(D[i], sigma1[i], c[i], J[i], r[i], rtol, want_period,
+                           want_skink, ncrit, z1, z2, out)
+        regime[i] = code
+        omega[i] = 0.0 if code == SEPARATRIX else 2.0 * math.pi / out[0]
+        s_kink[i] = out[1]
+        kappa_min[i] = out[2]
+        kappa_max[i] = out[3]
+        rel_err[i] = out[4]
+
+
 @njit(parallel=True, nogil=True, cache=True, error_model="numpy")
 def exact_batch(D, sigma1, c, J, r, rtol, want_period, want_skink,
                 regime, omega, s_kink, kappa_min, kappa_max, rel_err):
-    """The exact method over flat parameter arrays (all of one length n).
-
-    Points are processed in blocks of consecutive indices; the critical points of F,
-    which do not depend on D, are reused while (sigma1, c, J, r) repeat.
-    """
-    n = D.size
-    nblocks = (n + BLOCK - 1) // BLOCK
+    """The exact method over flat parameter arrays (all of one length), on all cores."""
+    nblocks = (D.size + BLOCK - 1) // BLOCK
     stride = block_order(nblocks)
     for jb in prange(nblocks):
-        b = (jb * stride) % nblocks
-        out = np.empty(5)
-        last = (np.nan, np.nan, np.nan, np.nan)
-        ncrit, z1, z2 = 0, np.nan, np.nan
-        for i in range(b * BLOCK, min(n, (b + 1) * BLOCK)):
-            if not in_domain(D[i], sigma1[i], c[i], J[i], r[i]):
-                regime[i] = INVALID
-                omega[i] = np.nan
-                s_kink[i] = np.nan
-                kappa_min[i] = np.nan
-                kappa_max[i] = np.nan
-                rel_err[i] = np.nan
-                continue
-            key = (sigma1[i], c[i], J[i], r[i])
-            if key != last:
-                ncrit, z1, z2 = critical_points(sigma1[i], c[i], J[i], r[i])
-                last = key
-            code = exact_point(D[i], sigma1[i], c[i], J[i], r[i], rtol, want_period,
-                               want_skink, ncrit, z1, z2, out)
-            regime[i] = code
-            if code == SEPARATRIX:
-                omega[i] = 0.0
-            else:
-                omega[i] = 2.0 * math.pi / out[0]
-            s_kink[i] = out[1]
-            kappa_min[i] = out[2]
-            kappa_max[i] = out[3]
-            rel_err[i] = out[4]
+        _exact_block((jb * stride) % nblocks, D, sigma1, c, J, r, rtol, want_period, want_skink,
+                     regime, omega, s_kink, kappa_min, kappa_max, rel_err)
+
+
+@njit(**JIT)
+def exact_batch_serial(D, sigma1, c, J, r, rtol, want_period, want_skink,
+                       regime, omega, s_kink, kappa_min, kappa_max, rel_err):
+    """As exact_batch on the calling thread only (for dask workers, which own the cores)."""
+    for b in range((D.size + BLOCK - 1) // BLOCK):
+        _exact_block(b, D, sigma1, c, J, r, rtol, want_period, want_skink,
+                     regime, omega, s_kink, kappa_min, kappa_max, rel_err)
 
 
 @njit(**JIT)

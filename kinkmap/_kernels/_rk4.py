@@ -3,8 +3,9 @@
 * The traction term is evaluated only where r|kappa| < 1 (no square root of a
   negative number): a step whose stages would leave the domain is retried at half
   the step; the step size grows back to h once the orbit is clear of the limit.
-  A step shorter than h * 2**-50 that still cannot stay inside means the kink limit
+  A failed step within rounding of 1/r (or after 50 halvings) means the kink limit
   is reached; s_kink is the arclength there plus the remaining distance over the speed.
+  The traction's 1/sqrt singularity at the limit lowers RK4's order for s_kink.
 * Turning points (kappa' = 0) are located inside a step by the cubic Hermite
   interpolant of kappa' (values and kappa'' = -f at both ends), whose error,
   O(h^4) per step, matches the method's own; by time-reversal symmetry of an orbit
@@ -91,6 +92,13 @@ def _turning_fraction(p0, p1, a0, a1, h):
 
 
 @njit(**JIT)
+def _at_wall(k, hl, h, inv_r):
+    """A failed step ends the orbit at the kink limit: within rounding of 1/r, or the
+    step has been halved MAX_HALVINGS times."""
+    return inv_r - abs(k) <= 8.0 * EPS * inv_r or hl <= h * 2.0 ** -MAX_HALVINGS
+
+
+@njit(**JIT)
 def is_equilibrium(D, sigma1, c, J, r):
     sD = root_one_minus_sq(r * D)
     return abs(force(D, sD, sigma1, c, J, r)) <= SEPARATRIX_ULPS * EPS * force_scale(D, sD, sigma1, c, J, r)
@@ -119,7 +127,7 @@ def rk4_point(D, sigma1, c, J, r, h, s_max, out):
             break
         kn, pn, an = rk4_step(k, p, hl, sigma1, c, J, r)
         if not math.isfinite(kn) or r * abs(kn) >= 1.0:
-            if hl <= h * 2.0 ** -MAX_HALVINGS:
+            if _at_wall(k, hl, h, inv_r):
                 # the kink limit lies within this tiny step: finish along the velocity
                 out[1] = s + max(inv_r - abs(k), 0.0) / max(abs(p), 1e-300)
                 if k > 0.0:
@@ -143,33 +151,41 @@ def rk4_point(D, sigma1, c, J, r, h, s_max, out):
     return UNRESOLVED
 
 
+@njit(**JIT)
+def _rk4_block(b, D, sigma1, c, J, r, h, s_max, regime, omega, s_kink, kappa_min, kappa_max):
+    out = np.empty(4)
+    for i in range(b * BLOCK, min(D.size, (b + 1) * BLOCK)):
+        if not in_domain(D[i], sigma1[i], c[i], J[i], r[i]):
+            regime[i] = INVALID
+            omega[i] = np.nan
+            s_kink[i] = np.nan
+            kappa_min[i] = np.nan
+            kappa_max[i] = np.nan
+            continue
+        code = rk4_point(D[i], sigma1[i], c[i], J[i], r[i], h, s_max, out)
+        regime[i] = code
+        omega[i] = 2.0 * math.pi / out[0]
+        s_kink[i] = out[1]
+        resolved = code != UNRESOLVED
+        kappa_min[i] = out[2] if resolved else np.nan
+        kappa_max[i] = out[3] if resolved else np.nan
+
+
 @njit(parallel=True, nogil=True, cache=True, error_model="numpy")
 def rk4_batch(D, sigma1, c, J, r, h, s_max, regime, omega, s_kink, kappa_min, kappa_max):
-    """RK4 over flat parameter arrays of one length; blocks scattered over threads."""
-    n = D.size
-    nblocks = (n + BLOCK - 1) // BLOCK
+    """RK4 over flat parameter arrays of one length, on all cores."""
+    nblocks = (D.size + BLOCK - 1) // BLOCK
     stride = block_order(nblocks)
     for jb in prange(nblocks):
-        b = (jb * stride) % nblocks
-        out = np.empty(4)
-        for i in range(b * BLOCK, min(n, (b + 1) * BLOCK)):
-            if not in_domain(D[i], sigma1[i], c[i], J[i], r[i]):
-                regime[i] = INVALID
-                omega[i] = np.nan
-                s_kink[i] = np.nan
-                kappa_min[i] = np.nan
-                kappa_max[i] = np.nan
-                continue
-            code = rk4_point(D[i], sigma1[i], c[i], J[i], r[i], h, s_max, out)
-            regime[i] = code
-            omega[i] = 2.0 * math.pi / out[0]
-            s_kink[i] = out[1]
-            if code == UNRESOLVED:
-                kappa_min[i] = np.nan
-                kappa_max[i] = np.nan
-            else:
-                kappa_min[i] = out[2]
-                kappa_max[i] = out[3]
+        _rk4_block((jb * stride) % nblocks, D, sigma1, c, J, r, h, s_max,
+                   regime, omega, s_kink, kappa_min, kappa_max)
+
+
+@njit(**JIT)
+def rk4_batch_serial(D, sigma1, c, J, r, h, s_max, regime, omega, s_kink, kappa_min, kappa_max):
+    """As rk4_batch on the calling thread only."""
+    for b in range((D.size + BLOCK - 1) // BLOCK):
+        _rk4_block(b, D, sigma1, c, J, r, h, s_max, regime, omega, s_kink, kappa_min, kappa_max)
 
 
 @njit(**JIT)
@@ -200,7 +216,7 @@ def rk4_trajectory(D, sigma1, c, J, r, h, s_out, kappa_out, dkappa_out):
             return np.nan
         kn, pn, an = rk4_step(k, p, hl, sigma1, c, J, r)
         if not math.isfinite(kn) or r * abs(kn) >= 1.0:
-            if hl <= h * 2.0 ** -MAX_HALVINGS:
+            if _at_wall(k, hl, h, inv_r):
                 return s + max(inv_r - abs(k), 0.0) / max(abs(p), 1e-300)
             hl *= 0.5
             continue
