@@ -186,6 +186,19 @@ def test_compute_false_defers_everything(tmp_path):
     xr.testing.assert_identical(open_map(path), ds)
 
 
+def test_compute_false_keeps_data_lazy(tmp_path, monkeypatch):
+    """The delayed save hands the writer the lazy Dataset, not one computed whole."""
+    real, lazy_seen = io._write, []
+
+    def spy(ds, target, progress):
+        lazy_seen.append(ds["omega"].chunks is not None)
+        return real(ds, target, progress)
+
+    monkeypatch.setattr(io, "_write", spy)
+    save_map(make_map().chunk({"D": 2}), tmp_path / "m.nc", compute=False).compute()
+    assert lazy_seen == [True]
+
+
 # -- atomicity ----------------------------------------------------------------------------
 
 def failing_map(fail_at_block):

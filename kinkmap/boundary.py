@@ -1,0 +1,137 @@
+"""The kink boundary traced rather than sampled.
+
+For each initial curvature D the critical interfacial factor sigma1_c above which the
+orbit reaches r|kappa| = 1 (exact classifier, bisection to a relative tolerance),
+beside the energy balance method's prediction (where Eq. 11's omega^2 changes sign).
+With a salt model the same boundary is given in concentration: sigma1 falls with eta
+(Eq. 12), so kinks occur below eta_c.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import xarray as xr
+
+from ._kernels import _boundary, _ebm
+from ._version import __version__
+from .model import validate_model
+from .salt import SaltModel
+from .sweep import COORD_ATTRS, _axis
+
+__all__ = ["boundary", "REASON_NAMES"]
+
+REASON_NAMES = _boundary.REASON_NAMES
+_REASON_ATTRS = {"flag_values": np.arange(len(REASON_NAMES), dtype=np.int8),
+                 "flag_meanings": " ".join(REASON_NAMES)}
+_VARIANTS = {"consistent": _ebm.VARIANT_CONSISTENT, "published": _ebm.VARIANT_PUBLISHED}
+
+
+def _range(name, value):
+    try:
+        lo, hi = (float(v) for v in value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a pair (low, high), got {value!r}") from None
+    if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+        raise ValueError(f"{name} must be finite with low < high, got {value!r}")
+    return lo, hi
+
+
+def _eta_of(salt, sigma1):
+    """Concentrations giving sigma1 (NaN where sigma1 is NaN)."""
+    out = np.full(sigma1.shape, np.nan)
+    ok = np.isfinite(sigma1)
+    if ok.any():
+        out[ok] = salt.eta_for_sigma1(sigma1[ok])
+    return out
+
+
+def boundary(D, *, along="sigma1", c=0.0, J=0.0, r=1.0, salt=None, sigma1_range=(-1e4, 1e4),
+             eta_range=(0.0, 10.0), rtol=1e-12, ebm_variant="consistent") -> xr.Dataset:
+    """Critical sigma1 (or eta) of the kink onset for each D.
+
+    Parameters
+    ----------
+    D : float or 1-D array
+        Initial curvatures (0 < |D| < 1/r; others give reason ``invalid_point``).
+    along : {"sigma1", "eta"}
+        Trace the boundary in sigma1, or in salt concentration eta (needs ``salt``).
+    c, J, r : float
+        Model parameters (scalars).
+    salt : SaltModel, optional
+        For ``along="eta"`` (default ``SaltModel()``, illustrative values).
+    sigma1_range : (float, float)
+        Searched sigma1 interval for ``along="sigma1"``.
+    eta_range : (float, float)
+        Searched concentrations (mol/L) for ``along="eta"``; mapped to sigma1 by Eq. 12.
+    rtol : float
+        Relative width of the final bisection bracket (default 1e-12, so the boundary is
+        good to 1e-10 and better).
+    ebm_variant : {"consistent", "published"}
+        Eq. 11 with or without the 1/r of Eq. 9's potential.
+
+    Returns
+    -------
+    xarray.Dataset
+        Over dimension D: ``sigma1_critical`` (kink iff sigma1 > it), ``sigma1_critical_ebm``,
+        ``reason`` and ``reason_ebm`` (int8 flags naming why a value is NaN); with
+        ``along="eta"`` also ``eta_critical`` (kink iff eta < it) and ``eta_critical_ebm``.
+    """
+    if along not in ("sigma1", "eta"):
+        raise ValueError(f"along must be 'sigma1' or 'eta', got along={along!r}")
+    if ebm_variant not in _VARIANTS:
+        raise ValueError(f"ebm_variant must be one of {sorted(_VARIANTS)}, got {ebm_variant!r}")
+    if not (isinstance(rtol, (int, float)) and 1e-15 <= rtol <= 1e-2):
+        raise ValueError(f"rtol must lie in [1e-15, 1e-2], got rtol={rtol!r}")
+    _, c, J, r = validate_model(0.0, c, J, r)
+    d_axis = _axis("D", D)
+    d_arr = np.atleast_1d(np.asarray(d_axis, dtype=float))
+    if along == "eta":
+        if salt is None:
+            salt = SaltModel()
+        if not isinstance(salt, SaltModel):
+            raise ValueError(f"salt must be a kinkmap.SaltModel, got {type(salt).__name__}")
+        e_lo, e_hi = _range("eta_range", eta_range)
+        if e_lo < 0:
+            raise ValueError(f"eta_range must lie in eta >= 0 (mol/L), got {eta_range!r}")
+        s_a, s_b = float(salt.sigma1(e_lo)), float(salt.sigma1(e_hi))
+        lo, hi = min(s_a, s_b), max(s_a, s_b)
+        if lo == hi:
+            raise ValueError("the salt model maps eta_range to a single sigma1 "
+                             "(gamma_max or K is 0): no concentration effect to trace")
+    else:
+        lo, hi = _range("sigma1_range", sigma1_range)
+    n = d_arr.size
+    crit, crit_ebm = np.empty(n), np.empty(n)
+    reason, reason_ebm = np.empty(n, np.int8), np.empty(n, np.int8)
+    _boundary.threshold_batch(np.ascontiguousarray(d_arr), c, J, r, lo, hi, float(rtol),
+                              _VARIANTS[ebm_variant], crit, reason, crit_ebm, reason_ebm)
+    dims = ("D",) if np.ndim(d_axis) else ()
+    shape = (lambda a: a) if dims else (lambda a: a[0])
+    s1_attrs = {"long_name": "critical sigma1 of the kink onset (kink iff sigma1 above)",
+                "units": "1", "scene_units": "1/l^3", "nan_reason": "see reason"}
+    data = {
+        "sigma1_critical": (dims, shape(crit), s1_attrs),
+        "sigma1_critical_ebm": (dims, shape(crit_ebm), {
+            **s1_attrs, "long_name": "sigma1 where Eq. 11's omega^2 changes sign (EBM)",
+            "nan_reason": "see reason_ebm"}),
+        "reason": (dims, shape(reason), {"long_name": "outcome of the exact search", **_REASON_ATTRS}),
+        "reason_ebm": (dims, shape(reason_ebm), {"long_name": "outcome of the EBM search",
+                                                  **_REASON_ATTRS}),
+    }
+    attrs = {"kinkmap_version": __version__, "along": along, "c": c, "J": J, "r": r,
+             "rtol": float(rtol), "ebm_variant": ebm_variant,
+             "search_sigma1_low": lo, "search_sigma1_high": hi}
+    if along == "eta":
+        eta_attrs = {"long_name": "critical concentration of the kink onset (kink iff eta below)",
+                     "units": "mol/L", "nan_reason": "see reason"}
+        # sigma1 falls with eta: the reasons read the other way round in eta
+        data["eta_critical"] = (dims, shape(_eta_of(salt, crit)), eta_attrs)
+        data["eta_critical_ebm"] = (dims, shape(_eta_of(salt, crit_ebm)),
+                                    {**eta_attrs, "long_name": "eta where Eq. 11's omega^2 "
+                                     "changes sign (EBM)", "nan_reason": "see reason_ebm"})
+        attrs.update(salt.attrs())
+        attrs["search_eta_low"], attrs["search_eta_high"] = e_lo, e_hi
+    coords = {"D": (dims, d_axis if dims else float(d_axis), COORD_ATTRS["D"])}
+    return xr.Dataset(data, coords=coords, attrs=attrs)
