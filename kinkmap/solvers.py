@@ -73,14 +73,20 @@ class Method:
 
     @staticmethod
     def _finish(regime, omega, s_kink, kmin, kmax, outputs, extra=None):
-        res = {"regime": regime, "kink": regime == _codes.KINK, "omega": omega,
-               "s_kink": s_kink, "kappa_min": kmin, "kappa_max": kmax}
+        res = {"regime": regime, "omega": omega, "s_kink": s_kink,
+               "kappa_min": kmin, "kappa_max": kmax, **(extra or {})}
+        out = {k: res[k] for k in outputs if k in res}
+        if "kink" in outputs:
+            out["kink"] = regime == _codes.KINK
         if "period" in outputs:
             with np.errstate(divide="ignore"):
-                res["period"] = np.where(regime == _codes.SEPARATRIX, np.inf, 2.0 * np.pi / omega)
-        if extra:
-            res.update(extra)
-        return {k: v for k, v in res.items() if k in outputs}
+                out["period"] = np.where(regime == _codes.SEPARATRIX, np.inf, 2.0 * np.pi / omega)
+        return out
+
+
+def _size(*arrays):
+    """Points in a batch: parameters constant over it may be passed as length-1 arrays."""
+    return max(a.size for a in arrays)
 
 
 class Exact(Method):
@@ -94,7 +100,7 @@ class Exact(Method):
         return _positive_float(self.name, key, value, 1e-15, 1e-2)
 
     def compute(self, D, sigma1, c, J, r, outputs, options, parallel=True):
-        n = D.size
+        n = _size(D, sigma1, c, J, r)
         regime = np.empty(n, np.int8)
         omega, s_kink, kmin, kmax, err = (np.empty(n) for _ in range(5))
         want_period = bool({"omega", "period"} & set(outputs))
@@ -117,7 +123,7 @@ class RK4(Method):
         return _positive_float(self.name, key, value, 1e-6, 1e8)
 
     def compute(self, D, sigma1, c, J, r, outputs, options, parallel=True):
-        n = D.size
+        n = _size(D, sigma1, c, J, r)
         regime = np.empty(n, np.int8)
         omega, s_kink, kmin, kmax = (np.empty(n) for _ in range(4))
         if options["s_max"] / options["h"] > 1e9:
@@ -145,17 +151,19 @@ class EBM(Method):
         return value
 
     def compute(self, D, sigma1, c, J, r, outputs, options, parallel=True):
-        n = D.size
+        n = _size(D, sigma1, c, J, r)
         regime = np.empty(n, np.int8)
         omega = np.empty(n)
         status = np.empty(n, np.int8)
         kernel = _ebm.ebm_batch if parallel else _ebm.ebm_batch_serial
         kernel(D, sigma1, c, J, r, self.VARIANTS[options["variant"]],
                        "ebm_status" in outputs, regime, omega, status)
-        ok = regime == _codes.OSCILLATION
-        nan = np.full(n, np.nan)
-        kmax = np.where(ok, np.abs(D), nan)
-        return self._finish(regime, omega, nan, -kmax, kmax, outputs, {"ebm_status": status})
+        nan = np.full(n, np.nan) if {"s_kink", "kappa_max", "kappa_min"} & set(outputs) else None
+        kmax = kmin = None
+        if {"kappa_max", "kappa_min"} & set(outputs):
+            kmax = np.where(regime == _codes.OSCILLATION, np.abs(np.broadcast_to(D, n)), nan)
+            kmin = -kmax
+        return self._finish(regime, omega, nan, kmin, kmax, outputs, {"ebm_status": status})
 
 
 METHODS = {m.name: m for m in (Exact(), RK4(), EBM())}

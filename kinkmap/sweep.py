@@ -290,9 +290,12 @@ def _compute_block(plan, block_values, parallel=True, progress=None):
             grids[name] = np.asarray(v, dtype=float).reshape([1] * ndim)
     shape = tuple(block_values[d].size for d in plan.dims)
     sigma1 = _sigma1_grid(plan, block_values) if "eta" in grids else grids["sigma1"]
-    flat = [np.ascontiguousarray(np.broadcast_to(g, shape), dtype=float).ravel()
+    # parameters constant over the block go to the kernels as length-1 arrays
+    flat = [np.ascontiguousarray(g, dtype=float).reshape(1) if g.size == 1
+            else np.ascontiguousarray(np.broadcast_to(g, shape), dtype=float).ravel()
             for g in (grids["D"], sigma1, grids["c"], grids["J"], grids["r"])]
-    n = flat[0].size
+    n = int(np.prod(shape, dtype=np.int64))
+    slab = SLAB if progress is not None else max(n, 1)
     results = {}
     for m in plan.methods:
         outs = [o for mm, o, _ in plan.triples if mm is m]
@@ -300,15 +303,16 @@ def _compute_block(plan, block_values, parallel=True, progress=None):
         need |= {kind for _, (kind, name, ref) in plan.comparisons() if m.name in (name, ref)}
         need = [o for o in m.outputs if o in need]
         parts = {o: [] for o in need}
-        for start in range(0, n, SLAB):
-            stop = min(n, start + SLAB)
-            res = m.compute(*(f[start:stop] for f in flat), outputs=need,
+        for start in range(0, n, slab):
+            stop = min(n, start + slab)
+            res = m.compute(*(f if f.size == 1 else f[start:stop] for f in flat), outputs=need,
                             options=plan.options[m.name], parallel=parallel)
             for o in need:
                 parts[o].append(res[o])
             if progress is not None:
                 progress(stop, n, m.name)
-        results[m.name] = {o: np.concatenate(p).reshape(shape) for o, p in parts.items()}
+        results[m.name] = {o: (p[0] if len(p) == 1 else np.concatenate(p)).reshape(shape)
+                           for o, p in parts.items()}
     out = {}
     for m, o, var in plan.triples:
         out[var] = results[m.name][o]

@@ -18,7 +18,7 @@ from .._codes import (
     EBM_DEGENERATE, EBM_J_POSITIVE, EBM_NOT_CROSSING, EBM_OMEGA_SQ_NONPOSITIVE, EBM_TRUE_KINK,
     EBM_VALID, INVALID, KINK, OSCILLATION,
 )
-from ._exact import BLOCK, block_order, classify, critical_points, in_domain
+from ._exact import BLOCK, pick, block_order, classify, critical_points, in_domain
 from ._model import JIT, TWO_PI, log1p_ratio, root_one_minus_sq
 
 VARIANT_CONSISTENT = 1
@@ -48,20 +48,21 @@ def _ebm_block(b, D, sigma1, c, J, r, variant, want_status, regime, omega, statu
     checked against the exact classifier (costs a classification per point)."""
     last = (np.nan, np.nan, np.nan, np.nan)
     ncrit, z1, z2 = 0, np.nan, np.nan
-    for i in range(b * BLOCK, min(D.size, (b + 1) * BLOCK)):
-        if not in_domain(D[i], sigma1[i], c[i], J[i], r[i]):
+    for i in range(b * BLOCK, min(regime.size, (b + 1) * BLOCK)):
+        Di, s1i, ci, Ji, ri = pick(D, i), pick(sigma1, i), pick(c, i), pick(J, i), pick(r, i)
+        if not in_domain(Di, s1i, ci, Ji, ri):
             regime[i] = INVALID
             omega[i] = np.nan
             status[i] = EBM_DEGENERATE
             continue
-        w2 = ebm_omega_sq(D[i], sigma1[i], c[i], J[i], r[i], variant)
+        w2 = ebm_omega_sq(Di, s1i, ci, Ji, ri, variant)
         if w2 > 0.0:
             regime[i] = OSCILLATION
             omega[i] = math.sqrt(w2)
         else:
             regime[i] = KINK
             omega[i] = np.nan
-        if J[i] != 0.0:
+        if Ji != 0.0:
             status[i] = EBM_J_POSITIVE
             continue
         if not w2 > 0.0:
@@ -70,11 +71,11 @@ def _ebm_block(b, D, sigma1, c, J, r, variant, want_status, regime, omega, statu
         if not want_status:
             status[i] = EBM_VALID       # the orbit itself was not checked
             continue
-        key = (sigma1[i], c[i], J[i], r[i])
+        key = (s1i, ci, Ji, ri)
         if key != last:
-            ncrit, z1, z2 = critical_points(sigma1[i], c[i], J[i], r[i])
+            ncrit, z1, z2 = critical_points(s1i, ci, Ji, ri)
             last = key
-        code, _, _, crossing = classify(abs(D[i]), sigma1[i], c[i], J[i], r[i], ncrit, z1, z2)
+        code, _, _, crossing = classify(abs(Di), s1i, ci, Ji, ri, ncrit, z1, z2)
         if code == OSCILLATION and crossing:
             status[i] = EBM_VALID
         elif code == OSCILLATION:
@@ -88,7 +89,7 @@ def _ebm_block(b, D, sigma1, c, J, r, variant, want_status, regime, omega, statu
 @njit(parallel=True, nogil=True, cache=True, error_model="numpy")
 def ebm_batch(D, sigma1, c, J, r, variant, want_status, regime, omega, status):
     """Eq. 11 over flat arrays of one length, on all cores."""
-    nblocks = (D.size + BLOCK - 1) // BLOCK
+    nblocks = (regime.size + BLOCK - 1) // BLOCK
     stride = block_order(nblocks)
     for jb in prange(nblocks):
         _ebm_block((jb * stride) % nblocks, D, sigma1, c, J, r, variant, want_status,
@@ -98,5 +99,5 @@ def ebm_batch(D, sigma1, c, J, r, variant, want_status, regime, omega, status):
 @njit(**JIT)
 def ebm_batch_serial(D, sigma1, c, J, r, variant, want_status, regime, omega, status):
     """As ebm_batch on the calling thread only."""
-    for b in range((D.size + BLOCK - 1) // BLOCK):
+    for b in range((regime.size + BLOCK - 1) // BLOCK):
         _ebm_block(b, D, sigma1, c, J, r, variant, want_status, regime, omega, status)

@@ -393,6 +393,12 @@ BLOCK = 64
 
 
 @njit(**JIT)
+def pick(x, i):
+    """x[i], or x[0] for a length-1 array (a parameter constant over the batch)."""
+    return x[i] if x.size > 1 else x[0]
+
+
+@njit(**JIT)
 def block_order(nblocks):
     """A stride coprime to nblocks: blocks j -> (j * stride) % nblocks scatter over threads.
 
@@ -413,34 +419,35 @@ def _exact_block(b, D, sigma1, c, J, r, rtol, want_period, want_skink,
     out = np.empty(5)
     last = (np.nan, np.nan, np.nan, np.nan)
     ncrit, z1, z2 = 0, np.nan, np.nan
-    for i in range(b * BLOCK, min(D.size, (b + 1) * BLOCK)):
-        if not in_domain(D[i], sigma1[i], c[i], J[i], r[i]):
+    for i in range(b * BLOCK, min(regime.size, (b + 1) * BLOCK)):
+        Di, s1i, ci, Ji, ri = pick(D, i), pick(sigma1, i), pick(c, i), pick(J, i), pick(r, i)
+        if not in_domain(Di, s1i, ci, Ji, ri):
             regime[i] = INVALID
             omega[i] = np.nan
             s_kink[i] = np.nan
             kappa_min[i] = np.nan
             kappa_max[i] = np.nan
-            rel_err[i] = np.nan
+            rel_erri = np.nan
             continue
-        key = (sigma1[i], c[i], J[i], r[i])
+        key = (s1i, ci, Ji, ri)
         if key != last:
-            ncrit, z1, z2 = critical_points(sigma1[i], c[i], J[i], r[i])
+            ncrit, z1, z2 = critical_points(s1i, ci, Ji, ri)
             last = key
-        code = exact_point(D[i], sigma1[i], c[i], J[i], r[i], rtol, want_period,
+        code = exact_point(Di, s1i, ci, Ji, ri, rtol, want_period,
                            want_skink, ncrit, z1, z2, out)
         regime[i] = code
         omega[i] = 0.0 if code == SEPARATRIX else 2.0 * math.pi / out[0]
         s_kink[i] = out[1]
         kappa_min[i] = out[2]
         kappa_max[i] = out[3]
-        rel_err[i] = out[4]
+        rel_erri = out[4]
 
 
 @njit(parallel=True, nogil=True, cache=True, error_model="numpy")
 def exact_batch(D, sigma1, c, J, r, rtol, want_period, want_skink,
                 regime, omega, s_kink, kappa_min, kappa_max, rel_err):
     """The exact method over flat parameter arrays (all of one length), on all cores."""
-    nblocks = (D.size + BLOCK - 1) // BLOCK
+    nblocks = (regime.size + BLOCK - 1) // BLOCK
     stride = block_order(nblocks)
     for jb in prange(nblocks):
         _exact_block((jb * stride) % nblocks, D, sigma1, c, J, r, rtol, want_period, want_skink,
@@ -451,7 +458,7 @@ def exact_batch(D, sigma1, c, J, r, rtol, want_period, want_skink,
 def exact_batch_serial(D, sigma1, c, J, r, rtol, want_period, want_skink,
                        regime, omega, s_kink, kappa_min, kappa_max, rel_err):
     """As exact_batch on the calling thread only (for dask workers, which own the cores)."""
-    for b in range((D.size + BLOCK - 1) // BLOCK):
+    for b in range((regime.size + BLOCK - 1) // BLOCK):
         _exact_block(b, D, sigma1, c, J, r, rtol, want_period, want_skink,
                      regime, omega, s_kink, kappa_min, kappa_max, rel_err)
 

@@ -20,7 +20,7 @@ import numpy as np
 from numba import njit, prange
 
 from .._codes import EQUILIBRIUM, INVALID, KINK, OSCILLATION, UNRESOLVED
-from ._exact import BLOCK, SEPARATRIX_ULPS, block_order, in_domain
+from ._exact import BLOCK, pick, SEPARATRIX_ULPS, block_order, in_domain
 from ._model import EPS, JIT, force, force_scale, root_one_minus_sq
 
 MAX_HALVINGS = 50
@@ -154,15 +154,16 @@ def rk4_point(D, sigma1, c, J, r, h, s_max, out):
 @njit(**JIT)
 def _rk4_block(b, D, sigma1, c, J, r, h, s_max, regime, omega, s_kink, kappa_min, kappa_max):
     out = np.empty(4)
-    for i in range(b * BLOCK, min(D.size, (b + 1) * BLOCK)):
-        if not in_domain(D[i], sigma1[i], c[i], J[i], r[i]):
+    for i in range(b * BLOCK, min(regime.size, (b + 1) * BLOCK)):
+        Di, s1i, ci, Ji, ri = pick(D, i), pick(sigma1, i), pick(c, i), pick(J, i), pick(r, i)
+        if not in_domain(Di, s1i, ci, Ji, ri):
             regime[i] = INVALID
             omega[i] = np.nan
             s_kink[i] = np.nan
             kappa_min[i] = np.nan
             kappa_max[i] = np.nan
             continue
-        code = rk4_point(D[i], sigma1[i], c[i], J[i], r[i], h, s_max, out)
+        code = rk4_point(Di, s1i, ci, Ji, ri, h, s_max, out)
         regime[i] = code
         omega[i] = 2.0 * math.pi / out[0]
         s_kink[i] = out[1]
@@ -174,7 +175,7 @@ def _rk4_block(b, D, sigma1, c, J, r, h, s_max, regime, omega, s_kink, kappa_min
 @njit(parallel=True, nogil=True, cache=True, error_model="numpy")
 def rk4_batch(D, sigma1, c, J, r, h, s_max, regime, omega, s_kink, kappa_min, kappa_max):
     """RK4 over flat parameter arrays of one length, on all cores."""
-    nblocks = (D.size + BLOCK - 1) // BLOCK
+    nblocks = (regime.size + BLOCK - 1) // BLOCK
     stride = block_order(nblocks)
     for jb in prange(nblocks):
         _rk4_block((jb * stride) % nblocks, D, sigma1, c, J, r, h, s_max,
@@ -184,7 +185,7 @@ def rk4_batch(D, sigma1, c, J, r, h, s_max, regime, omega, s_kink, kappa_min, ka
 @njit(**JIT)
 def rk4_batch_serial(D, sigma1, c, J, r, h, s_max, regime, omega, s_kink, kappa_min, kappa_max):
     """As rk4_batch on the calling thread only."""
-    for b in range((D.size + BLOCK - 1) // BLOCK):
+    for b in range((regime.size + BLOCK - 1) // BLOCK):
         _rk4_block(b, D, sigma1, c, J, r, h, s_max, regime, omega, s_kink, kappa_min, kappa_max)
 
 
