@@ -427,7 +427,7 @@ def _exact_block(b, D, sigma1, c, J, r, rtol, want_period, want_skink,
             s_kink[i] = np.nan
             kappa_min[i] = np.nan
             kappa_max[i] = np.nan
-            rel_erri = np.nan
+            rel_err[i] = np.nan
             continue
         key = (s1i, ci, Ji, ri)
         if key != last:
@@ -440,7 +440,7 @@ def _exact_block(b, D, sigma1, c, J, r, rtol, want_period, want_skink,
         s_kink[i] = out[1]
         kappa_min[i] = out[2]
         kappa_max[i] = out[3]
-        rel_erri = out[4]
+        rel_err[i] = out[4]
 
 
 @njit(parallel=True, nogil=True, cache=True, error_model="numpy")
