@@ -47,6 +47,41 @@ def _eta_of(salt, sigma1):
     return out
 
 
+def _refine_eta(d_arr, c, J, r, salt, crit, reason, e_lo, e_hi, rtol):
+    """eta_c (kink iff eta < eta_c) to a relative bracket width rtol, bisecting in eta.
+
+    The sigma1 bisection's relative width does not carry over to eta where K eta is
+    small (d eta / eta = d sigma1 / (eta d sigma1/d eta) grows like 1/(K eta)), so the
+    bracket is narrowed in eta itself, starting from the sigma1 result. NaN where the
+    sigma1 search found no crossing.
+    """
+    out = np.full(crit.shape, np.nan)
+    for i in np.flatnonzero(reason == _boundary.FOUND):
+        D = float(d_arr[i])
+
+        def kinks(eta):
+            return _boundary.kinks(D, float(salt.sigma1(eta)), c, J, r)
+
+        # sigma1 falls with eta: e_lo kinks and e_hi does not (the sigma1 search's ends)
+        w = 8.0 * rtol * abs(crit[i]) + 1e-300
+        lo = float(salt.eta_for_sigma1(crit[i] + w))
+        hi = float(salt.eta_for_sigma1(crit[i] - w))
+        if not (math.isfinite(lo) and e_lo <= lo <= e_hi and kinks(lo)):
+            lo = e_lo
+        if not (math.isfinite(hi) and lo < hi <= e_hi and not kinks(hi)):
+            hi = e_hi
+        for _ in range(2 * _boundary.MAX_BISECTIONS):
+            mid = 0.5 * (lo + hi)
+            if hi - lo <= rtol * hi or mid == lo or mid == hi:
+                break
+            if kinks(mid):
+                lo = mid
+            else:
+                hi = mid
+        out[i] = 0.5 * (lo + hi)
+    return out
+
+
 def boundary(D, *, along="sigma1", c=0.0, J=0.0, r=1.0, salt=None, sigma1_range=(-1e4, 1e4),
              eta_range=(0.0, 10.0), rtol=1e-12, ebm_variant="consistent") -> xr.Dataset:
     """Critical sigma1 (or eta) of the kink onset for each D.
@@ -116,9 +151,10 @@ def boundary(D, *, along="sigma1", c=0.0, J=0.0, r=1.0, salt=None, sigma1_range=
         "sigma1_critical_ebm": (dims, shape(crit_ebm), {
             **s1_attrs, "long_name": "sigma1 where Eq. 11's omega^2 changes sign (EBM)",
             "nan_reason": "see reason_ebm"}),
-        "reason": (dims, shape(reason), {"long_name": "outcome of the exact search", **_REASON_ATTRS}),
+        "reason": (dims, shape(reason), {"long_name": "outcome of the exact search",
+                                         "units": "1", **_REASON_ATTRS}),
         "reason_ebm": (dims, shape(reason_ebm), {"long_name": "outcome of the EBM search",
-                                                  **_REASON_ATTRS}),
+                                                  "units": "1", **_REASON_ATTRS}),
     }
     attrs = {"kinkmap_version": __version__, "along": along, "c": c, "J": J, "r": r,
              "rtol": float(rtol), "ebm_variant": ebm_variant,
@@ -127,7 +163,8 @@ def boundary(D, *, along="sigma1", c=0.0, J=0.0, r=1.0, salt=None, sigma1_range=
         eta_attrs = {"long_name": "critical concentration of the kink onset (kink iff eta below)",
                      "units": "mol/L", "nan_reason": "see reason"}
         # sigma1 falls with eta: the reasons read the other way round in eta
-        data["eta_critical"] = (dims, shape(_eta_of(salt, crit)), eta_attrs)
+        eta_c = _refine_eta(d_arr, c, J, r, salt, crit, reason, e_lo, e_hi, float(rtol))
+        data["eta_critical"] = (dims, shape(eta_c), eta_attrs)
         data["eta_critical_ebm"] = (dims, shape(_eta_of(salt, crit_ebm)),
                                     {**eta_attrs, "long_name": "eta where Eq. 11's omega^2 "
                                      "changes sign (EBM)", "nan_reason": "see reason_ebm"})

@@ -50,9 +50,9 @@ COORD_ATTRS = {
     "length_unit": {"long_name": "scene length unit l", "units": "m"},
 }
 VARIABLE_ATTRS = {
-    "regime": {"long_name": "regime of the orbit from rest at D",
+    "regime": {"long_name": "regime of the orbit from rest at D", "units": "1",
                "flag_values": _codes.FLAG_VALUES, "flag_meanings": _codes.FLAG_MEANINGS},
-    "kink": {"long_name": "curvature reaches the kink limit r|kappa| = 1"},
+    "kink": {"long_name": "curvature reaches the kink limit r|kappa| = 1", "units": "1"},
     "omega": {"long_name": "angular frequency 2 pi / period of kappa(s)", "units": "1",
               "scene_units": "1/l", "nan_reason": "regime is not oscillation (0 at a separatrix)"},
     "period": {"long_name": "period of kappa(s)", "units": "1", "scene_units": "l",
@@ -66,11 +66,18 @@ VARIABLE_ATTRS = {
     "rel_error": {"long_name": "estimated relative error of the exact quadrature", "units": "1",
                   "nan_reason": "regime is invalid"},
     "ebm_status": {"long_name": "validity of the energy balance method's trial function",
+                   "units": "1",
                    "flag_values": np.arange(len(_codes.EBM_STATUS_NAMES), dtype=np.int8),
                    "flag_meanings": _codes.EBM_FLAG_MEANINGS},
     "omega_rel_error": {"long_name": "relative error of omega against the exact method",
                         "units": "1", "nan_reason": "either method gives no omega"},
-    "kink_mismatch": {"long_name": "kink flag differs from the exact method's"},
+    "kink_mismatch": {"long_name": "kink flag differs from the exact method's", "units": "1"},
+}
+# The energy balance method has no orbit where its omega^2 <= 0 (its "kink").
+_METHOD_NAN_REASONS = {
+    ("ebm", "kappa_max"): "regime is not oscillation (no trial orbit D cos(omega s))",
+    ("ebm", "kappa_min"): "regime is not oscillation (no trial orbit D cos(omega s))",
+    ("ebm", "s_kink"): "the energy balance method gives no kink arclength",
 }
 DEFAULT_OUTPUTS = ("regime", "kink", "omega", "s_kink", "kappa_max", "kappa_min")
 _DTYPES = {"regime": np.int8, "kink": np.bool_, "ebm_status": np.int8}
@@ -91,7 +98,10 @@ def _available_memory() -> int:
 
 def _axis(name, value):
     """A 1-D coordinate array or a scalar (float); ValueError for bad arrays."""
-    arr = np.asarray(value, dtype=float) if not isinstance(value, str) else None
+    try:
+        arr = np.asarray(value, dtype=float) if not isinstance(value, str) else None
+    except (TypeError, ValueError):
+        arr = None
     if arr is None:
         raise ValueError(f"{name} must be a number or a 1-D array of numbers, got {value!r}")
     if arr.ndim == 0:
@@ -116,6 +126,21 @@ def _axis(name, value):
             raise ValueError(f"{name} is not monotonic; give strictly increasing or "
                              "decreasing values")
     return arr
+
+
+def _salt_with(base, params):
+    """``base`` with the salt parameters ``params`` replaced, A = k_B T L_p kept consistent.
+
+    A SaltModel stores both the bending stiffness A and the persistence length L_p, so
+    replacing T, L_p or A alone would contradict the other field. Giving A frees L_p
+    (L_p = A / k_B T); otherwise giving T or L_p frees A (A = k_B T L_p).
+    """
+    p = dict(params)
+    if "bending_stiffness" in p:
+        p.setdefault("persistence_length", None)
+    elif "temperature" in p or "persistence_length" in p:
+        p["bending_stiffness"] = None
+    return dataclasses.replace(base, **p)
 
 
 def _methods(method):
@@ -191,6 +216,7 @@ class _Plan:
         if salt is not None and not isinstance(salt, SaltModel):
             raise ValueError(f"salt must be a kinkmap.SaltModel, got {type(salt).__name__}")
         self.salt = salt if salt is not None else (SaltModel() if eta is not None else None)
+        self.salt_base = self.salt
         self.methods = _methods(method)
         self.options = _split_options(self.methods, options)
         self.wanted = _outputs(self.methods, outputs)
@@ -207,10 +233,12 @@ class _Plan:
             probe = {k: (v if np.ndim(v) == 0 else v[0]) for k, v in salt_axes.items()}
             for k, v in salt_axes.items():        # every swept value must make a valid model
                 for x in np.atleast_1d(v):
-                    dataclasses.replace(self.salt, **{**probe, k: float(x)})
-            self.salt = dataclasses.replace(
-                self.salt, **{k: float(v) for k, v in values.items()
-                              if k in SALT_PARAMETERS and np.ndim(v) == 0})
+                    _salt_with(self.salt, {**probe, k: float(x)})
+            self.salt_scalars = {k: float(v) for k, v in values.items()
+                                 if k in SALT_PARAMETERS and np.ndim(v) == 0}
+            self.salt = _salt_with(self.salt, self.salt_scalars)
+        if not salt_axes:
+            self.salt_scalars = {}
         self.dims = [d for d in DIM_ORDER if d in values and np.ndim(values[d]) == 1]
         self.values = values
         self.shape = tuple(values[d].size for d in self.dims)
@@ -266,8 +294,10 @@ def _sigma1_grid(plan, values):
     eta = eta.reshape(eta_shape)
     out = np.empty(shape)
     for idx in itertools.product(*[range(np.size(values[d])) for d in salt_dims]):
-        model = dataclasses.replace(plan.salt, **{d: float(values[d][i])
-                                                  for d, i in zip(salt_dims, idx)})
+        # from the model as given, so that e.g. a fixed A stays fixed while T is swept
+        model = _salt_with(plan.salt_base, {**plan.salt_scalars,
+                                            **{d: float(values[d][i])
+                                               for d, i in zip(salt_dims, idx)}})
         sel = [slice(None)] * ndim
         for d, i in zip(salt_dims, idx):
             sel[plan.dims.index(d)] = slice(i, i + 1)
@@ -326,7 +356,7 @@ def _compute_block(plan, block_values, parallel=True, progress=None):
     return out
 
 
-def _var_attrs(var):
+def _var_attrs(var, plan):
     base = var
     for m in METHODS:
         if var.endswith("_" + m):
@@ -334,6 +364,9 @@ def _var_attrs(var):
     attrs = dict(VARIABLE_ATTRS[base])
     if base != var:
         attrs["method"] = var.rsplit("_", 1)[1]
+    method = attrs.get("method", plan.methods[0].name)
+    if (method, base) in _METHOD_NAN_REASONS:
+        attrs["nan_reason"] = _METHOD_NAN_REASONS[method, base]
     return attrs
 
 
@@ -354,6 +387,9 @@ def _global_attrs(plan, call):
             attrs[f"option_{m.name}_{k}"] = v
     if plan.salt is not None:
         attrs.update(plan.salt.attrs())
+        swept = [d for d in plan.dims if d in SALT_PARAMETERS]
+        if swept:
+            attrs["salt_swept_parameters"] = " ".join(swept)   # their salt_* attrs: see coords
     return attrs
 
 
@@ -442,7 +478,8 @@ def sweep(*, D, sigma1=None, eta=None, salt=None, c=0.0, J=0.0, r=1.0, method="e
     attrs = _global_attrs(plan, _describe_call(plan))
     if "eta" in plan.values:
         full = {d: plan.values[d] for d in plan.dims}
-        attrs["sigma_negative_points"] = int(np.sum(_sigma1_grid(plan, full) < 0.0))
+        grid = _sigma1_grid(plan, full)        # length 1 along the dims Eq. 12 ignores
+        attrs["sigma_negative_points"] = int(np.sum(grid < 0.0)) * (plan.size // grid.size)
     coords = plan.coords()
     if chunks is None:
         need = plan.size * plan.bytes_per_point()
@@ -455,7 +492,7 @@ def sweep(*, D, sigma1=None, eta=None, salt=None, c=0.0, J=0.0, r=1.0, method="e
                 f"chunks={{'D': 1000}}) for a lazy dask sweep and write it with save_map")
         blocks = {d: np.asarray(plan.values[d]) for d in plan.dims}
         data = _compute_block(plan, blocks, parallel=True, progress=progress)
-        variables = {v: (plan.dims, data[v], _var_attrs(v)) for v in plan.output_names()}
+        variables = {v: (plan.dims, data[v], _var_attrs(v, plan)) for v in plan.output_names()}
         return xr.Dataset(variables, coords=coords, attrs=attrs)
     return _lazy(plan, _normalise_chunks(plan, chunks), coords, attrs)
 
@@ -470,16 +507,20 @@ def _lazy(plan, chunks, coords, attrs):
     axes = [da.from_array(np.asarray(plan.values[d]), chunks=(cs,))
             for d, cs in zip(plan.dims, dim_chunks)]
 
-    index = "".join(chr(ord("a") + i) for i in range(len(plan.dims)))
+    ndim = len(plan.dims)
+    index = "".join(chr(ord("a") + i) for i in range(ndim))
+    args = []
+    for i, ax in enumerate(axes):
+        args += [ax, index[i]]
+    # One task per block runs the kernels once and returns every variable (a dict of
+    # arrays, like dask's own multi-output gufuncs); each variable picks its array.
+    blocks = da.blockwise(_block_kernel, index, *args, plan=plan, dtype=object,
+                          concatenate=True, meta=np.empty((0,) * ndim, object))
     variables = {}
     for v in names:
-        args = []
-        for i, ax in enumerate(axes):
-            args += [ax, index[i]]
-        arr = da.blockwise(_block_kernel, index, *args, plan=plan, var=v,
-                           dtype=dtypes[v], concatenate=True,
-                           meta=np.empty((0,) * len(plan.dims), dtypes[v]))
-        variables[v] = (plan.dims, arr, _var_attrs(v))
+        arr = da.blockwise(_pick, index, blocks, index, var=v, dtype=dtypes[v],
+                           meta=np.empty((0,) * ndim, dtypes[v]))
+        variables[v] = (plan.dims, arr, _var_attrs(v, plan))
     return xr.Dataset(variables, coords=coords, attrs=attrs)
 
 
@@ -490,6 +531,10 @@ def _base(var):
     return var
 
 
-def _block_kernel(*pieces, plan, var):
+def _block_kernel(*pieces, plan):
     blocks = {d: np.asarray(p).ravel() for d, p in zip(plan.dims, pieces)}
-    return _compute_block(plan, blocks, parallel=False)[var]
+    return _compute_block(plan, blocks, parallel=False)
+
+
+def _pick(block, var):
+    return block[var]

@@ -286,8 +286,10 @@ def _midpoint_sum(kind, width, n, offset_num, offset_den, a, sa, k1, k2, sigma1,
 def period(a, k1, k2, crossing, sigma1, c, J, r, rtol):
     """Period of kappa(s) and an estimate of its relative error.
 
-    Midpoint rule in theta, tripled (nodes reused) until two levels agree to
-    rtol**(1/3): with geometric convergence the finer level's error is then ~rtol.
+    Midpoint rule in theta, tripled (nodes reused) until two levels N, 3N agree to
+    rtol**(1/2). Spectral convergence makes the 3N level's error about the cube of
+    the difference for smooth integrands; near-singular ones (close to a separatrix)
+    were seen to reach only its square, which is the estimate returned.
     """
     sa = root_one_minus_sq(r * a)
     if crossing:
@@ -297,7 +299,7 @@ def period(a, k1, k2, crossing, sigma1, c, J, r, rtol):
     n = MIDPOINT_START
     total = _midpoint_sum(kind, width, n, 1.0, 2.0, a, sa, k1, k2, sigma1, c, J, r)
     prev = factor * width * total / n
-    accept = rtol ** (1.0 / 3.0)
+    accept = math.sqrt(rtol)
     err = np.inf
     for _ in range(MIDPOINT_LEVELS - 1):
         total += _midpoint_sum(kind, width, n, 1.0, 6.0, a, sa, k1, k2, sigma1, c, J, r)
@@ -307,8 +309,7 @@ def period(a, k1, k2, crossing, sigma1, c, J, r, rtol):
         diff = abs(cur - prev) / abs(cur)
         prev = cur
         if diff <= accept:
-            err = diff ** 3 if diff > 0.0 else 0.0
-            return cur, max(err, EPS)
+            return cur, max(diff * diff, EPS)
         err = diff
     return prev, err
 
@@ -331,11 +332,13 @@ def _kink_integrand(t, a, sa, phi_a, sigma1, c, J, r):
 def kink_arclength(a, sigma1, c, J, r, rtol):
     """Arclength from rest at a to r kappa = 1, and an estimate of its relative error.
 
-    Gauss-Legendre rules of 8, 16, ... nodes in t until two agree to sqrt(rtol).
+    Gauss-Legendre rules of 8, 16, ... nodes in t until two agree to rtol**(3/4); the
+    finer rule's error was seen to fall at least as the 4/3 power of the difference,
+    which is the estimate returned.
     """
     sa = root_one_minus_sq(r * a)
     phi_a = math.atan2(sa, r * a)
-    accept = math.sqrt(rtol)
+    accept = rtol ** 0.75
     prev = np.nan
     err = np.inf
     for lev in range(GL_LEVELS.size):
@@ -345,7 +348,7 @@ def kink_arclength(a, sigma1, c, J, r, rtol):
         if lev > 0:
             diff = abs(total - prev) / abs(total)
             if diff <= accept:
-                return total, max(diff * diff, EPS)
+                return total, max(diff ** (4.0 / 3.0), EPS)
             err = diff
         prev = total
     return prev, err
