@@ -111,7 +111,9 @@ def boundary(D, *, along="sigma1", c=0.0, J=0.0, r=1.0, salt=None, sigma1_range=
     xarray.Dataset
         Over dimension D: ``sigma1_critical`` (kink iff sigma1 > it), ``sigma1_critical_ebm``,
         ``reason`` and ``reason_ebm`` (int8 flags naming why a value is NaN); with
-        ``along="eta"`` also ``eta_critical`` (kink iff eta < it) and ``eta_critical_ebm``.
+        ``along="eta"`` also ``eta_critical`` (kink iff eta < it; bisected in eta itself to
+        ``rtol``, since a relative width in sigma1 is a far wider one in eta where K eta is
+        small) and ``eta_critical_ebm``.
     """
     if along not in ("sigma1", "eta"):
         raise ValueError(f"along must be 'sigma1' or 'eta', got along={along!r}")

@@ -12,6 +12,7 @@ import dataclasses
 import itertools
 import math
 import os
+import warnings
 from datetime import datetime, timezone
 
 import numpy as np
@@ -80,7 +81,8 @@ _METHOD_NAN_REASONS = {
     ("ebm", "s_kink"): "the energy balance method gives no kink arclength",
 }
 DEFAULT_OUTPUTS = ("regime", "kink", "omega", "s_kink", "kappa_max", "kappa_min")
-_DTYPES = {"regime": np.int8, "kink": np.bool_, "ebm_status": np.int8}
+_DTYPES = {"regime": np.int8, "kink": np.bool_, "ebm_status": np.int8,
+           "kink_mismatch": np.bool_}
 SLAB = 1 << 18            # points per eager kernel call (progress granularity)
 MEMORY_FRACTION = 0.5     # eager results may use at most this share of available memory
 
@@ -331,6 +333,10 @@ def _compute_block(plan, block_values, parallel=True, progress=None):
         outs = [o for mm, o, _ in plan.triples if mm is m]
         need = set(outs)
         need |= {kind for _, (kind, name, ref) in plan.comparisons() if m.name in (name, ref)}
+        if "rel_error" in need:
+            # the error estimate of the period or s_kink quadrature: without them it
+            # would read 0 and depend on which other outputs were asked for
+            need |= {"omega", "s_kink"}
         need = [o for o in m.outputs if o in need]
         parts = {o: [] for o in need}
         for start in range(0, n, slab):
@@ -457,14 +463,19 @@ def sweep(*, D, sigma1=None, eta=None, salt=None, c=0.0, J=0.0, r=1.0, method="e
     **options
         Method options (exact ``rtol``; rk4 ``h``, ``s_max``; ebm ``variant``) and swept
         salt-model parameters (``sigma0``, ``gamma_max``, ``temperature``, ``K``,
-        ``bending_stiffness``, ``persistence_length``, ``length_unit``).
+        ``bending_stiffness``, ``persistence_length``, ``length_unit``). A = k_B T L_p is
+        kept consistent: a given A fixes A (L_p follows), otherwise a given T or L_p
+        recomputes A from L_p.
 
     Returns
     -------
     xarray.Dataset
         Dimensions in the order ``r, J, c, <salt parameters>, sigma1 | eta, D`` (those
         swept); ``regime`` int8 with CF flags, ``kink`` bool, float64 outputs with units,
-        and attributes recording methods, options, salt model, version and history.
+        and attributes recording methods, options, salt model, version and history. With
+        ``eta``, ``sigma_negative_points`` counts the grid points where Eq. 12 gives
+        sigma < 0, and ``salt_swept_parameters`` names swept salt parameters (their
+        ``salt_*`` attributes are those of the model passed in; see the coordinates).
 
     Examples
     --------
@@ -514,8 +525,11 @@ def _lazy(plan, chunks, coords, attrs):
         args += [ax, index[i]]
     # One task per block runs the kernels once and returns every variable (a dict of
     # arrays, like dask's own multi-output gufuncs); each variable picks its array.
-    blocks = da.blockwise(_block_kernel, index, *args, plan=plan, dtype=object,
-                          concatenate=True, meta=np.empty((0,) * ndim, object))
+    with warnings.catch_warnings():
+        # the outer product of the coordinate axes is the point: no PerformanceWarning
+        warnings.simplefilter("ignore", da.PerformanceWarning)
+        blocks = da.blockwise(_block_kernel, index, *args, plan=plan, dtype=object,
+                              concatenate=True, meta=np.empty((0,) * ndim, object))
     variables = {}
     for v in names:
         arr = da.blockwise(_pick, index, blocks, index, var=v, dtype=dtypes[v],
