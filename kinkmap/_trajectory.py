@@ -1,9 +1,13 @@
 """Exact trajectories kappa(s): the energy quadrature s(kappa) inverted.
 
 On a half-orbit between turning points k1 < k2 the substitution
-k = k1 + (k2 - k1) sin^2(theta/2) makes ds/dtheta smooth; its Chebyshev interpolant
-(degree 128) is integrated to s(theta) and inverted by bisection, which is spectrally
-accurate and monotone by construction. The kink path uses t of ``_exact`` likewise.
+k = k1 + (k2 - k1) sin^2(theta/2) makes ds/dtheta smooth; a piecewise Chebyshev
+interpolant of it (degree 32 per panel, panels halved until the coefficient tail is
+negligible against the whole integral) is integrated to s(theta) and inverted by
+bisection, which is spectrally accurate and monotone by construction. Panels matter
+near a separatrix or the cusp of F at r|k| = 1, where ds/dtheta has a narrow peak
+that no single polynomial of moderate degree resolves. The kink path uses t of
+``_exact`` likewise.
 """
 
 from __future__ import annotations
@@ -16,20 +20,56 @@ from numpy.polynomial import Chebyshev
 from ._codes import EQUILIBRIUM, KINK, OSCILLATION
 from ._kernels import _exact, _rk4
 
-DEGREE = 128
+DEGREE = 32            # per panel
+TAIL_TOL = 1e-14       # panel's coefficient tail x width, relative to the whole integral
+MAX_PANELS = 4096
 BISECTIONS = 64
 
 
-def _invert(cum, lo, hi, target):
-    """theta in [lo, hi] with cum(theta) = target for increasing cum (vectorised bisection)."""
-    a = np.full(target.shape, lo)
-    b = np.full(target.shape, hi)
-    for _ in range(BISECTIONS):
-        mid = 0.5 * (a + b)
-        below = cum(mid) < target
-        a = np.where(below, mid, a)
-        b = np.where(below, b, mid)
-    return 0.5 * (a + b)
+class _Cumulative:
+    """s(x) = integral from lo to x of g, for a smooth g > 0 given as a vectorised function.
+
+    [lo, hi] is split into panels, each halved until its Chebyshev coefficient tail times
+    its width is below TAIL_TOL times ``scale`` (an estimate of the whole integral).
+    """
+
+    def __init__(self, g, lo, hi, scale):
+        todo = [(lo, hi)]
+        done = []
+        while todo:
+            a, b = todo.pop()
+            poly = Chebyshev.interpolate(g, DEGREE, domain=[a, b])
+            tail = np.max(np.abs(poly.coef[-3:]))
+            if (tail * (b - a) <= TAIL_TOL * scale or b - a <= 1e-14 * (hi - lo)
+                    or len(done) + len(todo) >= MAX_PANELS):
+                done.append((a, b, poly.integ(lbnd=a)))
+            else:
+                mid = 0.5 * (a + b)
+                todo += [(mid, b), (a, mid)]
+        done.sort(key=lambda t: t[0])
+        self.lo = np.array([t[0] for t in done])
+        self.hi = np.array([t[1] for t in done])
+        self.integrals = [t[2] for t in done]
+        self.offset = np.concatenate([[0.0], np.cumsum([P(b) for _, b, P in done])])
+        self.total = float(self.offset[-1])
+
+    def invert(self, target):
+        """x with s(x) = target (0 <= target <= total), by bisection within each panel."""
+        target = np.asarray(target, dtype=float)
+        j = np.clip(np.searchsorted(self.offset, target, side="right") - 1, 0, len(self.lo) - 1)
+        x = np.empty(target.shape)
+        for i in np.unique(j):
+            sel = j == i
+            P, rest = self.integrals[i], target[sel] - self.offset[i]
+            a = np.full(rest.shape, self.lo[i])
+            b = np.full(rest.shape, self.hi[i])
+            for _ in range(BISECTIONS):
+                mid = 0.5 * (a + b)
+                below = P(mid) < rest
+                a = np.where(below, mid, a)
+                b = np.where(below, b, mid)
+            x[sel] = 0.5 * (a + b)
+        return x
 
 
 def _gap(k, a, p):
@@ -53,15 +93,14 @@ def exact_trajectory(p, ref, s):
             _exact.well_integrand_array(np.ascontiguousarray(theta), a, k1, k2,
                                         p.sigma1, p.c, p.J, p.r, out)
             return out
-        g = Chebyshev.interpolate(ds_dtheta, DEGREE, domain=[0.0, math.pi])
-        cum = g.integ(lbnd=0.0)
-        half = float(cum(math.pi))
+        cum = _Cumulative(ds_dtheta, 0.0, math.pi, 0.5 * ref.period)
+        half = cum.total
         s_mod = np.mod(s, 2.0 * half)
         outbound = s_mod <= half
         dist = np.where(outbound, s_mod, 2.0 * half - s_mod)   # arclength from the start a
         start_high = a == k2
         target = half - dist if start_high else dist
-        theta = _invert(cum, 0.0, math.pi, target)
+        theta = cum.invert(target)
         k = k1 + (k2 - k1) * np.sin(0.5 * theta) ** 2
         speed = np.sqrt(2.0 * _gap(k, a, p))
         direction = np.where(outbound, -1.0, 1.0) * (1.0 if start_high else -1.0)
@@ -71,11 +110,10 @@ def exact_trajectory(p, ref, s):
             out = np.empty(t.size)
             _exact.kink_integrand_array(np.ascontiguousarray(t), a, p.sigma1, p.c, p.J, p.r, out)
             return out
-        g = Chebyshev.interpolate(ds_dt, DEGREE, domain=[0.0, 1.0])
-        cum = g.integ(lbnd=0.0)
-        s_kink = float(cum(1.0))
+        cum = _Cumulative(ds_dt, 0.0, 1.0, ref.s_kink)
+        s_kink = cum.total
         inside = s <= s_kink
-        t = _invert(cum, 0.0, 1.0, s[inside])
+        t = cum.invert(s[inside])
         sa = math.sqrt((1.0 - r_a(p)) * (1.0 + r_a(p)))
         phi_a = math.atan2(sa, p.r * a)
         k = np.cos(phi_a * (1.0 - t * t)) / p.r

@@ -450,7 +450,8 @@ def sweep(*, D, sigma1=None, eta=None, salt=None, c=0.0, J=0.0, r=1.0, method="e
     method : str or list of str
         ``"exact"``, ``"rk4"``, ``"ebm"`` or a list; with a list each variable is
         suffixed by the method's name, and ``omega_rel_error_<m>`` and
-        ``kink_mismatch_<m>`` compare each method with ``exact``.
+        ``kink_mismatch_<m>`` compare each method with ``exact`` (with the
+        first listed method when exact is not in the list).
     outputs : list of str, optional
         Variables wanted (default: regime, kink, omega, s_kink, kappa_max, kappa_min, and
         ebm_status for ebm). Only what they need is computed: without omega/period

@@ -257,11 +257,16 @@ def _well_integrand(theta, a, sa, k1, k2, sigma1, c, J, r):
     half = 0.5 * theta
     sin2 = math.sin(half) ** 2
     cos2 = math.cos(half) ** 2
-    k = k1 + delta * sin2 if sin2 < 0.5 else k2 - delta * cos2
+    if sin2 < 0.5:
+        k = k1 + delta * sin2
+        a_plus_k = (a + k1) + delta * sin2   # exact near k1 = -a (crossing orbit), not a + k
+    else:
+        k = k2 - delta * cos2
+        a_plus_k = (a + k2) - delta * cos2
     far = delta * sin2 if a == k2 else delta * cos2      # distance to the far turning point
     sk = root_one_minus_sq(r * k)
     b = energy_bracket(k, sk, a, sa, sigma1, c, J, r)
-    den = 2.0 * (a + k) * abs(b)
+    den = 2.0 * a_plus_k * abs(b)
     if den <= 0.0:
         den = 1e-300
     return math.sqrt(far / den)
