@@ -20,37 +20,56 @@ from numpy.polynomial import Chebyshev
 from ._codes import EQUILIBRIUM, KINK, OSCILLATION
 from ._kernels import _exact, _rk4
 
-DEGREE = 32            # per panel
+DEGREE = 128           # per panel
 TAIL_TOL = 1e-14       # panel's coefficient tail x width, relative to the whole integral
-MAX_PANELS = 4096
+MAX_DEPTH = 20         # panels no narrower than 2**-20 of the interval
+MAX_STALL = 3          # consecutive halvings that did not halve the tail: rounding noise
+MAX_FITS = 2048        # Chebyshev fits per trajectory at most (a bound on the work)
 BISECTIONS = 64
 
 
 class _Cumulative:
     """s(x) = integral from lo to x of g, for a smooth g > 0 given as a vectorised function.
 
-    [lo, hi] is split into panels, each halved until its Chebyshev coefficient tail times
-    its width is below TAIL_TOL times ``scale`` (an estimate of the whole integral).
+    [lo, hi] is split into panels: a panel is halved while its Chebyshev coefficient tail
+    times its width exceeds TAIL_TOL times ``scale`` (an estimate of the whole integral).
+    The integrands lose digits next to a turning point (the bracket B(k) cancels there),
+    so a chain of MAX_STALL halvings that never halved the tail is taken for rounding
+    noise; and a panel whose halves end up with a larger total tail than its own is kept
+    whole.
     """
 
     def __init__(self, g, lo, hi, scale):
-        todo = [(lo, hi)]
-        done = []
-        while todo:
-            a, b = todo.pop()
+        goal = TAIL_TOL * scale
+        fits = [0]
+
+        def panel(a, b):
+            fits[0] += 1
             poly = Chebyshev.interpolate(g, DEGREE, domain=[a, b])
-            tail = np.max(np.abs(poly.coef[-3:]))
-            if (tail * (b - a) <= TAIL_TOL * scale or b - a <= 1e-14 * (hi - lo)
-                    or len(done) + len(todo) >= MAX_PANELS):
-                done.append((a, b, poly.integ(lbnd=a)))
-            else:
-                mid = 0.5 * (a + b)
-                todo += [(mid, b), (a, mid)]
-        done.sort(key=lambda t: t[0])
+            return poly, float(np.max(np.abs(poly.coef[-3:]))) * (b - a)
+
+        def build(a, b, poly, err, depth, stall):
+            if err <= goal or depth >= MAX_DEPTH or fits[0] >= MAX_FITS:
+                return [(a, b, poly)], err
+            mid = 0.5 * (a + b)
+            left, e_left = panel(a, mid)
+            right, e_right = panel(mid, b)
+            stall = 0 if e_left + e_right <= 0.5 * err else stall + 1
+            if stall >= MAX_STALL:
+                return [(a, b, poly)], err
+            pl, el = build(a, mid, left, e_left, depth + 1, stall)
+            pr, er = build(mid, b, right, e_right, depth + 1, stall)
+            if el + er >= err:
+                return [(a, b, poly)], err
+            return pl + pr, el + er
+
+        poly, err = panel(lo, hi)
+        done, _ = build(lo, hi, poly, err, 0, 0)
         self.lo = np.array([t[0] for t in done])
         self.hi = np.array([t[1] for t in done])
-        self.integrals = [t[2] for t in done]
-        self.offset = np.concatenate([[0.0], np.cumsum([P(b) for _, b, P in done])])
+        self.integrals = [poly.integ(lbnd=a) for a, _, poly in done]
+        self.offset = np.concatenate([[0.0], np.cumsum([P(b) for (_, b, _), P in
+                                                        zip(done, self.integrals)])])
         self.total = float(self.offset[-1])
 
     def invert(self, target):

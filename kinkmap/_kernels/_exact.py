@@ -291,10 +291,13 @@ def _midpoint_sum(kind, width, n, offset_num, offset_den, a, sa, k1, k2, sigma1,
 def period(a, k1, k2, crossing, sigma1, c, J, r, rtol):
     """Period of kappa(s) and an estimate of its relative error.
 
-    Midpoint rule in theta, tripled (nodes reused) until two levels N, 3N agree to
-    rtol**(1/2). Spectral convergence makes the 3N level's error about the cube of
-    the difference for smooth integrands; near-singular ones (close to a separatrix)
-    were seen to reach only its square, which is the estimate returned.
+    Midpoint rule in theta, tripled (nodes reused). The error of the finer level is
+    estimated as diff * q: diff the relative change between the last two levels and
+    q = diff / (previous diff), capped at 1, the observed contraction (convergence that
+    is geometric or faster goes on at least at that rate). A single agreement is not
+    trusted: next to the cusp of F at r|k| = 1 (r|D| near 1, or a turning point near
+    it for sigma1 < 0) two under-resolved levels agree to 1e-7 while both are off by
+    1e-10..1e-7; the old rule (agree to sqrt(rtol), error = diff^2) then claimed 1e-14.
     """
     sa = root_one_minus_sq(r * a)
     if crossing:
@@ -304,8 +307,8 @@ def period(a, k1, k2, crossing, sigma1, c, J, r, rtol):
     n = MIDPOINT_START
     total = _midpoint_sum(kind, width, n, 1.0, 2.0, a, sa, k1, k2, sigma1, c, J, r)
     prev = factor * width * total / n
-    accept = math.sqrt(rtol)
     err = np.inf
+    prev_diff = 0.0
     for _ in range(MIDPOINT_LEVELS - 1):
         total += _midpoint_sum(kind, width, n, 1.0, 6.0, a, sa, k1, k2, sigma1, c, J, r)
         total += _midpoint_sum(kind, width, n, 5.0, 6.0, a, sa, k1, k2, sigma1, c, J, r)
@@ -313,8 +316,10 @@ def period(a, k1, k2, crossing, sigma1, c, J, r, rtol):
         cur = factor * width * total / n
         diff = abs(cur - prev) / abs(cur)
         prev = cur
-        if diff <= accept:
-            return cur, max(diff * diff, EPS)
+        est = diff * min(1.0, diff / prev_diff) if prev_diff > 0.0 else diff
+        if est <= rtol:
+            return cur, max(est, EPS)
+        prev_diff = diff
         err = diff
     return prev, err
 

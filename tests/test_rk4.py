@@ -1,0 +1,171 @@
+"""RK4: convergence order fitted from several step sizes, energy drift, regimes.
+
+References are the Duffing closed forms, mpmath quadrature and scipy's DOP853, never
+RK4 or the exact method itself.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+import kinkmap
+from _helpers import (
+    assert_close, dop853_reference, dop853_trajectory, duffing, duffing_kappa, mp_reference, rel_err,
+)
+
+HS = np.array([0.1, 0.05, 0.025, 0.0125])
+
+
+def fitted_order(hs, errs):
+    """Slope of log(err) against log(h) by least squares."""
+    errs = np.asarray(errs, dtype=float)
+    assert np.all(errs > 0) and np.all(np.isfinite(errs)), errs
+    return float(np.polyfit(np.log(hs), np.log(errs), 1)[0])
+
+
+ORDER_CASES = [  # (D, sigma1, c, J, r)
+    (0.8, 0.0, 0.01, 0.0, 1.0),       # Duffing cn
+    (0.8, 1e-5, 0.01, 0.0, 1.0),      # seed Figure 1
+    (0.15, 0.0, 0.01, 0.0, 1.0),      # Duffing dn (one well)
+    (0.5, 0.01, 0.1, 0.01, 1.0),      # J > 0
+    (0.4, -0.02, 0.1, 0.0, 2.0),      # sigma1 < 0, r = 2
+]
+
+
+@pytest.mark.parametrize("p", ORDER_CASES)
+def test_rk4_period_converges_at_fourth_order(p):
+    D, sigma1, c, J, r = p
+    ref = float(mp_reference(*p)["period"])
+    periods = [kinkmap.orbit(D, sigma1, c=c, J=J, r=r, method="rk4", h=h).period for h in HS]
+    errs = [rel_err(T, ref) for T in periods]
+    order = fitted_order(HS, errs)
+    assert 3.7 <= order <= 4.3, (order, errs)
+    # and the step size the seed's Figure 1 comparison uses is accurate at the h^4 level
+    assert errs[1] < 1e-6
+
+
+@pytest.mark.parametrize("D,c", [(0.8, 0.01), (0.5, -0.2), (0.16, 0.01), (-0.1, 0.01)])
+def test_rk4_turning_points_and_trajectory_end_values_converge_at_fourth_order(D, c):
+    d = duffing(D, c)
+    s_end = 40.0                                   # a multiple of every h
+    k_ref, p_ref = duffing_kappa(s_end, D, c)
+    ek, ep, eturn = [], [], []
+    for h in HS:
+        s = np.arange(int(round(s_end / h)) + 1) * h
+        ds = kinkmap.trajectory(D, 0.0, c=c, method="rk4", h=h, s=s)
+        ek.append(abs(ds["kappa"].values[-1] - k_ref))
+        ep.append(abs(ds["dkappa"].values[-1] - p_ref))
+        res = kinkmap.orbit(D, 0.0, c=c, method="rk4", h=h)
+        far = res.kappa_min if abs(res.kappa_max - D) < abs(res.kappa_min - D) else res.kappa_max
+        far_ref = d["kappa_min"] if far == res.kappa_min else d["kappa_max"]
+        eturn.append(abs(far - far_ref))
+        # the start is a turning point, kept exactly
+        assert D in (res.kappa_min, res.kappa_max)
+    for name, e in (("kappa(s_end)", ek), ("kappa'(s_end)", ep)):
+        order = fitted_order(HS, e)
+        assert 3.7 <= order <= 4.3, (name, order, e)
+    # the far turning point comes from the Hermite interpolant at the located kappa' = 0; its
+    # error is O(h^4) with a factor that depends on where in the step the turn falls, too
+    # irregular for a fitted slope: ask for better than third order over the 8x range of h
+    assert eturn[-1] <= max(eturn[0] / 8**3, 1e-14), eturn
+
+
+def test_rk4_trajectory_end_values_general_point_vs_dop853():
+    """sigma1 != 0, J > 0, r != 1: RK4 end values against DOP853 at rtol 1e-13."""
+    D, sigma1, c, J, r = -0.35, 0.02, 0.08, 0.02, 0.8
+    s_end = 30.0
+    k_ref, p_ref = dop853_trajectory(D, sigma1, c, J, r, [s_end])[:, 0]
+    ek, ep = [], []
+    for h in HS:
+        s = np.arange(int(round(s_end / h)) + 1) * h
+        ds = kinkmap.trajectory(D, sigma1, c=c, J=J, r=r, method="rk4", h=h, s=s)
+        ek.append(abs(ds["kappa"].values[-1] - k_ref))
+        ep.append(abs(ds["dkappa"].values[-1] - p_ref))
+    assert ek[-1] > 1e-11 and ep[-1] > 1e-11          # still well above DOP853's own error
+    for e in (ek, ep):
+        order = fitted_order(HS, e)
+        assert 3.7 <= order <= 4.3, (order, e)
+
+
+@pytest.mark.parametrize("p", [(0.8, 1e-5, 0.01, 0.0, 1.0), (0.4, -0.02, 0.1, 0.0, 2.0),
+                               (0.3, 0.0, 0.01, 0.0, 1.0)])
+def test_rk4_energy_error_shrinks_as_h4(p):
+    """kappa'^2/2 + F(kappa) - F(D) at samples on the step grid (multiples of h).
+
+    Within a period the energy error oscillates at O(h^4) (fitted over half a period, where
+    the drift below has not built up); over many periods RK4's secular energy drift on a
+    periodic orbit, O(h^5) per unit length, takes over, so the fitted order over ten
+    periods lies between 4 and 5 (measured 4.6..4.9).
+    """
+    D, sigma1, c, J, r = p
+    T = float(mp_reference(*p)["period"])
+    F0 = kinkmap.potential(D, sigma1, c=c, J=J, r=r)
+    for span, lo, hi in ((T / 2, 3.7, 4.3), (10 * T, 3.7, 5.3)):
+        errs = []
+        for h in HS:
+            s = np.arange(int(span / h) + 1) * h
+            ds = kinkmap.trajectory(D, sigma1, c=c, J=J, r=r, method="rk4", h=h, s=s)
+            k, dk = ds["kappa"].values, ds["dkappa"].values
+            E = dk**2 / 2 + kinkmap.potential(k, sigma1, c=c, J=J, r=r) - F0
+            errs.append(np.max(np.abs(E)))
+        order = fitted_order(HS, errs)
+        assert lo <= order <= hi, (span, order, errs)
+
+
+def test_rk4_trajectory_matches_closed_form_at_small_h():
+    D, c = 0.8, 0.01
+    T = duffing(D, c)["period"]
+    s = np.linspace(0.0, 2 * T, 301)
+    k, p = duffing_kappa(s, D, c)
+    errs = []
+    for h in (0.02, 0.01):
+        ds = kinkmap.trajectory(D, 0.0, c=c, method="rk4", h=h, s=s)   # Hermite between steps
+        errs.append(np.max(np.abs(ds["kappa"].values - k)))
+        assert_close(ds["dkappa"].values, p, atol=1e-7, what=f"kappa' at h={h}")
+    assert errs[1] < 1e-8
+    # the dense output keeps the order: halving h cuts the error ~16x (between 10x and 24x)
+    assert 10 < errs[0] / errs[1] < 24, errs
+
+
+@pytest.mark.parametrize("p", [(0.5, 0.05, 0.01, 0.0, 1.0), (0.9, 0.05, 0.01, 0.0, 1.0),
+                               (0.3, 0.01, 0.1, 0.01, 2.0)])
+def test_rk4_kink_arclength_converges(p):
+    """Near r|kappa| = 1 the force diverges like 1/sqrt(1 - r|kappa|): fixed-step RK4 loses
+    its order there (observed ~1-1.5), so only convergence and a modest accuracy are asked."""
+    D, sigma1, c, J, r = p
+    ref = float(mp_reference(*p)["s_kink"])
+    errs = []
+    for h in (0.2, 0.05, 0.0125):
+        res = kinkmap.orbit(D, sigma1, c=c, J=J, r=r, method="rk4", h=h)
+        assert res.regime == "kink" and res.kappa_max == 1.0 / r
+        assert math.isnan(res.period)
+        errs.append(rel_err(res.s_kink, ref))
+    assert errs[-1] < 1e-5 and errs[-1] < errs[0], errs
+    s = np.linspace(0.0, 1.2 * ref, 121)
+    ds = kinkmap.trajectory(D, sigma1, c=c, J=J, r=r, method="rk4", h=0.0125, s=s)
+    assert ds.attrs["regime"] == "kink"
+    assert_close(ds.attrs["s_kink"], ref, rtol=1e-5, what="trajectory s_kink")
+    k = ds["kappa"].values
+    assert np.all(np.isnan(k[s > ref * (1 + 1e-5)])) and np.all(np.isfinite(k[s < ref * 0.999]))
+    assert np.all(np.abs(k[np.isfinite(k)]) < 1.0 / r)
+
+
+def test_rk4_regime_unresolved_within_budget():
+    res = kinkmap.orbit(0.8, 1e-5, c=0.01, method="rk4", s_max=5.0)     # half period ~ 6.7
+    assert res.regime == "unresolved"
+    assert math.isnan(res.period) and math.isnan(res.kappa_min) and math.isnan(res.kappa_max)
+    ok = kinkmap.orbit(0.8, 1e-5, c=0.01, method="rk4", s_max=7.0)
+    assert ok.regime == "oscillation"
+
+
+def test_rk4_agrees_with_dop853_on_regime_and_values_at_default_h():
+    for p in [(0.5, 0.05, 0.01, 0.0, 1.0), (0.7, -0.05, 0.3, 0.0, 1.0), (0.3, 0.04, 0.0, 0.0, 1.0),
+              (0.2, -0.01, -0.05, 0.003, 1.5)]:
+        ref = dop853_reference(*p)
+        res = kinkmap.orbit(p[0], p[1], c=p[2], J=p[3], r=p[4], method="rk4")
+        assert res.regime == ref["regime"], p
+        if ref["regime"] == "oscillation":
+            assert_close(res.period, ref["period"], rtol=1e-5, what="rk4 period at h=0.05")
+        else:
+            assert_close(res.s_kink, ref["s_kink"], rtol=1e-4, what="rk4 s_kink at h=0.05")
