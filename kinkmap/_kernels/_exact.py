@@ -19,7 +19,9 @@ inverse-square-root endpoint singularities are removed by substitutions:
   refined by tripling, which reuses every node);
 * kink path: k = cos(phi)/r with phi = phi_D (1 - t^2), which removes both the
   turning point at D and the square-root cusp of F at r k = 1, leaving a smooth even
-  integrand in t for Gauss-Legendre rules doubled until they agree.
+  integrand in t for Gauss-Legendre rules doubled until they agree. (Parametrising by
+  s_k = sin(phi) instead saves the trigonometry but converges more slowly for small D,
+  where s_D is near the branch point s_k = 1 of k(s_k): measured 1.5x slower overall.)
 
 Kernels work with |D| (F is even in k) and mirror the curvature range at the end.
 """
@@ -39,6 +41,7 @@ from ._quadrature import GL_LEVELS, GL_NODES, GL_OFFSETS, GL_WEIGHTS
 MAX_ROOT_ITER = 200
 MIDPOINT_START = 10          # nodes of the first midpoint rule; tripled up to the cap
 MIDPOINT_LEVELS = 8          # 10 * 3**7 = 21870 nodes at most
+NOISE_FLOOR = 1e-8           # level differences this small that grow again are rounding noise
 SEPARATRIX_ULPS = 32.0       # |F(D) - F(E)| below this many rounding units: separatrix
 
 # Root-finding targets (selected by an int so that kernels stay cacheable).
@@ -244,19 +247,18 @@ def classify(a, sigma1, c, J, r, ncrit, z1, z2):
 
 
 @njit(**JIT)
-def _crossing_integrand(theta, a, sa, sigma1, c, r):
-    k = a * math.cos(theta)
+def _crossing_integrand(cos_theta, a, sa, sigma1, c, r):
+    """ds/dtheta on the crossing orbit, k = a cos(theta), theta in [0, pi/2] (J = 0)."""
+    k = a * cos_theta
     sk = root_one_minus_sq(r * k)
     b = energy_bracket(k, sk, a, sa, sigma1, c, 0.0, r)
     return 1.0 / math.sqrt(2.0 * abs(b))
 
 
 @njit(**JIT)
-def _well_integrand(theta, a, sa, k1, k2, sigma1, c, J, r):
+def _well_integrand(sin2, cos2, a, sa, k1, k2, sigma1, c, J, r):
+    """ds/dtheta on k = k1 + (k2 - k1) sin^2(theta/2); sin2, cos2 = sin^2, cos^2(theta/2)."""
     delta = k2 - k1
-    half = 0.5 * theta
-    sin2 = math.sin(half) ** 2
-    cos2 = math.cos(half) ** 2
     if sin2 < 0.5:
         k = k1 + delta * sin2
         a_plus_k = (a + k1) + delta * sin2   # exact near k1 = -a (crossing orbit), not a + k
@@ -272,18 +274,54 @@ def _well_integrand(theta, a, sa, k1, k2, sigma1, c, J, r):
     return math.sqrt(far / den)
 
 
-@njit(**JIT)
-def _midpoint_sum(kind, width, n, offset_num, offset_den, a, sa, k1, k2, sigma1, c, J, r):
-    """Sum of the integrand at theta = width (j + offset_num/offset_den) / n, j < n."""
-    total = 0.0
-    step = width / n
-    shift = offset_num / offset_den
-    for j in range(n):
-        th = step * (j + shift)
-        if kind == 0:
-            total += _crossing_integrand(th, a, sa, sigma1, c, r)
+def _midpoint_fractions(levels):
+    """Node positions x in (0, 1) of the nested midpoint rules, level by level:
+    level 0 has MIDPOINT_START nodes (j + 1/2)/N; level L > 0 adds (j + 1/6)/n, (j + 5/6)/n
+    with n = MIDPOINT_START * 3**(L-1), which with the earlier levels is the 3n-node rule."""
+    parts, offsets = [], [0]
+    for level in range(levels):
+        if level == 0:
+            x = (np.arange(MIDPOINT_START) + 0.5) / MIDPOINT_START
         else:
-            total += _well_integrand(th, a, sa, k1, k2, sigma1, c, J, r)
+            n = MIDPOINT_START * 3 ** (level - 1)
+            j = np.arange(n)
+            x = np.concatenate(((j + 1.0 / 6.0) / n, (j + 5.0 / 6.0) / n))
+        parts.append(x)
+        offsets.append(offsets[-1] + x.size)
+    return np.concatenate(parts), np.array(offsets, dtype=np.int64)
+
+
+# Trigonometry of the first levels' nodes, tabulated once (levels beyond compute it).
+TABLE_LEVELS = 5
+_X, NODE_OFFSETS = _midpoint_fractions(TABLE_LEVELS)
+CROSS_COS = np.cos(0.5 * np.pi * _X)          # crossing: theta = (pi/2) x
+WELL_SIN2 = np.sin(0.5 * np.pi * _X) ** 2     # well: theta = pi x, sin^2(theta/2)
+WELL_COS2 = np.cos(0.5 * np.pi * _X) ** 2
+
+
+@njit(**JIT)
+def _level_sum(kind, level, a, sa, k1, k2, sigma1, c, J, r):
+    """Sum of the integrand over the nodes that level ``level`` adds (see _midpoint_fractions).
+
+    kind 0: crossing orbit on theta in [0, pi/2]; kind 1: between k1 and k2, theta in [0, pi].
+    """
+    total = 0.0
+    if level < TABLE_LEVELS:
+        for j in range(NODE_OFFSETS[level], NODE_OFFSETS[level + 1]):
+            if kind == 0:
+                total += _crossing_integrand(CROSS_COS[j], a, sa, sigma1, c, r)
+            else:
+                total += _well_integrand(WELL_SIN2[j], WELL_COS2[j], a, sa, k1, k2, sigma1, c, J, r)
+        return total
+    n = MIDPOINT_START * 3 ** (level - 1)
+    for j in range(n):
+        for shift in (1.0 / 6.0, 5.0 / 6.0):
+            phi = 0.5 * math.pi * (j + shift) / n        # as in the tables
+            if kind == 0:
+                total += _crossing_integrand(math.cos(phi), a, sa, sigma1, c, r)
+            else:
+                total += _well_integrand(math.sin(phi) ** 2, math.cos(phi) ** 2,
+                                         a, sa, k1, k2, sigma1, c, J, r)
     return total
 
 
@@ -305,13 +343,12 @@ def period(a, k1, k2, crossing, sigma1, c, J, r, rtol):
     else:
         kind, width, factor = 1, math.pi, 2.0
     n = MIDPOINT_START
-    total = _midpoint_sum(kind, width, n, 1.0, 2.0, a, sa, k1, k2, sigma1, c, J, r)
+    total = _level_sum(kind, 0, a, sa, k1, k2, sigma1, c, J, r)
     prev = factor * width * total / n
     err = np.inf
     prev_diff = 0.0
-    for _ in range(MIDPOINT_LEVELS - 1):
-        total += _midpoint_sum(kind, width, n, 1.0, 6.0, a, sa, k1, k2, sigma1, c, J, r)
-        total += _midpoint_sum(kind, width, n, 5.0, 6.0, a, sa, k1, k2, sigma1, c, J, r)
+    for level in range(1, MIDPOINT_LEVELS):
+        total += _level_sum(kind, level, a, sa, k1, k2, sigma1, c, J, r)
         n *= 3
         cur = factor * width * total / n
         diff = abs(cur - prev) / abs(cur)
@@ -319,6 +356,10 @@ def period(a, k1, k2, crossing, sigma1, c, J, r, rtol):
         est = diff * min(1.0, diff / prev_diff) if prev_diff > 0.0 else diff
         if est <= rtol:
             return cur, max(est, EPS)
+        if 0.0 < prev_diff <= diff <= NOISE_FLOOR:
+            # the levels stopped converging: rounding in F(D) - F(k) (a narrow orbit next
+            # to a stable equilibrium) grows with the nodes crowding the turning points
+            return cur, diff
         prev_diff = diff
         err = diff
     return prev, err
@@ -481,7 +522,9 @@ def well_integrand_array(theta, a, k1, k2, sigma1, c, J, r, out):
     """d s / d theta on the half-orbit k = k1 + (k2 - k1) sin^2(theta/2) (for trajectories)."""
     sa = root_one_minus_sq(r * a)
     for i in range(theta.size):
-        out[i] = _well_integrand(theta[i], a, sa, k1, k2, sigma1, c, J, r)
+        half = 0.5 * theta[i]
+        out[i] = _well_integrand(math.sin(half) ** 2, math.cos(half) ** 2, a, sa, k1, k2,
+                                 sigma1, c, J, r)
 
 
 @njit(**JIT)
