@@ -368,12 +368,16 @@ def period(a, k1, k2, crossing, sigma1, c, J, r, rtol):
 @njit(**JIT)
 def _kink_integrand(t, a, sa, phi_a, sigma1, c, J, r):
     phi = phi_a * (1.0 - t * t)
-    k = math.cos(phi) / r
+    cos_phi = math.cos(phi)
+    k = cos_phi / r
     sk = math.sin(phi)
-    x = 0.5 * phi_a * t * t
-    sinc = math.sin(x) / x if x > 1e-8 else 1.0 - x * x / 6.0
+    x = 0.5 * phi_a * t * t                      # (phi_a - phi) / 2
+    sin_x = math.sin(x)
+    sinc = sin_x / x if x > 1e-8 else 1.0 - x * x / 6.0
+    # sin((phi_a + phi)/2) = sin(phi + x), a sum of non-negative terms (x <= pi/4)
+    sin_mid = sk * math.sqrt((1.0 - sin_x) * (1.0 + sin_x)) + cos_phi * sin_x
     b = energy_bracket(k, sk, a, sa, sigma1, c, J, r)
-    den = (2.0 * phi_a / r) * math.sin(0.5 * (phi_a + phi)) * sinc * (a + k) * abs(b)
+    den = (2.0 * phi_a / r) * sin_mid * sinc * (a + k) * abs(b)
     if den <= 0.0:
         den = 1e-300
     return (2.0 * phi_a * sk / r) / math.sqrt(den)
