@@ -41,6 +41,7 @@ from ._quadrature import GL_LEVELS, GL_NODES, GL_OFFSETS, GL_WEIGHTS
 MAX_ROOT_ITER = 200
 MIDPOINT_START = 10          # nodes of the first midpoint rule; tripled up to the cap
 MIDPOINT_LEVELS = 8          # 10 * 3**7 = 21870 nodes at most
+LOOSEST_AGREEMENT = 1e-8     # two quadrature levels never count as converged further apart
 NOISE_FLOOR = 1e-8           # level differences this small that grow again are rounding noise
 SEPARATRIX_ULPS = 32.0       # |F(D) - F(E)| below this many rounding units: separatrix
 
@@ -354,7 +355,7 @@ def period(a, k1, k2, crossing, sigma1, c, J, r, rtol):
         diff = abs(cur - prev) / abs(cur)
         prev = cur
         est = diff * min(1.0, diff / prev_diff) if prev_diff > 0.0 else diff
-        if est <= rtol:
+        if est <= rtol and diff <= LOOSEST_AGREEMENT:
             return cur, max(est, EPS)
         if 0.0 < prev_diff <= diff <= NOISE_FLOOR:
             # the levels stopped converging: rounding in F(D) - F(k) (a narrow orbit next
@@ -393,7 +394,8 @@ def kink_arclength(a, sigma1, c, J, r, rtol):
     """
     sa = root_one_minus_sq(r * a)
     phi_a = math.atan2(sa, r * a)
-    accept = rtol ** 0.75
+    # a loose rtol must not accept two under-resolved rules that agree by chance
+    accept = min(rtol ** 0.75, LOOSEST_AGREEMENT)
     prev = np.nan
     err = np.inf
     for lev in range(GL_LEVELS.size):
