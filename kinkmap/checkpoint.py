@@ -1,0 +1,873 @@
+"""Checkpointed sweeps: a grid computed chunk by chunk into a map file, resumable.
+
+:func:`sweep_to_file` runs :func:`kinkmap.sweep` on a grid split into rectangular
+chunks along its outer dimensions and keeps every finished chunk on disk, in a
+checkpoint directory next to the output::
+
+    MAP.nc.partial/
+        lock               held (flock) by the one process writing MAP.nc
+        manifest.json      fingerprint of the sweep, the chunk layout
+        chunk-000000.npz   one file per finished chunk, written atomically
+        ...
+
+Killed at any moment (SIGINT, SIGTERM, SIGKILL, power loss after the fsync), the
+same call run again verifies the chunk files on disk, computes only the missing or
+unreadable ones, writes the map with :func:`kinkmap.save_map` (atomic: the output
+path never holds a partial file) and removes the checkpoint directory. Every point
+is computed by the same kernels as an eager :func:`kinkmap.sweep`, whose per-point
+results do not depend on the other points of the batch, so the map's values are
+bitwise those of an uninterrupted eager sweep.
+
+A checkpoint is tied to its sweep by a fingerprint: sha256 of a canonical JSON of the
+coordinate values (the bytes of every float64), methods, method options (defaults
+filled in), outputs, salt model and the kinkmap, numba and numpy versions. A
+checkpoint with another fingerprint is refused (:class:`CheckpointError`), never mixed
+in; ``fresh=True`` (the CLI's ``--fresh``) discards it.
+
+Chunk files are ``.npz`` written to a temporary name, fsynced and moved into place
+with :func:`os.replace`, so a kill mid-write leaves no corrupt chunk, only a temporary
+file that the next run deletes. The zip CRC of every member is checked when a chunk
+is read.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import datetime as _dt
+import errno
+import hashlib
+import inspect
+import json
+import math
+import os
+import pathlib
+import secrets
+import shutil
+import signal
+import socket
+import threading
+import warnings
+from collections.abc import Callable, Mapping
+from typing import Any
+
+import numpy as np
+
+from ._version import __version__
+
+try:                                    # POSIX advisory locks; absent on Windows
+    import fcntl
+except ImportError:                     # pragma: no cover - exercised by monkeypatching
+    fcntl = None
+
+__all__ = ["sweep_to_file", "checkpoint_dir", "CheckpointError", "CheckpointWarning",
+           "SweepInterrupted", "DEFAULT_CHUNK_POINTS", "CHECKPOINT_FORMAT"]
+
+CHECKPOINT_FORMAT = 1
+SUFFIX = ".partial"
+MANIFEST = "manifest.json"
+LOCK = "lock"
+DEFAULT_CHUNK_POINTS = 1 << 20          # about 1.4 s of the exact method on two cores
+# rk4 costs up to s_max/h steps per point: its default chunk shrinks in proportion,
+# so that Ctrl-C (handled between kernel calls) and checkpoints stay a few seconds apart.
+_RK4_REFERENCE_STEPS = 40_000           # s_max/h of rk4's defaults (2000 / 0.05)
+_RK4_REFERENCE_POINTS = 1 << 18
+MIN_DEFAULT_CHUNK_POINTS = 1 << 12
+_META = "__meta__"
+_RETRIES = 3                            # assembly attempts when a chunk file goes bad
+
+
+class CheckpointError(ValueError):
+    """A checkpoint cannot be used: another config's, locked by a live process, damaged."""
+
+
+class CheckpointWarning(UserWarning):
+    """Something was repaired on resume (an unreadable chunk, a stale lock or temp file)."""
+
+
+class SweepInterrupted(KeyboardInterrupt):
+    """The sweep was stopped by SIGINT or SIGTERM; the finished chunks are kept.
+
+    ``str(exc)`` says how far it got and how to resume. Attributes: ``path`` (the
+    output), ``partial`` (the checkpoint directory), ``chunks_done``, ``chunks_total``,
+    ``signal_name`` ("SIGINT" or "SIGTERM").
+    """
+
+    def __init__(self, message, *, path=None, partial=None, chunks_done=0, chunks_total=0,
+                 signal_name="SIGINT"):
+        super().__init__(message)
+        self.path = path
+        self.partial = partial
+        self.chunks_done = chunks_done
+        self.chunks_total = chunks_total
+        self.signal_name = signal_name
+
+    def __str__(self):
+        return str(self.args[0]) if self.args else ""
+
+
+class _Signalled(KeyboardInterrupt):
+    """Raised by the SIGTERM handler installed inside :func:`sweep_to_file`."""
+
+    def __init__(self, signum):
+        super().__init__(signal.Signals(signum).name)
+        self.signal_name = signal.Signals(signum).name
+
+
+def checkpoint_dir(path) -> pathlib.Path:
+    """The checkpoint directory of output `path`: ``path + ".partial"``."""
+    return pathlib.Path(os.path.abspath(os.fspath(path)) + SUFFIX)
+
+
+# -- the plan ----------------------------------------------------------------------------
+
+_SWEEP_ONLY = {"progress": "pass progress= to sweep_to_file itself"}
+
+
+def _plan(sweep_kwargs):
+    """Validate `sweep_kwargs` as :func:`kinkmap.sweep` would: (plan, template, chunks).
+
+    The template is the lazy Dataset of ``sweep(**sweep_kwargs, chunks={})``: its
+    coords and attributes are those of the eager sweep; nothing is computed. ``chunks``
+    is the normalised ``sweep_kwargs["chunks"]`` (per-dimension sizes) or None.
+    """
+    from .sweep import _normalise_chunks, _Plan, sweep
+
+    if not isinstance(sweep_kwargs, Mapping):
+        raise ValueError(f"sweep_kwargs must be a dict of kinkmap.sweep keyword arguments, "
+                         f"got {type(sweep_kwargs).__name__}")
+    kwargs = dict(sweep_kwargs)
+    chunks = kwargs.pop("chunks", None)
+    for key, why in _SWEEP_ONLY.items():
+        if key in kwargs:
+            raise ValueError(f"sweep_kwargs must not contain {key!r}: {why}")
+    for key in kwargs:
+        if not isinstance(key, str):
+            raise ValueError(f"sweep_kwargs keys must be str, got {key!r}")
+    if "D" not in kwargs:
+        raise ValueError("sweep_kwargs lacks 'D' (the initial curvature(s) kappa(0))")
+    sig = inspect.signature(sweep)
+    bound = sig.bind(**kwargs)
+    bound.apply_defaults()
+    a = dict(bound.arguments)
+    options = dict(a.pop("options", {}))
+    plan = _Plan(a["D"], a["sigma1"], a["eta"], a["salt"], a["c"], a["J"], a["r"],
+                            a["method"], a["outputs"], dict(options))
+    template = sweep(**kwargs, chunks={})
+    if chunks is not None:
+        chunks = _normalise_chunks(plan, chunks)
+    return plan, template, chunks
+
+
+def _hex(x):
+    return float(x).hex()
+
+
+def _jsonable(value):
+    """Option values and salt fields in an exact, canonical JSON form."""
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, (int, float, np.integer, np.floating)):
+        return _hex(value)
+    if value is None or isinstance(value, str):
+        return value
+    return repr(value)
+
+
+def _fingerprint_parts(plan):
+    """{part name: canonical JSON-able value}; a mismatch message names the parts."""
+    import numba
+
+    parts = {}
+    for name, v in plan.values.items():
+        if np.ndim(v):
+            arr = np.ascontiguousarray(v, dtype="<f8")
+            parts[f"coordinate {name}"] = {
+                "n": int(arr.size), "sha256": hashlib.sha256(arr.tobytes()).hexdigest(),
+                "first": _hex(arr[0]), "last": _hex(arr[-1])}
+        else:
+            parts[f"coordinate {name}"] = {"scalar": _hex(v)}
+    parts["methods"] = [m.name for m in plan.methods]
+    parts["method options"] = {m: {k: _jsonable(x) for k, x in sorted(o.items())}
+                               for m, o in plan.options.items()}
+    parts["outputs"] = list(plan.output_names())
+    parts["salt model"] = (None if plan.salt is None else
+                           {k: _jsonable(x) for k, x in dataclasses.asdict(plan.salt).items()})
+    parts["software versions"] = {"kinkmap": __version__, "numba": numba.__version__,
+                                  "numpy": np.__version__}
+    return parts
+
+
+def _canonical(obj) -> str:
+    return json.dumps(obj, sort_keys=True, separators=(",", ":"))
+
+
+def _digest(obj) -> str:
+    return hashlib.sha256(_canonical(obj).encode()).hexdigest()
+
+
+def _summary(plan):
+    """Human-readable description of each fingerprint part (for error messages)."""
+    out = {}
+    for name, v in plan.values.items():
+        if np.ndim(v):
+            out[f"coordinate {name}"] = f"{v.size} values [{v[0]:.6g} .. {v[-1]:.6g}]"
+        else:
+            out[f"coordinate {name}"] = f"{v:.17g}"
+    out["methods"] = ", ".join(m.name for m in plan.methods)
+    out["method options"] = "; ".join(f"{m}: " + ", ".join(f"{k}={x!r}" for k, x in o.items())
+                                      for m, o in plan.options.items())
+    out["outputs"] = ", ".join(plan.output_names())
+    out["salt model"] = "none" if plan.salt is None else repr(plan.salt)
+    return out
+
+
+# -- chunk layout ------------------------------------------------------------------------
+
+def _default_chunk_points(plan) -> int:
+    points = DEFAULT_CHUNK_POINTS
+    for m in plan.methods:
+        if m.name == "rk4":
+            steps = plan.options["rk4"]["s_max"] / plan.options["rk4"]["h"]
+            scaled = _RK4_REFERENCE_POINTS * _RK4_REFERENCE_STEPS / max(steps, 1.0)
+            points = min(points, max(MIN_DEFAULT_CHUNK_POINTS,
+                                     1 << int(math.floor(math.log2(max(scaled, 1.0))))))
+    return points
+
+
+def _chunk_shape(shape, chunk_points):
+    """Chunk sizes per dimension: whole inner dimensions, the next one cut, outer ones 1.
+
+    Chunks are C-order slabs of at most ``chunk_points`` points (at least one point).
+    """
+    chunk = [1] * len(shape)
+    inner = 1
+    for ax in range(len(shape) - 1, -1, -1):
+        if inner * shape[ax] <= chunk_points:
+            chunk[ax] = shape[ax]
+            inner *= shape[ax]
+        else:
+            step = max(1, chunk_points // inner)
+            pieces = -(-shape[ax] // step)
+            chunk[ax] = -(-shape[ax] // pieces)     # equal pieces, none much smaller
+            break
+    return chunk
+
+
+class _Layout:
+    """The grid's chunks: index -> per-dimension slices."""
+
+    def __init__(self, shape, chunk):
+        self.shape = tuple(int(s) for s in shape)
+        self.chunk = tuple(int(c) for c in chunk)
+        self.grid = tuple(-(-s // c) for s, c in zip(self.shape, self.chunk))
+        self.n = int(np.prod(self.grid, dtype=np.int64))
+
+    def slices(self, index):
+        pos = np.unravel_index(index, self.grid) if self.grid else ()
+        return tuple(slice(int(p) * c, min(s, (int(p) + 1) * c))
+                     for p, c, s in zip(pos, self.chunk, self.shape))
+
+    def block_shape(self, index):
+        return tuple(sl.stop - sl.start for sl in self.slices(index))
+
+    def points(self, index):
+        return int(np.prod(self.block_shape(index), dtype=np.int64))
+
+
+# -- files -------------------------------------------------------------------------------
+
+def _tmp_name(target: pathlib.Path) -> pathlib.Path:
+    return target.with_name(f".{target.name}.tmp-{os.getpid()}-{secrets.token_hex(6)}")
+
+
+def _fsync_dir(directory) -> None:
+    try:
+        fd = os.open(directory, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+def _atomic_write(target: pathlib.Path, write: Callable[[Any], None]) -> None:
+    """``write(file)`` to a temporary name, fsync, then :func:`os.replace` onto target."""
+    tmp = _tmp_name(target)
+    try:
+        with open(tmp, "wb") as fh:
+            write(fh)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, target)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            os.remove(tmp)
+        raise
+    _fsync_dir(target.parent)
+
+
+def _chunk_path(partial: pathlib.Path, index: int) -> pathlib.Path:
+    return partial / f"chunk-{index:06d}.npz"
+
+
+def _write_chunk(partial, index, data, fingerprint, variables):
+    meta = json.dumps({"fingerprint": fingerprint, "index": index})
+    arrays = {v: np.asarray(data[v], order="C") for v in variables}   # keeps 0-d arrays 0-d
+
+    def write(fh):
+        np.savez(fh, **arrays, **{_META: np.array(meta)})
+    _atomic_write(_chunk_path(partial, index), write)
+
+
+def _check_chunk(fname, index, fingerprint, variables, shape):
+    """None if the chunk file is complete and belongs here, else the reason it is not."""
+    try:
+        with open(fname, "rb") as fh, np.load(fh, allow_pickle=False) as z:
+            files = set(z.files)
+            if files != set(variables) | {_META}:
+                return f"holds {sorted(files)}, expected {sorted(set(variables) | {_META})}"
+            meta = json.loads(str(z[_META][()]))
+            if meta.get("fingerprint") != fingerprint or meta.get("index") != index:
+                return "belongs to another checkpoint or chunk"
+            for v, dtype in variables.items():
+                a = z[v]                   # reads the member: zipfile checks its CRC
+                if a.shape != shape or a.dtype != dtype:
+                    return f"{v} has shape {a.shape} {a.dtype}, expected {shape} {dtype}"
+    except Exception as exc:             # noqa: BLE001 - any failure means "recompute"
+        return f"{type(exc).__name__}: {exc}"
+    return None
+
+
+class _ChunkGone(Exception):
+    def __init__(self, index, reason):
+        super().__init__(f"chunk {index}: {reason}")
+        self.index = index
+        self.reason = reason
+
+
+def _load_var(fname, index, var, shape, dtype):
+    """One variable of one chunk (a dask task of the final write)."""
+    try:
+        with open(fname, "rb") as fh, np.load(fh, allow_pickle=False) as z:
+            a = z[var]
+    except Exception as exc:             # noqa: BLE001
+        raise _ChunkGone(index, f"{type(exc).__name__}: {exc}") from exc
+    if a.shape != shape or a.dtype != dtype:
+        raise _ChunkGone(index, f"{var} has shape {a.shape} {a.dtype}, expected {shape} {dtype}")
+    return a
+
+
+# -- the lock ----------------------------------------------------------------------------
+
+def _pid_alive(pid: int) -> bool:
+    if os.name != "posix":               # no safe liveness test without psutil: assume alive
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    except OSError:
+        return True
+    return True
+
+
+def _lock_owner(lock_path) -> dict:
+    try:
+        with open(lock_path) as fh:
+            info = json.loads(fh.read() or "{}")
+        return info if isinstance(info, dict) else {}
+    except (OSError, ValueError):
+        return {}
+
+
+def _describe_owner(info) -> str:
+    if not info:
+        return "another process"
+    return (f"process {info.get('pid', '?')} on {info.get('host', '?')} "
+            f"(started {info.get('started', '?')})")
+
+
+def _lock_record() -> bytes:
+    return json.dumps({"pid": os.getpid(), "host": socket.gethostname(),
+                       "started": _dt.datetime.now(_dt.timezone.utc)
+                       .isoformat(timespec="seconds")}).encode()
+
+
+class _Lock:
+    """Exclusive right to write one output. flock where available (released by the
+    kernel when the holder dies, even by SIGKILL); elsewhere an O_CREAT|O_EXCL file
+    with the holder's pid, taken over when that pid is dead."""
+
+    def __init__(self, partial: pathlib.Path, output: pathlib.Path, warn):
+        self.partial = partial
+        self.output = output
+        self.path = partial / LOCK
+        self.fd = None
+        self.mode = None
+        self._warn = warn
+
+    def _refuse(self, info):
+        raise CheckpointError(
+            f"another sweep is writing {str(self.output)!r}: {_describe_owner(info)} holds "
+            f"the lock {str(self.path)!r}. Wait for it to finish or stop it (it can be "
+            "resumed later); two sweeps must not write the same output at once")
+
+    def acquire(self):
+        for _ in range(20):
+            self.partial.mkdir(exist_ok=True)
+            if fcntl is not None and self._try_flock():
+                return self
+            if self.mode == "flock":       # lock file replaced or directory gone: retry
+                continue
+            if self._try_pidfile():
+                return self
+        raise CheckpointError(f"could not take the lock {str(self.path)!r} "
+                              "(the checkpoint directory keeps disappearing)")
+
+    def _try_flock(self) -> bool:
+        try:
+            fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+        except FileNotFoundError:          # the directory was just removed by its finisher
+            self.mode = "flock"
+            return False
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError as exc:
+            os.close(fd)
+            if exc.errno in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
+                self._refuse(_lock_owner(self.path))
+            self.mode = None               # flock unsupported here (e.g. some NFS):
+            with contextlib.suppress(OSError):   # fall back to the pid file
+                if os.path.getsize(self.path) == 0:
+                    os.remove(self.path)
+            return False
+        try:                               # the file we locked must still be the lock
+            same = os.fstat(fd).st_ino == os.stat(self.path).st_ino
+        except FileNotFoundError:
+            same = False
+        if not same:
+            os.close(fd)
+            self.mode = "flock"
+            return False
+        os.ftruncate(fd, 0)
+        os.write(fd, _lock_record())
+        os.fsync(fd)
+        self.fd, self.mode = fd, "flock"
+        return True
+
+    def _try_pidfile(self) -> bool:
+        try:
+            fd = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644)
+        except FileExistsError:
+            info = _lock_owner(self.path)
+            pid = info.get("pid")
+            same_host = info.get("host") == socket.gethostname()
+            if isinstance(pid, int) and same_host and pid != os.getpid() \
+                    and not _pid_alive(pid):
+                stale = self.path.with_name(f"{LOCK}.stale-{os.getpid()}-{secrets.token_hex(4)}")
+                with contextlib.suppress(FileNotFoundError):
+                    os.rename(self.path, stale)
+                    os.remove(stale)
+                    self._warn(f"took over the stale lock of dead process {pid}")
+                return False               # retry the O_EXCL create
+            if not info:                   # being written right now, or unreadable
+                raise CheckpointError(
+                    f"the lock {str(self.path)!r} exists but names no process; if no sweep "
+                    f"is writing {str(self.output)!r}, delete the lock file")
+            self._refuse(info)
+        except FileNotFoundError:
+            return False
+        os.write(fd, _lock_record())
+        os.fsync(fd)
+        self.fd, self.mode = fd, "pidfile"
+        return True
+
+    def release(self, remove_file=False):
+        if self.fd is None:
+            return
+        if remove_file or self.mode == "pidfile":
+            with contextlib.suppress(FileNotFoundError):
+                os.remove(self.path)
+        os.close(self.fd)                  # drops the flock
+        self.fd = None
+
+
+# -- the sweep ---------------------------------------------------------------------------
+
+def _stale_output_temps(path: pathlib.Path):
+    """save_map's temporary files for `path` left by dead processes."""
+    prefix = f".{path.name}.tmp-"
+    out = []
+    for p in path.parent.glob(f".{path.name}.tmp-*"):
+        rest = p.name[len(prefix):]
+        pid = rest.split("-", 1)[0]
+        if pid.isdigit() and int(pid) != os.getpid() and not _pid_alive(int(pid)):
+            out.append(p)
+    return out
+
+
+def _read_manifest(partial: pathlib.Path):
+    mpath = partial / MANIFEST
+    if not mpath.exists():
+        return None
+    try:
+        manifest = json.loads(mpath.read_text())
+        if not isinstance(manifest, dict) or "fingerprint" not in manifest:
+            raise ValueError("no fingerprint")
+    except (OSError, ValueError) as exc:
+        raise CheckpointError(
+            f"the checkpoint manifest {str(mpath)!r} is unreadable ({exc}); discard the "
+            f"checkpoint: delete {str(partial)!r} or run again with fresh=True "
+            "(kinkmap sweep --fresh)") from exc
+    return manifest
+
+
+def _mismatch_message(partial, manifest, parts, summary):
+    old_parts = manifest.get("parts", {})
+    old_summary = manifest.get("summary", {})
+    diffs = []
+    for key in sorted(set(old_parts) | set(parts)):
+        if key not in old_parts or key not in parts or \
+                _canonical(old_parts[key]) != _canonical(parts[key]):
+            if key == "software versions":
+                diffs.append(f"software versions (checkpoint: {old_parts.get(key)}, "
+                             f"now: {parts.get(key)})")
+            else:
+                diffs.append(f"{key} (checkpoint: {old_summary.get(key, '?')}, "
+                             f"now: {summary.get(key, '?')})")
+    what = "; ".join(diffs) if diffs else "unknown differences (manifest format)"
+    return (f"the checkpoint {str(partial)!r} belongs to a different config, not mixing it "
+            f"in: {what}. Run the original config again to finish it, or discard it: "
+            f"delete the directory or run again with fresh=True (kinkmap sweep --fresh)")
+
+
+def _check_output_path(path: pathlib.Path):
+    parent = path.parent
+    if not parent.is_dir():
+        raise ValueError(f"the output directory {str(parent)!r} does not exist")
+    if path.is_dir():
+        raise ValueError(f"the output path {str(path)!r} is a directory, not a file")
+    if path.name.endswith(SUFFIX):
+        raise ValueError(f"the output path {str(path)!r} ends in {SUFFIX!r}, the suffix of "
+                         "checkpoint directories; choose another name")
+
+
+def sweep_to_file(sweep_kwargs: dict, path, *, chunk_points: int | None = None,
+                  progress: Callable[[int, int, str], Any] | None = None, quiet: bool = False,
+                  fresh: bool = False) -> pathlib.Path:
+    """Run ``kinkmap.sweep(**sweep_kwargs)`` into the map file `path`, checkpointed.
+
+    Finished chunks are kept in ``path + ".partial/"``; a later call with the same
+    `sweep_kwargs` and `path` resumes, computing only the chunks missing or unreadable
+    there. The map is written atomically with :func:`kinkmap.save_map` and the
+    checkpoint directory removed. The values are bitwise those of the eager
+    ``kinkmap.sweep(**sweep_kwargs)``; variables, coordinates and attributes are the
+    same (the ``history`` attribute carries the time of writing).
+
+    Parameters
+    ----------
+    sweep_kwargs : dict
+        Keyword arguments of :func:`kinkmap.sweep` (``D``, ``sigma1`` or ``eta``,
+        ``salt``, ``c``, ``J``, ``r``, ``method``, ``outputs``, method options and swept
+        salt parameters), without ``progress``. Validated, by building the sweep plan,
+        before anything is written. A ``chunks`` entry (an int or a dict of dimension
+        sizes, as for :func:`kinkmap.sweep`) sets the checkpoint's chunk sizes instead
+        of `chunk_points`; it is not part of the fingerprint.
+    path : str or os.PathLike
+        The output netCDF file. Its directory must exist; an existing file is replaced
+        when the sweep completes.
+    chunk_points : int, optional
+        Points per chunk (>= 1) when a checkpoint is started: C-order slabs, whole inner
+        dimensions (D innermost). Default :data:`DEFAULT_CHUNK_POINTS`, less for rk4 in
+        proportion to its steps per point ``s_max/h``. A resumed checkpoint keeps the
+        layout it was started with.
+    progress : callable, optional
+        ``progress(done_points, total_points, message)``, called on start/resume, inside
+        each chunk, after each chunk (message ``"computed chunk I (K/N chunks done)"``),
+        while writing, and at the end (message ``"wrote PATH"``).
+    quiet : bool, default False
+        Suppress the :class:`CheckpointWarning` s issued when something is repaired
+        (an unreadable chunk recomputed, a stale lock or temporary file removed).
+    fresh : bool, default False
+        Discard an existing checkpoint for `path` (of any config) and start over.
+
+    Returns
+    -------
+    pathlib.Path
+        The absolute path of the written map.
+
+    Raises
+    ------
+    ValueError
+        Bad `sweep_kwargs` (the messages of :func:`kinkmap.sweep`), bad arguments, or an
+        output path whose directory does not exist.
+    CheckpointError
+        (a ValueError) The checkpoint belongs to a different config, is damaged beyond
+        repair, or another live process is writing `path`.
+    SweepInterrupted
+        (a KeyboardInterrupt) SIGINT or SIGTERM arrived; finished chunks are kept and the
+        message says how to resume. The output path is untouched.
+    OSError
+        The files cannot be written.
+    """
+    if progress is not None and not callable(progress):
+        raise ValueError(f"progress must be a callable(done, total, message) or None, "
+                         f"got {progress!r}")
+    for name, flag in (("quiet", quiet), ("fresh", fresh)):
+        if not isinstance(flag, bool):
+            raise ValueError(f"{name} must be True or False, got {flag!r}")
+    if chunk_points is not None and (isinstance(chunk_points, (bool, np.bool_))
+                                     or not isinstance(chunk_points, (int, np.integer))
+                                     or chunk_points < 1):
+        raise ValueError(f"chunk_points must be an int >= 1 or None, got {chunk_points!r}")
+    if not isinstance(path, (str, os.PathLike)):
+        raise ValueError(f"path must be a str or os.PathLike, got {type(path).__name__}")
+    path = pathlib.Path(os.path.abspath(os.fspath(path)))
+    _check_output_path(path)
+    plan, template, chunks = _plan(sweep_kwargs)   # user errors raise here, before any write
+    if chunks is not None and chunk_points is not None:
+        raise ValueError("give chunk_points or sweep_kwargs['chunks'] (per-dimension chunk "
+                         "sizes), not both")
+    layout_request = chunks if chunks is not None else chunk_points
+    parts = _fingerprint_parts(plan)
+    fingerprint = _digest(parts)
+    report = progress if progress is not None else (lambda done, tot, msg: None)
+
+    def warn(message):
+        if not quiet:
+            warnings.warn(message, CheckpointWarning, stacklevel=3)
+
+    partial = checkpoint_dir(path)
+    state = {"done": 0, "n": 0}
+    installed = None
+    lock = _Lock(partial, path, warn)
+    try:
+        installed = _install_sigterm()
+        lock.acquire()
+        try:
+            _run(plan, template, parts, fingerprint, path, partial, layout_request, fresh,
+                 report, warn, lock, state)
+        finally:
+            lock.release()
+    except KeyboardInterrupt as exc:
+        name = getattr(exc, "signal_name", "SIGINT")
+        if state.get("written"):
+            raise SweepInterrupted(
+                f"sweep to {str(path)!r} interrupted by {name} after the map was written: "
+                f"{str(path)!r} is complete, but its checkpoint {str(partial)!r} was left "
+                "behind; run the same command again (it computes nothing) or delete it",
+                path=path, partial=partial, chunks_done=state["done"],
+                chunks_total=state["n"], signal_name=name) from None
+        if partial.exists():
+            how = (f"{state['done']} of {state['n']} chunks are saved in {str(partial)!r}; run "
+                   "the same command again to resume (only the missing chunks are computed)")
+        else:
+            how = "nothing was saved yet; run the same command again to start over"
+        raise SweepInterrupted(
+            f"sweep to {str(path)!r} interrupted by {name}: {how}. {str(path)!r} was not "
+            "written", path=path, partial=partial, chunks_done=state["done"],
+            chunks_total=state["n"], signal_name=name) from None
+    finally:
+        _restore_sigterm(installed)
+    return path
+
+
+def _install_sigterm():
+    """Turn SIGTERM into an exception, in the main thread only; returns the old handler."""
+    if threading.current_thread() is not threading.main_thread():
+        return None
+    old = signal.getsignal(signal.SIGTERM)
+
+    def handler(signum, frame):
+        raise _Signalled(signum)
+    try:
+        signal.signal(signal.SIGTERM, handler)
+    except (ValueError, OSError):          # not the main interpreter
+        return None
+    return (old,)
+
+
+def _restore_sigterm(installed):
+    if installed is not None:
+        signal.signal(signal.SIGTERM, installed[0] if installed[0] is not None
+                      else signal.SIG_DFL)
+
+
+def _run(plan, template, parts, fingerprint, path, partial, layout_request, fresh, report,
+         warn, lock, state):
+    from .sweep import _compute_block
+
+    total = plan.size
+    if fresh:
+        for p in partial.iterdir():
+            if p.name != LOCK:
+                if p.is_dir():
+                    shutil.rmtree(p)
+                else:
+                    p.unlink()
+    for p in partial.glob(".*.tmp-*"):     # killed mid-write: never a finished chunk
+        with contextlib.suppress(FileNotFoundError):
+            p.unlink()
+    for p in _stale_output_temps(path):
+        with contextlib.suppress(FileNotFoundError):
+            p.unlink()
+            warn(f"removed {str(p)!r}, a temporary map file left by a killed process")
+
+    # the dtypes of the eager sweep: run its code on the grid's first point
+    first = {d: np.asarray(plan.values[d])[:1] for d in plan.dims}
+    probe = _compute_block(plan, first, parallel=True)
+    variables = {v: np.dtype(probe[v].dtype).str for v in plan.output_names()}
+    dtypes = {v: np.dtype(s) for v, s in variables.items()}
+
+    manifest = _read_manifest(partial)
+    summary = _summary(plan)
+    if manifest is not None and manifest.get("fingerprint") != fingerprint:
+        raise CheckpointError(_mismatch_message(partial, manifest, parts, summary))
+    if manifest is None:
+        if isinstance(layout_request, dict):
+            chunk = [min(layout_request.get(d, n), n) for d, n in zip(plan.dims, plan.shape)]
+        else:
+            cp = layout_request if layout_request is not None else _default_chunk_points(plan)
+            chunk = _chunk_shape(plan.shape, int(cp))
+        layout = _Layout(plan.shape, chunk)
+        manifest = {
+            "kinkmap_checkpoint": CHECKPOINT_FORMAT, "output": path.name,
+            "fingerprint": fingerprint, "parts": parts, "summary": summary,
+            "dims": list(plan.dims), "shape": list(layout.shape),
+            "chunk_shape": list(layout.chunk), "chunks": layout.n, "total_points": total,
+            "variables": variables,
+            "created": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+        }
+        _atomic_write(partial / MANIFEST, lambda fh: fh.write(
+            json.dumps(manifest, indent=1, sort_keys=True).encode()))
+        resumed = False
+    else:
+        if manifest.get("shape") != list(plan.shape) or manifest.get("variables") != variables:
+            raise CheckpointError(
+                f"the checkpoint manifest {str(partial / MANIFEST)!r} does not match its "
+                "fingerprint (shape or variables differ); discard it: delete the directory "
+                "or run again with fresh=True (kinkmap sweep --fresh)")
+        chunk = manifest.get("chunk_shape")
+        if not (isinstance(chunk, list) and len(chunk) == len(plan.shape)
+                and all(isinstance(c, int) and c >= 1 for c in chunk)):
+            raise CheckpointError(
+                f"the checkpoint manifest {str(partial / MANIFEST)!r} has a bad chunk_shape "
+                f"{chunk!r}; discard it: delete the directory or run again with fresh=True "
+                "(kinkmap sweep --fresh)")
+        layout = _Layout(plan.shape, chunk)
+        resumed = True
+    state["n"] = layout.n
+
+    done = set()
+    if resumed:
+        for index in range(layout.n):
+            fname = _chunk_path(partial, index)
+            if not fname.exists():
+                continue
+            reason = _check_chunk(fname, index, fingerprint, dtypes, layout.block_shape(index))
+            if reason is None:
+                done.add(index)
+            else:
+                fname.unlink()
+                warn(f"chunk file {str(fname)!r} is unreadable ({reason}); recomputing it")
+    state["done"] = len(done)
+    done_points = sum(layout.points(i) for i in done)
+    if resumed:
+        report(done_points, total, f"resuming from {partial}: {len(done)} of {layout.n} "
+                                   "chunks already done")
+    else:
+        report(0, total, f"starting {layout.n} chunks of up to "
+                         f"{int(np.prod(layout.chunk, dtype=np.int64))} points")
+
+    nmethods = len(plan.methods)
+    for attempt in range(_RETRIES):
+        for index in range(layout.n):
+            if index in done:
+                continue
+            sl = layout.slices(index)
+            block = {d: np.asarray(plan.values[d])[s] for d, s in zip(plan.dims, sl)}
+            npts = layout.points(index)
+            names = [m.name for m in plan.methods]
+
+            def inner(stop, n, method, _base=done_points, _npts=npts, _index=index):
+                frac = (names.index(method) + stop / max(n, 1)) / nmethods
+                report(_base + int(_npts * frac), total, f"chunk {_index}: {method}")
+            data = _compute_block(plan, block, parallel=True, progress=inner)
+            _write_chunk(partial, index, data, fingerprint, list(variables))
+            done.add(index)
+            done_points += npts
+            state["done"] = len(done)
+            report(done_points, total,
+                   f"computed chunk {index} ({len(done)}/{layout.n} chunks done)")
+        try:
+            _save(template, plan, layout, partial, dtypes, path, total, report)
+            break
+        except _ChunkGone as gone:
+            if attempt == _RETRIES - 1:
+                raise CheckpointError(
+                    f"chunk {gone.index} of {str(partial)!r} keeps becoming unreadable "
+                    f"({gone.reason}); check the disk") from None
+            with contextlib.suppress(FileNotFoundError):
+                _chunk_path(partial, gone.index).unlink()
+            warn(f"chunk {gone.index} became unreadable while writing the map "
+                 f"({gone.reason}); recomputing it")
+            done.discard(gone.index)
+            done_points -= layout.points(gone.index)
+            state["done"] = len(done)
+    state["written"] = True
+    report(total, total, f"wrote {path}")
+    # the map is in place: the checkpoint is no longer needed
+    for p in partial.iterdir():
+        if p.name != LOCK:
+            with contextlib.suppress(FileNotFoundError):
+                p.unlink() if not p.is_dir() else shutil.rmtree(p)
+    lock.release(remove_file=True)
+    with contextlib.suppress(OSError):     # a new writer may have just created a lock
+        partial.rmdir()
+
+
+def _save(template, plan, layout, partial, dtypes, path, total, report):
+    """The map from the chunk files, streamed by dask into :func:`kinkmap.save_map`."""
+    import dask
+    import dask.array as da
+    import xarray as xr
+
+    from .io import save_map
+
+    variables = {}
+    for v, dtype in dtypes.items():
+        blocks = np.empty(layout.grid, dtype=object)
+        for index in range(layout.n):
+            shape = layout.block_shape(index)
+            task = dask.delayed(_load_var, pure=True)(
+                str(_chunk_path(partial, index)), index, v, shape, dtype,
+                dask_key_name=f"kinkmap-chunk-{v}-{index}-{secrets.token_hex(4)}")
+            pos = np.unravel_index(index, layout.grid) if layout.grid else ()
+            blocks[pos] = da.from_delayed(task, shape=shape, dtype=dtype)
+        arr = blocks[()] if not layout.grid else da.block(blocks.tolist())
+        variables[v] = (tuple(plan.dims), arr, dict(template[v].attrs))
+    ds = xr.Dataset(variables, coords=template.coords, attrs=dict(template.attrs))
+    last = [-1]
+
+    def fraction(f):
+        pct = int(100 * f)
+        if pct != last[0]:
+            last[0] = pct
+            report(total, total, f"writing {path.name} ({pct}%)")
+    try:
+        save_map(ds, path, progress=fraction)
+    except _ChunkGone:
+        raise
+    except Exception as exc:
+        cause = exc
+        while cause is not None and not isinstance(cause, _ChunkGone):
+            cause = cause.__cause__ or cause.__context__
+        if cause is not None:
+            raise cause from None
+        raise

@@ -1,0 +1,477 @@
+"""Every row of docs/bad_input.md, tried: the bad input gets the error the table says.
+
+The table's rows are read from the document itself (``| N | kind | input | where |
+error |``, the error written as ``TypeName: "excerpt"`` or ``exit 2: "excerpt"``); each
+row number has a case below that feeds that input to the library or to the command line
+(``kinkmap.cli.main([...])``: exit status 2, the excerpt on stderr, no traceback). A row
+without a case, or a case without a row, fails the test too, so the table and the
+tests stay one list.
+
+``python tests/test_bad_input_table.py`` prints what every case gets now (to write the
+table from).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import socket
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+
+import kinkmap
+from kinkmap.checkpoint import CheckpointError, checkpoint_dir, sweep_to_file
+
+DOC = Path(__file__).resolve().parents[1] / "docs" / "bad_input.md"
+GOOD = dict(D=np.linspace(0.1, 0.9, 9), sigma1=np.linspace(-0.2, 0.2, 5), c=0.01)
+
+
+def _cli():
+    try:
+        from kinkmap import cli
+    except ImportError:
+        return None
+    return cli if hasattr(cli, "main") else None
+
+
+class CLIResult(Exception):
+    """What a CLI case produced (raised so that every case is 'an error')."""
+
+    def __init__(self, status, stderr):
+        super().__init__(stderr.strip())
+        self.status = status
+
+
+def cli(tmp, *argv, capsys=None):
+    mod = _cli()
+    if mod is None:
+        pytest.skip("kinkmap.cli is not written yet")
+    argv = [str(a) for a in argv]
+    if capsys is not None:
+        capsys.readouterr()
+        status = mod.main(argv)
+        err = capsys.readouterr().err
+    else:                                   # the printing helper: a child process
+        proc = subprocess.run([sys.executable, "-m", "kinkmap", *argv], capture_output=True,
+                              text=True, cwd=tmp)
+        status, err = proc.returncode, proc.stderr
+    raise CLIResult(status, err)
+
+
+def toml(tmp, text, name="cfg.toml"):
+    p = Path(tmp) / name
+    p.write_text(text)
+    return p
+
+
+GOOD_TOML = "D = [0.2, 0.5, 0.8]\nsigma1 = [0.0, 0.1]\nc = 0.01\n"
+
+
+def a_map(tmp, name="map.nc", **kw):
+    p = Path(tmp) / name
+    kinkmap.save_map(kinkmap.sweep(**(kw or GOOD)), p)
+    return p
+
+
+def interrupted_checkpoint(tmp, kwargs=GOOD, name="map.nc"):
+    out = Path(tmp) / name
+
+    def stop(done, total, message):
+        if message.startswith("computed chunk 1 "):
+            raise KeyboardInterrupt
+    try:
+        sweep_to_file(kwargs, out, chunk_points=9, progress=stop)
+    except KeyboardInterrupt:
+        pass
+    assert checkpoint_dir(out).exists()
+    return out
+
+
+# -- the cases, by row number --------------------------------------------------------------
+
+def case_1(tmp, capsys):
+    kinkmap.orbit(1.2, 0.1)
+
+
+def case_2(tmp, capsys):
+    kinkmap.orbit(0.5, 0.1, r=-1.0)
+
+
+def case_3(tmp, capsys):
+    kinkmap.orbit(0.5, 0.1, J=-0.1)
+
+
+def case_4(tmp, capsys):
+    kinkmap.orbit(0.5, float("nan"))
+
+
+def case_5(tmp, capsys):
+    kinkmap.orbit(0.5, 0.1, method="rk5")
+
+
+def case_6(tmp, capsys):
+    kinkmap.orbit(0.5, 0.1, method="rk4", hh=0.1)
+
+
+def case_7(tmp, capsys):
+    kinkmap.orbit(0.5, 0.1, method="rk4", h=0.0)
+
+
+def case_8(tmp, capsys):
+    kinkmap.orbit(0.5, 0.1, method="ebm", variant="printed")
+
+
+def case_9(tmp, capsys):
+    kinkmap.sweep(D=[0.1, 0.1, 0.2], sigma1=0.0)
+
+
+def case_10(tmp, capsys):
+    kinkmap.sweep(D=[0.3, 0.1, 0.2], sigma1=0.0)
+
+
+def case_11(tmp, capsys):
+    kinkmap.sweep(D=[], sigma1=0.0)
+
+
+def case_12(tmp, capsys):
+    kinkmap.sweep(D=0.5)
+
+
+def case_13(tmp, capsys):
+    kinkmap.sweep(D=0.5, sigma1=0.1, eta=0.001)
+
+
+def case_14(tmp, capsys):
+    kinkmap.sweep(D=0.5, sigma1=0.1, outputs=["omgea"])
+
+
+def case_15(tmp, capsys):
+    kinkmap.sweep(D=[0.5, 0.6], sigma1=0.1, chunks={"eta": 2})
+
+
+def case_16(tmp, capsys):
+    kinkmap.sweep(D=0.5, sigma1=0.1, r=0.0)
+
+
+def case_17(tmp, capsys):
+    kinkmap.sweep(D=np.linspace(0.1, 0.9, 3), sigma1=0.1, method=["exact", "exact"])
+
+
+def case_18(tmp, capsys):
+    kinkmap.SaltModel(temperature=-1.0)
+
+
+def case_19(tmp, capsys):
+    kinkmap.SaltModel(bending_stiffness=1e-28, persistence_length=1e-6)
+
+
+def case_20(tmp, capsys):
+    kinkmap.sweep(D=0.5, eta=[-0.1, 0.1], salt=kinkmap.SaltModel())
+
+
+def case_21(tmp, capsys):
+    kinkmap.boundary(0.5, sigma1_range=(1.0, -1.0))
+
+
+def case_22(tmp, capsys):
+    kinkmap.save_map(xr.Dataset({"x": ("t", [1.0])}), Path(tmp) / "x.nc")
+
+
+def case_23(tmp, capsys):
+    sweep_to_file(dict(GOOD, progress=print), Path(tmp) / "map.nc")
+
+
+def case_24(tmp, capsys):
+    sweep_to_file(GOOD, Path(tmp) / "map.nc", chunk_points=0)
+
+
+def case_25(tmp, capsys):
+    sweep_to_file(GOOD, Path(tmp) / "no_such_dir" / "map.nc")
+
+
+def case_26(tmp, capsys):
+    out = interrupted_checkpoint(tmp)
+    sweep_to_file(dict(GOOD, c=0.5), out)
+
+
+def case_27(tmp, capsys):
+    out = Path(tmp) / "map.nc"
+    part = checkpoint_dir(out)
+    part.mkdir()
+    (part / "lock").write_text(json.dumps({"pid": os.getppid(), "host": socket.gethostname()}))
+    import kinkmap.checkpoint as ck
+    saved, ck.fcntl = ck.fcntl, None          # the pid-file lock (no flock)
+    try:
+        sweep_to_file(GOOD, out)
+    finally:
+        ck.fcntl = saved
+
+
+def case_28(tmp, capsys):
+    out = interrupted_checkpoint(tmp)
+    (checkpoint_dir(out) / "manifest.json").write_text("{ damaged")
+    sweep_to_file(GOOD, out)
+
+
+# TOML configs, through `kinkmap sweep CONFIG -o MAP.nc`
+
+def _sweep_toml(tmp, capsys, text):
+    cli(tmp, "sweep", toml(tmp, text), "-o", Path(tmp) / "out.nc", capsys=capsys)
+
+
+def case_29(tmp, capsys):
+    _sweep_toml(tmp, capsys, "D = [0.2, 0.5]\nsigma = 0.1\n")
+
+
+def case_30(tmp, capsys):
+    _sweep_toml(tmp, capsys, "sigma1 = 0.1\nc = 0.01\n")
+
+
+def case_31(tmp, capsys):
+    _sweep_toml(tmp, capsys, "D = [0.2, 0.5\nsigma1 = 0.1\n")
+
+
+def case_32(tmp, capsys):
+    _sweep_toml(tmp, capsys, "D = { start = 0.1, stop = 0.9, num = 0 }\nsigma1 = 0.1\n")
+
+
+def case_33(tmp, capsys):
+    _sweep_toml(tmp, capsys, "D = [0.2, 0.5]\nsigma1 = { start = 0.0, stop = 1.0, num = 5, "
+                             "spacing = \"log\" }\n")
+
+
+def case_34(tmp, capsys):
+    _sweep_toml(tmp, capsys, GOOD_TOML + "method = \"exakt\"\n")
+
+
+def case_35(tmp, capsys):
+    _sweep_toml(tmp, capsys, "D = \"0.5\"\nsigma1 = 0.1\n")
+
+
+def case_36(tmp, capsys):
+    _sweep_toml(tmp, capsys, GOOD_TOML + "[salt]\ntempreature = 300.0\n")
+
+
+def case_37(tmp, capsys):
+    _sweep_toml(tmp, capsys, GOOD_TOML + "h = 0.01\n")
+
+
+def case_38(tmp, capsys):
+    _sweep_toml(tmp, capsys, "D = [0.2, 0.5]\nsigma1 = 0.1\nJ = -1.0\n")
+
+
+def case_39(tmp, capsys):
+    p = Path(tmp) / "latin1.toml"
+    p.write_bytes("D = 0.5 # \xe9\nsigma1 = 0.1\n".encode("latin-1"))
+    cli(tmp, "sweep", p, "-o", Path(tmp) / "out.nc", capsys=capsys)
+
+
+def case_40(tmp, capsys):
+    cli(tmp, "sweep", Path(tmp) / "missing.toml", "-o", Path(tmp) / "out.nc", capsys=capsys)
+
+
+# CLI flags
+
+def case_41(tmp, capsys):
+    cli(tmp, "sweep", toml(tmp, GOOD_TOML), "-o", Path(tmp) / "o.nc", "--chunk-points", "0",
+        capsys=capsys)
+
+
+def case_42(tmp, capsys):
+    cli(tmp, "sweep", toml(tmp, GOOD_TOML), "--scale", "abc", capsys=capsys)
+
+
+def case_43(tmp, capsys):
+    cli(tmp, "orbit", "--D", "0.5", capsys=capsys)
+
+
+def case_44(tmp, capsys):
+    cli(tmp, "orbit", "--D", "2", "--sigma1", "0.1", capsys=capsys)
+
+
+def case_45(tmp, capsys):
+    cli(tmp, "frobnicate", capsys=capsys)
+
+
+def case_46(tmp, capsys):
+    cli(tmp, "sweep", capsys=capsys)
+
+
+def case_47(tmp, capsys):
+    cli(tmp, "boundary", "--sigma1-range", "1", capsys=capsys)
+
+
+def case_48(tmp, capsys):
+    cli(tmp, "orbit", "--D", "0.5", "--sigma1", "0.1", "--h", "0.1", capsys=capsys)
+
+
+def case_49(tmp, capsys):
+    d = Path(tmp) / "adir.nc"
+    d.mkdir()
+    cli(tmp, "sweep", toml(tmp, GOOD_TOML), "-o", d, capsys=capsys)
+
+
+def case_50(tmp, capsys):
+    cfg = toml(tmp, "D = [0.1, 0.3, 0.5, 0.7, 0.9]\nsigma1 = [0.0, 0.1, 0.2]\n")
+    out = Path(tmp) / "m.nc"
+    interrupted_checkpoint(tmp, dict(D=[0.1, 0.3, 0.5, 0.7, 0.9], sigma1=[0.0, 0.1, 0.3]),
+                           name="m.nc")
+    cli(tmp, "sweep", cfg, "-o", out, capsys=capsys)
+
+
+def case_51(tmp, capsys):
+    cli(tmp, "orbit", "--D", "0.5", "--sigma1", "0.1", "--method", "rk4", "--h", "nan",
+        capsys=capsys)
+
+
+# files
+
+def case_52(tmp, capsys):
+    kinkmap.open_map(Path(tmp) / "missing.nc")
+
+
+def case_53(tmp, capsys):
+    p = Path(tmp) / "empty.nc"
+    p.write_bytes(b"")
+    kinkmap.open_map(p)
+
+
+def case_54(tmp, capsys):
+    p = Path(tmp) / "notes.nc"
+    p.write_text("not a map\n")
+    kinkmap.open_map(p)
+
+
+def case_55(tmp, capsys):
+    good = a_map(tmp)
+    p = Path(tmp) / "half.nc"
+    p.write_bytes(good.read_bytes()[: good.stat().st_size // 2])
+    kinkmap.open_map(p)
+
+
+def case_56(tmp, capsys):
+    p = Path(tmp) / "foreign.nc"
+    xr.Dataset({"temperature": ("t", [1.0, 2.0])}).to_netcdf(p, engine="netcdf4")
+    kinkmap.open_map(p)
+
+
+def case_57(tmp, capsys):
+    ds = kinkmap.open_map(a_map(tmp))
+    ds.attrs["kinkmap_format_version"] = 2
+    p = Path(tmp) / "future.nc"
+    ds.to_netcdf(p, engine="netcdf4")
+    kinkmap.open_map(p)
+
+
+def case_58(tmp, capsys):
+    ds = kinkmap.open_map(a_map(tmp))
+    ds["regime"] = ds["regime"].astype(float)
+    p = Path(tmp) / "float_regime.nc"
+    ds.to_netcdf(p, engine="netcdf4")
+    kinkmap.open_map(p)
+
+
+def case_59(tmp, capsys):
+    d = Path(tmp) / "folder.nc"
+    d.mkdir()
+    kinkmap.open_map(d)
+
+
+def case_60(tmp, capsys):
+    cli(tmp, "info", Path(tmp) / "missing.nc", capsys=capsys)
+
+
+def case_61(tmp, capsys):
+    p = Path(tmp) / "notes.nc"
+    p.write_text("not a map\n")
+    cli(tmp, "plot", p, capsys=capsys)
+
+
+CASES = {int(name.split("_")[1]): fn for name, fn in globals().items()
+         if re.fullmatch(r"case_\d+", name)}
+
+
+# -- the table -------------------------------------------------------------------------------
+
+ROW = re.compile(r"^\|\s*(\d+)\s*\|(.*)\|\s*$")
+ERROR = re.compile(r"`?([A-Za-z]+|exit 2)`?\s*:\s*\"(.+)\"")
+
+
+def table_rows():
+    rows = {}
+    for line in DOC.read_text().splitlines():
+        m = ROW.match(line)
+        if not m:
+            continue
+        cells = [c.strip() for c in re.split(r"(?<!\\)\|", m.group(2))]
+        assert len(cells) == 4, f"row {m.group(1)}: expected kind | input | where | error"
+        em = ERROR.search(cells[3])
+        assert em, f"row {m.group(1)}: error column must read Type: \"excerpt\""
+        rows[int(m.group(1))] = dict(kind=cells[0], input=cells[1], where=cells[2],
+                                     type=em.group(1), excerpt=em.group(2).replace("\\|", "|"))
+    return rows
+
+
+def test_table_and_cases_are_one_list():
+    rows = table_rows()
+    assert sorted(rows) == sorted(CASES), (sorted(set(rows) ^ set(CASES)))
+    assert len(rows) >= 24
+    kinds = {r["kind"] for r in rows.values()}
+    assert {"API", "TOML", "CLI", "file"} <= kinds
+    # the counts stated in the introduction are the table's
+    m = re.search(r"(\d+) bad inputs: (\d+) API arguments, (\d+) TOML configs, (\d+) CLI "
+                  r"flags and invocations, (\d+) files", " ".join(DOC.read_text().split()))
+    assert m, "the introduction must state the counts"
+    by_kind = [sum(r["kind"] == k for r in rows.values()) for k in ("API", "TOML", "CLI", "file")]
+    assert [int(g) for g in m.groups()] == [len(rows)] + by_kind
+
+
+def _unescape(text):
+    return text.replace("\\`", "`")
+
+
+@pytest.mark.parametrize("n", sorted(CASES))
+def test_row(n, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    row = table_rows()[n]
+    with pytest.raises(Exception) as info:
+        CASES[n](tmp_path, capsys)
+    exc = info.value
+    excerpt = _unescape(row["excerpt"])
+    if row["type"] == "exit 2":
+        assert isinstance(exc, CLIResult), f"row {n}: expected the CLI, got {exc!r}"
+        assert exc.status == 2, (exc.status, str(exc))
+        assert "Traceback" not in str(exc)
+        assert str(exc).startswith("kinkmap: error:"), str(exc)
+    else:
+        assert type(exc).__name__ == row["type"], f"row {n}: {type(exc).__name__}: {exc}"
+    assert excerpt in " ".join(str(exc).split()), f"row {n}: {excerpt!r} not in {str(exc)!r}"
+
+
+def test_checkpoint_errors_are_value_errors():
+    assert issubclass(CheckpointError, ValueError)
+
+
+if __name__ == "__main__":                   # print what every case gets now
+    import tempfile
+
+    class _Cap:
+        def readouterr(self):
+            return None
+
+    for n, fn in sorted(CASES.items()):
+        with tempfile.TemporaryDirectory() as tmp:
+            os.chdir(tmp)
+            try:
+                fn(tmp, None)
+                print(n, "NO ERROR")
+            except CLIResult as exc:
+                print(n, f"exit {exc.status}:", " ".join(str(exc).split())[:300])
+            except BaseException as exc:        # noqa: BLE001
+                print(n, f"{type(exc).__name__}:", " ".join(str(exc).split())[:300])
