@@ -84,6 +84,14 @@ class Method:
         return out
 
 
+PARALLEL_MIN_POINTS = 512   # below this, starting the thread pool costs more than it saves
+
+
+def _threads(parallel, n):
+    """Whether a batch of n points runs on the parallel kernel."""
+    return parallel and n >= PARALLEL_MIN_POINTS
+
+
 def _size(*arrays):
     """Points in a batch: parameters constant over it may be passed as length-1 arrays."""
     return max(a.size for a in arrays)
@@ -105,7 +113,7 @@ class Exact(Method):
         omega, s_kink, kmin, kmax, err = (np.empty(n) for _ in range(5))
         want_period = bool({"omega", "period"} & set(outputs))
         want_skink = "s_kink" in outputs
-        kernel = _exact.exact_batch if parallel else _exact.exact_batch_serial
+        kernel = _exact.exact_batch if _threads(parallel, n) else _exact.exact_batch_serial
         kernel(D, sigma1, c, J, r, options["rtol"], want_period, want_skink,
                            regime, omega, s_kink, kmin, kmax, err)
         return self._finish(regime, omega, s_kink, kmin, kmax, outputs, {"rel_error": err})
@@ -129,7 +137,7 @@ class RK4(Method):
         if options["s_max"] / options["h"] > 1e9:
             raise ValueError(f"rk4: s_max/h = {options['s_max'] / options['h']:.3g} steps per point "
                              "exceeds the bound 1e9; raise h or lower s_max")
-        kernel = _rk4.rk4_batch if parallel else _rk4.rk4_batch_serial
+        kernel = _rk4.rk4_batch if _threads(parallel, n) else _rk4.rk4_batch_serial
         kernel(D, sigma1, c, J, r, options["h"], options["s_max"],
                        regime, omega, s_kink, kmin, kmax)
         return self._finish(regime, omega, s_kink, kmin, kmax, outputs)
@@ -155,7 +163,7 @@ class EBM(Method):
         regime = np.empty(n, np.int8)
         omega = np.empty(n)
         status = np.empty(n, np.int8)
-        kernel = _ebm.ebm_batch if parallel else _ebm.ebm_batch_serial
+        kernel = _ebm.ebm_batch if _threads(parallel, n) else _ebm.ebm_batch_serial
         kernel(D, sigma1, c, J, r, self.VARIANTS[options["variant"]],
                        "ebm_status" in outputs, regime, omega, status)
         nan = np.full(n, np.nan) if {"s_kink", "kappa_max", "kappa_min"} & set(outputs) else None

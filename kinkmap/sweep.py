@@ -117,12 +117,12 @@ def _axis(name, value):
         raise ValueError(f"{name} is an empty array; give at least one value")
     if not np.all(np.isfinite(arr)):
         bad = arr[~np.isfinite(arr)][0]
-        raise ValueError(f"{name} must hold finite values only, found {bad!r}")
+        raise ValueError(f"{name} must hold finite values only, found {float(bad)!r}")
     if arr.size > 1:
         d = np.diff(arr)
         if np.any(d == 0):
             i = int(np.flatnonzero(d == 0)[0])
-            raise ValueError(f"{name} has a duplicated value {arr[i]!r} (at index {i + 1}); "
+            raise ValueError(f"{name} has a duplicated value {float(arr[i])!r} (at index {i + 1}); "
                              "coordinates must be strictly monotonic")
         if not (np.all(d > 0) or np.all(d < 0)):
             raise ValueError(f"{name} is not monotonic; give strictly increasing or "

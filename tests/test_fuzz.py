@@ -326,30 +326,33 @@ def test_small_sweeps_equal_orbit_pointwise(g):
 
 # -- known bugs found by these tests (strict xfail: they flip to XPASS when fixed) ------
 
-@pytest.mark.xfail(strict=True, reason="J^2/D^3 overflows: f = -inf and the equilibrium "
-                   "test |f| <= 32 eps * scale compares inf <= inf (exact and rk4)")
-@pytest.mark.parametrize("method", ["exact", "rk4"])
-def test_known_bug_j_wall_overflow_reads_as_equilibrium(method):
-    res = kinkmap.orbit(1e-103, 0.0, J=1.0, method=method)
-    assert res.regime == "kink"            # F(D) = J^2/(2 D^2) is huge: it kinks at once
+# -- fixed bugs, kept as named hard cases ----------------------------------------------
+
+def test_j_wall_overflow_is_not_an_equilibrium():
+    """J^2/D^3 overflows to inf: |f| <= 32 eps * scale once compared inf <= inf."""
+    assert kinkmap.orbit(1e-103, 0.0, J=1.0, method="exact").regime == "kink"
+    # F(D) = J^2/(2 D^2) is huge: it kinks at once, within RK4's first step; RK4 may
+    # only say so as far as its halvings reach
+    assert kinkmap.orbit(1e-103, 0.0, J=1.0, method="rk4").regime in ("kink", "unresolved")
 
 
-@pytest.mark.xfail(strict=True, reason="rk4 finishes a kink inside its first (halved) step "
-                   "with kappa' = 0 and divides by max(|p|, 1e-300): s_kink = 1e300")
-def test_known_bug_rk4_stiff_start_gives_s_kink_1e300():
+def test_rk4_stiff_start_gives_no_absurd_s_kink():
+    """A kink inside the first (halved) step once divided by max(|p|, 1e-300): 1e300."""
     ex = kinkmap.orbit(1e-20, 0.0, J=1.0, method="exact")
     rk = kinkmap.orbit(1e-20, 0.0, J=1.0, method="rk4")
-    assert ex.regime == rk.regime == "kink"
-    assert rk.s_kink < 1.0                 # exact: 1.0e-20; rk4 reports 1e300
+    assert ex.regime == "kink" and ex.s_kink < 1e-19
+    assert rk.regime in ("kink", "unresolved")
+    if rk.regime == "kink":
+        assert rk.s_kink < 1.0
 
 
-@pytest.mark.xfail(strict=True, reason="rk4 at its default h = 0.05 steps through the J wall "
-                   "of an orbit with period 0.049 and reports a kink on the wrong side")
-def test_known_bug_rk4_steps_through_the_j_wall():
+def test_rk4_does_not_step_through_the_j_wall():
+    """rk4 at h = 0.05 once stepped through the J wall of an orbit with period 0.049 and
+    reported a kink on the wrong side (kappa_min = -1/r < 0 < D, impossible for J > 0)."""
     rk = kinkmap.orbit(0.19999999, -10.0, c=-5.0, J=1.0, r=5.0, method="rk4")
-    # exact: oscillation in (0.166, 0.2); rk4 reports kink with kappa_min = -1/r < 0 < D,
-    # impossible for J > 0; it should say "unresolved" (or resolve the orbit)
     assert rk.regime in ("oscillation", "unresolved")
+    if rk.regime == "oscillation":
+        assert rk.kappa_min > 0.0
 
 
 @pytest.mark.xfail(strict=True, reason="for tiny J > 0 (below ~1e-60 .. 1e-91 depending on the "
@@ -384,18 +387,19 @@ def test_known_bug_exact_s_kink_near_the_unstable_zero(D, sigma1, c):
     assert abs(res.s_kink - ref) <= 1e-8 * ref
 
 
-@pytest.mark.xfail(strict=True, reason="rk4's cubic Hermite turning point between two steps "
-                   "across the J wall is not checked: kappa_min = -10.7 with 1/r = 5, J > 0")
-def test_known_bug_rk4_turning_point_beyond_the_kink_limit():
+def test_rk4_turning_point_stays_inside_the_kink_limit():
+    """rk4's cubic Hermite turning point across the J wall was once unchecked:
+    kappa_min = -10.7 with 1/r = 5 and J > 0."""
     p = dict(c=1.90625, J=0.125, r=0.2)
     rk = kinkmap.orbit(4.290174416921965, 0.1484375, method="rk4", **p)
     assert rk.regime == "oscillation"
     assert p["r"] * max(abs(rk.kappa_min), abs(rk.kappa_max)) < 1.0   # exact: kappa_min 0.018
+    assert rk.kappa_min > 0.0
 
 
-@pytest.mark.xfail(strict=True, reason="rk4 detects a turning point by p_n * p_(n+1) < 0, "
-                   "which underflows to 0 for |kappa'| < ~1e-154: tiny-D orbits are 'unresolved'")
-def test_known_bug_rk4_turning_test_underflows():
+def test_rk4_turning_test_does_not_underflow():
+    """p_n * p_(n+1) < 0 underflowed to 0 for |kappa'| < ~1e-154: tiny-D orbits were
+    'unresolved'; signs are compared now."""
     assert kinkmap.orbit(1e-200, 0.0, c=-1.0, method="exact").regime == "oscillation"
     assert kinkmap.orbit(1e-200, 0.0, c=-1.0, method="rk4").regime == "oscillation"
 

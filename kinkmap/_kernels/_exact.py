@@ -179,7 +179,7 @@ def classify(a, sigma1, c, J, r, ncrit, z1, z2):
     """
     sa = root_one_minus_sq(r * a)
     fa = force(a, sa, sigma1, c, J, r)
-    if abs(fa) <= SEPARATRIX_ULPS * EPS * force_scale(a, sa, sigma1, c, J, r):
+    if math.isfinite(fa) and abs(fa) <= SEPARATRIX_ULPS * EPS * force_scale(a, sa, sigma1, c, J, r):
         return EQUILIBRIUM, a, a, False
     inv_r = 1.0 / r
     # Segment ends 0 < z1 < z2 < 1/r; F is monotone between consecutive ends and its

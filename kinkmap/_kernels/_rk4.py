@@ -3,8 +3,10 @@
 * The traction term is evaluated only where r|kappa| < 1 (no square root of a
   negative number): a step whose stages would leave the domain is retried at half
   the step; the step size grows back to h once the orbit is clear of the limit.
-  A failed step within rounding of 1/r (or after 50 halvings) means the kink limit
-  is reached; s_kink is the arclength there plus the remaining distance over the speed.
+  A failed step within rounding of 1/r means the kink limit is reached; s_kink is the
+  arclength there plus the remaining distance over the speed. For J > 0 a step that
+  crosses kappa = 0 (the wall J^2/(2 kappa^2)) also fails and is halved; a point still
+  failing after 50 halvings is ``unresolved``.
   The traction's 1/sqrt singularity at the limit lowers RK4's order for s_kink.
 * Turning points (kappa' = 0) are located inside a step by the cubic Hermite
   interpolant of kappa' (values and kappa'' = -f at both ends), whose error,
@@ -92,16 +94,19 @@ def _turning_fraction(p0, p1, a0, a1, h):
 
 
 @njit(**JIT)
-def _at_wall(k, hl, h, inv_r):
-    """A failed step ends the orbit at the kink limit: within rounding of 1/r, or the
-    step has been halved MAX_HALVINGS times."""
-    return inv_r - abs(k) <= 8.0 * EPS * inv_r or hl <= h * 2.0 ** -MAX_HALVINGS
+def _inside(k, k_new, J, r):
+    """k_new is in the domain r|k| < 1 and, for J > 0, on the side of zero k is on
+    (the wall J^2/(2k^2) cannot be crossed: a step that crosses it was too long)."""
+    if not (math.isfinite(k_new) and r * abs(k_new) < 1.0):
+        return False
+    return J == 0.0 or (k_new > 0.0) == (k > 0.0)
 
 
 @njit(**JIT)
 def is_equilibrium(D, sigma1, c, J, r):
     sD = root_one_minus_sq(r * D)
-    return abs(force(D, sD, sigma1, c, J, r)) <= SEPARATRIX_ULPS * EPS * force_scale(D, sD, sigma1, c, J, r)
+    fD = force(D, sD, sigma1, c, J, r)
+    return math.isfinite(fD) and abs(fD) <= SEPARATRIX_ULPS * EPS * force_scale(D, sD, sigma1, c, J, r)
 
 
 @njit(**JIT)
@@ -121,25 +126,34 @@ def rk4_point(D, sigma1, c, J, r, h, s_max, out):
     acc = _accel(k, sigma1, c, J, r)
     s = 0.0
     hl = h
+    t = 0.0
+    k_turn = D
     max_iter = int(s_max / h) + 2 + 4 * MAX_HALVINGS * 64
     for _ in range(max_iter):
         if s >= s_max:
             break
         kn, pn, an = rk4_step(k, p, hl, sigma1, c, J, r)
-        if not math.isfinite(kn) or r * abs(kn) >= 1.0:
-            if _at_wall(k, hl, h, inv_r):
-                # the kink limit lies within this tiny step: finish along the velocity
-                out[1] = s + max(inv_r - abs(k), 0.0) / max(abs(p), 1e-300)
+        turned = (p > 0.0 and pn <= 0.0) or (p < 0.0 and pn >= 0.0)
+        ok = _inside(k, kn, J, r)
+        if ok and turned:
+            t = _turning_fraction(p, pn, acc, an, hl)
+            k_turn = hermite(k, kn, p, pn, hl, t)
+            ok = _inside(k, k_turn, J, r)       # an overshoot means the step was too long
+        if not ok:
+            dist = max(inv_r - abs(k), 0.0)
+            if dist <= 8.0 * EPS * inv_r:
+                # the kink limit lies within rounding: finish along the velocity
+                out[1] = s + min(dist / abs(p), hl) if p != 0.0 else s
                 if k > 0.0:
                     out[3] = inv_r
                 else:
                     out[2] = -inv_r
                 return KINK
+            if hl <= h * 2.0 ** -MAX_HALVINGS:
+                return UNRESOLVED       # stiff beyond the halvings (e.g. at the J wall)
             hl *= 0.5
             continue
-        if pn * p < 0.0 or (pn == 0.0 and p != 0.0):
-            t = _turning_fraction(p, pn, acc, an, hl)
-            k_turn = hermite(k, kn, p, pn, hl, t)
+        if turned:
             out[0] = 2.0 * (s + t * hl)
             out[2] = min(D, k_turn)
             out[3] = max(D, k_turn)
@@ -216,9 +230,12 @@ def rk4_trajectory(D, sigma1, c, J, r, h, s_out, kappa_out, dkappa_out):
         if i >= n:
             return np.nan
         kn, pn, an = rk4_step(k, p, hl, sigma1, c, J, r)
-        if not math.isfinite(kn) or r * abs(kn) >= 1.0:
-            if _at_wall(k, hl, h, inv_r):
-                return s + max(inv_r - abs(k), 0.0) / max(abs(p), 1e-300)
+        if not _inside(k, kn, J, r):
+            dist = max(inv_r - abs(k), 0.0)
+            if dist <= 8.0 * EPS * inv_r:
+                return s + min(dist / abs(p), hl) if p != 0.0 else s
+            if hl <= h * 2.0 ** -MAX_HALVINGS:
+                return np.nan          # stiff beyond the halvings: the rest stays NaN
             hl *= 0.5
             continue
         while i < n and s_out[i] < s + hl:
