@@ -54,6 +54,7 @@ from typing import Any
 import numpy as np
 
 from ._version import __version__
+from .io import _fsync_directory
 
 try:                                    # POSIX advisory locks; absent on Windows
     import fcntl
@@ -281,19 +282,6 @@ def _tmp_name(target: pathlib.Path) -> pathlib.Path:
     return target.with_name(f".{target.name}.tmp-{os.getpid()}-{secrets.token_hex(6)}")
 
 
-def _fsync_dir(directory) -> None:
-    try:
-        fd = os.open(directory, os.O_RDONLY)
-    except OSError:
-        return
-    try:
-        os.fsync(fd)
-    except OSError:
-        pass
-    finally:
-        os.close(fd)
-
-
 def _atomic_write(target: pathlib.Path, write: Callable[[Any], None]) -> None:
     """``write(file)`` to a temporary name, fsync, then :func:`os.replace` onto target."""
     tmp = _tmp_name(target)
@@ -307,7 +295,7 @@ def _atomic_write(target: pathlib.Path, write: Callable[[Any], None]) -> None:
         with contextlib.suppress(FileNotFoundError):
             os.remove(tmp)
         raise
-    _fsync_dir(target.parent)
+    _fsync_directory(str(target.parent))
 
 
 def _chunk_path(partial: pathlib.Path, index: int) -> pathlib.Path:

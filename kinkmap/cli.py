@@ -260,7 +260,7 @@ def build_parser() -> argparse.ArgumentParser:
                     "maps at the seed's parameters c = 0.01, J = 0, r = 1, exact and EBM - "
                     "and write NAME.nc, phase_NAME.png, s_kink_NAME.png and "
                     "ebm_error_NAME.png for each map. The first run compiles the Numba "
-                    "kernels (about a minute, cached on disk); later runs take seconds.")
+                    "kernels (10-30 s, cached on disk); later runs take seconds.")
     p.add_argument("--out", "-o", default="results", metavar="DIR",
                    help="output directory (default: results/; created if missing)")
     p.add_argument("--scene", metavar="FILE",
