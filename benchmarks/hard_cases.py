@@ -18,7 +18,6 @@ oscillation, s_kink for a kink; kinkmap's EBM gives no s_kink).
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import multiprocessing as mp_
 import sys

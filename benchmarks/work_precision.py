@@ -200,7 +200,6 @@ def headline_map(quick, repeats, log):
                                        for ds in cands])
     refs["0"] = cands[0].copy(data={k: best[k].reshape(cands[0][k].shape)
                                     for k in cands[0].data_vars})
-    alt = cands[1]
     out["reference_seconds"] = time.perf_counter() - t0
     reg = refs["0"].regime.values
     osc = reg == C.OSC

@@ -31,7 +31,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .._codes import EQUILIBRIUM, INVALID, KINK, OSCILLATION, SEPARATRIX, UNRESOLVED
+from .._codes import EQUILIBRIUM, INVALID, KINK, OSCILLATION, SEPARATRIX
 from ._model import (
     EPS, JIT, energy_bracket, energy_bracket_scale, energy_gap, force, force_scale,
     reduced_force, reduced_force_slope, root_one_minus_sq,
