@@ -274,6 +274,21 @@ def _fsync_directory(directory: str) -> None:
 
 # -- reading ----------------------------------------------------------------------------
 
+def _unknown_codes(ds: xr.Dataset) -> list[str]:
+    """Flag variables holding codes outside their flag_values (checked on loaded data)."""
+    out = []
+    for name, var in ds.data_vars.items():
+        values = var.attrs.get("flag_values")
+        if values is None:
+            continue
+        codes = np.unique(np.asarray(var.values))
+        unknown = np.setdiff1d(codes, np.asarray(values))
+        if unknown.size:
+            out.append(f"variable {name!r} holds codes {unknown.tolist()} outside its "
+                       f"flag_values {np.asarray(values).tolist()}")
+    return out
+
+
 def open_map(path: str | os.PathLike, *, chunks=None) -> xr.Dataset:
     """Read a kinkmap map written by :func:`save_map`, checking file and schema.
 
@@ -320,6 +335,10 @@ def open_map(path: str | os.PathLike, *, chunks=None) -> xr.Dataset:
                 raise ValueError(f"{path!r}: reading the data failed, the file is "
                                  f"truncated or corrupt: {type(exc).__name__}: {exc}"
                                  ) from exc
+            bad = _unknown_codes(ds)
+            if bad:
+                raise ValueError(f"{path!r}: " + "; ".join(bad) + " (the file is corrupt or "
+                                 "was not written by kinkmap)")
     except BaseException:
         ds.close()
         raise

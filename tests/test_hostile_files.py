@@ -282,9 +282,8 @@ def test_known_bug_failed_opens_poison_the_path(tmp_path, good_map):
     assert proc.stdout.strip() == "OK", proc.stdout
 
 
-@pytest.mark.xfail(strict=True, reason="open_map checks the flag attributes but not the codes: "
-                   "a regime variable holding 9 (or netCDF's fill -127) opens as a map")
-def test_known_bug_regime_codes_outside_flag_values_are_accepted(tmp_path, good_map):
+def test_regime_codes_outside_flag_values_are_refused(tmp_path, good_map):
+    """A regime variable holding 9 (or netCDF's fill -127) once opened as a map."""
     ds = kinkmap.open_map(good_map)
     ds["regime_exact"].values[0, 0] = 9
     p = tmp_path / "code9.nc"
@@ -292,10 +291,9 @@ def test_known_bug_regime_codes_outside_flag_values_are_accepted(tmp_path, good_
     expect_clear_error(p, "regime")
 
 
-@pytest.mark.xfail(strict=True, reason="a map whose variables were defined but whose data "
-                   "were never written (a writer that died, a damaged chunk index) opens "
-                   "with uninitialised int8 codes and NaN floats")
-def test_known_bug_never_written_data_opens(tmp_path, good_map):
+def test_never_written_data_is_refused(tmp_path, good_map):
+    """A map whose variables were defined but whose data were never written (a writer that
+    died, a damaged chunk index) once opened with uninitialised int8 codes."""
     import netCDF4
 
     p = tmp_path / "unwritten.nc"
