@@ -212,10 +212,14 @@ def _write(ds: xr.Dataset, target: str, progress: Callable[[float], Any] | None)
         var.encoding = {}
     encoding = {}
     for name, var in ds.data_vars.items():
-        enc = dict(_COMPRESSION)
+        enc = dict(_COMPRESSION, fletcher32=True)
         if var.dtype == np.int8 or var.dtype == bool:
             enc["_FillValue"] = None  # no masking: every code is data
         encoding[name] = enc
+    for name, var in ds.coords.items():
+        if var.ndim:
+            # a checksum, so that a flipped byte in a coordinate is an error, not another map
+            encoding[name] = {"fletcher32": True}
 
     report = progress if progress is not None else (lambda fraction: None)
     report(0.0)

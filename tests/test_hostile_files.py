@@ -226,10 +226,9 @@ def test_flipped_bytes_give_an_error_or_the_same_map(tmp_path, good_map):
     assert counts["wrong"] <= 0.002 * len(outcome), counts
 
 
-@pytest.mark.xfail(strict=True, reason="io.py stores coordinates contiguous and uncompressed "
-                   "with no checksum: a flipped byte in D's values opens as a map with "
-                   "another D (fix: fletcher32 on every variable, or a digest attribute)")
-def test_known_bug_flipped_coordinate_byte_gives_a_wrong_map(tmp_path, good_map):
+def test_flipped_coordinate_byte_is_an_error(tmp_path, good_map):
+    """Coordinates were once stored without a checksum: a flipped byte in D's values
+    opened as a map with another D. save_map now writes fletcher32 checksums."""
     pos = d_bytes(good_map)[4]
     outcome = flip_bytes(good_map, [pos], tmp_path)
     assert outcome[pos] in ("error", "same"), outcome[pos]
