@@ -54,7 +54,7 @@ from typing import Any
 import numpy as np
 
 from ._version import __version__
-from .io import _fsync_directory
+from .io import replace_atomically
 
 try:                                    # POSIX advisory locks; absent on Windows
     import fcntl
@@ -278,24 +278,12 @@ class _Layout:
 
 # -- files -------------------------------------------------------------------------------
 
-def _tmp_name(target: pathlib.Path) -> pathlib.Path:
-    return target.with_name(f".{target.name}.tmp-{os.getpid()}-{secrets.token_hex(6)}")
-
-
 def _atomic_write(target: pathlib.Path, write: Callable[[Any], None]) -> None:
-    """``write(file)`` to a temporary name, fsync, then :func:`os.replace` onto target."""
-    tmp = _tmp_name(target)
-    try:
+    """``write(file)`` into a temporary file that replaces target whole (io's mechanism)."""
+    def write_tmp(tmp):
         with open(tmp, "wb") as fh:
             write(fh)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, target)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.remove(tmp)
-        raise
-    _fsync_directory(str(target.parent))
+    replace_atomically(target, write_tmp)
 
 
 def _chunk_path(partial: pathlib.Path, index: int) -> pathlib.Path:

@@ -190,11 +190,18 @@ class _Opaque:
 
 
 def _save_atomic(box: _Opaque, path: str, progress: Callable[[float], Any] | None) -> None:
-    """Write ``box.ds`` to a temporary file next to `path`, fsync, replace `path`."""
-    directory, name = os.path.split(path)
+    """Write ``box.ds`` to a temporary file next to `path`, then replace `path`."""
+    replace_atomically(path, lambda tmp: _write(box.ds, tmp, progress))
+
+
+def replace_atomically(path: str | os.PathLike, write: Callable[[str], Any]) -> None:
+    """``write(tmp)`` a file at a temporary name beside `path`, fsync it, os.replace it
+    onto `path`; on any failure (KeyboardInterrupt included) the temporary file is removed
+    and `path` is left as it was. The temporary name is ``.{name}.tmp-{pid}-{hex}``."""
+    directory, name = os.path.split(os.fspath(path))
     tmp = os.path.join(directory, f".{name}.tmp-{os.getpid()}-{secrets.token_hex(6)}")
     try:
-        _write(box.ds, tmp, progress)
+        write(tmp)
         with open(tmp, "r+b") as f:  # r+ because Windows refuses fsync on read-only
             os.fsync(f.fileno())
         os.replace(tmp, path)
