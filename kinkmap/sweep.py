@@ -362,10 +362,7 @@ def _compute_block(plan, block_values, parallel=True, progress=None):
 
 
 def _var_attrs(var, plan):
-    base = var
-    for m in METHODS:
-        if var.endswith("_" + m):
-            base = var[: -len(m) - 1]
+    base = _base(var)
     attrs = dict(VARIABLE_ATTRS[base])
     if base != var:
         attrs["method"] = var.rsplit("_", 1)[1]
@@ -539,6 +536,7 @@ def _lazy(plan, chunks, coords, attrs):
 
 
 def _base(var):
+    """The output a variable holds: ``omega_ebm`` -> ``omega`` (names without a suffix as is)."""
     for m in METHODS:
         if var.endswith("_" + m) and var[: -len(m) - 1] in VARIABLE_ATTRS:
             return var[: -len(m) - 1]
