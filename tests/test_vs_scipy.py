@@ -18,10 +18,10 @@ same variety of orbits.
 import math
 
 import numpy as np
-from hypothesis import HealthCheck, assume, event, given, settings, strategies as st
+from hypothesis import HealthCheck, assume, event, example, given, settings, strategies as st
 
 import kinkmap
-from _helpers import assert_close, dop853_reference, f_np, f_scalar
+from _helpers import assert_close, dop853_reference, f_np, f_scalar, mp_reference, scaled_error
 
 RTOL = 1e-9          # measured: exact vs DOP853 <= 2e-11 on 300 random points (DOP853-limited)
 S_MAX = 150.0        # in units of r
@@ -70,7 +70,13 @@ def check_against_dop853(p):
         assert D in (res.kappa_min, res.kappa_max)
         s_hi = 0.5 * ref["period"]
     else:
-        assert_close(res.s_kink, ref["s_kink"], rtol=RTOL, what="s_kink")
+        if scaled_error(res.s_kink, ref["s_kink"], RTOL, 0.0) > 1.0:
+            # DOP853 stops 1e-8 short of the limit and extrapolates linearly; where F's cusp
+            # decelerates the orbit there (sigma1 < 0, slow arrival) that costs it ~1e-9.
+            # Settle such points with the arbitrary-precision reference, at a tighter rtol.
+            mp_ref = mp_reference(D, sigma1, c, J, r)
+            assert mp_ref["regime"] == "kink", (p, mp_ref)
+            assert_close(res.s_kink, float(mp_ref["s_kink"]), rtol=1e-10, what="s_kink vs mpmath")
         assert (res.kappa_max if D > 0 else -res.kappa_min) == lim
         s_hi = ref["sol"].t[-1]
     # trajectory values on the stretch DOP853 integrated
@@ -101,6 +107,7 @@ def test_exact_vs_dop853_kinks_and_near_misses(p):
 
 @settings(max_examples=15, **SETTINGS)
 @given(point(sig=(-0.1, 0.0), c=(-0.2, 0.8)))
+@example((0.03125, -0.07715984543808072, -0.07421875, 0.03125, 1.0))  # DOP853 1.1e-9 off
 def test_exact_vs_dop853_sigma_negative(p):
     check_against_dop853(p)
 
