@@ -6,8 +6,8 @@ interpolant of it (degree 32 per panel, panels halved until the coefficient tail
 negligible against the whole integral) is integrated to s(theta) and inverted by
 bisection, which is spectrally accurate and monotone by construction. Panels matter
 near a separatrix or the cusp of F at r|k| = 1, where ds/dtheta has a narrow peak
-that no single polynomial of moderate degree resolves. The kink path uses t of
-``_exact`` likewise.
+that no single polynomial of moderate degree resolves. The kink path uses the
+variables of ``_exact.kink_segments`` likewise, one cumulative per segment.
 """
 
 from __future__ import annotations
@@ -125,17 +125,27 @@ def exact_trajectory(p, ref, s):
         direction = np.where(outbound, -1.0, 1.0) * (1.0 if start_high else -1.0)
         kappa, dkappa = sign * k, sign * direction * speed
     elif regime == KINK:
-        def ds_dt(t):
-            out = np.empty(t.size)
-            _exact.kink_integrand_array(np.ascontiguousarray(t), a, p.sigma1, p.c, p.J, p.r, out)
-            return out
-        cum = _Cumulative(ds_dt, 0.0, 1.0, ref.s_kink)
-        s_kink = cum.total
-        inside = s <= s_kink
-        t = cum.invert(s[inside])
-        sa = math.sqrt((1.0 - r_a(p)) * (1.0 + r_a(p)))
-        phi_a = math.atan2(sa, p.r * a)
-        k = np.cos(phi_a * (1.0 - t * t)) / p.r
+        nseg, hi0, hi1 = _exact.kink_segments(a, p.r)
+        if nseg == 1:
+            pieces = [(_exact.KINK_SHORT, 0.0, hi0, 1.0)]
+        else:   # the END segment runs from phi = hi1 down to phi = 0
+            pieces = [(_exact.KINK_START, 0.0, hi0, 1.0), (_exact.KINK_END, hi1, 0.0, -1.0)]
+        s_kink = 0.0
+        k_at = np.full(s.size, np.nan)
+        for segment, w0, w1, orient in pieces:
+            def path(w, segment=segment):
+                w = np.ascontiguousarray(w, dtype=float)
+                k, ds = np.empty(w.size), np.empty(w.size)
+                _exact.kink_path_array(segment, w, a, p.sigma1, p.c, p.J, p.r, k, ds)
+                return k, ds
+            # the cumulative runs in x = orient * w from orient * w0, increasing with s
+            cum = _Cumulative(lambda x: path(orient * x)[1], orient * w0, orient * w1,
+                              ref.s_kink)
+            here = (s >= s_kink) & (s <= s_kink + cum.total)
+            k_at[here] = path(orient * cum.invert(s[here] - s_kink))[0]
+            s_kink += cum.total
+        inside = np.isfinite(k_at)
+        k = k_at[inside]
         kappa[inside] = sign * k
         dkappa[inside] = sign * np.sqrt(2.0 * _gap(k, a, p))
     elif regime == EQUILIBRIUM:
@@ -145,7 +155,3 @@ def exact_trajectory(p, ref, s):
         # separatrix: s(kappa) diverges at the critical point; a fine RK4 stands in.
         _rk4.rk4_trajectory(p.D, p.sigma1, p.c, p.J, p.r, 1e-3, s, kappa, dkappa)
     return kappa, dkappa, s_kink
-
-
-def r_a(p):
-    return p.r * abs(p.D)

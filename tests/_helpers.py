@@ -192,7 +192,15 @@ def mp_reference(D, sigma1, c=0.0, J=0.0, r=1.0, dps=30, nscan=1500, want_integr
     F(D) - F(k) from D in the direction of the initial acceleration -f(D); every sign
     change of f on the scan grid is refined to the critical point (so that a narrow dip
     of F(D) - F(k) below zero next to a maximum of F, near a separatrix, is not missed).
+
+    F(D) - F(k) is evaluated as a difference, which loses about 2 log10(1/(r|D|)) digits
+    for a small D (F ~ 1, the gap ~ (k^2 - D^2) at nodes crowding k = D): ``dps`` is
+    raised by 3 digits per decade of r|D| below 1 (at dps 30 the s_kink of D = 1e-8 was
+    off by 8e-10).
     """
+    small = -math.log10(r * abs(D))
+    if small > 0:
+        dps = max(dps, 30 + 3 * math.ceil(small))
     with mp.workdps(dps):
         sigma1, c, J, r = (mp.mpf(v) for v in (sigma1, c, J, r))
         a = abs(mp.mpf(D))
@@ -207,7 +215,10 @@ def mp_reference(D, sigma1, c=0.0, J=0.0, r=1.0, dps=30, nscan=1500, want_integr
             return f_mp(k, sigma1, c, J, r)
 
         def integrand(k):
-            return 1 / mp.sqrt(2 * abs(G(k)))
+            gap = abs(G(k))
+            # tanh-sinh may put a node within the working precision of a turning point,
+            # where the gap rounds to 0: its weight is far below the precision there
+            return 1 / mp.sqrt(2 * gap) if gap else mp.mpf(0)
 
         fa = f(a)
 

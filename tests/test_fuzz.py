@@ -32,9 +32,9 @@ import kinkmap
 METHODS = ("exact", "rk4", "ebm")
 COUNTS = Counter()                     # points checked, by test (reported at module end)
 
+# derandomized or exploring by the profile of conftest.py
 FUZZ = settings(deadline=None, suppress_health_check=[HealthCheck.too_slow,
-                                                      HealthCheck.filter_too_much],
-                derandomize=False)
+                                                      HealthCheck.filter_too_much])
 
 
 @st.composite
@@ -227,6 +227,8 @@ def _far_from_boundary(D, sigma1, c, J, r):
 @_examples()
 def test_rk4_agrees_with_exact_away_from_the_boundary(p):
     D, sigma1, c, J, r = p
+    # a subnormal D has too few bits for RK4's increments h^2 f(D) to move it: "unresolved"
+    assume(abs(D) >= 2.2250738585072014e-308)
     ex = kinkmap.orbit(D, sigma1, c=c, J=J, r=r, method="exact")
     assume(ex.regime in ("oscillation", "kink"))
     assume(ex.rel_error <= 1e-8)          # a trustworthy reference (see the xfail below)
@@ -249,10 +251,30 @@ def test_rk4_agrees_with_exact_away_from_the_boundary(p):
 PARAMS = ("D", "sigma1", "c", "J", "r")
 
 
+def _zero_step(which, p):
+    """A step away from a parameter that is 0, small against the terms of f it joins.
+
+    sigma1 and c enter f (Eq. 9) at small r|k| as the linear coefficient c + pi r sigma1,
+    beside the cubic k^3/2 and the wall J^2/k^3 at k ~ D: a fixed step of 1e-10 would
+    dwarf them on a tiny orbit and move omega by orders of magnitude, continuously but
+    not within a few percent. J (and D, r, never 0) keep the absolute step 1e-10.
+    """
+    D, sigma1, c, J, r = p
+    wall = J / D / D                            # J^2/k^4 at k = D (inf past the range)
+    linear = max(abs(c), math.pi * r * abs(sigma1), 0.5 * D * D, wall * wall)
+    if which == "sigma1":
+        return 1e-10 * linear / (math.pi * r)
+    if which == "c":
+        return 1e-10 * linear
+    return 1e-10
+
+
 @settings(FUZZ, max_examples=400)
 @given(p=points(), which=st.sampled_from(PARAMS), sign=st.sampled_from([-1.0, 1.0]))
 @example(p=(0.8, 1e-5, 0.01, 0.0, 1.0), which="D", sign=1.0)
 @example(p=(0.3, 0.0, 0.01, 0.0, 1.0), which="c", sign=-1.0)
+# a step of 1e-10 from sigma1 = 0 once dwarfed this orbit's cubic force D^3/2 ~ 1e-26
+@example(p=(3.202365136198624e-09, 0.0, 0.0, 0.0, 1.0), which="sigma1", sign=-1.0)
 def test_omega_positive_and_continuous_inside_a_regime(p, which, sign):
     D, sigma1, c, J, r = p
     base = kinkmap.orbit(D, sigma1, c=c, J=J, r=r)
@@ -267,7 +289,8 @@ def test_omega_positive_and_continuous_inside_a_regime(p, which, sign):
         # near the kink limit omega has a square-root cusp in D and r: scale the step
         # by the room 1 - r|D| left to it, so that the step stays inside the smooth part
         room = min(1.0, 1.0 - r * abs(D))
-        q[which] = x + sign * k * room * (1e-7 * abs(x) if x != 0.0 else 1e-10)
+        q[which] = x + sign * k * room * (1e-7 * abs(x) if x != 0.0 else _zero_step(which, p))
+        assume(math.isfinite(q[which]))
         assume(q["J"] >= 0.0 and q["r"] > 0.0 and q["D"] != 0.0 and q["r"] * abs(q["D"]) < 1.0)
         res = kinkmap.orbit(q["D"], q["sigma1"], c=q["c"], J=q["J"], r=q["r"])
         # the same regime and the same kind of orbit (one well or crossing zero)
@@ -275,7 +298,7 @@ def test_omega_positive_and_continuous_inside_a_regime(p, which, sign):
         omegas.append(res.omega)
     d1, d2 = omegas[0] - base.omega, omegas[1] - base.omega
     note(f"omega={base.omega!r} d1={d1!r} d2={d2!r}")
-    # continuous: a relative step of 1e-7 in one parameter (1e-10 from 0, times the room)
+    # continuous: a relative step of 1e-7 in one parameter (see _zero_step from 0, times the room)
     # moves omega a little, and twice the step about twice as far: a jump would move both
     # alike
     assert abs(d1) <= 0.05 * base.omega and abs(d2) <= 0.1 * base.omega
@@ -375,16 +398,37 @@ def test_known_bug_exact_tiny_d_and_j_oscillates_to_the_kink_limit():
     assert bad.kappa_max == pytest.approx(ok.kappa_max, rel=1e-9)  # bad: 2.0 = 1/r
 
 
-@pytest.mark.xfail(strict=True, reason="exact's kink arclength misses the slow start near the "
-                   "unstable equilibrium kappa = 0 for |D| < ~1e-4 (J = 0): s_kink saturates, "
-                   "rel_error reports 1e-3 .. 0.09 but the value is used as a kink")
-@pytest.mark.parametrize("D, sigma1, c", [(1e-6, 1.0, 1.0), (1e-6, 0.0, 0.5), (1e-8, 1.0, 1.0)])
-def test_known_bug_exact_s_kink_near_the_unstable_zero(D, sigma1, c):
+@pytest.mark.parametrize("D, sigma1, c, J, r", [
+    (1e-6, 1.0, 1.0, 0.0, 1.0), (1e-6, 0.0, 0.5, 0.0, 1.0), (1e-8, 1.0, 1.0, 0.0, 1.0),
+    (7.71e-6 / 0.5, 1.61, 0.63, 0.0, 0.5),        # was 2.5e-4 off
+    (1.11e-7, 0.87, 1.60, 2.6e-5, 1.0),           # J > 0: was 1.1e-6 off
+    (2.94e-07 / 0.5, -1.45, 1.82, 4.4e-06, 0.5)])
+def test_exact_s_kink_near_the_unstable_zero(D, sigma1, c, J, r):
+    """A kink from a tiny D creeps away from kappa = 0 for an arclength ~ ln(1/D). The
+    single Gauss-Legendre path in t once missed that slow start (s_kink 2 % off at
+    D = 1e-6, 21 % at 1e-8, reported as rel_error 0.06-0.09); the split path
+    (k = D cosh(u), then cos(phi)/r) keeps it to double precision. Reference: mpmath
+    with the working precision raised for small D."""
     from _helpers import mp_reference
-    ref = float(mp_reference(D, sigma1, c)["s_kink"])
-    res = kinkmap.orbit(D, sigma1, c=c)
+    ref = float(mp_reference(D, sigma1, c, J, r)["s_kink"])
+    res = kinkmap.orbit(D, sigma1, c=c, J=J, r=r)
     assert res.regime == "kink"
-    assert abs(res.s_kink - ref) <= 1e-8 * ref
+    assert abs(res.s_kink - ref) <= 1e-12 * ref
+    assert res.rel_error <= 1e-12
+
+
+@pytest.mark.parametrize("sigma1, c, r", [(1.0, 1.0, 1.0), (0.0, 0.5, 1.0), (-0.1, 2.0, 0.5)])
+def test_exact_s_kink_log_law_far_below_double_range(sigma1, c, r):
+    """From D -> 0 the orbit leaves kappa = 0 as D cosh(lambda s), lambda^2 = -f'(0) =
+    c + pi sigma1 r (J = 0), so s_kink(D1) - s_kink(D2) = ln(D2 / D1) / lambda up to
+    O(D^2): a closed form over 200 decades, down to D = 1e-307 (where cosh(u) alone
+    overflows; below, a subnormal D has a force f(D) that rounds to 0)."""
+    lam = math.sqrt(c + math.pi * sigma1 * r)
+    s = {D: kinkmap.orbit(D, sigma1, c=c, r=r) for D in (1e-100, 1e-200, 1e-300, 1e-307)}
+    assert all(res.regime == "kink" and res.rel_error <= 1e-12 for res in s.values())
+    for D1 in (1e-200, 1e-300, 1e-307):
+        expected = math.log(1e-100 / D1) / lam
+        assert abs((s[D1].s_kink - s[1e-100].s_kink) - expected) <= 1e-13 * s[D1].s_kink
 
 
 def test_rk4_turning_point_stays_inside_the_kink_limit():

@@ -292,7 +292,15 @@ def test_regime_codes_outside_flag_values_are_refused(tmp_path, good_map):
 
 def test_never_written_data_is_refused(tmp_path, good_map):
     """A map whose variables were defined but whose data were never written (a writer that
-    died, a damaged chunk index) once opened with uninitialised int8 codes."""
+    died, a damaged chunk index) once opened as valid codes.
+
+    HDF5 reads a chunk that was never written as the variable's fill value. save_map's
+    int8 variables have no _FillValue attribute but keep netCDF's default fill -127
+    (NC_FILL_BYTE, outside every flag_values), so unwritten codes are caught. The copy
+    below keeps each variable's fill exactly: an earlier version put the copy in HDF5's
+    no-fill mode, which save_map never uses and where unwritten chunks read as whatever
+    memory held (random garbage on one machine, valid zeros on another).
+    """
     import netCDF4
 
     p = tmp_path / "unwritten.nc"
@@ -301,13 +309,17 @@ def test_never_written_data_is_refused(tmp_path, good_map):
         for name, dim in src.dimensions.items():
             dst.createDimension(name, len(dim))
         for name, var in src.variables.items():
-            fill = var.getncattr("_FillValue") if "_FillValue" in var.ncattrs() else False
+            assert var.get_fill_value() is not None, f"{name} is written in no-fill mode"
+            if var.dtype == np.int8:
+                assert var.get_fill_value() == -127, (name, var.get_fill_value())
+            # the attribute if there is one, else (None) netCDF's default fill, as in src
+            fill = var.getncattr("_FillValue") if "_FillValue" in var.ncattrs() else None
             new = dst.createVariable(name, var.dtype, var.dimensions, fill_value=fill,
                                      zlib=True)
             new.setncatts({k: var.getncattr(k) for k in var.ncattrs() if k != "_FillValue"})
             if name in src.dimensions or var.ndim == 0:
                 new[...] = var[...]            # coordinates only; no data written
-    expect_clear_error(p)
+    expect_clear_error(p, "outside its flag_values")
 
 
 def test_corrupted_compressed_chunk_is_an_error(tmp_path):

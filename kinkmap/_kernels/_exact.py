@@ -17,11 +17,15 @@ inverse-square-root endpoint singularities are removed by substitutions:
 * oscillation between k1 and k2: k = k1 + (k2-k1) sin^2(theta/2), giving a smooth,
   even, periodic integrand in theta (the midpoint rule is spectrally accurate; it is
   refined by tripling, which reuses every node);
-* kink path: k = cos(phi)/r with phi = phi_D (1 - t^2), which removes both the
-  turning point at D and the square-root cusp of F at r k = 1, leaving a smooth even
-  integrand in t for Gauss-Legendre rules doubled until they agree. (Parametrising by
-  s_k = sin(phi) instead saves the trigonometry but converges more slowly for small D,
-  where s_D is near the branch point s_k = 1 of k(s_k): measured 1.5x slower overall.)
+* kink path from r D >= 1/4: k = cos(phi)/r with phi = phi_D (1 - t^2), which removes
+  both the turning point at D and the square-root cusp of F at r k = 1, leaving a smooth
+  even integrand in t for Gauss-Legendre rules doubled until they agree. (Parametrising
+  by s_k = sin(phi) instead saves the trigonometry but converges more slowly for small
+  D, where s_D is near the branch point s_k = 1 of k(s_k): measured 1.5x slower.)
+* kink path from r D < 1/4, split at r k = 1/2: k = D cosh(u) up to there, whose
+  integrand 1/sqrt(-2 B(k)) stays smooth over the ~ln(1/D) the orbit takes to creep
+  away from kappa = 0 (the single t path lost up to 20 % there for D ~ 1e-8, and 1e-6
+  for D ~ 1e-7 with J > 0), then k = cos(phi)/r.
 
 Kernels work with |D| (F is even in k) and mirror the curvature range at the end.
 """
@@ -44,6 +48,13 @@ MIDPOINT_LEVELS = 8          # 10 * 3**7 = 21870 nodes at most
 LOOSEST_AGREEMENT = 1e-8     # two quadrature levels never count as converged further apart
 NOISE_FLOOR = 1e-8           # level differences this small that grow again are rounding noise
 SEPARATRIX_ULPS = 32.0       # |F(D) - F(E)| below this many rounding units: separatrix
+
+# The kink path: a long one (r D < SPLIT_RK / 2) is split where r k = SPLIT_RK.
+SPLIT_RK = 0.5
+SPLIT_PHI = math.acos(SPLIT_RK)
+KINK_SHORT = 0               # t in [0, 1] on k = cos(phi_D (1 - t^2)) / r
+KINK_START = 1               # u in [0, acosh(SPLIT_RK / (r D))] on k = D cosh(u)
+KINK_END = 2                 # phi in [0, SPLIT_PHI] on k = cos(phi) / r
 
 # Root-finding targets (selected by an int so that kernels stay cacheable).
 _H_SLOPE = 0
@@ -368,6 +379,7 @@ def period(a, k1, k2, crossing, sigma1, c, J, r, rtol):
 
 @njit(**JIT)
 def _kink_integrand(t, a, sa, phi_a, sigma1, c, J, r):
+    """d s / d t on the short kink path k = cos(phi_a (1 - t^2)) / r (r a >= SPLIT_RK/2)."""
     phi = phi_a * (1.0 - t * t)
     cos_phi = math.cos(phi)
     k = cos_phi / r
@@ -385,30 +397,124 @@ def _kink_integrand(t, a, sa, phi_a, sigma1, c, J, r):
 
 
 @njit(**JIT)
+def _cosh_path(a, u):
+    """a cosh(u) without overflow: cosh(u) alone overflows for u > 710 (a subnormal)."""
+    if u < 700.0:
+        return a * math.cosh(u)
+    return 0.5 * math.exp(math.log(a) + u)
+
+
+@njit(**JIT)
+def _kink_start_integrand(u, a, sa, sigma1, c, J, r):
+    """d s / d u on the start k = a cosh(u) of a long kink path (up to r k = SPLIT_RK).
+
+    dk / sqrt(2 (a^2 - k^2) B(k)) with k^2 - a^2 = a^2 sinh^2(u) is 1 / sqrt(-2 B(k)):
+    smooth in u however small a is, where the orbit creeps away from the unstable
+    kappa = 0 for a time ~ ln(1/a).
+    """
+    k = _cosh_path(a, u)
+    b = energy_bracket(k, root_one_minus_sq(r * k), a, sa, sigma1, c, J, r)
+    return 1.0 / math.sqrt(max(-2.0 * b, 1e-300))
+
+
+@njit(**JIT)
+def _kink_end_integrand(phi, a, sa, sigma1, c, J, r):
+    """-d s / d phi on the end k = cos(phi)/r of a long kink path (from r k = SPLIT_RK).
+
+    k >= SPLIT_RK / r >= 2 a, so k - a keeps its digits; phi removes the square-root
+    cusp of F at r k = 1.
+    """
+    k = math.cos(phi) / r
+    sk = math.sin(phi)
+    b = energy_bracket(k, sk, a, sa, sigma1, c, J, r)
+    gap2 = max(2.0 * (k - a) * (k + a) * -b, 1e-300)
+    return sk / (r * math.sqrt(gap2))
+
+
+@njit(**JIT)
+def kink_integrand(segment, w, a, sa, phi_a, sigma1, c, J, r):
+    """d s / d w on one segment of the kink path: SHORT (w = t), START (u), END (phi)."""
+    if segment == KINK_SHORT:
+        return _kink_integrand(w, a, sa, phi_a, sigma1, c, J, r)
+    if segment == KINK_START:
+        return _kink_start_integrand(w, a, sa, sigma1, c, J, r)
+    return _kink_end_integrand(w, a, sa, sigma1, c, J, r)
+
+
+@njit(**JIT)
+def kink_segments(a, r):
+    """Segments of the kink path from a, with the range of their variables.
+
+    Returns ``(n, hi0, hi1)``: n = 1, the SHORT path t in [0, 1] (hi0 = 1); or n = 2, the
+    START u in [0, hi0] and the END phi in [0, hi1], when r a < SPLIT_RK / 2.
+    """
+    if r * a < 0.5 * SPLIT_RK:
+        # acosh(x) = ln(x) + ln(1 + sqrt(1 - 1/x^2)), x = SPLIT_RK / (r a) may overflow
+        inv = r * a / SPLIT_RK
+        u_split = (math.log(SPLIT_RK / r) - math.log(a)
+                   + math.log1p(math.sqrt((1.0 - inv) * (1.0 + inv))))
+        return 2, u_split, SPLIT_PHI
+    return 1, 1.0, 0.0
+
+
+@njit(**JIT)
+def _gl_converged(segment, hi, a, sa, phi_a, sigma1, c, J, r, accept):
+    """Integral of kink_integrand over [0, hi] by Gauss-Legendre rules of 8, 16, ... nodes
+    until two agree to ``accept``; returns (value, |last difference| relative).
+
+    The SHORT integrand is even in t, so its half rule on [0, 1] is the whole rule on
+    [-1, 1] halved; the others use the whole rule mapped onto [0, hi].
+    """
+    prev = np.nan
+    diff = np.inf
+    half = 0.5 * hi
+    for lev in range(GL_LEVELS.size):
+        total = 0.0
+        for j in range(GL_OFFSETS[lev], GL_OFFSETS[lev + 1]):
+            x = GL_NODES[j]
+            if segment == KINK_SHORT:
+                total += GL_WEIGHTS[j] * _kink_integrand(x, a, sa, phi_a, sigma1, c, J, r)
+            else:
+                total += GL_WEIGHTS[j] * half * (
+                    kink_integrand(segment, half * (1.0 + x), a, sa, phi_a, sigma1, c, J, r)
+                    + kink_integrand(segment, half * (1.0 - x), a, sa, phi_a, sigma1, c, J, r))
+        if lev > 0:
+            diff = abs(total - prev) / abs(total)
+            if diff <= accept:
+                return total, diff
+        prev = total
+    return prev, diff
+
+
+@njit(**JIT)
 def kink_arclength(a, sigma1, c, J, r, rtol):
     """Arclength from rest at a to r kappa = 1, and an estimate of its relative error.
 
-    Gauss-Legendre rules of 8, 16, ... nodes in t until two agree to rtol**(3/4); the
-    finer rule's error was seen to fall at least as the 4/3 power of the difference,
-    which is the estimate returned.
+    On each segment of the path (kink_segments), Gauss-Legendre rules of 8, 16, ...
+    nodes until two agree to rtol**(3/4); the finer rule's error was seen to fall at
+    least as the 4/3 power of the difference, which is the estimate returned.
     """
     sa = root_one_minus_sq(r * a)
     phi_a = math.atan2(sa, r * a)
     # a loose rtol must not accept two under-resolved rules that agree by chance
     accept = min(rtol ** 0.75, LOOSEST_AGREEMENT)
-    prev = np.nan
-    err = np.inf
-    for lev in range(GL_LEVELS.size):
-        total = 0.0
-        for j in range(GL_OFFSETS[lev], GL_OFFSETS[lev + 1]):
-            total += GL_WEIGHTS[j] * _kink_integrand(GL_NODES[j], a, sa, phi_a, sigma1, c, J, r)
-        if lev > 0:
-            diff = abs(total - prev) / abs(total)
-            if diff <= accept:
-                return total, max(diff ** (4.0 / 3.0), EPS)
-            err = diff
-        prev = total
-    return prev, err
+    n, hi0, hi1 = kink_segments(a, r)
+    if n == 1:
+        total, diff = _gl_converged(KINK_SHORT, hi0, a, sa, phi_a, sigma1, c, J, r, accept)
+        return total, _agreement_error(diff, accept)
+    start, d0 = _gl_converged(KINK_START, hi0, a, sa, phi_a, sigma1, c, J, r, accept)
+    end, d1 = _gl_converged(KINK_END, hi1, a, sa, phi_a, sigma1, c, J, r, accept)
+    total = start + end
+    err = (start * _agreement_error(d0, accept) + end * _agreement_error(d1, accept)) / total
+    return total, max(err, EPS)
+
+
+@njit(**JIT)
+def _agreement_error(diff, accept):
+    """Error estimate of a Gauss-Legendre sequence whose last two rules differ by diff."""
+    if diff <= accept:
+        return max(diff ** (4.0 / 3.0), EPS)
+    return diff
 
 
 @njit(**JIT)
@@ -534,12 +640,19 @@ def well_integrand_array(theta, a, k1, k2, sigma1, c, J, r, out):
 
 
 @njit(**JIT)
-def kink_integrand_array(t, a, sigma1, c, J, r, out):
-    """d s / d t on the kink path k = cos(phi_D (1 - t^2)) / r (for trajectories)."""
+def kink_path_array(segment, w, a, sigma1, c, J, r, k_out, ds_out):
+    """k and d s / d w along one segment of the kink path (for trajectories)."""
     sa = root_one_minus_sq(r * a)
     phi_a = math.atan2(sa, r * a)
-    for i in range(t.size):
-        out[i] = _kink_integrand(t[i], a, sa, phi_a, sigma1, c, J, r)
+    for i in range(w.size):
+        x = w[i]
+        if segment == KINK_SHORT:
+            k_out[i] = math.cos(phi_a * (1.0 - x * x)) / r
+        elif segment == KINK_START:
+            k_out[i] = _cosh_path(a, x)
+        else:
+            k_out[i] = math.cos(x) / r
+        ds_out[i] = kink_integrand(segment, x, a, sa, phi_a, sigma1, c, J, r)
 
 
 @njit(**JIT)
