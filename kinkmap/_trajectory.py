@@ -125,24 +125,25 @@ def exact_trajectory(p, ref, s):
         direction = np.where(outbound, -1.0, 1.0) * (1.0 if start_high else -1.0)
         kappa, dkappa = sign * k, sign * direction * speed
     elif regime == KINK:
-        nseg, hi0, hi1 = _exact.kink_segments(a, p.r)
-        if nseg == 1:
-            pieces = [(_exact.KINK_SHORT, 0.0, hi0, 1.0)]
-        else:   # the END segment runs from phi = hi1 down to phi = 0
-            pieces = [(_exact.KINK_START, 0.0, hi0, 1.0), (_exact.KINK_END, hi1, 0.0, -1.0)]
+        n, kinds, his, p0s, p1s = _exact.kink_segments(a, p.sigma1, p.c, p.J, p.r,
+                                                       ncrit, z1, z2)
         s_kink = 0.0
         k_at = np.full(s.size, np.nan)
-        for segment, w0, w1, orient in pieces:
-            def path(w, segment=segment):
-                w = np.ascontiguousarray(w, dtype=float)
-                k, ds = np.empty(w.size), np.empty(w.size)
-                _exact.kink_path_array(segment, w, a, p.sigma1, p.c, p.J, p.r, k, ds)
+        for i in range(n):
+            kind, p0, p1 = kinds[i], p0s[i], p1s[i]
+            # k rises with v on every segment but SINH_DOWN and END, which run from V to 0
+            down = kind in (_exact.KINK_SINH_DOWN, _exact.KINK_END)
+            orient, x0, x1 = (-1.0, -his[i], 0.0) if down else (1.0, 0.0, his[i])
+
+            def path(x, kind=kind, p0=p0, p1=p1, orient=orient):
+                v = np.ascontiguousarray(orient * np.asarray(x, dtype=float))
+                k, ds = np.empty(v.size), np.empty(v.size)
+                _exact.kink_path_array(kind, v, a, p0, p1, p.sigma1, p.c, p.J, p.r, k, ds)
                 return k, ds
-            # the cumulative runs in x = orient * w from orient * w0, increasing with s
-            cum = _Cumulative(lambda x: path(orient * x)[1], orient * w0, orient * w1,
-                              ref.s_kink)
+            # the cumulative runs in x = orient * v, which grows with s
+            cum = _Cumulative(lambda x, path=path: path(x)[1], x0, x1, ref.s_kink)
             here = (s >= s_kink) & (s <= s_kink + cum.total)
-            k_at[here] = path(orient * cum.invert(s[here] - s_kink))[0]
+            k_at[here] = path(cum.invert(s[here] - s_kink))[0]
             s_kink += cum.total
         inside = np.isfinite(k_at)
         k = k_at[inside]

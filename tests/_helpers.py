@@ -231,6 +231,8 @@ def mp_reference(D, sigma1, c=0.0, J=0.0, r=1.0, dps=30, nscan=1500, want_integr
                 return lim * (1 - mp.mpf(10) ** (-25))
             return k
 
+        crit = []          # critical points passed: breakpoints for the quadrature
+
         def first_turn(end):
             """The first zero of G from a towards end, or None."""
             prev, f_prev = a, fa
@@ -242,6 +244,7 @@ def mp_reference(D, sigma1, c=0.0, J=0.0, r=1.0, dps=30, nscan=1500, want_integr
                     z = mp.findroot(f, (prev, inside(k)), solver="anderson")
                     if G(z) < 0:
                         return mp.findroot(G, (prev, z), solver="anderson")
+                    crit.append(z)
                 prev, f_prev = k, fk
             return None
 
@@ -267,7 +270,11 @@ def mp_reference(D, sigma1, c=0.0, J=0.0, r=1.0, dps=30, nscan=1500, want_integr
                 out.update(regime="oscillation", k_lo=a, k_hi=turn)
         if want_integral:
             if out["regime"] == "kink":
-                val, err = mp.quad(integrand, [a, (a + lim) / 2, lim], error=True)
+                # near the kink boundary ds/dk peaks (log-like, width ~ sqrt(G)) at a
+                # maximum of F on the path: break the interval there
+                pts = sorted({a, lim, *(z for z in crit if a < z < lim)})
+                pts = [x for pair in zip(pts, pts[1:]) for x in (pair[0], (pair[0] + pair[1]) / 2)]
+                val, err = mp.quad(integrand, pts + [lim], error=True)
                 out["s_kink"] = val
                 out["quad_err"] = err / val
             elif out["crossing"]:

@@ -163,10 +163,10 @@ def test_kink_boundary_separatrix_sigma_positive_both_sides(kink_boundary, side)
     p = (D, sigma1, c, J, r)
     ref = mp_reference(*p)
     assert ref["regime"] == expected
-    # 1e-6 from the separatrix neither quadrature reaches 1e-8 (the period's midpoint rule
-    # stops at 21870 nodes, ~2e-8 here); both must say so in rel_error
-    res, _ = check_exact(p, ref, accurate=False)
-    assert res.rel_error < (1e-6 if expected == "oscillation" else 1.0)
+    # 1e-6 from the separatrix the period's midpoint rule (at most 21870 nodes) misses 1e-8
+    # (~2e-8 here) and must say so in rel_error; the kink path resolves the saddle
+    res, _ = check_exact(p, ref, accurate=expected == "kink")
+    assert res.rel_error < (1e-6 if expected == "oscillation" else 1e-8)
     if expected == "oscillation":
         assert res.kappa_max < kink_boundary["z2"] and res.kappa_min == D
     check_rk4(p, expected)
@@ -187,21 +187,33 @@ def test_kink_boundary_separatrix_log_law_period(kink_boundary):
     _log_law(kink_boundary, 1, "period")
 
 
-KINK_GL_LIMIT = ("exact's kink path uses Gauss-Legendre rules of at most 1024 nodes, which cannot "
-                 "resolve the logarithmic peak of ds/dk where the path grazes a saddle of F; "
-                 "rel_error reports the shortfall (checked in the tests above)")
-
-
-@pytest.mark.xfail(strict=True, reason=KINK_GL_LIMIT)
 def test_kink_boundary_separatrix_log_law_s_kink(kink_boundary):
-    """Below D* the kink path passes z2 once: s_kink grows by ln(100) / lambda too."""
+    """Below D* the kink path passes z2 once: s_kink grows by ln(100) / lambda too. (The
+    single Gauss-Legendre path in t could not resolve the logarithmic peak of ds/dk at
+    z2 and missed this law; the sinh maps around z2 follow it.)"""
     _log_law(kink_boundary, -1, "s_kink")
 
 
-@pytest.mark.xfail(strict=True, reason=KINK_GL_LIMIT)
-def test_kink_boundary_separatrix_s_kink_accuracy(kink_boundary):
+@pytest.mark.parametrize("dist", [1e-3, 1e-4, 1e-6, 1e-8])
+def test_kink_boundary_separatrix_s_kink_accuracy(kink_boundary, dist):
+    """The kink path grazing the saddle z2 of F at dist below D*: once 26 % off at 1e-6
+    (rel_error 0.22). What is left at 1e-8 (~2e-9) is the rounding of F(D) - F(z2),
+    a difference of O(1) terms, which rel_error includes."""
     sigma1, c, J, r = kink_boundary["p"]
-    check_exact((kink_boundary["Dstar"] * (1 - 1e-6), sigma1, c, J, r))
+    res, actual = check_exact((kink_boundary["Dstar"] * (1 - dist), sigma1, c, J, r))
+    assert res.rel_error <= 1e-14 / dist          # the conditioning: G(z2) ~ dist
+
+
+@pytest.mark.parametrize("dist", [1e-4, 1e-8])
+def test_kink_starting_next_to_the_saddle_accuracy(dist):
+    """D just past the maximum z2 of F (sigma1 a relative dist above the value that puts
+    z2 at D): s_kink ~ ln(1/dist)/lambda, to the accuracy rel_error claims (which grows
+    as 1/dist: F(D) - F(k) near z2 is a small difference of O(1) terms)."""
+    D, c, r = 0.9, 0.01, 1.0
+    s = math.sqrt(1 - D * D)
+    sigma1 = (D * D / 2 - c) * (1 + s) * s / (2 * math.pi * r) * (1 + dist)
+    res, actual = check_exact((D, sigma1, c, 0.0, r))
+    assert res.rel_error <= 1e-15 / dist
 
 
 @pytest.mark.parametrize("side", [-1, 1])
@@ -216,8 +228,10 @@ def test_kink_boundary_at_the_saddle_itself(side):
     p = (D, sigma1, c, 0.0, r)
     ref = mp_reference(*p)
     assert ref["regime"] == ("kink" if side > 0 else "oscillation")
-    # the kink starts at rest next to the saddle: the same Gauss-Legendre limitation
-    check_exact(p, ref, accurate=side < 0)
+    # the kink starts at rest next to the saddle and creeps away from it (the single t
+    # path lost 0.7 % here, 19 % at 1e-8); the cosh map about the saddle follows it
+    res, _ = check_exact(p, ref)
+    assert res.rel_error <= 1e-9
     at = kinkmap.orbit(D, sig_star, c=c, method="exact")
     assert at.regime in ("equilibrium", "separatrix")
 
@@ -415,3 +429,33 @@ def test_exact_trajectory_next_to_the_kink_limit(p):
     ds = kinkmap.trajectory(D, sigma1, c=c, J=J, r=r, s=s)
     k_ref, _ = ref["sol"].sol(s)
     assert_close(ds["kappa"].values, k_ref, rtol=1e-8, atol=1e-9 / r, what="kappa(s)")
+
+
+def _split_path_case(case, kink_boundary):
+    if case == "tiny D":                         # COSH about 0, then END
+        return (1e-6, 1.0, 1.0, 0.0, 1.0)
+    if case == "grazing the saddle":             # COSH/T2, SINH_DOWN, SINH_UP, END
+        sigma1, c, J, r = kink_boundary["p"]
+        return (kink_boundary["Dstar"] * (1 - 1e-6), sigma1, c, J, r)
+    D, c = 0.9, 0.01                             # COSH about the saddle, then END
+    s = math.sqrt(1 - D * D)
+    return (D, (D * D / 2 - c) * (1 + s) * s / (2 * math.pi) * (1 + 1e-6), c, 0.0, 1.0)
+
+
+@pytest.mark.parametrize("case", ["tiny D", "grazing the saddle", "next to the saddle"])
+def test_exact_kink_trajectory_on_split_paths(case, kink_boundary):
+    """The kink trajectory inverts s(k) segment by segment of the split kink path: it
+    ends at the orbit's s_kink and follows DOP853 (rtol 1e-12), whose own error near a
+    saddle grows with the time spent there."""
+    p = _split_path_case(case, kink_boundary)
+    D, sigma1, c, J, r = p
+    ref = dop853_reference(*p, dense=True)
+    assert ref["regime"] == "kink"
+    res = kinkmap.orbit(D, sigma1, c=c, J=J, r=r)
+    s = np.linspace(0.0, 0.999 * ref["sol"].t[-1], 41)
+    ds = kinkmap.trajectory(D, sigma1, c=c, J=J, r=r, s=s)
+    assert_close(ds.attrs["s_kink"], res.s_kink, rtol=1e-10, what="trajectory s_kink")
+    tol = 1e-9 if case == "tiny D" else 1e-6
+    assert_close(res.s_kink, ref["s_kink"], rtol=tol, what="s_kink vs DOP853")
+    k_ref, _ = ref["sol"].sol(s)
+    assert_close(ds["kappa"].values, k_ref, rtol=tol, atol=1e-3 * tol, what="kappa(s)")

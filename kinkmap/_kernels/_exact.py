@@ -17,15 +17,16 @@ inverse-square-root endpoint singularities are removed by substitutions:
 * oscillation between k1 and k2: k = k1 + (k2-k1) sin^2(theta/2), giving a smooth,
   even, periodic integrand in theta (the midpoint rule is spectrally accurate; it is
   refined by tripling, which reuses every node);
-* kink path from r D >= 1/4: k = cos(phi)/r with phi = phi_D (1 - t^2), which removes
-  both the turning point at D and the square-root cusp of F at r k = 1, leaving a smooth
-  even integrand in t for Gauss-Legendre rules doubled until they agree. (Parametrising
-  by s_k = sin(phi) instead saves the trigonometry but converges more slowly for small
-  D, where s_D is near the branch point s_k = 1 of k(s_k): measured 1.5x slower.)
-* kink path from r D < 1/4, split at r k = 1/2: k = D cosh(u) up to there, whose
-  integrand 1/sqrt(-2 B(k)) stays smooth over the ~ln(1/D) the orbit takes to creep
-  away from kappa = 0 (the single t path lost up to 20 % there for D ~ 1e-8, and 1e-6
-  for D ~ 1e-7 with J > 0), then k = cos(phi)/r.
+* kink path: split into segments whose substitutions remove its endpoint
+  singularities and resolve its slow parts (kink_segments). By default k = cos(phi)/r
+  with phi = phi_D (1 - t^2), which removes both the turning point at D and the
+  square-root cusp of F at r k = 1, leaving a smooth even integrand in t. Where the orbit
+  creeps away from an unstable equilibrium (kappa = 0 for r D < 1/4, or a maximum z of
+  F just behind D) it starts with k = z + (D - z) cosh(u); where it grazes a maximum z of
+  F ahead (next to the kink boundary for sigma1 > 0) it passes z by k = z -/+ w sinh(v),
+  w the width of the logarithmic peak of ds/dk. Each segment takes Gauss-Legendre rules
+  doubled until they agree. (The single t path lost 21 % for D ~ 1e-8, 26 % at 1e-6 from
+  the sigma1 > 0 kink boundary; parametrising by s_k = sin(phi) converged 1.5x slower.)
 
 Kernels work with |D| (F is even in k) and mirror the curvature range at the end.
 """
@@ -49,12 +50,15 @@ LOOSEST_AGREEMENT = 1e-8     # two quadrature levels never count as converged fu
 NOISE_FLOOR = 1e-8           # level differences this small that grow again are rounding noise
 SEPARATRIX_ULPS = 32.0       # |F(D) - F(E)| below this many rounding units: separatrix
 
-# The kink path: a long one (r D < SPLIT_RK / 2) is split where r k = SPLIT_RK.
+# The kink path (kink_segments): segment kinds, and where a long path changes variable.
 SPLIT_RK = 0.5
 SPLIT_PHI = math.acos(SPLIT_RK)
-KINK_SHORT = 0               # t in [0, 1] on k = cos(phi_D (1 - t^2)) / r
-KINK_START = 1               # u in [0, acosh(SPLIT_RK / (r D))] on k = D cosh(u)
-KINK_END = 2                 # phi in [0, SPLIT_PHI] on k = cos(phi) / r
+KINK_SHORT = 0               # t in [0, 1]: k = cos(phi_D (1 - t^2)) / r
+KINK_COSH = 1                # u: k = z + (D - z) cosh(u), z = 0 or a saddle of F
+KINK_T2 = 2                  # t in [0, 1]: k = D + (m - D) t^2
+KINK_SINH_DOWN = 3           # v: k = z - w sinh(v), z a saddle of F
+KINK_SINH_UP = 4             # v: k = z + w sinh(v)
+KINK_END = 5                 # phi: k = cos(phi) / r
 
 # Root-finding targets (selected by an int so that kernels stay cacheable).
 _H_SLOPE = 0
@@ -397,87 +401,170 @@ def _kink_integrand(t, a, sa, phi_a, sigma1, c, J, r):
 
 
 @njit(**JIT)
-def _cosh_path(a, u):
-    """a cosh(u) without overflow: cosh(u) alone overflows for u > 710 (a subnormal)."""
+def _cosh_path(a, z, u):
+    """z + (a - z) cosh(u); for z = 0 without overflow (cosh(u) alone overflows for
+    u > 710, reached from a subnormal a)."""
+    if z != 0.0:
+        return z + (a - z) * math.cosh(u)
     if u < 700.0:
         return a * math.cosh(u)
     return 0.5 * math.exp(math.log(a) + u)
 
 
 @njit(**JIT)
-def _kink_start_integrand(u, a, sa, sigma1, c, J, r):
-    """d s / d u on the start k = a cosh(u) of a long kink path (up to r k = SPLIT_RK).
-
-    dk / sqrt(2 (a^2 - k^2) B(k)) with k^2 - a^2 = a^2 sinh^2(u) is 1 / sqrt(-2 B(k)):
-    smooth in u however small a is, where the orbit creeps away from the unstable
-    kappa = 0 for a time ~ ln(1/a).
-    """
-    k = _cosh_path(a, u)
-    b = energy_bracket(k, root_one_minus_sq(r * k), a, sa, sigma1, c, J, r)
-    return 1.0 / math.sqrt(max(-2.0 * b, 1e-300))
+def _acosh_ratio(m, a):
+    """acosh(m / a) for 0 < a <= m / 2, without forming m / a (it may overflow)."""
+    inv = a / m
+    return math.log(m) - math.log(a) + math.log1p(math.sqrt((1.0 - inv) * (1.0 + inv)))
 
 
 @njit(**JIT)
-def _kink_end_integrand(phi, a, sa, sigma1, c, J, r):
-    """-d s / d phi on the end k = cos(phi)/r of a long kink path (from r k = SPLIT_RK).
+def kink_path_k(kind, v, a, p0, p1, r):
+    """The curvature k at the variable v of a kink-path segment (see kink_segments)."""
+    if kind == KINK_SHORT:
+        return math.cos(p0 * (1.0 - v * v)) / r
+    if kind == KINK_COSH:
+        return _cosh_path(a, p0, v)
+    if kind == KINK_T2:
+        return a + (p0 - a) * v * v
+    if kind == KINK_SINH_DOWN:
+        return p0 - p1 * math.sinh(v)
+    if kind == KINK_SINH_UP:
+        return p0 + p1 * math.sinh(v)
+    return math.cos(v) / r
 
-    k >= SPLIT_RK / r >= 2 a, so k - a keeps its digits; phi removes the square-root
-    cusp of F at r k = 1.
+
+@njit(**JIT)
+def kink_integrand(kind, v, a, sa, p0, p1, sigma1, c, J, r):
+    """|d s / d v| on one segment of the kink path (see kink_segments).
+
+    ds = dk / sqrt(2 G(k)), G(k) = F(a) - F(k) = (a - k)(a + k) B(k) > 0 on the path.
+    Where k is near a the substitution cancels k - a by hand:
+
+    * SHORT, k = cos(p0 (1 - t^2))/r, p0 = phi_a: see _kink_integrand;
+    * COSH, k = p0 + (a - p0) cosh(u) with k - a = 2 (a - p0) sinh^2(u/2):
+      ds/du = cosh(u/2) sqrt((a - p0) / ((k + a)(-B(k)))), = 1/sqrt(-2 B(k)) for p0 = 0;
+    * T2, k = a + (p0 - a) t^2: ds/dt = sqrt(2 (p0 - a) / ((a + k)(-B(k))));
+
+    the others keep k - a >= (saddle - a)/2 and use G = (a - k)(a + k) B directly:
+
+    * SINH_DOWN / SINH_UP, k = p0 -/+ p1 sinh(v) around a saddle p0 of F with
+      G ~ eps + lambda^2 (k - p0)^2 / 2, p1 = sqrt(2 eps)/lambda: ds/dv ~ 1/lambda,
+      smooth however close the path grazes the saddle;
+    * END, k = cos(phi)/r: removes the square-root cusp of F at r k = 1.
     """
-    k = math.cos(phi) / r
-    sk = math.sin(phi)
+    if kind == KINK_SHORT:
+        return _kink_integrand(v, a, sa, p0, sigma1, c, J, r)
+    k = kink_path_k(kind, v, a, p0, p1, r)
+    sk = math.sin(v) if kind == KINK_END else root_one_minus_sq(r * k)
     b = energy_bracket(k, sk, a, sa, sigma1, c, J, r)
+    if kind == KINK_COSH:
+        if p0 == 0.0:
+            return 1.0 / math.sqrt(max(-2.0 * b, 1e-300))
+        return math.cosh(0.5 * v) * math.sqrt((a - p0) / max((k + a) * -b, 1e-300))
+    if kind == KINK_T2:
+        return math.sqrt(2.0 * (p0 - a) / max((a + k) * -b, 1e-300))
     gap2 = max(2.0 * (k - a) * (k + a) * -b, 1e-300)
-    return sk / (r * math.sqrt(gap2))
+    if kind == KINK_END:
+        return sk / (r * math.sqrt(gap2))
+    return p1 * math.cosh(v) / math.sqrt(gap2)
 
 
 @njit(**JIT)
-def kink_integrand(segment, w, a, sa, phi_a, sigma1, c, J, r):
-    """d s / d w on one segment of the kink path: SHORT (w = t), START (u), END (phi)."""
-    if segment == KINK_SHORT:
-        return _kink_integrand(w, a, sa, phi_a, sigma1, c, J, r)
-    if segment == KINK_START:
-        return _kink_start_integrand(w, a, sa, sigma1, c, J, r)
-    return _kink_end_integrand(w, a, sa, sigma1, c, J, r)
+def _saddle(sigma1, c, J, r, ncrit, z1, z2):
+    """The maximum z of F in (0, 1/r) and lambda = sqrt(-f'(z)), or (nan, nan).
 
-
-@njit(**JIT)
-def kink_segments(a, r):
-    """Segments of the kink path from a, with the range of their variables.
-
-    Returns ``(n, hi0, hi1)``: n = 1, the SHORT path t in [0, 1] (hi0 = 1); or n = 2, the
-    START u in [0, hi0] and the END phi in [0, hi1], when r a < SPLIT_RK / 2.
+    Only sigma1 > 0 makes one: the last zero of h = f/k, where h falls (critical_points).
     """
-    if r * a < 0.5 * SPLIT_RK:
-        # acosh(x) = ln(x) + ln(1 + sqrt(1 - 1/x^2)), x = SPLIT_RK / (r a) may overflow
-        inv = r * a / SPLIT_RK
-        u_split = (math.log(SPLIT_RK / r) - math.log(a)
-                   + math.log1p(math.sqrt((1.0 - inv) * (1.0 + inv))))
-        return 2, u_split, SPLIT_PHI
-    return 1, 1.0, 0.0
+    if sigma1 <= 0.0 or ncrit == 0:
+        return np.nan, np.nan
+    z = z2 if ncrit == 2 else z1
+    # f'(z) = h(z) + 2 z^2 dh/d(k^2) = 2 z^2 dh/d(k^2) at a zero of h
+    lam2 = -2.0 * z * z * reduced_force_slope(z, root_one_minus_sq(r * z), sigma1, c, J, r)
+    if not lam2 > 0.0:
+        return np.nan, np.nan
+    return z, math.sqrt(lam2)
 
 
 @njit(**JIT)
-def _gl_converged(segment, hi, a, sa, phi_a, sigma1, c, J, r, accept):
+def _bracket_noise(k, a, sigma1, c, J, r):
+    """Relative rounding error of B(k) (so of G(k) = F(a) - F(k)): B is a small
+    difference of O(1) terms near a saddle of F."""
+    sk = root_one_minus_sq(r * k)
+    sa = root_one_minus_sq(r * a)
+    b = energy_bracket(k, sk, a, sa, sigma1, c, J, r)
+    return 2.0 * EPS * energy_bracket_scale(k, sk, a, sa, sigma1, c, J, r) / max(abs(b), 1e-300)
+
+
+@njit(**JIT)
+def kink_segments(a, sigma1, c, J, r, ncrit, z1, z2):
+    """The kink path from a to 1/r as up to four segments, each a substitution k(v),
+    v in [0, V]; returns (n, kinds, Vs, p0s, p1s) with 4-tuples (unused entries 0).
+
+    * a saddle z of F ahead (a < z, sigma1 > 0): [a, m1] by COSH about 0 (if m1 > 4 a)
+      or T2, SINH_DOWN over [m1, z] (v runs from V down to 0 as k rises), SINH_UP over
+      [z, m2], END over [m2, 1/r]; m1, m2 halfway to z. Near the kink boundary the path
+      grazes z and ds/dk has a logarithmic peak of width w; the sinh maps resolve it
+      (the SHORT path lost 26 % at 1e-6 from the boundary);
+    * a saddle just behind (z < a, a - z < (1/r - a)/4): COSH about z to halfway to 1/r,
+      then END: the orbit creeps away from the saddle for ~ln(1/(a - z)) (SHORT lost
+      19 % at 1e-8 from that boundary);
+    * otherwise, r a < SPLIT_RK/2: COSH about 0 to r k = SPLIT_RK, where the orbit creeps
+      away from kappa = 0 for ~ln(1/a), then END;
+    * otherwise SHORT (t in [0, 1]).
+    """
+    z, lam = _saddle(sigma1, c, J, r, ncrit, z1, z2)
+    top = 1.0 / r
+    if a < z < top:
+        sz = root_one_minus_sq(r * z)
+        gap = energy_gap(z, sz, a, root_one_minus_sq(r * a), sigma1, c, J, r)
+        # a separatrix (gap 0) is classified as such; keep the width positive regardless
+        w = max(math.sqrt(max(2.0 * gap, 0.0)) / lam, EPS * z)
+        m1 = 0.5 * (a + z)
+        m2 = 0.5 * (z + top)
+        if m1 > 4.0 * a:
+            kind0, v0 = KINK_COSH, _acosh_ratio(m1, a)
+        else:
+            kind0, v0 = KINK_T2, 1.0
+        return 4, (kind0, KINK_SINH_DOWN, KINK_SINH_UP, KINK_END), \
+            (v0, math.asinh((z - m1) / w), math.asinh((m2 - z) / w), math.acos(r * m2)), \
+            (m1 if kind0 == KINK_T2 else 0.0, z, z, 0.0), (0.0, w, w, 0.0)
+    if z < a and a - z < 0.25 * (top - a):
+        m = 0.5 * (a + top)
+        return 2, (KINK_COSH, KINK_END, 0, 0), \
+            (_acosh_ratio(m - z, a - z), math.acos(r * m), 0.0, 0.0), \
+            (z, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 0.0)
+    if r * a < 0.5 * SPLIT_RK:
+        return 2, (KINK_COSH, KINK_END, 0, 0), \
+            (_acosh_ratio(SPLIT_RK / r, a), SPLIT_PHI, 0.0, 0.0), \
+            (0.0, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 0.0)
+    sa = root_one_minus_sq(r * a)
+    return 1, (KINK_SHORT, 0, 0, 0), (1.0, 0.0, 0.0, 0.0), \
+        (math.atan2(sa, r * a), 0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 0.0)
+
+
+@njit(**JIT)
+def _gl_converged(kind, hi, a, sa, p0, p1, sigma1, c, J, r, accept):
     """Integral of kink_integrand over [0, hi] by Gauss-Legendre rules of 8, 16, ... nodes
     until two agree to ``accept``; returns (value, |last difference| relative).
 
-    The SHORT integrand is even in t, so its half rule on [0, 1] is the whole rule on
-    [-1, 1] halved; the others use the whole rule mapped onto [0, hi].
+    The SHORT and T2 integrands are even in t, so their half rule on [0, 1] is the whole
+    rule on [-1, 1] halved; the others use the whole rule mapped onto [0, hi].
     """
     prev = np.nan
     diff = np.inf
     half = 0.5 * hi
+    even = kind == KINK_SHORT or kind == KINK_T2
     for lev in range(GL_LEVELS.size):
         total = 0.0
         for j in range(GL_OFFSETS[lev], GL_OFFSETS[lev + 1]):
             x = GL_NODES[j]
-            if segment == KINK_SHORT:
-                total += GL_WEIGHTS[j] * _kink_integrand(x, a, sa, phi_a, sigma1, c, J, r)
+            if even:
+                total += GL_WEIGHTS[j] * kink_integrand(kind, x, a, sa, p0, p1, sigma1, c, J, r)
             else:
                 total += GL_WEIGHTS[j] * half * (
-                    kink_integrand(segment, half * (1.0 + x), a, sa, phi_a, sigma1, c, J, r)
-                    + kink_integrand(segment, half * (1.0 - x), a, sa, phi_a, sigma1, c, J, r))
+                    kink_integrand(kind, half * (1.0 + x), a, sa, p0, p1, sigma1, c, J, r)
+                    + kink_integrand(kind, half * (1.0 - x), a, sa, p0, p1, sigma1, c, J, r))
         if lev > 0:
             diff = abs(total - prev) / abs(total)
             if diff <= accept:
@@ -487,25 +574,35 @@ def _gl_converged(segment, hi, a, sa, phi_a, sigma1, c, J, r, accept):
 
 
 @njit(**JIT)
-def kink_arclength(a, sigma1, c, J, r, rtol):
+def kink_arclength(a, sigma1, c, J, r, rtol, ncrit, z1, z2):
     """Arclength from rest at a to r kappa = 1, and an estimate of its relative error.
 
     On each segment of the path (kink_segments), Gauss-Legendre rules of 8, 16, ...
     nodes until two agree to rtol**(3/4); the finer rule's error was seen to fall at
     least as the 4/3 power of the difference, which is the estimate returned.
+    ``ncrit, z1, z2`` are ``critical_points(sigma1, c, J, r)``.
+
+    Next to a kink boundary the path grazes a saddle z of F, or starts next to one, and
+    s_kink ~ ln(1/G) / lambda: the rounding of G near z (relative ``noise``) moves it
+    by about noise / (lambda s_kink), which is added to the estimate.
     """
     sa = root_one_minus_sq(r * a)
-    phi_a = math.atan2(sa, r * a)
     # a loose rtol must not accept two under-resolved rules that agree by chance
     accept = min(rtol ** 0.75, LOOSEST_AGREEMENT)
-    n, hi0, hi1 = kink_segments(a, r)
-    if n == 1:
-        total, diff = _gl_converged(KINK_SHORT, hi0, a, sa, phi_a, sigma1, c, J, r, accept)
-        return total, _agreement_error(diff, accept)
-    start, d0 = _gl_converged(KINK_START, hi0, a, sa, phi_a, sigma1, c, J, r, accept)
-    end, d1 = _gl_converged(KINK_END, hi1, a, sa, phi_a, sigma1, c, J, r, accept)
-    total = start + end
-    err = (start * _agreement_error(d0, accept) + end * _agreement_error(d1, accept)) / total
+    n, kinds, his, p0s, p1s = kink_segments(a, sigma1, c, J, r, ncrit, z1, z2)
+    total = 0.0
+    weighted_err = 0.0
+    for i in range(n):
+        part, diff = _gl_converged(kinds[i], his[i], a, sa, p0s[i], p1s[i],
+                                   sigma1, c, J, r, accept)
+        total += part
+        weighted_err += part * _agreement_error(diff, accept)
+    err = weighted_err / total
+    z, lam = _saddle(sigma1, c, J, r, ncrit, z1, z2)
+    if n == 4:                                   # grazing z
+        err += _bracket_noise(z, a, sigma1, c, J, r) / (lam * total)
+    elif kinds[0] == KINK_COSH and p0s[0] != 0.0:  # starting next to z
+        err += _bracket_noise(a, a, sigma1, c, J, r) / (lam * total)
     return total, max(err, EPS)
 
 
@@ -534,7 +631,7 @@ def exact_point(D, sigma1, c, J, r, rtol, want_period, want_skink, ncrit, z1, z2
         k1 = -a if crossing else k_lo
         out[0], out[4] = period(a, k1, k_hi, crossing, sigma1, c, J, r, rtol)
     elif regime == KINK and want_skink:
-        out[1], out[4] = kink_arclength(a, sigma1, c, J, r, rtol)
+        out[1], out[4] = kink_arclength(a, sigma1, c, J, r, rtol, ncrit, z1, z2)
     elif regime == SEPARATRIX:
         out[0] = np.inf
     if D >= 0.0:
@@ -640,19 +737,12 @@ def well_integrand_array(theta, a, k1, k2, sigma1, c, J, r, out):
 
 
 @njit(**JIT)
-def kink_path_array(segment, w, a, sigma1, c, J, r, k_out, ds_out):
-    """k and d s / d w along one segment of the kink path (for trajectories)."""
+def kink_path_array(kind, v, a, p0, p1, sigma1, c, J, r, k_out, ds_out):
+    """k and |d s / d v| along one kink-path segment (for trajectories)."""
     sa = root_one_minus_sq(r * a)
-    phi_a = math.atan2(sa, r * a)
-    for i in range(w.size):
-        x = w[i]
-        if segment == KINK_SHORT:
-            k_out[i] = math.cos(phi_a * (1.0 - x * x)) / r
-        elif segment == KINK_START:
-            k_out[i] = _cosh_path(a, x)
-        else:
-            k_out[i] = math.cos(x) / r
-        ds_out[i] = kink_integrand(segment, x, a, sa, phi_a, sigma1, c, J, r)
+    for i in range(v.size):
+        k_out[i] = kink_path_k(kind, v[i], a, p0, p1, r)
+        ds_out[i] = kink_integrand(kind, v[i], a, sa, p0, p1, sigma1, c, J, r)
 
 
 @njit(**JIT)
