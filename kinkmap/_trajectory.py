@@ -132,13 +132,13 @@ def exact_trajectory(p, ref, s):
         for i in range(n):
             kind, p0, p1 = kinds[i], p0s[i], p1s[i]
             # k rises with v on every segment but SINH_DOWN and END, which run from V to 0
-            down = kind in (_exact.KINK_SINH_DOWN, _exact.KINK_END)
+            down = kind in (_exact.PATH_SINH_DOWN, _exact.PATH_END)
             orient, x0, x1 = (-1.0, -his[i], 0.0) if down else (1.0, 0.0, his[i])
 
             def path(x, kind=kind, p0=p0, p1=p1, orient=orient):
                 v = np.ascontiguousarray(orient * np.asarray(x, dtype=float))
                 k, ds = np.empty(v.size), np.empty(v.size)
-                _exact.kink_path_array(kind, v, a, p0, p1, p.sigma1, p.c, p.J, p.r, k, ds)
+                _exact.path_array(kind, v, a, p0, p1, p.sigma1, p.c, p.J, p.r, k, ds)
                 return k, ds
             # the cumulative runs in x = orient * v, which grows with s
             cum = _Cumulative(lambda x, path=path: path(x)[1], x0, x1, ref.s_kink)

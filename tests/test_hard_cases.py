@@ -103,15 +103,35 @@ def test_duffing_within_1e_6_of_the_separatrix(delta):
     assert rel_err(rk.period, T) < 1e-5
 
 
+@pytest.mark.parametrize("delta", [1e-8, 1e-10, 1e-12, -1e-8, -1e-10, -1e-12])
+def test_duffing_period_far_into_the_separatrix(delta):
+    """Closer than 1e-6 the midpoint rule in theta could not resolve the logarithmic peak of
+    ds/dtheta at the saddle (1e-5 off at delta = 1e-8, 20 % at 1e-12, with rel_error 9 %).
+    The saddle's own maps (sinh over it, cosh from a turning point next to it) leave the
+    conditioning: rounding D moves T by cond * eps, and F(D) - F(0), a difference of O(1)
+    terms, by as much again. The error stays within a few times that floor, and rel_error
+    bounds it."""
+    D = _dsep(delta)
+    with mp.workdps(40):
+        T = float(duffing_period_mp(D, C_SEP))
+    res = kinkmap.orbit(D, 0.0, c=C_SEP, method="exact")
+    assert res.regime == "oscillation"
+    actual = rel_err(res.period, T)
+    assert actual <= 4 * _conditioned_floor(D, C_SEP), (actual, res.rel_error)
+    assert actual <= res.rel_error
+
+
 def test_duffing_separatrix_log_law():
     """T ~ (n / sqrt(c)) ln(1/delta): n = 2 for the crossing orbit (the saddle at 0 is passed
     twice a period), n = 1 inside one well. From delta = 1e-6 to 1e-8 the period grows by
     n ln(100) / sqrt(c), to O(delta ln delta)."""
     for sign, n in ((1, 2), (-1, 1)):
-        T = [kinkmap.orbit(_dsep(sign * d), 0.0, c=C_SEP).period for d in (1e-4, 1e-6, 1e-8)]
-        assert T[0] < T[1] < T[2]
-        assert_close(T[2] - T[1], n * math.log(100) / math.sqrt(C_SEP), rtol=1e-3,
-                     what=f"log-law period growth, {'outside' if sign > 0 else 'inside'}")
+        T = [kinkmap.orbit(_dsep(sign * d), 0.0, c=C_SEP).period
+             for d in (1e-4, 1e-6, 1e-8, 1e-10, 1e-12)]
+        assert all(t0 < t1 for t0, t1 in zip(T, T[1:]))
+        for lo, hi in ((1, 2), (3, 4)):
+            assert_close(T[hi] - T[lo], n * math.log(100) / math.sqrt(C_SEP), rtol=1e-3,
+                         what=f"log-law period growth, {'outside' if sign > 0 else 'inside'}")
 
 
 def test_duffing_exact_separatrix_and_its_neighbours_by_rk4():
@@ -163,10 +183,10 @@ def test_kink_boundary_separatrix_sigma_positive_both_sides(kink_boundary, side)
     p = (D, sigma1, c, J, r)
     ref = mp_reference(*p)
     assert ref["regime"] == expected
-    # 1e-6 from the separatrix the period's midpoint rule (at most 21870 nodes) misses 1e-8
-    # (~2e-8 here) and must say so in rel_error; the kink path resolves the saddle
-    res, _ = check_exact(p, ref, accurate=expected == "kink")
-    assert res.rel_error < (1e-6 if expected == "oscillation" else 1e-8)
+    # 1e-6 from the separatrix the period's midpoint rule (at most 21870 nodes) missed 1e-8
+    # (~2e-8 here); the period and the kink path both pass the saddle on its own map now
+    res, _ = check_exact(p, ref)
+    assert res.rel_error < 1e-8
     if expected == "oscillation":
         assert res.kappa_max < kink_boundary["z2"] and res.kappa_min == D
     check_rk4(p, expected)
@@ -176,9 +196,10 @@ def _log_law(kink_boundary, side, key):
     sigma1, c, J, r = kink_boundary["p"]
     Ds, lam = kink_boundary["Dstar"], kink_boundary["lam"]
     v = [getattr(kinkmap.orbit(Ds * (1 + side * d), sigma1, c=c, J=J, r=r), key)
-         for d in (1e-4, 1e-6, 1e-8)]
-    assert v[0] < v[1] < v[2], v
-    assert_close(v[2] - v[1], math.log(100) / lam, rtol=1e-3, what=f"log law, {key}")
+         for d in (1e-4, 1e-6, 1e-8, 1e-10)]
+    assert all(v0 < v1 for v0, v1 in zip(v, v[1:])), v
+    for lo, hi in ((1, 2), (2, 3)):
+        assert_close(v[hi] - v[lo], math.log(100) / lam, rtol=1e-3, what=f"log law, {key}")
 
 
 def test_kink_boundary_separatrix_log_law_period(kink_boundary):

@@ -50,15 +50,17 @@ LOOSEST_AGREEMENT = 1e-8     # two quadrature levels never count as converged fu
 NOISE_FLOOR = 1e-8           # level differences this small that grow again are rounding noise
 SEPARATRIX_ULPS = 32.0       # |F(D) - F(E)| below this many rounding units: separatrix
 
-# The kink path (kink_segments): segment kinds, and where a long path changes variable.
+# Substitutions k(v) for the segments of a kink path (kink_segments) or of a half-orbit
+# next to a saddle (_saddle_period); SPLIT_RK: where a long kink path changes variable.
 SPLIT_RK = 0.5
 SPLIT_PHI = math.acos(SPLIT_RK)
-KINK_SHORT = 0               # t in [0, 1]: k = cos(phi_D (1 - t^2)) / r
-KINK_COSH = 1                # u: k = z + (D - z) cosh(u), z = 0 or a saddle of F
-KINK_T2 = 2                  # t in [0, 1]: k = D + (m - D) t^2
-KINK_SINH_DOWN = 3           # v: k = z - w sinh(v), z a saddle of F
-KINK_SINH_UP = 4             # v: k = z + w sinh(v)
-KINK_END = 5                 # phi: k = cos(phi) / r
+PATH_KINK = 0                # t in [0, 1]: k = cos(phi_D (1 - t^2)) / r
+PATH_COSH = 1                # u: k = z + (D - z) cosh(u), z = 0 or a saddle of F
+PATH_T2 = 2                  # t in [0, 1]: k = D + (m - D) t^2
+PATH_SINH_DOWN = 3           # v: k = z - w sinh(v), z a saddle of F
+PATH_SINH_UP = 4             # v: k = z + w sinh(v)
+PATH_END = 5                 # phi: k = cos(phi) / r
+SADDLE_NEAR = 1.0 / 16.0     # a saddle this close (relative to the orbit) gets its own map
 
 # Root-finding targets (selected by an int so that kernels stay cacheable).
 _H_SLOPE = 0
@@ -419,29 +421,31 @@ def _acosh_ratio(m, a):
 
 
 @njit(**JIT)
-def kink_path_k(kind, v, a, p0, p1, r):
+def path_k(kind, v, a, p0, p1, r):
     """The curvature k at the variable v of a kink-path segment (see kink_segments)."""
-    if kind == KINK_SHORT:
+    if kind == PATH_KINK:
         return math.cos(p0 * (1.0 - v * v)) / r
-    if kind == KINK_COSH:
+    if kind == PATH_COSH:
         return _cosh_path(a, p0, v)
-    if kind == KINK_T2:
+    if kind == PATH_T2:
         return a + (p0 - a) * v * v
-    if kind == KINK_SINH_DOWN:
+    if kind == PATH_SINH_DOWN:
         return p0 - p1 * math.sinh(v)
-    if kind == KINK_SINH_UP:
+    if kind == PATH_SINH_UP:
         return p0 + p1 * math.sinh(v)
     return math.cos(v) / r
 
 
 @njit(**JIT)
-def kink_integrand(kind, v, a, sa, p0, p1, sigma1, c, J, r):
-    """|d s / d v| on one segment of the kink path (see kink_segments).
+def path_integrand(kind, v, a, sa, p0, p1, sigma1, c, J, r):
+    """|d s / d v| on one segment of a kink path (kink_segments) or of a half-orbit next
+    to a saddle (_saddle_period), starting from the turning point a.
 
-    ds = dk / sqrt(2 G(k)), G(k) = F(a) - F(k) = (a - k)(a + k) B(k) > 0 on the path.
-    Where k is near a the substitution cancels k - a by hand:
+    ds = |dk| / sqrt(2 G(k)), G(k) = F(a) - F(k) = (a - k)(a + k) B(k) > 0 on the path
+    (B < 0 where k > a, B > 0 where k < a). Where k is near a the substitution cancels
+    k - a by hand (signs below for k > a):
 
-    * SHORT, k = cos(p0 (1 - t^2))/r, p0 = phi_a: see _kink_integrand;
+    * KINK, k = cos(p0 (1 - t^2))/r, p0 = phi_a: see _kink_integrand;
     * COSH, k = p0 + (a - p0) cosh(u) with k - a = 2 (a - p0) sinh^2(u/2):
       ds/du = cosh(u/2) sqrt((a - p0) / ((k + a)(-B(k)))), = 1/sqrt(-2 B(k)) for p0 = 0;
     * T2, k = a + (p0 - a) t^2: ds/dt = sqrt(2 (p0 - a) / ((a + k)(-B(k))));
@@ -453,19 +457,20 @@ def kink_integrand(kind, v, a, sa, p0, p1, sigma1, c, J, r):
       smooth however close the path grazes the saddle;
     * END, k = cos(phi)/r: removes the square-root cusp of F at r k = 1.
     """
-    if kind == KINK_SHORT:
+    if kind == PATH_KINK:
         return _kink_integrand(v, a, sa, p0, sigma1, c, J, r)
-    k = kink_path_k(kind, v, a, p0, p1, r)
-    sk = math.sin(v) if kind == KINK_END else root_one_minus_sq(r * k)
+    k = path_k(kind, v, a, p0, p1, r)
+    sk = math.sin(v) if kind == PATH_END else root_one_minus_sq(r * k)
     b = energy_bracket(k, sk, a, sa, sigma1, c, J, r)
-    if kind == KINK_COSH:
+    # |.|: the same maps serve half-orbits that run down from a (k < a, B > 0)
+    if kind == PATH_COSH:
         if p0 == 0.0:
-            return 1.0 / math.sqrt(max(-2.0 * b, 1e-300))
-        return math.cosh(0.5 * v) * math.sqrt((a - p0) / max((k + a) * -b, 1e-300))
-    if kind == KINK_T2:
-        return math.sqrt(2.0 * (p0 - a) / max((a + k) * -b, 1e-300))
+            return 1.0 / math.sqrt(max(2.0 * abs(b), 1e-300))
+        return math.cosh(0.5 * v) * math.sqrt(abs(a - p0) / max((k + a) * abs(b), 1e-300))
+    if kind == PATH_T2:
+        return math.sqrt(2.0 * abs(p0 - a) / max((a + k) * abs(b), 1e-300))
     gap2 = max(2.0 * (k - a) * (k + a) * -b, 1e-300)
-    if kind == KINK_END:
+    if kind == PATH_END:
         return sk / (r * math.sqrt(gap2))
     return p1 * math.cosh(v) / math.sqrt(gap2)
 
@@ -505,13 +510,13 @@ def kink_segments(a, sigma1, c, J, r, ncrit, z1, z2):
       or T2, SINH_DOWN over [m1, z] (v runs from V down to 0 as k rises), SINH_UP over
       [z, m2], END over [m2, 1/r]; m1, m2 halfway to z. Near the kink boundary the path
       grazes z and ds/dk has a logarithmic peak of width w; the sinh maps resolve it
-      (the SHORT path lost 26 % at 1e-6 from the boundary);
+      (the KINK path lost 26 % at 1e-6 from the boundary);
     * a saddle just behind (z < a, a - z < (1/r - a)/4): COSH about z to halfway to 1/r,
-      then END: the orbit creeps away from the saddle for ~ln(1/(a - z)) (SHORT lost
+      then END: the orbit creeps away from the saddle for ~ln(1/(a - z)) (KINK lost
       19 % at 1e-8 from that boundary);
     * otherwise, r a < SPLIT_RK/2: COSH about 0 to r k = SPLIT_RK, where the orbit creeps
       away from kappa = 0 for ~ln(1/a), then END;
-    * otherwise SHORT (t in [0, 1]).
+    * otherwise KINK (t in [0, 1]).
     """
     z, lam = _saddle(sigma1, c, J, r, ncrit, z1, z2)
     top = 1.0 / r
@@ -523,48 +528,122 @@ def kink_segments(a, sigma1, c, J, r, ncrit, z1, z2):
         m1 = 0.5 * (a + z)
         m2 = 0.5 * (z + top)
         if m1 > 4.0 * a:
-            kind0, v0 = KINK_COSH, _acosh_ratio(m1, a)
+            kind0, v0 = PATH_COSH, _acosh_ratio(m1, a)
         else:
-            kind0, v0 = KINK_T2, 1.0
-        return 4, (kind0, KINK_SINH_DOWN, KINK_SINH_UP, KINK_END), \
+            kind0, v0 = PATH_T2, 1.0
+        return 4, (kind0, PATH_SINH_DOWN, PATH_SINH_UP, PATH_END), \
             (v0, math.asinh((z - m1) / w), math.asinh((m2 - z) / w), math.acos(r * m2)), \
-            (m1 if kind0 == KINK_T2 else 0.0, z, z, 0.0), (0.0, w, w, 0.0)
+            (m1 if kind0 == PATH_T2 else 0.0, z, z, 0.0), (0.0, w, w, 0.0)
     if z < a and a - z < 0.25 * (top - a):
         m = 0.5 * (a + top)
-        return 2, (KINK_COSH, KINK_END, 0, 0), \
+        return 2, (PATH_COSH, PATH_END, 0, 0), \
             (_acosh_ratio(m - z, a - z), math.acos(r * m), 0.0, 0.0), \
             (z, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 0.0)
     if r * a < 0.5 * SPLIT_RK:
-        return 2, (KINK_COSH, KINK_END, 0, 0), \
+        return 2, (PATH_COSH, PATH_END, 0, 0), \
             (_acosh_ratio(SPLIT_RK / r, a), SPLIT_PHI, 0.0, 0.0), \
             (0.0, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 0.0)
     sa = root_one_minus_sq(r * a)
-    return 1, (KINK_SHORT, 0, 0, 0), (1.0, 0.0, 0.0, 0.0), \
+    return 1, (PATH_KINK, 0, 0, 0), (1.0, 0.0, 0.0, 0.0), \
         (math.atan2(sa, r * a), 0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 0.0)
 
 
 @njit(**JIT)
+def _saddle_period(a, k1, k2, crossing, sigma1, c, J, r, rtol, ncrit, z1, z2):
+    """Period of an orbit that passes or turns next to a saddle of F, or (nan, nan) if
+    it does not (then the midpoint rule of ``period`` converges fast).
+
+    Within SADDLE_NEAR of a separatrix ds/dtheta has a logarithmic peak at the saddle
+    that the midpoint rule cannot resolve (1e-5 off at 1e-8 from the Duffing separatrix,
+    20 % at 1e-12). Instead, with m halfway:
+
+    * crossing orbit (J = 0) over the maximum of F at 0 (lambda^2 = c + pi sigma1 r > 0):
+      the quarter period is SINH_UP about 0 over [0, a/2] (width w = sqrt(2 G(0))/lambda)
+      plus T2 from a down to a/2;
+    * one-well orbit [k1, k2] with a turning point e next to a saddle z beyond it (0 for
+      J = 0, or the maximum of F for sigma1 > 0): COSH about z from e to m, and T2 from
+      the other turning point to m; each segment measures G = F(e) - F(k) from its own
+      turning point, which is cancellation-free there.
+
+    The error estimate adds the rounding of G next to the saddle, as kink_arclength does.
+    """
+    accept = min(rtol ** 0.75, LOOSEST_AGREEMENT)
+    lam0 = math.sqrt(c + math.pi * sigma1 * r) if J == 0.0 and c + math.pi * sigma1 * r > 0.0 \
+        else np.nan
+    if crossing:
+        if not lam0 == lam0:
+            return np.nan, np.nan
+        sa = root_one_minus_sq(r * a)
+        gap0 = a * a * energy_bracket(0.0, 1.0, a, sa, sigma1, c, J, r)
+        w = max(math.sqrt(max(2.0 * gap0, 0.0)) / lam0, EPS * a)
+        if w >= SADDLE_NEAR * a:
+            return np.nan, np.nan
+        m = 0.5 * a
+        q1, d1 = _gl_converged(PATH_SINH_UP, math.asinh(m / w), a, sa, 0.0, w,
+                               sigma1, c, J, r, accept)
+        q2, d2 = _gl_converged(PATH_T2, 1.0, a, sa, m, 0.0, sigma1, c, J, r, accept)
+        quarter = q1 + q2
+        err = (q1 * _agreement_error(d1, accept) + q2 * _agreement_error(d2, accept)) / quarter
+        err += _bracket_noise(0.0, a, sigma1, c, J, r) / (lam0 * quarter)
+        return 4.0 * quarter, max(err, EPS)
+    zs, lams = _saddle(sigma1, c, J, r, ncrit, z1, z2)
+    span = k2 - k1
+    near = SADDLE_NEAR * span
+    # the saddle beyond each turning point, if one is that close (nan otherwise)
+    z_lo, lam_lo = np.nan, np.nan
+    if lam0 == lam0 and k1 < near:
+        z_lo, lam_lo = 0.0, lam0
+    if zs <= k1 and k1 - zs < near:
+        z_lo, lam_lo = zs, lams
+    z_hi, lam_hi = np.nan, np.nan
+    if zs >= k2 and zs - k2 < near:
+        z_hi, lam_hi = zs, lams
+    if not (z_lo == z_lo or z_hi == z_hi):
+        return np.nan, np.nan
+    m = 0.5 * (k1 + k2)
+    half = 0.0
+    weighted_err = 0.0
+    noise = 0.0
+    for end in range(2):
+        e = k1 if end == 0 else k2
+        z = z_lo if end == 0 else z_hi
+        lam = lam_lo if end == 0 else lam_hi
+        se = root_one_minus_sq(r * e)
+        if z == z and e != z:
+            part, diff = _gl_converged(PATH_COSH, _acosh_ratio(abs(m - z), abs(e - z)), e, se,
+                                       z, 0.0, sigma1, c, J, r, accept)
+            # G(z) = F(D) - F(z) is small: its rounding moves e and so the period
+            noise += part * _bracket_noise(z, a, sigma1, c, J, r) / lam
+        else:
+            part, diff = _gl_converged(PATH_T2, 1.0, e, se, m, 0.0, sigma1, c, J, r, accept)
+        half += part
+        weighted_err += part * _agreement_error(diff, accept)
+    err = (weighted_err + noise / half) / half
+    return 2.0 * half, max(err, EPS)
+
+
+@njit(**JIT)
 def _gl_converged(kind, hi, a, sa, p0, p1, sigma1, c, J, r, accept):
-    """Integral of kink_integrand over [0, hi] by Gauss-Legendre rules of 8, 16, ... nodes
+    """Integral of path_integrand over [0, hi] by Gauss-Legendre rules of 8, 16, ... nodes
     until two agree to ``accept``; returns (value, |last difference| relative).
 
-    The SHORT and T2 integrands are even in t, so their half rule on [0, 1] is the whole
+    The KINK and T2 integrands are even in t, so their half rule on [0, 1] is the whole
     rule on [-1, 1] halved; the others use the whole rule mapped onto [0, hi].
     """
     prev = np.nan
     diff = np.inf
     half = 0.5 * hi
-    even = kind == KINK_SHORT or kind == KINK_T2
+    even = kind == PATH_KINK or kind == PATH_T2
     for lev in range(GL_LEVELS.size):
         total = 0.0
         for j in range(GL_OFFSETS[lev], GL_OFFSETS[lev + 1]):
             x = GL_NODES[j]
             if even:
-                total += GL_WEIGHTS[j] * kink_integrand(kind, x, a, sa, p0, p1, sigma1, c, J, r)
+                total += GL_WEIGHTS[j] * path_integrand(kind, x, a, sa, p0, p1, sigma1, c, J, r)
             else:
                 total += GL_WEIGHTS[j] * half * (
-                    kink_integrand(kind, half * (1.0 + x), a, sa, p0, p1, sigma1, c, J, r)
-                    + kink_integrand(kind, half * (1.0 - x), a, sa, p0, p1, sigma1, c, J, r))
+                    path_integrand(kind, half * (1.0 + x), a, sa, p0, p1, sigma1, c, J, r)
+                    + path_integrand(kind, half * (1.0 - x), a, sa, p0, p1, sigma1, c, J, r))
         if lev > 0:
             diff = abs(total - prev) / abs(total)
             if diff <= accept:
@@ -601,8 +680,8 @@ def kink_arclength(a, sigma1, c, J, r, rtol, ncrit, z1, z2):
     z, lam = _saddle(sigma1, c, J, r, ncrit, z1, z2)
     if n == 4:                                   # grazing z
         err += _bracket_noise(z, a, sigma1, c, J, r) / (lam * total)
-    elif kinds[0] == KINK_COSH and p0s[0] != 0.0:  # starting next to z
-        err += _bracket_noise(a, a, sigma1, c, J, r) / (lam * total)
+    elif kinds[0] == PATH_COSH and p0s[0] != 0.0:  # starting next to z
+        err += _bracket_noise(z, a, sigma1, c, J, r) / (lam * total)
     return total, max(err, EPS)
 
 
@@ -629,7 +708,10 @@ def exact_point(D, sigma1, c, J, r, rtol, want_period, want_skink, ncrit, z1, z2
     regime, k_lo, k_hi, crossing = classify(a, sigma1, c, J, r, ncrit, z1, z2)
     if regime == OSCILLATION and want_period:
         k1 = -a if crossing else k_lo
-        out[0], out[4] = period(a, k1, k_hi, crossing, sigma1, c, J, r, rtol)
+        out[0], out[4] = _saddle_period(a, k1, k_hi, crossing, sigma1, c, J, r, rtol,
+                                        ncrit, z1, z2)
+        if not out[0] == out[0]:             # no saddle nearby
+            out[0], out[4] = period(a, k1, k_hi, crossing, sigma1, c, J, r, rtol)
     elif regime == KINK and want_skink:
         out[1], out[4] = kink_arclength(a, sigma1, c, J, r, rtol, ncrit, z1, z2)
     elif regime == SEPARATRIX:
@@ -737,12 +819,12 @@ def well_integrand_array(theta, a, k1, k2, sigma1, c, J, r, out):
 
 
 @njit(**JIT)
-def kink_path_array(kind, v, a, p0, p1, sigma1, c, J, r, k_out, ds_out):
+def path_array(kind, v, a, p0, p1, sigma1, c, J, r, k_out, ds_out):
     """k and |d s / d v| along one kink-path segment (for trajectories)."""
     sa = root_one_minus_sq(r * a)
     for i in range(v.size):
-        k_out[i] = kink_path_k(kind, v[i], a, p0, p1, r)
-        ds_out[i] = kink_integrand(kind, v[i], a, sa, p0, p1, sigma1, c, J, r)
+        k_out[i] = path_k(kind, v[i], a, p0, p1, r)
+        ds_out[i] = path_integrand(kind, v[i], a, sa, p0, p1, sigma1, c, J, r)
 
 
 @njit(**JIT)
