@@ -284,12 +284,16 @@ def test_kink_boundary_cusp_sigma_negative_both_sides(cusp_boundary, side, dist)
         check_rk4(p, expected)
 
 
-@pytest.mark.xfail(strict=True, reason="a turning point 1e-12 short of the cusp of F leaves "
-                   "ds/dtheta a peak of width ~1e-6 that 21870 midpoint nodes do not resolve "
-                   "(error ~3e-8; rel_error reports ~1e-7)")
-def test_kink_boundary_cusp_period_accuracy_at_1e_6(cusp_boundary):
+@pytest.mark.parametrize("dist", [1e-6, 1e-9, 1e-12])
+def test_kink_boundary_cusp_period_accuracy(cusp_boundary, dist):
+    """Just above D* the far turning point sits ~dist^2 short of the cusp of F at r k = 1
+    (1e-12 at dist 1e-6, 1e-24 at 1e-12: far below what a double k resolves next to 1/r).
+    The midpoint rule in theta missed the peak of ds/dtheta there (3e-8 off at 1e-6); the
+    half-orbit from that turning point now runs in phi = arccos(r k), the turning point
+    found again in phi, and keeps double precision."""
     sigma1, c, J, r = cusp_boundary["p"]
-    check_exact((cusp_boundary["Dstar"] * (1 + 1e-6), sigma1, c, J, r))
+    res, actual = check_exact((cusp_boundary["Dstar"] * (1 + dist), sigma1, c, J, r))
+    assert actual <= 1e-13 and res.rel_error <= 1e-12
 
 
 def test_kink_boundary_cusp_continuity(cusp_boundary):

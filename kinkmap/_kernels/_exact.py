@@ -51,10 +51,10 @@ NOISE_FLOOR = 1e-8           # level differences this small that grow again are 
 SEPARATRIX_ULPS = 32.0       # |F(D) - F(E)| below this many rounding units: separatrix
 
 # Substitutions k(v) for the segments of a kink path (kink_segments) or of a half-orbit
-# next to a saddle (_saddle_period); SPLIT_RK: where a long kink path changes variable.
+# next to a saddle or the cusp (_segmented_period); SPLIT_RK: where a long kink path changes variable.
 SPLIT_RK = 0.5
 SPLIT_PHI = math.acos(SPLIT_RK)
-PATH_KINK = 0                # t in [0, 1]: k = cos(phi_D (1 - t^2)) / r
+PATH_PHI = 0                 # t in [0, 1]: k = cos(phi0 + delta t^2) / r
 PATH_COSH = 1                # u: k = z + (D - z) cosh(u), z = 0 or a saddle of F
 PATH_T2 = 2                  # t in [0, 1]: k = D + (m - D) t^2
 PATH_SINH_DOWN = 3           # v: k = z - w sinh(v), z a saddle of F
@@ -66,10 +66,13 @@ SADDLE_NEAR = 1.0 / 16.0     # a saddle this close (relative to the orbit) gets 
 _H_SLOPE = 0
 _H = 1
 _B = 2
+_B_PHI = 3                   # B at k = cos(x)/r, with x = phi the variable
 
 
 @njit(**JIT)
 def _target(mode, k, D, sD, sigma1, c, J, r):
+    if mode == _B_PHI:
+        return energy_bracket(math.cos(k) / r, math.sin(k), D, sD, sigma1, c, J, r)
     s = root_one_minus_sq(r * k)
     if mode == _H_SLOPE:
         return reduced_force_slope(k, s, sigma1, c, J, r)
@@ -384,22 +387,34 @@ def period(a, k1, k2, crossing, sigma1, c, J, r, rtol):
 
 
 @njit(**JIT)
-def _kink_integrand(t, a, sa, phi_a, sigma1, c, J, r):
-    """d s / d t on the short kink path k = cos(phi_a (1 - t^2)) / r (r a >= SPLIT_RK/2)."""
-    phi = phi_a * (1.0 - t * t)
+def _phi_integrand(t, a, sa, phi0, delta, sigma1, c, J, r):
+    """d s / d t on k = cos(phi0 + delta t^2) / r from the turning point a = cos(phi0)/r.
+
+    phi = arccos(r k) is the variable in which F is smooth up to its square-root cusp at
+    r k = 1 (phi = 0), and t^2 removes the turning point. a - k = (2/r) sin(mid) sin(x)
+    with x = |phi - phi0|/2 and mid = (phi + phi0)/2 = min(phi, phi0) + x, so that
+    neither factor cancels. delta = -phi_a: the kink path up to 1/r; delta > 0: from a
+    turning point next to the cusp down into the orbit.
+    """
+    phi = phi0 + delta * t * t
     cos_phi = math.cos(phi)
     k = cos_phi / r
     sk = math.sin(phi)
-    x = 0.5 * phi_a * t * t                      # (phi_a - phi) / 2
+    x = 0.5 * abs(delta) * t * t
     sin_x = math.sin(x)
     sinc = sin_x / x if x > 1e-8 else 1.0 - x * x / 6.0
-    # sin((phi_a + phi)/2) = sin(phi + x), a sum of non-negative terms (x <= pi/4)
-    sin_mid = sk * math.sqrt((1.0 - sin_x) * (1.0 + sin_x)) + cos_phi * sin_x
+    # sin(mid) = sin(lo + x), a sum of non-negative terms (lo + x <= pi/2)
+    if delta < 0.0:
+        sin_lo, cos_lo = sk, cos_phi
+    else:
+        sin_lo, cos_lo = math.sin(phi0), math.cos(phi0)
+    sin_mid = sin_lo * math.sqrt((1.0 - sin_x) * (1.0 + sin_x)) + cos_lo * sin_x
     b = energy_bracket(k, sk, a, sa, sigma1, c, J, r)
-    den = (2.0 * phi_a / r) * sin_mid * sinc * (a + k) * abs(b)
+    span = abs(delta)
+    den = (2.0 * span / r) * sin_mid * sinc * (a + k) * abs(b)
     if den <= 0.0:
         den = 1e-300
-    return (2.0 * phi_a * sk / r) / math.sqrt(den)
+    return (2.0 * span * sk / r) / math.sqrt(den)
 
 
 @njit(**JIT)
@@ -423,8 +438,8 @@ def _acosh_ratio(m, a):
 @njit(**JIT)
 def path_k(kind, v, a, p0, p1, r):
     """The curvature k at the variable v of a kink-path segment (see kink_segments)."""
-    if kind == PATH_KINK:
-        return math.cos(p0 * (1.0 - v * v)) / r
+    if kind == PATH_PHI:
+        return math.cos(p0 + p1 * v * v) / r
     if kind == PATH_COSH:
         return _cosh_path(a, p0, v)
     if kind == PATH_T2:
@@ -439,13 +454,13 @@ def path_k(kind, v, a, p0, p1, r):
 @njit(**JIT)
 def path_integrand(kind, v, a, sa, p0, p1, sigma1, c, J, r):
     """|d s / d v| on one segment of a kink path (kink_segments) or of a half-orbit next
-    to a saddle (_saddle_period), starting from the turning point a.
+    to a saddle or the cusp (_segmented_period), starting from the turning point a.
 
     ds = |dk| / sqrt(2 G(k)), G(k) = F(a) - F(k) = (a - k)(a + k) B(k) > 0 on the path
     (B < 0 where k > a, B > 0 where k < a). Where k is near a the substitution cancels
     k - a by hand (signs below for k > a):
 
-    * KINK, k = cos(p0 (1 - t^2))/r, p0 = phi_a: see _kink_integrand;
+    * PHI, k = cos(p0 + p1 t^2)/r, p0 = arccos(r a): see _phi_integrand;
     * COSH, k = p0 + (a - p0) cosh(u) with k - a = 2 (a - p0) sinh^2(u/2):
       ds/du = cosh(u/2) sqrt((a - p0) / ((k + a)(-B(k)))), = 1/sqrt(-2 B(k)) for p0 = 0;
     * T2, k = a + (p0 - a) t^2: ds/dt = sqrt(2 (p0 - a) / ((a + k)(-B(k))));
@@ -457,8 +472,8 @@ def path_integrand(kind, v, a, sa, p0, p1, sigma1, c, J, r):
       smooth however close the path grazes the saddle;
     * END, k = cos(phi)/r: removes the square-root cusp of F at r k = 1.
     """
-    if kind == PATH_KINK:
-        return _kink_integrand(v, a, sa, p0, sigma1, c, J, r)
+    if kind == PATH_PHI:
+        return _phi_integrand(v, a, sa, p0, p1, sigma1, c, J, r)
     k = path_k(kind, v, a, p0, p1, r)
     sk = math.sin(v) if kind == PATH_END else root_one_minus_sq(r * k)
     b = energy_bracket(k, sk, a, sa, sigma1, c, J, r)
@@ -510,13 +525,13 @@ def kink_segments(a, sigma1, c, J, r, ncrit, z1, z2):
       or T2, SINH_DOWN over [m1, z] (v runs from V down to 0 as k rises), SINH_UP over
       [z, m2], END over [m2, 1/r]; m1, m2 halfway to z. Near the kink boundary the path
       grazes z and ds/dk has a logarithmic peak of width w; the sinh maps resolve it
-      (the KINK path lost 26 % at 1e-6 from the boundary);
+      (the single PHI path lost 26 % at 1e-6 from the boundary);
     * a saddle just behind (z < a, a - z < (1/r - a)/4): COSH about z to halfway to 1/r,
-      then END: the orbit creeps away from the saddle for ~ln(1/(a - z)) (KINK lost
+      then END: the orbit creeps away from the saddle for ~ln(1/(a - z)) (the PHI path lost
       19 % at 1e-8 from that boundary);
     * otherwise, r a < SPLIT_RK/2: COSH about 0 to r k = SPLIT_RK, where the orbit creeps
       away from kappa = 0 for ~ln(1/a), then END;
-    * otherwise KINK (t in [0, 1]).
+    * otherwise PHI from phi_a down to 0 (t in [0, 1]).
     """
     z, lam = _saddle(sigma1, c, J, r, ncrit, z1, z2)
     top = 1.0 / r
@@ -543,53 +558,88 @@ def kink_segments(a, sigma1, c, J, r, ncrit, z1, z2):
         return 2, (PATH_COSH, PATH_END, 0, 0), \
             (_acosh_ratio(SPLIT_RK / r, a), SPLIT_PHI, 0.0, 0.0), \
             (0.0, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 0.0)
-    sa = root_one_minus_sq(r * a)
-    return 1, (PATH_KINK, 0, 0, 0), (1.0, 0.0, 0.0, 0.0), \
-        (math.atan2(sa, r * a), 0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 0.0)
+    phi_a = math.atan2(root_one_minus_sq(r * a), r * a)
+    return 1, (PATH_PHI, 0, 0, 0), (1.0, 0.0, 0.0, 0.0), \
+        (phi_a, 0.0, 0.0, 0.0), (-phi_a, 0.0, 0.0, 0.0)
 
 
 @njit(**JIT)
-def _saddle_period(a, k1, k2, crossing, sigma1, c, J, r, rtol, ncrit, z1, z2):
-    """Period of an orbit that passes or turns next to a saddle of F, or (nan, nan) if
-    it does not (then the midpoint rule of ``period`` converges fast).
+def _turning_segment(e, m, z, a, sigma1, c, J, r, accept):
+    """Integral of ds from the turning point e to m (between e and the orbit's other end)
+    and its agreement difference, G measured from e itself (cancellation-free there);
+    ``a`` is the start D of the orbit.
 
-    Within SADDLE_NEAR of a separatrix ds/dtheta has a logarithmic peak at the saddle
-    that the midpoint rule cannot resolve (1e-5 off at 1e-8 from the Duffing separatrix,
-    20 % at 1e-12). Instead, with m halfway:
+    COSH about z if a saddle z lies just beyond e (z == z), PHI if e is next to the cusp
+    of F at r k = 1 (where ds/dk varies on the scale 1 - r e), else T2.
+    """
+    se = root_one_minus_sq(r * e)
+    if z == z and e != z:
+        return _gl_converged(PATH_COSH, _acosh_ratio(abs(m - z), abs(e - z)), e, se, z, 0.0,
+                             sigma1, c, J, r, accept)
+    if e > m and 1.0 / r - e < SADDLE_NEAR * (e - m):
+        phi_m = math.atan2(root_one_minus_sq(r * m), r * m)
+        if e == a:
+            phi_e = math.atan2(se, r * e)
+        else:
+            # the far turning point again, in phi: as a double k it may round to 1/r
+            sa = root_one_minus_sq(r * a)
+            b_top = energy_bracket(1.0 / r, 0.0, a, sa, sigma1, c, J, r)
+            b_m = energy_bracket(m, root_one_minus_sq(r * m), a, sa, sigma1, c, J, r)
+            if (b_top > 0.0) != (b_m > 0.0):
+                phi_e = _brent(_B_PHI, 0.0, phi_m, b_top, b_m, a, sa, sigma1, c, J, r)
+            else:                                  # rounding: keep the turning point found
+                phi_e = math.atan2(se, r * e)
+            se = math.sin(phi_e)
+            e = math.cos(phi_e) / r
+        return _gl_converged(PATH_PHI, 1.0, e, se, phi_e, phi_m - phi_e, sigma1, c, J, r,
+                             accept)
+    return _gl_converged(PATH_T2, 1.0, e, se, m, 0.0, sigma1, c, J, r, accept)
+
+
+@njit(**JIT)
+def _segmented_period(a, k1, k2, crossing, sigma1, c, J, r, rtol, ncrit, z1, z2):
+    """Period of an orbit that passes or turns next to a saddle of F, or turns next to
+    its cusp at r k = 1; (nan, nan) for any other orbit (``period`` is faster there).
+
+    Next to a separatrix ds/dtheta has a logarithmic peak at the saddle, next to the
+    cusp a peak of width ~ 1 - r k at the turning point; the midpoint rule in theta
+    cannot resolve either (1e-5 off at 1e-8 from the Duffing separatrix, 20 % at 1e-12;
+    ~2e-8 within 1e-5 of the sigma1 < 0 kink boundary). Instead, with m halfway:
 
     * crossing orbit (J = 0) over the maximum of F at 0 (lambda^2 = c + pi sigma1 r > 0):
       the quarter period is SINH_UP about 0 over [0, a/2] (width w = sqrt(2 G(0))/lambda)
-      plus T2 from a down to a/2;
-    * one-well orbit [k1, k2] with a turning point e next to a saddle z beyond it (0 for
-      J = 0, or the maximum of F for sigma1 > 0): COSH about z from e to m, and T2 from
-      the other turning point to m; each segment measures G = F(e) - F(k) from its own
-      turning point, which is cancellation-free there.
+      plus the turning segment from a down to a/2;
+    * one-well orbit [k1, k2]: the turning segments (_turning_segment) from k1 and from
+      k2 to m, COSH about a saddle z just beyond a turning point (0 for J = 0, or the
+      maximum of F for sigma1 > 0), PHI next to the cusp.
 
-    The error estimate adds the rounding of G next to the saddle, as kink_arclength does.
+    "Next to" is within SADDLE_NEAR of the orbit's size. The error estimate adds the
+    rounding of G(z) = F(D) - F(z) near a saddle, as kink_arclength does.
     """
     accept = min(rtol ** 0.75, LOOSEST_AGREEMENT)
-    lam0 = math.sqrt(c + math.pi * sigma1 * r) if J == 0.0 and c + math.pi * sigma1 * r > 0.0 \
-        else np.nan
+    top = 1.0 / r
+    lam2 = c + math.pi * sigma1 * r
+    lam0 = math.sqrt(lam2) if J == 0.0 and lam2 > 0.0 else np.nan
     if crossing:
-        if not lam0 == lam0:
-            return np.nan, np.nan
         sa = root_one_minus_sq(r * a)
-        gap0 = a * a * energy_bracket(0.0, 1.0, a, sa, sigma1, c, J, r)
-        w = max(math.sqrt(max(2.0 * gap0, 0.0)) / lam0, EPS * a)
-        if w >= SADDLE_NEAR * a:
-            return np.nan, np.nan
         m = 0.5 * a
+        gap0 = a * a * energy_bracket(0.0, 1.0, a, sa, sigma1, c, J, r)
+        w = max(math.sqrt(max(2.0 * gap0, 0.0)) / lam0, EPS * a) if lam0 == lam0 else a
+        near_saddle = w < SADDLE_NEAR * a
+        if not near_saddle and top - a >= SADDLE_NEAR * m:
+            return np.nan, np.nan
         q1, d1 = _gl_converged(PATH_SINH_UP, math.asinh(m / w), a, sa, 0.0, w,
                                sigma1, c, J, r, accept)
-        q2, d2 = _gl_converged(PATH_T2, 1.0, a, sa, m, 0.0, sigma1, c, J, r, accept)
+        q2, d2 = _turning_segment(a, m, np.nan, a, sigma1, c, J, r, accept)
         quarter = q1 + q2
         err = (q1 * _agreement_error(d1, accept) + q2 * _agreement_error(d2, accept)) / quarter
-        err += _bracket_noise(0.0, a, sigma1, c, J, r) / (lam0 * quarter)
+        if near_saddle:
+            err += _bracket_noise(0.0, a, sigma1, c, J, r) / (lam0 * quarter)
         return 4.0 * quarter, max(err, EPS)
     zs, lams = _saddle(sigma1, c, J, r, ncrit, z1, z2)
-    span = k2 - k1
-    near = SADDLE_NEAR * span
-    # the saddle beyond each turning point, if one is that close (nan otherwise)
+    m = 0.5 * (k1 + k2)
+    near = SADDLE_NEAR * (k2 - k1)
+    # the saddle just beyond each turning point, if one is that close (nan otherwise)
     z_lo, lam_lo = np.nan, np.nan
     if lam0 == lam0 and k1 < near:
         z_lo, lam_lo = 0.0, lam0
@@ -598,28 +648,18 @@ def _saddle_period(a, k1, k2, crossing, sigma1, c, J, r, rtol, ncrit, z1, z2):
     z_hi, lam_hi = np.nan, np.nan
     if zs >= k2 and zs - k2 < near:
         z_hi, lam_hi = zs, lams
-    if not (z_lo == z_lo or z_hi == z_hi):
+    if not (z_lo == z_lo or z_hi == z_hi or top - k2 < SADDLE_NEAR * (k2 - m)):
         return np.nan, np.nan
-    m = 0.5 * (k1 + k2)
-    half = 0.0
-    weighted_err = 0.0
-    noise = 0.0
-    for end in range(2):
-        e = k1 if end == 0 else k2
-        z = z_lo if end == 0 else z_hi
-        lam = lam_lo if end == 0 else lam_hi
-        se = root_one_minus_sq(r * e)
-        if z == z and e != z:
-            part, diff = _gl_converged(PATH_COSH, _acosh_ratio(abs(m - z), abs(e - z)), e, se,
-                                       z, 0.0, sigma1, c, J, r, accept)
-            # G(z) = F(D) - F(z) is small: its rounding moves e and so the period
-            noise += part * _bracket_noise(z, a, sigma1, c, J, r) / lam
-        else:
-            part, diff = _gl_converged(PATH_T2, 1.0, e, se, m, 0.0, sigma1, c, J, r, accept)
-        half += part
-        weighted_err += part * _agreement_error(diff, accept)
-    err = (weighted_err + noise / half) / half
-    return 2.0 * half, max(err, EPS)
+    h1, d1 = _turning_segment(k1, m, z_lo, a, sigma1, c, J, r, accept)
+    h2, d2 = _turning_segment(k2, m, z_hi, a, sigma1, c, J, r, accept)
+    half = h1 + h2
+    err = h1 * _agreement_error(d1, accept) + h2 * _agreement_error(d2, accept)
+    # G(z) = F(D) - F(z) is small next to a saddle: its rounding moves the turning point
+    if z_lo == z_lo:
+        err += _bracket_noise(z_lo, a, sigma1, c, J, r) * h1 / (lam_lo * half)
+    if z_hi == z_hi:
+        err += _bracket_noise(z_hi, a, sigma1, c, J, r) * h2 / (lam_hi * half)
+    return 2.0 * half, max(err / half, EPS)
 
 
 @njit(**JIT)
@@ -627,13 +667,13 @@ def _gl_converged(kind, hi, a, sa, p0, p1, sigma1, c, J, r, accept):
     """Integral of path_integrand over [0, hi] by Gauss-Legendre rules of 8, 16, ... nodes
     until two agree to ``accept``; returns (value, |last difference| relative).
 
-    The KINK and T2 integrands are even in t, so their half rule on [0, 1] is the whole
+    The PHI and T2 integrands are even in t, so their half rule on [0, 1] is the whole
     rule on [-1, 1] halved; the others use the whole rule mapped onto [0, hi].
     """
     prev = np.nan
     diff = np.inf
     half = 0.5 * hi
-    even = kind == PATH_KINK or kind == PATH_T2
+    even = kind == PATH_PHI or kind == PATH_T2
     for lev in range(GL_LEVELS.size):
         total = 0.0
         for j in range(GL_OFFSETS[lev], GL_OFFSETS[lev + 1]):
@@ -708,9 +748,9 @@ def exact_point(D, sigma1, c, J, r, rtol, want_period, want_skink, ncrit, z1, z2
     regime, k_lo, k_hi, crossing = classify(a, sigma1, c, J, r, ncrit, z1, z2)
     if regime == OSCILLATION and want_period:
         k1 = -a if crossing else k_lo
-        out[0], out[4] = _saddle_period(a, k1, k_hi, crossing, sigma1, c, J, r, rtol,
-                                        ncrit, z1, z2)
-        if not out[0] == out[0]:             # no saddle nearby
+        out[0], out[4] = _segmented_period(a, k1, k_hi, crossing, sigma1, c, J, r, rtol,
+                                           ncrit, z1, z2)
+        if not out[0] == out[0]:             # no saddle or cusp nearby
             out[0], out[4] = period(a, k1, k_hi, crossing, sigma1, c, J, r, rtol)
     elif regime == KINK and want_skink:
         out[1], out[4] = kink_arclength(a, sigma1, c, J, r, rtol, ncrit, z1, z2)

@@ -79,9 +79,8 @@ def energy_bracket(k, sk, D, sD, sigma1, c, J, r):
     B is even in k and D. B(k) = 0 (k != -D) marks the far turning points of the
     orbit started at rest from D; B(D) = f(D) / (2 D).
     """
-    u = (D - k) * (D + k)
     den = (sD + sk) * (1.0 + sk)           # > 0 because |D| < 1/r gives sD > 0
-    y = -r * r * u / den                   # ln((1 + sD)/(1 + sk)) = log1p(y)
+    y = _log_argument(k, sk, D, sD, r, den)
     b = -0.5 * c + 0.125 * (D * D + k * k) - TWO_PI * sigma1 * r * log1p_ratio(y) / den
     if J != 0.0:
         b -= 0.5 * J * J / (D * D * k * k)
@@ -89,11 +88,23 @@ def energy_bracket(k, sk, D, sD, sigma1, c, J, r):
 
 
 @njit(**JIT)
+def _log_argument(k, sk, D, sD, r, den):
+    """y with ln((1 + sD)/(1 + sk)) = log1p(y), ``den = (sD + sk)(1 + sk)``.
+
+    y = -r^2 (D - k)(D + k) / den = (sD - sk) / (1 + sk): the first form keeps its digits
+    for small k and D (s near 1), the second next to the cusp r k = 1, where s is the
+    accurate variable (a turning point 1e-18 short of 1/r rounds to k = 1/r, not s).
+    """
+    if sD + sk < 1.0:
+        return (sD - sk) / (1.0 + sk)
+    return -r * r * (D - k) * (D + k) / den
+
+
+@njit(**JIT)
 def energy_bracket_scale(k, sk, D, sD, sigma1, c, J, r):
     """Magnitude of the terms of B(k): the scale of its rounding error."""
     den = (sD + sk) * (1.0 + sk)
-    u = (D - k) * (D + k)
-    y = -r * r * u / den
+    y = _log_argument(k, sk, D, sD, r, den)
     val = 0.5 * abs(c) + 0.125 * (D * D + k * k) + abs(TWO_PI * sigma1 * r * log1p_ratio(y) / den)
     if J != 0.0:
         val += 0.5 * J * J / (D * D * k * k)
