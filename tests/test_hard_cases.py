@@ -484,3 +484,29 @@ def test_exact_kink_trajectory_on_split_paths(case, kink_boundary):
     assert_close(res.s_kink, ref["s_kink"], rtol=tol, what="s_kink vs DOP853")
     k_ref, _ = ref["sol"].sol(s)
     assert_close(ds["kappa"].values, k_ref, rtol=tol, atol=1e-3 * tol, what="kappa(s)")
+
+
+def test_rel_error_is_honest_next_to_kink_boundaries():
+    """Random points a relative 1e-11 .. 1e-2 either side of the kink boundary (traced by
+    kinkmap.boundary), over c, J and r: the regime is mpmath's and the period or s_kink is
+    within 10 rel_error of it (or 1e-12). Before the saddle and cusp maps, 11 of 40 such
+    points were off by up to 5e-9 with rel_error 2e-16."""
+    rng = np.random.default_rng(20261213)
+    checked = 0
+    while checked < 16:
+        r = float(rng.choice([0.5, 1.0, 2.0]))
+        c = rng.uniform(-0.5, 1.0)
+        J = 0.0 if rng.random() < 0.6 else 10 ** rng.uniform(-4, -1)
+        D = rng.uniform(0.02, 0.98) / r
+        crit = float(kinkmap.boundary(np.array([D]), c=c, J=J, r=r,
+                                      sigma1_range=(-5.0, 5.0)).sigma1_critical.values[0])
+        if not math.isfinite(crit) or abs(crit) < 1e-3:
+            continue
+        sigma1 = crit * (1 + rng.choice([-1, 1]) * 10 ** rng.uniform(-11, -2))
+        res = kinkmap.orbit(D, sigma1, c=c, J=J, r=r)
+        ref = mp_reference(D, sigma1, c, J, r, dps=50)
+        assert res.regime == ref["regime"], (D, sigma1, c, J, r)
+        actual = rel_err(value(res), ref_value(ref))
+        assert actual <= max(1e-12, 10 * res.rel_error), ((D, sigma1, c, J, r), actual, res)
+        assert actual <= 1e-6
+        checked += 1

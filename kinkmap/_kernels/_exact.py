@@ -21,7 +21,7 @@ inverse-square-root endpoint singularities are removed by substitutions:
   singularities and resolve its slow parts (kink_segments). By default k = cos(phi)/r
   with phi = phi_D (1 - t^2), which removes both the turning point at D and the
   square-root cusp of F at r k = 1, leaving a smooth even integrand in t. Where the orbit
-  creeps away from an unstable equilibrium (kappa = 0 for r D < 1/4, or a maximum z of
+  creeps away from an unstable equilibrium (kappa = 0 for r D < 1/16, or a maximum z of
   F just behind D) it starts with k = z + (D - z) cosh(u); where it grazes a maximum z of
   F ahead (next to the kink boundary for sigma1 > 0) it passes z by k = z -/+ w sinh(v),
   w the width of the logarithmic peak of ds/dk. Each segment takes Gauss-Legendre rules
@@ -38,7 +38,8 @@ from numba import njit, prange
 
 from .._codes import EQUILIBRIUM, INVALID, KINK, OSCILLATION, SEPARATRIX
 from ._model import (
-    EPS, JIT, energy_bracket, energy_bracket_scale, energy_gap, force, force_scale,
+    EPS, JIT, energy_bracket, energy_bracket_cusp, energy_bracket_scale, energy_gap, force,
+    force_scale,
     reduced_force, reduced_force_slope, root_one_minus_sq,
 )
 from ._quadrature import GL_LEVELS, GL_NODES, GL_OFFSETS, GL_WEIGHTS
@@ -54,6 +55,7 @@ SEPARATRIX_ULPS = 32.0       # |F(D) - F(E)| below this many rounding units: sep
 # next to a saddle or the cusp (_segmented_period); SPLIT_RK: where a long kink path changes variable.
 SPLIT_RK = 0.5
 SPLIT_PHI = math.acos(SPLIT_RK)
+COSH_START_RD = 1.0 / 16.0   # below, a kink path from D starts on k = D cosh(u) (cheaper too)
 PATH_PHI = 0                 # t in [0, 1]: k = cos(phi0 + delta t^2) / r
 PATH_COSH = 1                # u: k = z + (D - z) cosh(u), z = 0 or a saddle of F
 PATH_T2 = 2                  # t in [0, 1]: k = D + (m - D) t^2
@@ -72,7 +74,7 @@ _B_PHI = 3                   # B at k = cos(x)/r, with x = phi the variable
 @njit(**JIT)
 def _target(mode, k, D, sD, sigma1, c, J, r):
     if mode == _B_PHI:
-        return energy_bracket(math.cos(k) / r, math.sin(k), D, sD, sigma1, c, J, r)
+        return energy_bracket_cusp(math.cos(k) / r, math.sin(k), D, sD, sigma1, c, J, r)
     s = root_one_minus_sq(r * k)
     if mode == _H_SLOPE:
         return reduced_force_slope(k, s, sigma1, c, J, r)
@@ -409,7 +411,10 @@ def _phi_integrand(t, a, sa, phi0, delta, sigma1, c, J, r):
     else:
         sin_lo, cos_lo = math.sin(phi0), math.cos(phi0)
     sin_mid = sin_lo * math.sqrt((1.0 - sin_x) * (1.0 + sin_x)) + cos_lo * sin_x
-    b = energy_bracket(k, sk, a, sa, sigma1, c, J, r)
+    if delta < 0.0:
+        b = energy_bracket(k, sk, a, sa, sigma1, c, J, r)
+    else:                                    # a turning point next to the cusp
+        b = energy_bracket_cusp(k, sk, a, sa, sigma1, c, J, r)
     span = abs(delta)
     den = (2.0 * span / r) * sin_mid * sinc * (a + k) * abs(b)
     if den <= 0.0:
@@ -517,29 +522,46 @@ def _bracket_noise(k, a, sigma1, c, J, r):
 
 
 @njit(**JIT)
+def _saddle_noise(k, z, a, sigma1, c, J, r):
+    """Relative rounding that moves a path next to the saddle z, for the orbit from a.
+
+    k = a: the orbit starts next to z, where B(a) = f(a)/(2a) ~ (a - z) is small; else
+    k = z: it passes or turns at k next to z, which G(z) = F(a) - F(z) decides, a small
+    difference of O(1) terms. s (period or arclength) ~ ln(1/G)/lambda moves by about
+    this noise / lambda.
+    """
+    return _bracket_noise(a if k == a else z, a, sigma1, c, J, r)
+
+
+@njit(**JIT)
 def kink_segments(a, sigma1, c, J, r, ncrit, z1, z2):
     """The kink path from a to 1/r as up to four segments, each a substitution k(v),
     v in [0, V]; returns (n, kinds, Vs, p0s, p1s) with 4-tuples (unused entries 0).
 
-    * a saddle z of F ahead (a < z, sigma1 > 0): [a, m1] by COSH about 0 (if m1 > 4 a)
+    "Near" is within SADDLE_NEAR of the path's size; farther away the peaks are broad
+    and the paths below resolve them with fewer nodes.
+
+    * a saddle z of F ahead (a < z, sigma1 > 0) and w near: [a, m1] by COSH about 0 (if m1 > 4 a)
       or T2, SINH_DOWN over [m1, z] (v runs from V down to 0 as k rises), SINH_UP over
       [z, m2], END over [m2, 1/r]; m1, m2 halfway to z. Near the kink boundary the path
       grazes z and ds/dk has a logarithmic peak of width w; the sinh maps resolve it
       (the single PHI path lost 26 % at 1e-6 from the boundary);
-    * a saddle just behind (z < a, a - z < (1/r - a)/4): COSH about z to halfway to 1/r,
+    * a saddle just behind (z < a, a - z near): COSH about z to halfway to 1/r,
       then END: the orbit creeps away from the saddle for ~ln(1/(a - z)) (the PHI path lost
       19 % at 1e-8 from that boundary);
-    * otherwise, r a < SPLIT_RK/2: COSH about 0 to r k = SPLIT_RK, where the orbit creeps
+    * otherwise, r a < COSH_START_RD: COSH about 0 to r k = SPLIT_RK, where the orbit creeps
       away from kappa = 0 for ~ln(1/a), then END;
     * otherwise PHI from phi_a down to 0 (t in [0, 1]).
     """
     z, lam = _saddle(sigma1, c, J, r, ncrit, z1, z2)
     top = 1.0 / r
+    w = np.nan
     if a < z < top:
         sz = root_one_minus_sq(r * z)
         gap = energy_gap(z, sz, a, root_one_minus_sq(r * a), sigma1, c, J, r)
         # a separatrix (gap 0) is classified as such; keep the width positive regardless
         w = max(math.sqrt(max(2.0 * gap, 0.0)) / lam, EPS * z)
+    if w < SADDLE_NEAR * min(z - a, top - z):    # a narrow peak at z (False for nan)
         m1 = 0.5 * (a + z)
         m2 = 0.5 * (z + top)
         if m1 > 4.0 * a:
@@ -549,12 +571,12 @@ def kink_segments(a, sigma1, c, J, r, ncrit, z1, z2):
         return 4, (kind0, PATH_SINH_DOWN, PATH_SINH_UP, PATH_END), \
             (v0, math.asinh((z - m1) / w), math.asinh((m2 - z) / w), math.acos(r * m2)), \
             (m1 if kind0 == PATH_T2 else 0.0, z, z, 0.0), (0.0, w, w, 0.0)
-    if z < a and a - z < 0.25 * (top - a):
+    if z < a and a - z < SADDLE_NEAR * (top - a):
         m = 0.5 * (a + top)
         return 2, (PATH_COSH, PATH_END, 0, 0), \
             (_acosh_ratio(m - z, a - z), math.acos(r * m), 0.0, 0.0), \
             (z, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 0.0)
-    if r * a < 0.5 * SPLIT_RK:
+    if r * a < COSH_START_RD:
         return 2, (PATH_COSH, PATH_END, 0, 0), \
             (_acosh_ratio(SPLIT_RK / r, a), SPLIT_PHI, 0.0, 0.0), \
             (0.0, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 0.0)
@@ -583,7 +605,7 @@ def _turning_segment(e, m, z, a, sigma1, c, J, r, accept):
         else:
             # the far turning point again, in phi: as a double k it may round to 1/r
             sa = root_one_minus_sq(r * a)
-            b_top = energy_bracket(1.0 / r, 0.0, a, sa, sigma1, c, J, r)
+            b_top = energy_bracket_cusp(1.0 / r, 0.0, a, sa, sigma1, c, J, r)
             b_m = energy_bracket(m, root_one_minus_sq(r * m), a, sa, sigma1, c, J, r)
             if (b_top > 0.0) != (b_m > 0.0):
                 phi_e = _brent(_B_PHI, 0.0, phi_m, b_top, b_m, a, sa, sigma1, c, J, r)
@@ -606,9 +628,10 @@ def _segmented_period(a, k1, k2, crossing, sigma1, c, J, r, rtol, ncrit, z1, z2)
     cannot resolve either (1e-5 off at 1e-8 from the Duffing separatrix, 20 % at 1e-12;
     ~2e-8 within 1e-5 of the sigma1 < 0 kink boundary). Instead, with m halfway:
 
-    * crossing orbit (J = 0) over the maximum of F at 0 (lambda^2 = c + pi sigma1 r > 0):
-      the quarter period is SINH_UP about 0 over [0, a/2] (width w = sqrt(2 G(0))/lambda)
-      plus the turning segment from a down to a/2;
+    * crossing orbit (J = 0) over the maximum of F at 0 (lambda^2 = c + pi sigma1 r > 0)
+      or turning next to a maximum of F beyond a (sigma1 > 0): the quarter period is
+      SINH_UP about 0 over [0, a/2] (width w = sqrt(2 G(0))/lambda, or a) plus the
+      turning segment from a down to a/2;
     * one-well orbit [k1, k2]: the turning segments (_turning_segment) from k1 and from
       k2 to m, COSH about a saddle z just beyond a turning point (0 for J = 0, or the
       maximum of F for sigma1 > 0), PHI next to the cusp.
@@ -618,47 +641,62 @@ def _segmented_period(a, k1, k2, crossing, sigma1, c, J, r, rtol, ncrit, z1, z2)
     """
     accept = min(rtol ** 0.75, LOOSEST_AGREEMENT)
     top = 1.0 / r
-    lam2 = c + math.pi * sigma1 * r
-    lam0 = math.sqrt(lam2) if J == 0.0 and lam2 > 0.0 else np.nan
+    lam2 = c + math.pi * sigma1 * r           # -f'(0) for J = 0
     if crossing:
-        sa = root_one_minus_sq(r * a)
         m = 0.5 * a
-        gap0 = a * a * energy_bracket(0.0, 1.0, a, sa, sigma1, c, J, r)
-        w = max(math.sqrt(max(2.0 * gap0, 0.0)) / lam0, EPS * a) if lam0 == lam0 else a
-        near_saddle = w < SADDLE_NEAR * a
-        if not near_saddle and top - a >= SADDLE_NEAR * m:
+        near_cusp = top - a < SADDLE_NEAR * m
+        near_saddle = False
+        w = a                                  # no saddle at 0: a near-linear sinh map
+        sa = root_one_minus_sq(r * a)
+        if lam2 > 0.0:
+            lam0 = math.sqrt(lam2)
+            gap0 = a * a * energy_bracket(0.0, 1.0, a, sa, sigma1, c, J, r)
+            w0 = max(math.sqrt(max(2.0 * gap0, 0.0)) / lam0, EPS * a)
+            if w0 < SADDLE_NEAR * a:
+                near_saddle, w = True, w0
+        # a maximum of F just beyond the turning point a (sigma1 > 0)
+        z_hi, lam_hi = np.nan, np.nan
+        if sigma1 > 0.0 and ncrit > 0:
+            zs, lams = _saddle(sigma1, c, J, r, ncrit, z1, z2)
+            if zs >= a and zs - a < SADDLE_NEAR * a:
+                z_hi, lam_hi = zs, lams
+        if not (near_saddle or near_cusp or z_hi == z_hi):
             return np.nan, np.nan
         q1, d1 = _gl_converged(PATH_SINH_UP, math.asinh(m / w), a, sa, 0.0, w,
                                sigma1, c, J, r, accept)
-        q2, d2 = _turning_segment(a, m, np.nan, a, sigma1, c, J, r, accept)
+        q2, d2 = _turning_segment(a, m, z_hi, a, sigma1, c, J, r, accept)
         quarter = q1 + q2
-        err = (q1 * _agreement_error(d1, accept) + q2 * _agreement_error(d2, accept)) / quarter
+        err = q1 * _agreement_error(d1, accept) + q2 * _agreement_error(d2, accept)
         if near_saddle:
-            err += _bracket_noise(0.0, a, sigma1, c, J, r) / (lam0 * quarter)
-        return 4.0 * quarter, max(err, EPS)
-    zs, lams = _saddle(sigma1, c, J, r, ncrit, z1, z2)
+            err += _bracket_noise(0.0, a, sigma1, c, J, r) / lam0    # an arclength
+        if z_hi == z_hi:
+            err += _saddle_noise(a, z_hi, a, sigma1, c, J, r) / lam_hi
+        return 4.0 * quarter, max(err / quarter, EPS)
     m = 0.5 * (k1 + k2)
     near = SADDLE_NEAR * (k2 - k1)
     # the saddle just beyond each turning point, if one is that close (nan otherwise)
     z_lo, lam_lo = np.nan, np.nan
-    if lam0 == lam0 and k1 < near:
-        z_lo, lam_lo = 0.0, lam0
-    if zs <= k1 and k1 - zs < near:
-        z_lo, lam_lo = zs, lams
+    if J == 0.0 and lam2 > 0.0 and k1 < near:
+        z_lo, lam_lo = 0.0, math.sqrt(lam2)
     z_hi, lam_hi = np.nan, np.nan
-    if zs >= k2 and zs - k2 < near:
-        z_hi, lam_hi = zs, lams
+    if sigma1 > 0.0 and ncrit > 0:              # the maximum of F, see _saddle
+        z = z2 if ncrit == 2 else z1
+        if (z <= k1 and k1 - z < near) or (z >= k2 and z - k2 < near):
+            zs, lams = _saddle(sigma1, c, J, r, ncrit, z1, z2)
+            if zs <= k1:
+                z_lo, lam_lo = zs, lams
+            elif zs >= k2:
+                z_hi, lam_hi = zs, lams
     if not (z_lo == z_lo or z_hi == z_hi or top - k2 < SADDLE_NEAR * (k2 - m)):
         return np.nan, np.nan
     h1, d1 = _turning_segment(k1, m, z_lo, a, sigma1, c, J, r, accept)
     h2, d2 = _turning_segment(k2, m, z_hi, a, sigma1, c, J, r, accept)
     half = h1 + h2
     err = h1 * _agreement_error(d1, accept) + h2 * _agreement_error(d2, accept)
-    # G(z) = F(D) - F(z) is small next to a saddle: its rounding moves the turning point
     if z_lo == z_lo:
-        err += _bracket_noise(z_lo, a, sigma1, c, J, r) * h1 / (lam_lo * half)
+        err += _saddle_noise(k1, z_lo, a, sigma1, c, J, r) / lam_lo   # an arclength
     if z_hi == z_hi:
-        err += _bracket_noise(z_hi, a, sigma1, c, J, r) * h2 / (lam_hi * half)
+        err += _saddle_noise(k2, z_hi, a, sigma1, c, J, r) / lam_hi
     return 2.0 * half, max(err / half, EPS)
 
 
@@ -673,14 +711,20 @@ def _gl_converged(kind, hi, a, sa, p0, p1, sigma1, c, J, r, accept):
     prev = np.nan
     diff = np.inf
     half = 0.5 * hi
-    even = kind == PATH_PHI or kind == PATH_T2
+    even = kind == PATH_T2
     for lev in range(GL_LEVELS.size):
         total = 0.0
-        for j in range(GL_OFFSETS[lev], GL_OFFSETS[lev + 1]):
-            x = GL_NODES[j]
-            if even:
-                total += GL_WEIGHTS[j] * path_integrand(kind, x, a, sa, p0, p1, sigma1, c, J, r)
-            else:
+        if kind == PATH_PHI:     # the common kink path: called directly, for speed
+            for j in range(GL_OFFSETS[lev], GL_OFFSETS[lev + 1]):
+                total += GL_WEIGHTS[j] * _phi_integrand(GL_NODES[j], a, sa, p0, p1,
+                                                        sigma1, c, J, r)
+        elif even:
+            for j in range(GL_OFFSETS[lev], GL_OFFSETS[lev + 1]):
+                total += GL_WEIGHTS[j] * path_integrand(kind, GL_NODES[j], a, sa, p0, p1,
+                                                        sigma1, c, J, r)
+        else:
+            for j in range(GL_OFFSETS[lev], GL_OFFSETS[lev + 1]):
+                x = GL_NODES[j]
                 total += GL_WEIGHTS[j] * half * (
                     path_integrand(kind, half * (1.0 + x), a, sa, p0, p1, sigma1, c, J, r)
                     + path_integrand(kind, half * (1.0 - x), a, sa, p0, p1, sigma1, c, J, r))
@@ -709,6 +753,10 @@ def kink_arclength(a, sigma1, c, J, r, rtol, ncrit, z1, z2):
     # a loose rtol must not accept two under-resolved rules that agree by chance
     accept = min(rtol ** 0.75, LOOSEST_AGREEMENT)
     n, kinds, his, p0s, p1s = kink_segments(a, sigma1, c, J, r, ncrit, z1, z2)
+    if n == 1:                                   # the common case, without the loop
+        total, diff = _gl_converged(PATH_PHI, 1.0, a, sa, p0s[0], p1s[0], sigma1, c, J, r,
+                                    accept)
+        return total, _agreement_error(diff, accept)
     total = 0.0
     weighted_err = 0.0
     for i in range(n):
@@ -717,11 +765,9 @@ def kink_arclength(a, sigma1, c, J, r, rtol, ncrit, z1, z2):
         total += part
         weighted_err += part * _agreement_error(diff, accept)
     err = weighted_err / total
-    z, lam = _saddle(sigma1, c, J, r, ncrit, z1, z2)
-    if n == 4:                                   # grazing z
-        err += _bracket_noise(z, a, sigma1, c, J, r) / (lam * total)
-    elif kinds[0] == PATH_COSH and p0s[0] != 0.0:  # starting next to z
-        err += _bracket_noise(z, a, sigma1, c, J, r) / (lam * total)
+    if n == 4 or (kinds[0] == PATH_COSH and p0s[0] != 0.0):   # grazing z, or leaving it
+        z, lam = _saddle(sigma1, c, J, r, ncrit, z1, z2)
+        err += _saddle_noise(a if n == 2 else z, z, a, sigma1, c, J, r) / (lam * total)
     return total, max(err, EPS)
 
 

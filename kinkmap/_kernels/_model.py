@@ -73,14 +73,8 @@ def potential(k, s, sigma1, c, J, r):
 
 
 @njit(**JIT)
-def energy_bracket(k, sk, D, sD, sigma1, c, J, r):
-    """B(k) with F(D) - F(k) = (D - k)(D + k) B(k), free of cancellation.
-
-    B is even in k and D. B(k) = 0 (k != -D) marks the far turning points of the
-    orbit started at rest from D; B(D) = f(D) / (2 D).
-    """
-    den = (sD + sk) * (1.0 + sk)           # > 0 because |D| < 1/r gives sD > 0
-    y = _log_argument(k, sk, D, sD, r, den)
+def _bracket(y, den, k, D, sigma1, c, J, r):
+    """B(k) given y with log1p(y) = ln((1 + sD)/(1 + sk)) and den = (sD + sk)(1 + sk)."""
     b = -0.5 * c + 0.125 * (D * D + k * k) - TWO_PI * sigma1 * r * log1p_ratio(y) / den
     if J != 0.0:
         b -= 0.5 * J * J / (D * D * k * k)
@@ -88,23 +82,34 @@ def energy_bracket(k, sk, D, sD, sigma1, c, J, r):
 
 
 @njit(**JIT)
-def _log_argument(k, sk, D, sD, r, den):
-    """y with ln((1 + sD)/(1 + sk)) = log1p(y), ``den = (sD + sk)(1 + sk)``.
+def energy_bracket(k, sk, D, sD, sigma1, c, J, r):
+    """B(k) with F(D) - F(k) = (D - k)(D + k) B(k), free of cancellation.
 
-    y = -r^2 (D - k)(D + k) / den = (sD - sk) / (1 + sk): the first form keeps its digits
-    for small k and D (s near 1), the second next to the cusp r k = 1, where s is the
-    accurate variable (a turning point 1e-18 short of 1/r rounds to k = 1/r, not s).
+    B is even in k and D. B(k) = 0 (k != -D) marks the far turning points of the
+    orbit started at rest from D; B(D) = f(D) / (2 D).
     """
-    if sD + sk < 1.0:
-        return (sD - sk) / (1.0 + sk)
-    return -r * r * (D - k) * (D + k) / den
+    den = (sD + sk) * (1.0 + sk)           # > 0 because |D| < 1/r gives sD > 0
+    y = -r * r * (D - k) * (D + k) / den   # ln((1 + sD)/(1 + sk)) = log1p(y)
+    return _bracket(y, den, k, D, sigma1, c, J, r)
+
+
+@njit(**JIT)
+def energy_bracket_cusp(k, sk, D, sD, sigma1, c, J, r):
+    """energy_bracket for k and D next to the cusp r k = 1, from the s values.
+
+    There s = sqrt(1 - r^2 k^2) is the accurate variable (a turning point 1e-18 short of
+    1/r rounds to k = 1/r, its s = 2e-9 does not), and log1p's argument
+    -r^2 (D - k)(D + k) / ((sD + sk)(1 + sk)) is exactly (sD - sk) / (1 + sk).
+    """
+    den = (sD + sk) * (1.0 + sk)
+    return _bracket((sD - sk) / (1.0 + sk), den, k, D, sigma1, c, J, r)
 
 
 @njit(**JIT)
 def energy_bracket_scale(k, sk, D, sD, sigma1, c, J, r):
     """Magnitude of the terms of B(k): the scale of its rounding error."""
     den = (sD + sk) * (1.0 + sk)
-    y = _log_argument(k, sk, D, sD, r, den)
+    y = -r * r * (D - k) * (D + k) / den
     val = 0.5 * abs(c) + 0.125 * (D * D + k * k) + abs(TWO_PI * sigma1 * r * log1p_ratio(y) / den)
     if J != 0.0:
         val += 0.5 * J * J / (D * D * k * k)
