@@ -40,6 +40,7 @@ METHODS = (
     ("DOP853", "ivp", {"rtol": 1e-10}, "scipy DOP853 rtol=1e-10"),
 )
 TIMEOUT = {"kinkmap": 60.0, "ivp": 120.0, "mp": 600.0}
+REF_DPS = 60
 
 
 # ------------------------------------------------------------------ worker process
@@ -67,7 +68,9 @@ def _worker(conn):
                                                        p["r"], name, opts["rtol"])
                 res = {"regime": REGIMES[code], "omega": om, "s_kink": sk, "nfev": int(nfev)}
             else:
-                res = _mpref.reference(p["D"], p["sigma1"], p["c"], p["J"], p["r"])
+                # 60 digits: next to a saddle F(D) - F(k) cancels ~15 of them (at 30 the
+                # reference of a kink 1e-6 past the sigma1 > 0 boundary was 1.2e-11 off)
+                res = _mpref.reference(p["D"], p["sigma1"], p["c"], p["J"], p["r"], dps=REF_DPS)
             conn.send(("ok", res, time.perf_counter() - t0))
         except Exception as exc:      # noqa: BLE001 - recorded as instability
             conn.send(("error", f"{type(exc).__name__}: {exc}", time.perf_counter() - t0))
@@ -256,7 +259,7 @@ def _v(x):
 def write_md(path, results, methods, info):
     L = ["# Hard cases: every method against the mpmath reference", "", C.machine_md(info), "",
          "Reference: `benchmarks/_mpref.py` (F from MODEL.md, turning points by mpmath.findroot, "
-         "period / s_kink by tanh-sinh mpmath.quad, dps = 30). Each cell: the method's regime, "
+         f"period / s_kink by tanh-sinh mpmath.quad, dps = {REF_DPS}). Each cell: the method's regime, "
          "and the relative error of omega (oscillation) or s_kink (kink) against the reference "
          "when the regime agrees. **Stable** = finished within the time limit "
          f"({TIMEOUT['kinkmap']:g} s kinkmap, {TIMEOUT['ivp']:g} s scipy), raised nothing, "
