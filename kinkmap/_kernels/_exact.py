@@ -52,10 +52,10 @@ NOISE_FLOOR = 1e-8           # level differences this small that grow again are 
 SEPARATRIX_ULPS = 32.0       # |F(D) - F(E)| below this many rounding units: separatrix
 
 # Substitutions k(v) for the segments of a kink path (kink_segments) or of a half-orbit
-# next to a saddle or the cusp (_segmented_period); SPLIT_RK: where a long kink path changes variable.
-SPLIT_RK = 0.5
+# next to a saddle or the cusp (_segmented_period).
+SPLIT_RK = 0.5               # r k where a kink path started on COSH about 0 goes on to END
 SPLIT_PHI = math.acos(SPLIT_RK)
-COSH_START_RD = 1.0 / 16.0   # below, a kink path from D starts on k = D cosh(u) (cheaper too)
+COSH_START_RD = 1.0 / 16.0   # below this r D a kink path starts on k = D cosh(u)
 PATH_PHI = 0                 # t in [0, 1]: k = cos(phi0 + delta t^2) / r
 PATH_COSH = 1                # u: k = z + (D - z) cosh(u), z = 0 or a saddle of F
 PATH_T2 = 2                  # t in [0, 1]: k = D + (m - D) t^2
@@ -405,16 +405,14 @@ def _phi_integrand(t, a, sa, phi0, delta, sigma1, c, J, r):
     x = 0.5 * abs(delta) * t * t
     sin_x = math.sin(x)
     sinc = sin_x / x if x > 1e-8 else 1.0 - x * x / 6.0
-    # sin(mid) = sin(lo + x), a sum of non-negative terms (lo + x <= pi/2)
     if delta < 0.0:
         sin_lo, cos_lo = sk, cos_phi
-    else:
-        sin_lo, cos_lo = math.sin(phi0), math.cos(phi0)
-    sin_mid = sin_lo * math.sqrt((1.0 - sin_x) * (1.0 + sin_x)) + cos_lo * sin_x
-    if delta < 0.0:
         b = energy_bracket(k, sk, a, sa, sigma1, c, J, r)
     else:                                    # a turning point next to the cusp
+        sin_lo, cos_lo = math.sin(phi0), math.cos(phi0)
         b = energy_bracket_cusp(k, sk, a, sa, sigma1, c, J, r)
+    # sin(mid) = sin(lo + x), a sum of non-negative terms (lo + x <= pi/2)
+    sin_mid = sin_lo * math.sqrt((1.0 - sin_x) * (1.0 + sin_x)) + cos_lo * sin_x
     span = abs(delta)
     den = (2.0 * span / r) * sin_mid * sinc * (a + k) * abs(b)
     if den <= 0.0:
@@ -541,9 +539,9 @@ def kink_segments(a, sigma1, c, J, r, ncrit, z1, z2):
     "Near" is within SADDLE_NEAR of the path's size; farther away the peaks are broad
     and the paths below resolve them with fewer nodes.
 
-    * a saddle z of F ahead (a < z, sigma1 > 0) and w near: [a, m1] by COSH about 0 (if m1 > 4 a)
-      or T2, SINH_DOWN over [m1, z] (v runs from V down to 0 as k rises), SINH_UP over
-      [z, m2], END over [m2, 1/r]; m1, m2 halfway to z. Near the kink boundary the path
+    * a saddle z of F ahead (a < z, sigma1 > 0), w near: [a, m1] by COSH about 0 (if
+      m1 > 4 a) or T2, SINH_DOWN over [m1, z] (v runs from V down to 0 as k rises),
+      SINH_UP over [z, m2], END over [m2, 1/r]; m1, m2 halfway to z. Near the kink boundary the path
       grazes z and ds/dk has a logarithmic peak of width w; the sinh maps resolve it
       (the single PHI path lost 26 % at 1e-6 from the boundary);
     * a saddle just behind (z < a, a - z near): COSH about z to halfway to 1/r,
