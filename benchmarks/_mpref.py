@@ -137,13 +137,12 @@ def reference(D, sigma1, c=0.0, J=0.0, r=1.0, dps=DPS):
             pts = sorted({mp.mpf(0), mp.pi, *brk})
             return mp.quad(integrand, pts, error=True, maxdegree=10)
 
-        def kink_integral(a):
-            """int_a^{1/r}: the same substitution, which also smooths the square-root
-            cusp of F at r k = 1 (1/r - k = L cos^2(theta/2))."""
-            return period_integral(a, kmax)
-
-        def integral(lo, hi, extra=None):
-            return period_integral(lo, hi)
+        def oscillation(k1, k2):
+            """The orbit between its turning points k1 < k2: T = 2 int_{k1}^{k2}."""
+            I, err = period_integral(k1, k2)
+            T = 2 * I
+            return out("oscillation", omega=2 * mp.pi / T, period=T, k_lo=k1, k_hi=k2,
+                       quad_error=2 * err / T)
 
         if fa < 0:          # F falls to the right: kappa grows
             ends = [z for z in crit if z > a] + [kmax]
@@ -153,13 +152,11 @@ def reference(D, sigma1, c=0.0, J=0.0, r=1.0, dps=DPS):
                 if e != kmax and abs(ge) < tiny * scale:
                     return out("separatrix", k_lo=a, k_hi=e, omega=0.0, period=math.inf)
                 if ge < 0:       # F(e) > F(D): turning point in (prev, e)
-                    k2 = _bisect_root(gap, prev, e)
-                    I, err = integral(a, k2)
-                    T = 2 * I
-                    return out("oscillation", omega=2 * mp.pi / T, period=T, k_lo=a, k_hi=k2,
-                               quad_error=2 * err / T)
+                    return oscillation(a, _bisect_root(gap, prev, e))
                 prev = e
-            I, err = kink_integral(a)
+            # int_a^{1/r}: the same substitution also smooths the square-root cusp of F at
+            # r k = 1 (1/r - k = L cos^2(theta/2))
+            I, err = period_integral(a, kmax)
             return out("kink", s_kink=I, k_lo=a, k_hi=kmax, quad_error=err / I)
         # F rises to the right: kappa shrinks
         ends = [z for z in reversed(crit) if z < a]
@@ -169,32 +166,17 @@ def reference(D, sigma1, c=0.0, J=0.0, r=1.0, dps=DPS):
             if abs(ge) < tiny * scale:
                 return out("separatrix", k_lo=e, k_hi=a, omega=0.0, period=math.inf)
             if ge < 0:
-                k1 = _bisect_root(gap, e, prev)
-                I, err = integral(k1, a)
-                T = 2 * I
-                return out("oscillation", omega=2 * mp.pi / T, period=T, k_lo=k1, k_hi=a,
-                           quad_error=2 * err / T)
+                return oscillation(_bisect_root(gap, e, prev), a)
             prev = e
         if J_:
             lo = prev
             while gap(lo) >= 0:        # the wall J^2 / (2 k^2)
                 lo /= 2
-            k1 = _bisect_root(gap, lo, prev)
-            I, err = integral(k1, a)
-            T = 2 * I
-            return out("oscillation", omega=2 * mp.pi / T, period=T, k_lo=k1, k_hi=a,
-                       quad_error=2 * err / T)
+            return oscillation(_bisect_root(gap, lo, prev), a)
         g0 = gap(mp.mpf(0))
         if abs(g0) < tiny * scale:
             return out("separatrix", k_lo=0.0, k_hi=a, omega=0.0, period=math.inf)
         if g0 < 0:          # kappa = 0 is a maximum of F above F(D): one well
-            k1 = _bisect_root(gap, mp.mpf(0), prev)
-            I, err = integral(k1, a)
-            T = 2 * I
-            return out("oscillation", omega=2 * mp.pi / T, period=T, k_lo=k1, k_hi=a,
-                       quad_error=2 * err / T)
+            return oscillation(_bisect_root(gap, mp.mpf(0), prev), a)
         # crosses zero and turns at -a by symmetry: T = 2 int_{-a}^{a}
-        I, err = integral(-a, a)
-        T = 2 * I
-        return out("oscillation", omega=2 * mp.pi / T, period=T, k_lo=-a, k_hi=a,
-                   quad_error=2 * err / T)
+        return oscillation(-a, a)

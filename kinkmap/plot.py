@@ -336,6 +336,16 @@ def _scalars_text(da: xr.DataArray, skip=()) -> str:
     return ", ".join(parts)
 
 
+def _title_context(da: xr.DataArray, xname, yname) -> str:
+    """A title's second line: the scalar parameters, and a note on the salt model's
+    illustrative defaults when an axis is eta."""
+    extra = _scalars_text(da)
+    text = f"\n{extra}" if extra else ""
+    if "eta" in (xname, yname):
+        text += "; salt model Eq. 12, illustrative parameters"
+    return text
+
+
 def _new_axes(ax, figsize=_FIGSIZE):
     if ax is not None:
         return ax.figure, ax
@@ -512,11 +522,7 @@ def phase_diagram(ds: xr.Dataset, var: str = "regime", *, x: str | None = None,
     _legend(ax, handles, own=own)
     if title is None:
         title = f"Kink phase diagram{_method_text(da) if rows is None else ''}"
-        extra = _scalars_text(da)
-        if extra:
-            title += f"\n{extra}"
-        if "eta" in (xname, yname):
-            title += "; salt model Eq. 12, illustrative parameters"
+        title += _title_context(da, xname, yname)
     ax.set_title(title, fontsize=11)
     return fig
 
@@ -610,11 +616,7 @@ def map_plot(ds: xr.Dataset, var: str, *, x: str | None = None, y: str | None = 
         title = _TITLES.get(base, da.attrs.get("long_name", str(da.name)))
         if base != "ebm_error":
             title += _method_text(da)
-        extra = _scalars_text(da)
-        if extra:
-            title += f"\n{extra}"
-        if "eta" in (xname, yname):
-            title += "; salt model Eq. 12, illustrative parameters"
+        title += _title_context(da, xname, yname)
     ax.set_title(title, fontsize=11)
     return fig
 

@@ -225,14 +225,20 @@ def test_kink_boundary_separatrix_s_kink_accuracy(kink_boundary, dist):
     assert res.rel_error <= 1e-14 / dist          # the conditioning: G(z2) ~ dist
 
 
+def _sigma1_equilibrium_at(D, c, r):
+    """sigma1* = (D^2/2 - c)(1 + s) s / (2 pi r), s = sqrt(1 - r^2 D^2): f(D) = 0 (J = 0)."""
+    rD = r * D
+    s = math.sqrt(1 - rD * rD)
+    return (D * D / 2 - c) * (1 + s) * s / (2 * math.pi * r)
+
+
 @pytest.mark.parametrize("dist", [1e-4, 1e-8])
 def test_kink_starting_next_to_the_saddle_accuracy(dist):
     """D just past the maximum z2 of F (sigma1 a relative dist above the value that puts
     z2 at D): s_kink ~ ln(1/dist)/lambda, to the accuracy rel_error claims (which grows
     as 1/dist: F(D) - F(k) near z2 is a small difference of O(1) terms)."""
     D, c, r = 0.9, 0.01, 1.0
-    s = math.sqrt(1 - D * D)
-    sigma1 = (D * D / 2 - c) * (1 + s) * s / (2 * math.pi * r) * (1 + dist)
+    sigma1 = _sigma1_equilibrium_at(D, c, r) * (1 + dist)
     res, actual = check_exact((D, sigma1, c, 0.0, r))
     assert res.rel_error <= 1e-15 / dist
 
@@ -242,8 +248,7 @@ def test_kink_boundary_at_the_saddle_itself(side):
     """D = z2 exactly at sigma1* = (D^2/2 - c)(1 + s) s / (2 pi r) (f(D) = 0): slightly more
     traction kinks at once, slightly less sends the orbit back through zero."""
     D, c, r = 0.9, 0.01, 1.0
-    s = math.sqrt(1 - D * D)
-    sig_star = (D * D / 2 - c) * (1 + s) * s / (2 * math.pi * r)
+    sig_star = _sigma1_equilibrium_at(D, c, r)
     assert abs(f_mp(D, sig_star, c, 0.0, r)) < 1e-15
     sigma1 = sig_star * (1 + side * 1e-6)
     p = (D, sigma1, c, 0.0, r)
@@ -463,8 +468,7 @@ def _split_path_case(case, kink_boundary):
         sigma1, c, J, r = kink_boundary["p"]
         return (kink_boundary["Dstar"] * (1 - 1e-6), sigma1, c, J, r)
     D, c = 0.9, 0.01                             # COSH about the saddle, then END
-    s = math.sqrt(1 - D * D)
-    return (D, (D * D / 2 - c) * (1 + s) * s / (2 * math.pi) * (1 + 1e-6), c, 0.0, 1.0)
+    return (D, _sigma1_equilibrium_at(D, c, 1.0) * (1 + 1e-6), c, 0.0, 1.0)
 
 
 @pytest.mark.parametrize("case", ["tiny D", "grazing the saddle", "next to the saddle"])
