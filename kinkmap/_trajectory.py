@@ -18,7 +18,7 @@ import numpy as np
 from numpy.polynomial import Chebyshev
 
 from ._codes import EQUILIBRIUM, KINK, OSCILLATION
-from ._kernels import _exact, _rk4
+from ._kernels import _classify, _exact, _rk4
 
 DEGREE = 128           # per panel
 TAIL_TOL = 1e-14       # panel's coefficient tail x width, relative to the whole integral
@@ -101,8 +101,8 @@ def exact_trajectory(p, ref, s):
     """kappa(s), kappa'(s) and s_kink for validated parameters ``p`` (see ``trajectory``)."""
     a = abs(p.D)
     sign = 1.0 if p.D > 0 else -1.0
-    ncrit, z1, z2 = _exact.critical_points(p.sigma1, p.c, p.J, p.r)
-    regime, k1, k2, crossing = _exact.classify(a, p.sigma1, p.c, p.J, p.r, ncrit, z1, z2)
+    ncrit, z1, z2 = _classify.critical_points(p.sigma1, p.c, p.J, p.r)
+    regime, k1, k2, crossing = _classify.classify(a, p.sigma1, p.c, p.J, p.r, ncrit, z1, z2)
     kappa = np.full(s.size, np.nan)
     dkappa = np.full(s.size, np.nan)
     s_kink = math.nan

@@ -42,7 +42,8 @@ Eq. 9 (its figures take the cross-section radius as that unit); the code is unit
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
+
+from ._kernels._centerline import frenet_serret
 
 __all__ = ["CenterlineResult", "centerline", "torsion_from_curvature"]
 
@@ -50,144 +51,7 @@ __all__ = ["CenterlineResult", "centerline", "torsion_from_curvature"]
 # re-orthonormalised exactly, so this only guards against a wrong frame, not rounding.
 _FRAME_TOL = 1e-10
 
-# Largest Lebesgue sum (sum of |Lagrange weights|) accepted for the midpoint cubic. It is
-# 1.25 on a uniform grid and grows without bound when the neighbouring steps are much shorter
-# than the step itself (e.g. a jump in kappa encoded by a nearly repeated s); beyond this the
-# cubic would amplify data errors, and the step falls back to the endpoint average.
-_MAX_LEBESGUE = 4.0
 
-
-# --------------------------------------------------------------------------- kernel
-# cache=True: the kernel has one signature (float64 arrays) and is compiled once per
-# machine; caching keeps import-and-first-call cheap for the CLI and for tests. It is
-# safe under dask threads (nogil, no global state); numbagg's caveat concerns
-# concurrent cache *writes* from several processes on first compile, which at worst
-# recompiles.
-
-
-@njit(cache=True, nogil=True)
-def _midpoint_cubic(s, f, i):
-    """Value at (s[i] + s[i+1]) / 2 of the Lagrange interpolant through up to 4 nodes
-    around the interval [s[i], s[i+1]] (i-1..i+2, shifted inwards at the ends); the endpoint
-    average where that stencil is ill-conditioned (see _MAX_LEBESGUE)."""
-    n = s.shape[0]
-    npts = 4 if n >= 4 else n
-    lo = i - 1
-    if lo < 0:
-        lo = 0
-    if lo + npts > n:
-        lo = n - npts
-    x = 0.5 * (s[i] + s[i + 1])
-    val = 0.0
-    lebesgue = 0.0
-    for a in range(lo, lo + npts):
-        w = 1.0
-        for b in range(lo, lo + npts):
-            if b != a:
-                w *= (x - s[b]) / (s[a] - s[b])
-        val += w * f[a]
-        lebesgue += abs(w)
-    if lebesgue > _MAX_LEBESGUE:
-        return 0.5 * (f[i] + f[i + 1])
-    return val
-
-
-@njit(cache=True, nogil=True)
-def _series(t2, first, nterms):
-    """sum_k (-1)^k t^(2k) first! / (first + 2k)!, k = 0..nterms-1, nested (Horner)."""
-    acc = 1.0
-    for k in range(nterms - 1, 0, -1):
-        acc = 1.0 - t2 / ((first + 2 * k - 1) * (first + 2 * k)) * acc
-    return acc
-
-
-@njit(cache=True, nogil=True)
-def _se3_coefficients(theta):
-    """sin(t)/t, (1 - cos t)/t^2, (t - sin t)/t^3 without cancellation at small t."""
-    if theta < 1.0:
-        # Taylor series to t^16: truncation error below 3e-20 relative for t < 1, whereas
-        # t - sin t loses about 6 eps / t^2 to cancellation.
-        t2 = theta * theta
-        a = _series(t2, 1, 9)
-        b = 0.5 * _series(t2, 2, 9)
-        c = _series(t2, 3, 9) / 6.0
-    else:
-        sn = np.sin(theta)
-        half = np.sin(0.5 * theta)
-        a = sn / theta
-        b = 2.0 * half * half / (theta * theta)
-        c = (theta - sn) / (theta * theta * theta)
-    return a, b, c
-
-
-@njit(cache=True, nogil=True)
-def _frenet_serret_kernel(s, kappa, tau, frames, position):
-    """Advance frame and position along the grid (Magnus-4 on SE(3), see module doc).
-
-    Parameters
-    ----------
-    s, kappa, tau : float64 arrays, shape (n,)
-    frames : float64 array, shape (n, 3, 3)
-        ``frames[0]`` holds the initial frame as rows (T, N, B); rows 1.. are written.
-    position : float64 array, shape (n, 3)
-        ``position[0]`` holds the origin; rows 1.. are written.
-    """
-    n = s.shape[0]
-    R = np.empty((3, 3))
-    for i in range(n - 1):
-        h = s[i + 1] - s[i]
-        km = _midpoint_cubic(s, kappa, i)
-        tm = _midpoint_cubic(s, tau, i)
-        # M0, rotation part: Simpson of the body Darboux vector (tau, 0, kappa); M0's
-        # translation part is h e1.
-        w1 = h / 6.0 * (tau[i] + 4.0 * tm + tau[i + 1])
-        w3 = h / 6.0 * (kappa[i] + 4.0 * km + kappa[i + 1])
-        # M1 = h/12 (d_{i+1} - d_i), translation part zero.
-        b1 = h / 12.0 * (tau[i + 1] - tau[i])
-        b3 = h / 12.0 * (kappa[i + 1] - kappa[i])
-        # Omega = M0 + [M0, M1]; se(3) bracket [(w, h e1), (b, 0)] = (w x b, h e1 x b).
-        o1 = w1
-        o2 = w3 * b1 - w1 * b3
-        o3 = w3
-        v1 = h
-        v2 = -h * b3
-        v3 = 0.0
-        theta = np.sqrt(o1 * o1 + o2 * o2 + o3 * o3)
-        ca, cb, cc = _se3_coefficients(theta)
-        # Rotation exp(hat(Omega)) = I + ca K + cb K^2, K = hat(o) (Rodrigues).
-        K00, K01, K02 = 0.0, -o3, o2
-        K10, K11, K12 = o3, 0.0, -o1
-        K20, K21, K22 = -o2, o1, 0.0
-        R[0, 0] = 1.0 + cb * (K00 * K00 + K01 * K10 + K02 * K20)
-        R[0, 1] = ca * K01 + cb * (K00 * K01 + K01 * K11 + K02 * K21)
-        R[0, 2] = ca * K02 + cb * (K00 * K02 + K01 * K12 + K02 * K22)
-        R[1, 0] = ca * K10 + cb * (K10 * K00 + K11 * K10 + K12 * K20)
-        R[1, 1] = 1.0 + cb * (K10 * K01 + K11 * K11 + K12 * K21)
-        R[1, 2] = ca * K12 + cb * (K10 * K02 + K11 * K12 + K12 * K22)
-        R[2, 0] = ca * K20 + cb * (K20 * K00 + K21 * K10 + K22 * K20)
-        R[2, 1] = ca * K21 + cb * (K20 * K01 + K21 * K11 + K22 * K21)
-        R[2, 2] = 1.0 + cb * (K20 * K02 + K21 * K12 + K22 * K22)
-        # Translation in body coordinates: (I + cb K + cc K^2) v (integral of the rotation).
-        kv1 = o2 * v3 - o3 * v2
-        kv2 = o3 * v1 - o1 * v3
-        kv3 = o1 * v2 - o2 * v1
-        kkv1 = o2 * kv3 - o3 * kv2
-        kkv2 = o3 * kv1 - o1 * kv3
-        kkv3 = o1 * kv2 - o2 * kv1
-        d1 = v1 + cb * kv1 + cc * kkv1
-        d2 = v2 + cb * kv2 + cc * kkv2
-        d3 = v3 + cb * kv3 + cc * kkv3
-        for c in range(3):
-            T = frames[i, 0, c]
-            N = frames[i, 1, c]
-            B = frames[i, 2, c]
-            position[i + 1, c] = position[i, c] + d1 * T + d2 * N + d3 * B
-            # Q_{i+1} = Q_i R with Q = [T|N|B]: row j of the new frame is sum_k R[k, j] row_k.
-            for j in range(3):
-                frames[i + 1, j, c] = R[0, j] * T + R[1, j] * N + R[2, j] * B
-
-
-# --------------------------------------------------------------------------- wrapper
 @dataclass(frozen=True, eq=False)      # eq=False: array fields have no scalar ==
 class CenterlineResult:
     """Centreline and Frenet frame of the rod on an arclength grid.
@@ -389,7 +253,7 @@ def centerline(s, kappa, tau, *, T0=(0.0, 0.0, 1.0), N0=(1.0, 0.0, 0.0),
     s_arr = np.ascontiguousarray(s_arr)
     k_arr = np.ascontiguousarray(k_arr)
     t_arr = np.ascontiguousarray(t_arr)
-    _frenet_serret_kernel(s_arr, k_arr, t_arr, frames, position)
+    frenet_serret(s_arr, k_arr, t_arr, frames, position)
 
     return CenterlineResult(
         s=s_arr.copy(), position=position,

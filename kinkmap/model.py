@@ -14,7 +14,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
 from ._kernels import _model
 
@@ -89,26 +88,6 @@ def validate_params(D, sigma1, c=0.0, J=0.0, r=1.0) -> Params:
     return Params(D, sigma1, c, J, r)
 
 
-@njit(cache=True)
-def _force_array(k, sigma1, c, J, r, out):
-    for i in range(k.size):
-        if r * abs(k[i]) < 1.0 and (k[i] != 0.0 or J == 0.0):
-            s = _model.root_one_minus_sq(r * k[i])
-            out[i] = _model.force(k[i], s, sigma1, c, J, r)
-        else:
-            out[i] = np.nan
-
-
-@njit(cache=True)
-def _potential_array(k, sigma1, c, J, r, out):
-    for i in range(k.size):
-        if r * abs(k[i]) <= 1.0 and (k[i] != 0.0 or J == 0.0):
-            s = _model.root_one_minus_sq(r * k[i])
-            out[i] = _model.potential(k[i], s, sigma1, c, J, r)
-        else:
-            out[i] = np.nan
-
-
 def _apply(kernel, k, sigma1, c, J, r):
     sigma1, c, J, r = validate_model(sigma1, c, J, r)
     karr = np.asarray(k, dtype=float)
@@ -128,7 +107,7 @@ def force(k, sigma1, c=0.0, J=0.0, r=1.0):
     sigma1, c, J, r : float
         Model parameters (see :class:`Params`).
     """
-    return _apply(_force_array, k, sigma1, c, J, r)
+    return _apply(_model.force_array, k, sigma1, c, J, r)
 
 
 def potential(k, sigma1, c=0.0, J=0.0, r=1.0):
@@ -136,7 +115,7 @@ def potential(k, sigma1, c=0.0, J=0.0, r=1.0):
 
     Defined on |k| <= 1/r (k != 0 if J > 0), NaN elsewhere.
     """
-    return _apply(_potential_array, k, sigma1, c, J, r)
+    return _apply(_model.potential_array, k, sigma1, c, J, r)
 
 
 def kink_limit(r=1.0) -> float:

@@ -13,7 +13,7 @@ from numba import njit, prange
 
 from .._codes import KINK
 from ._ebm import ebm_omega_sq
-from ._exact import classify, critical_points, in_domain
+from ._classify import classify, critical_points, in_domain
 from ._model import JIT
 
 MAX_BISECTIONS = 400

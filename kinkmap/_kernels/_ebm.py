@@ -5,20 +5,21 @@ Trial kappa = D cos(omega s) collocated at omega s = pi/4:
     omega^2 = (4/D^2) [ -J^2/(2D^2) - c D^2/4 + 3 D^4/32
                         + (2 pi sigma1 / r^p) ln((1 + sqrt(1 - r^2 D^2)) / (1 + sqrt(1 - r^2 D^2/2))) ]
 
-p = 1 is consistent with Eq. 9 (the potential's 1/r, MODEL.md); p = 0 is the formula
-as the seed prints it. Both agree at r = 1.
+p = 1 is consistent with Eq. 9 (the potential's 1/r, docs/model.md); p = 0 is the
+formula as the seed prints it. Both agree at r = 1.
 """
 
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from .._codes import (
     EBM_DEGENERATE, EBM_J_POSITIVE, EBM_NOT_CROSSING, EBM_OMEGA_SQ_NONPOSITIVE, EBM_TRUE_KINK,
     EBM_VALID, INVALID, KINK, OSCILLATION,
 )
-from ._exact import BLOCK, pick, block_order, classify, critical_points, in_domain
+from ._batch import batch_functions, block_span, params_at
+from ._classify import classify, critical_points, in_domain
 from ._model import JIT, TWO_PI, log1p_ratio, root_one_minus_sq
 
 VARIANT_CONSISTENT = 1
@@ -48,8 +49,9 @@ def _ebm_block(b, D, sigma1, c, J, r, variant, want_status, regime, omega, statu
     checked against the exact classifier (costs a classification per point)."""
     last = (np.nan, np.nan, np.nan, np.nan)
     ncrit, z1, z2 = 0, np.nan, np.nan
-    for i in range(b * BLOCK, min(regime.size, (b + 1) * BLOCK)):
-        Di, s1i, ci, Ji, ri = pick(D, i), pick(sigma1, i), pick(c, i), pick(J, i), pick(r, i)
+    start, stop = block_span(b, regime.size)
+    for i in range(start, stop):
+        Di, s1i, ci, Ji, ri = params_at(i, D, sigma1, c, J, r)
         if not in_domain(Di, s1i, ci, Ji, ri):
             regime[i] = INVALID
             omega[i] = np.nan
@@ -86,18 +88,12 @@ def _ebm_block(b, D, sigma1, c, J, r, variant, want_status, regime, omega, statu
             status[i] = EBM_DEGENERATE
 
 
-@njit(parallel=True, nogil=True, cache=True, error_model="numpy")
-def ebm_batch(D, sigma1, c, J, r, variant, want_status, regime, omega, status):
-    """Eq. 11 over flat arrays of one length, on all cores."""
-    nblocks = (regime.size + BLOCK - 1) // BLOCK
-    stride = block_order(nblocks)
-    for jb in prange(nblocks):
-        _ebm_block((jb * stride) % nblocks, D, sigma1, c, J, r, variant, want_status,
-                   regime, omega, status)
+ebm_batch, ebm_batch_serial = batch_functions(
+    _ebm_block, "ebm_batch",
+    """Eq. 11 over flat arrays of one length, on all cores.
 
-
-@njit(**JIT)
-def ebm_batch_serial(D, sigma1, c, J, r, variant, want_status, regime, omega, status):
-    """As ebm_batch on the calling thread only."""
-    for b in range((regime.size + BLOCK - 1) // BLOCK):
-        _ebm_block(b, D, sigma1, c, J, r, variant, want_status, regime, omega, status)
+    D, sigma1, c, J, r: float64 arrays (length n, or 1 for a constant); variant one of
+    VARIANT_*; want_status: check the trial function against the exact classifier.
+    Written, length n each: regime (int8 codes of ``_codes``), omega, status (int8 EBM
+    status codes of ``_codes``).
+    """)

@@ -1,18 +1,9 @@
 """The exact method: Eq. 9 solved by energy conservation and quadrature.
 
-kappa'^2/2 + F(kappa) = F(D) (MODEL.md). From rest at D the orbit covers the
-connected piece of {F <= F(D)} that contains D, so the regime follows from F alone:
-
-* the critical points of F on (0, 1/r) are found from h(x) = f(k)/k, x = k^2, which is
-  strictly increasing for sigma1 <= 0 and concave for sigma1 > 0 (at most two zeros);
-  between 0, those zeros and 1/r, F is monotone;
-* walking from D downhill in F, the first segment end where F climbs back above F(D)
-  brackets the far turning point (a root of B, F(D) - F(k) = (D-k)(D+k) B(k));
-  reaching 1/r first is a kink; F(end) = F(D) to rounding at a critical point is a
-  separatrix.
-
-Periods and kink arclengths are integrals of dk / sqrt(2 (F(D) - F(k))). Their
-inverse-square-root endpoint singularities are removed by substitutions:
+From rest at D, kappa'^2/2 + F(kappa) = F(D) (docs/model.md); the classifier
+(``_classify``) finds the regime and the curvature range from F alone. Periods and kink
+arclengths are then integrals of dk / sqrt(2 (F(D) - F(k))), whose inverse-square-root
+endpoint singularities are removed by substitutions:
 
 * oscillation between k1 and k2: k = k1 + (k2-k1) sin^2(theta/2), giving a smooth,
   even, periodic integrand in theta (the midpoint rule is spectrally accurate; it is
@@ -25,8 +16,9 @@ inverse-square-root endpoint singularities are removed by substitutions:
   F just behind D) it starts with k = z + (D - z) cosh(u); where it grazes a maximum z of
   F ahead (next to the kink boundary for sigma1 > 0) it passes z by k = z -/+ w sinh(v),
   w the width of the logarithmic peak of ds/dk. Each segment takes Gauss-Legendre rules
-  doubled until they agree. (The single t path lost 21 % for D ~ 1e-8, 26 % at 1e-6 from
-  the sigma1 > 0 kink boundary; parametrising by s_k = sin(phi) converged 1.5x slower.)
+  doubled until they agree. A single t path does not resolve those slow parts (it is
+  21 % off for D ~ 1e-8, 26 % at 1e-6 from the sigma1 > 0 kink boundary), and a path in
+  s_k = sin(phi) converges 1.5x slower than one in phi.
 
 Kernels work with |D| (F is even in k) and mirror the curvature range at the end.
 """
@@ -34,22 +26,23 @@ Kernels work with |D| (F is even in k) and mirror the curvature range at the end
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
-from .._codes import EQUILIBRIUM, INVALID, KINK, OSCILLATION, SEPARATRIX
+from .._codes import INVALID, KINK, OSCILLATION, SEPARATRIX
+from ._batch import batch_functions, block_span, params_at
+from ._classify import (
+    ROOT_B_PHI, brent, classify, critical_points, in_domain, saddle,
+)
 from ._model import (
-    EPS, JIT, energy_bracket, energy_bracket_cusp, energy_bracket_scale, energy_gap, force,
-    force_scale,
-    reduced_force, reduced_force_slope, root_one_minus_sq,
+    EPS, JIT, energy_bracket, energy_bracket_cusp, energy_bracket_scale, energy_gap,
+    root_one_minus_sq,
 )
 from ._quadrature import GL_LEVELS, GL_NODES, GL_OFFSETS, GL_WEIGHTS
 
-MAX_ROOT_ITER = 200
 MIDPOINT_START = 10          # nodes of the first midpoint rule; tripled up to the cap
 MIDPOINT_LEVELS = 8          # 10 * 3**7 = 21870 nodes at most
 LOOSEST_AGREEMENT = 1e-8     # two quadrature levels never count as converged further apart
 NOISE_FLOOR = 1e-8           # level differences this small that grow again are rounding noise
-SEPARATRIX_ULPS = 32.0       # |F(D) - F(E)| below this many rounding units: separatrix
 
 # Substitutions k(v) for the segments of a kink path (kink_segments) or of a half-orbit
 # next to a saddle or the cusp (_segmented_period).
@@ -63,210 +56,6 @@ PATH_SINH_DOWN = 3           # v: k = z - w sinh(v), z a saddle of F
 PATH_SINH_UP = 4             # v: k = z + w sinh(v)
 PATH_END = 5                 # phi: k = cos(phi) / r
 SADDLE_NEAR = 1.0 / 16.0     # a saddle this close (relative to the orbit) gets its own map
-
-# Root-finding targets (selected by an int so that kernels stay cacheable).
-_H_SLOPE = 0
-_H = 1
-_B = 2
-_B_PHI = 3                   # B at k = cos(x)/r, with x = phi the variable
-
-
-@njit(**JIT)
-def _target(mode, k, D, sD, sigma1, c, J, r):
-    if mode == _B_PHI:
-        return energy_bracket_cusp(math.cos(k) / r, math.sin(k), D, sD, sigma1, c, J, r)
-    s = root_one_minus_sq(r * k)
-    if mode == _H_SLOPE:
-        return reduced_force_slope(k, s, sigma1, c, J, r)
-    if mode == _H:
-        return reduced_force(k, s, sigma1, c, J, r)
-    return energy_bracket(k, s, D, sD, sigma1, c, J, r)
-
-
-@njit(**JIT)
-def _brent(mode, a, b, fa, fb, D, sD, sigma1, c, J, r):
-    """Root of a target on [a, b] with fa * fb < 0 (Brent-Dekker, bounded iterations)."""
-    if fa == 0.0:
-        return a
-    if fb == 0.0:
-        return b
-    cc, fc = a, fa
-    d = b - a
-    e = d
-    for _ in range(MAX_ROOT_ITER):
-        if (fb > 0.0) == (fc > 0.0):
-            cc, fc = a, fa
-            d = b - a
-            e = d
-        if abs(fc) < abs(fb):
-            a, b, cc = b, cc, b
-            fa, fb, fc = fb, fc, fb
-        tol = 2.0 * EPS * abs(b) + 1e-300
-        m = 0.5 * (cc - b)
-        if abs(m) <= tol or fb == 0.0:
-            return b
-        if abs(e) >= tol and abs(fa) > abs(fb):
-            s = fb / fa
-            if a == cc:
-                p = 2.0 * m * s
-                q = 1.0 - s
-            else:
-                q0 = fa / fc
-                r0 = fb / fc
-                p = s * (2.0 * m * q0 * (q0 - r0) - (b - a) * (r0 - 1.0))
-                q = (q0 - 1.0) * (r0 - 1.0) * (s - 1.0)
-            if p > 0.0:
-                q = -q
-            else:
-                p = -p
-            if 2.0 * p < min(3.0 * m * q - abs(tol * q), abs(e * q)):
-                e = d
-                d = p / q
-            else:
-                d = m
-                e = m
-        else:
-            d = m
-            e = m
-        a, fa = b, fb
-        if abs(d) > tol:
-            b += d
-        else:
-            b += tol if m > 0.0 else -tol
-        fb = _target(mode, b, D, sD, sigma1, c, J, r)
-    return b
-
-
-@njit(**JIT)
-def critical_points(sigma1, c, J, r):
-    """Zeros of f on (0, 1/r) in increasing order, as (n, z1, z2) with n in {0, 1, 2}.
-
-    k_top, the largest k with s = sqrt(1 - r^2 k^2) resolvable, stands in for 1/r.
-    """
-    k_top = (1.0 - 4.0 * EPS) / r
-    k_bot = 1e-300 ** 0.25 if J != 0.0 else 0.0
-    z1 = np.nan
-    z2 = np.nan
-    if sigma1 <= 0.0:
-        # h strictly increasing in k: at most one zero (a minimum of F).
-        h_lo = _target(_H, max(k_bot, 1e-30 / r), 0.0, 1.0, sigma1, c, J, r)
-        h_hi = _target(_H, k_top, 0.0, 1.0, sigma1, c, J, r)
-        if h_lo < 0.0 < h_hi:
-            z1 = _brent(_H, max(k_bot, 1e-30 / r), k_top, h_lo, h_hi, 0.0, 1.0, sigma1, c, J, r)
-            return 1, z1, z2
-        return 0, z1, z2
-    # sigma1 > 0: h concave in k^2 with h -> -inf at 1/r. Locate its peak first.
-    k_lo = max(k_bot, 1e-30 / r)
-    g_lo = _target(_H_SLOPE, k_lo, 0.0, 1.0, sigma1, c, J, r)
-    g_hi = _target(_H_SLOPE, k_top, 0.0, 1.0, sigma1, c, J, r)
-    if g_lo <= 0.0:
-        k_peak = k_lo
-    elif g_hi >= 0.0:
-        k_peak = k_top
-    else:
-        k_peak = _brent(_H_SLOPE, k_lo, k_top, g_lo, g_hi, 0.0, 1.0, sigma1, c, J, r)
-    h_peak = _target(_H, k_peak, 0.0, 1.0, sigma1, c, J, r)
-    if h_peak <= 0.0:
-        return 0, z1, z2
-    h_hi = _target(_H, k_top, 0.0, 1.0, sigma1, c, J, r)
-    n = 0
-    h_lo = _target(_H, k_lo, 0.0, 1.0, sigma1, c, J, r)
-    if h_lo < 0.0:
-        z1 = _brent(_H, k_lo, k_peak, h_lo, h_peak, 0.0, 1.0, sigma1, c, J, r)
-        n = 1
-    if h_hi < 0.0:
-        zb = _brent(_H, k_peak, k_top, h_peak, h_hi, 0.0, 1.0, sigma1, c, J, r)
-        if n == 0:
-            z1 = zb
-        else:
-            z2 = zb
-        n += 1
-    return n, z1, z2
-
-
-@njit(**JIT)
-def _gap_is_zero(gap, k, sk, a, sa, sigma1, c, J, r):
-    """|F(D) - F(k)| at rounding level (a turning point exactly on a critical point)."""
-    u = abs((a - k) * (a + k))
-    return abs(gap) <= SEPARATRIX_ULPS * EPS * u * energy_bracket_scale(k, sk, a, sa, sigma1, c, J, r)
-
-
-@njit(**JIT)
-def classify(a, sigma1, c, J, r, ncrit, z1, z2):
-    """Regime of the orbit from rest at a = |D| > 0 and its curvature range.
-
-    Returns (regime, k_lo, k_hi, crossing): for an oscillation the turning points
-    (crossing: the orbit is [-a, a], J = 0); for a kink [a, 1/r]; for a separatrix
-    the range up to the critical point approached; for an equilibrium [a, a].
-    """
-    sa = root_one_minus_sq(r * a)
-    fa = force(a, sa, sigma1, c, J, r)
-    if math.isfinite(fa) and abs(fa) <= SEPARATRIX_ULPS * EPS * force_scale(a, sa, sigma1, c, J, r):
-        return EQUILIBRIUM, a, a, False
-    inv_r = 1.0 / r
-    # Segment ends 0 < z1 < z2 < 1/r; F is monotone between consecutive ends and its
-    # direction alternates from one segment to the next.
-    ends = (0.0, z1 if ncrit > 0 else inv_r, z2 if ncrit > 1 else inv_r, inv_r)
-    nseg = ncrit + 1
-    seg = 0
-    while seg < nseg - 1 and a > ends[seg + 1]:
-        seg += 1
-    k_mid0 = 0.5 * ends[1]
-    rising0 = _target(_H, k_mid0, 0.0, 1.0, sigma1, c, J, r) > 0.0
-    rising_seg = rising0 if seg % 2 == 0 else not rising0
-    if rising_seg != (fa > 0.0):
-        # a sits on a segment end to within the end's rounding: trust the sign of f(a)
-        if a - ends[seg] < ends[seg + 1] - a:
-            seg = max(seg - 1, 0)
-        else:
-            seg = min(seg + 1, nseg - 1)
-    if fa < 0.0:
-        # F falls to the right of a: the curvature grows. Every other segment rises.
-        for j in range(seg + 1, nseg, 2):
-            e = ends[j + 1]
-            se = root_one_minus_sq(r * e) if j + 1 < nseg else 0.0
-            gap = energy_gap(e, se, a, sa, sigma1, c, J, r)
-            if _gap_is_zero(gap, e, se, a, sa, sigma1, c, J, r):
-                if j + 1 < nseg:
-                    return SEPARATRIX, a, e, False
-                return KINK, a, inv_r, False        # reaches r k = 1 with zero speed
-            if gap < 0.0:
-                lo = ends[j]
-                slo = root_one_minus_sq(r * lo)
-                blo = energy_bracket(lo, slo, a, sa, sigma1, c, J, r)
-                bhi = energy_bracket(e, se, a, sa, sigma1, c, J, r)
-                return OSCILLATION, a, _brent(_B, lo, e, blo, bhi, a, sa, sigma1, c, J, r), False
-        return KINK, a, inv_r, False
-    # F rises to the right of a: the curvature shrinks. Segment seg is passed to its
-    # left end; on the next one to the left F climbs as kappa falls towards its left end.
-    j = seg
-    while j > 0:
-        j -= 1
-        e = ends[j]
-        hi = ends[j + 1]
-        shi = root_one_minus_sq(r * hi)
-        if j == 0 and J != 0.0:
-            # the wall J^2/(2k^2): halve k until F climbs above F(D) (bounded: F -> inf)
-            lo = hi
-            for _ in range(2100):
-                lo *= 0.5
-                slo = root_one_minus_sq(r * lo)
-                if energy_gap(lo, slo, a, sa, sigma1, c, J, r) < 0.0:
-                    break
-            blo = energy_bracket(lo, slo, a, sa, sigma1, c, J, r)
-            bhi = energy_bracket(hi, shi, a, sa, sigma1, c, J, r)
-            return OSCILLATION, _brent(_B, lo, hi, blo, bhi, a, sa, sigma1, c, J, r), a, False
-        se = root_one_minus_sq(r * e)
-        gap = energy_gap(e, se, a, sa, sigma1, c, J, r)
-        if _gap_is_zero(gap, e, se, a, sa, sigma1, c, J, r):
-            return SEPARATRIX, e, a, False
-        if gap < 0.0:
-            blo = energy_bracket(e, se, a, sa, sigma1, c, J, r)
-            bhi = energy_bracket(hi, shi, a, sa, sigma1, c, J, r)
-            return OSCILLATION, _brent(_B, e, hi, blo, bhi, a, sa, sigma1, c, J, r), a, False
-        j -= 1          # F falls again towards the next end on the left
-    # reached kappa = 0 with F(0) < F(D) (J = 0): the orbit crosses zero, symmetric in k
-    return OSCILLATION, -a, a, True
 
 
 @njit(**JIT)
@@ -358,7 +147,7 @@ def period(a, k1, k2, crossing, sigma1, c, J, r, rtol):
     is geometric or faster goes on at least at that rate). A single agreement is not
     trusted: next to the cusp of F at r|k| = 1 (r|D| near 1, or a turning point near
     it for sigma1 < 0) two under-resolved levels agree to 1e-7 while both are off by
-    1e-10..1e-7; the old rule (agree to sqrt(rtol), error = diff^2) then claimed 1e-14.
+    1e-10..1e-7, where a rule that trusted one agreement (error = diff^2) would claim 1e-14.
     """
     sa = root_one_minus_sq(r * a)
     if crossing:
@@ -494,22 +283,6 @@ def path_integrand(kind, v, a, sa, p0, p1, sigma1, c, J, r):
 
 
 @njit(**JIT)
-def _saddle(sigma1, c, J, r, ncrit, z1, z2):
-    """The maximum z of F in (0, 1/r) and lambda = sqrt(-f'(z)), or (nan, nan).
-
-    Only sigma1 > 0 makes one: the last zero of h = f/k, where h falls (critical_points).
-    """
-    if sigma1 <= 0.0 or ncrit == 0:
-        return np.nan, np.nan
-    z = z2 if ncrit == 2 else z1
-    # f'(z) = h(z) + 2 z^2 dh/d(k^2) = 2 z^2 dh/d(k^2) at a zero of h
-    lam2 = -2.0 * z * z * reduced_force_slope(z, root_one_minus_sq(r * z), sigma1, c, J, r)
-    if not lam2 > 0.0:
-        return np.nan, np.nan
-    return z, math.sqrt(lam2)
-
-
-@njit(**JIT)
 def _bracket_noise(k, a, sigma1, c, J, r):
     """Relative rounding error of B(k) (so of G(k) = F(a) - F(k)): B is a small
     difference of O(1) terms near a saddle of F."""
@@ -541,17 +314,17 @@ def kink_segments(a, sigma1, c, J, r, ncrit, z1, z2):
 
     * a saddle z of F ahead (a < z, sigma1 > 0), w near: [a, m1] by COSH about 0 (if
       m1 > 4 a) or T2, SINH_DOWN over [m1, z] (v runs from V down to 0 as k rises),
-      SINH_UP over [z, m2], END over [m2, 1/r]; m1, m2 halfway to z. Near the kink boundary the path
-      grazes z and ds/dk has a logarithmic peak of width w; the sinh maps resolve it
-      (the single PHI path lost 26 % at 1e-6 from the boundary);
+      SINH_UP over [z, m2], END over [m2, 1/r]; m1, m2 halfway to z. Near the kink
+      boundary the path grazes z and ds/dk has a logarithmic peak of width w; the sinh
+      maps resolve it (a single PHI path is 26 % off at 1e-6 from the boundary);
     * a saddle just behind (z < a, a - z near): COSH about z to halfway to 1/r,
-      then END: the orbit creeps away from the saddle for ~ln(1/(a - z)) (the PHI path lost
-      19 % at 1e-8 from that boundary);
+      then END: the orbit creeps away from the saddle for ~ln(1/(a - z)) (a single PHI
+      path is 19 % off at 1e-8 from that boundary);
     * otherwise, r a < COSH_START_RD: COSH about 0 to r k = SPLIT_RK, where the orbit creeps
       away from kappa = 0 for ~ln(1/a), then END;
     * otherwise PHI from phi_a down to 0 (t in [0, 1]).
     """
-    z, lam = _saddle(sigma1, c, J, r, ncrit, z1, z2)
+    z, lam = saddle(sigma1, c, J, r, ncrit, z1, z2)
     top = 1.0 / r
     w = np.nan
     if a < z < top:
@@ -606,7 +379,7 @@ def _turning_segment(e, m, z, a, sigma1, c, J, r, accept):
             b_top = energy_bracket_cusp(1.0 / r, 0.0, a, sa, sigma1, c, J, r)
             b_m = energy_bracket(m, root_one_minus_sq(r * m), a, sa, sigma1, c, J, r)
             if (b_top > 0.0) != (b_m > 0.0):
-                phi_e = _brent(_B_PHI, 0.0, phi_m, b_top, b_m, a, sa, sigma1, c, J, r)
+                phi_e = brent(ROOT_B_PHI, 0.0, phi_m, b_top, b_m, a, sa, sigma1, c, J, r)
             else:                                  # rounding: keep the turning point found
                 phi_e = math.atan2(se, r * e)
             se = math.sin(phi_e)
@@ -655,7 +428,7 @@ def _segmented_period(a, k1, k2, crossing, sigma1, c, J, r, rtol, ncrit, z1, z2)
         # a maximum of F just beyond the turning point a (sigma1 > 0)
         z_hi, lam_hi = np.nan, np.nan
         if sigma1 > 0.0 and ncrit > 0:
-            zs, lams = _saddle(sigma1, c, J, r, ncrit, z1, z2)
+            zs, lams = saddle(sigma1, c, J, r, ncrit, z1, z2)
             if zs >= a and zs - a < SADDLE_NEAR * a:
                 z_hi, lam_hi = zs, lams
         if not (near_saddle or near_cusp or z_hi == z_hi):
@@ -677,10 +450,10 @@ def _segmented_period(a, k1, k2, crossing, sigma1, c, J, r, rtol, ncrit, z1, z2)
     if J == 0.0 and lam2 > 0.0 and k1 < near:
         z_lo, lam_lo = 0.0, math.sqrt(lam2)
     z_hi, lam_hi = np.nan, np.nan
-    if sigma1 > 0.0 and ncrit > 0:              # the maximum of F, see _saddle
+    if sigma1 > 0.0 and ncrit > 0:              # the maximum of F, see saddle
         z = z2 if ncrit == 2 else z1
         if (z <= k1 and k1 - z < near) or (z >= k2 and z - k2 < near):
-            zs, lams = _saddle(sigma1, c, J, r, ncrit, z1, z2)
+            zs, lams = saddle(sigma1, c, J, r, ncrit, z1, z2)
             if zs <= k1:
                 z_lo, lam_lo = zs, lams
             elif zs >= k2:
@@ -739,8 +512,8 @@ def kink_arclength(a, sigma1, c, J, r, rtol, ncrit, z1, z2):
     """Arclength from rest at a to r kappa = 1, and an estimate of its relative error.
 
     On each segment of the path (kink_segments), Gauss-Legendre rules of 8, 16, ...
-    nodes until two agree to rtol**(3/4); the finer rule's error was seen to fall at
-    least as the 4/3 power of the difference, which is the estimate returned.
+    nodes until two agree to rtol**(3/4); the finer rule's error falls at least as the
+    4/3 power of the difference (an empirical rate), which is the estimate returned.
     ``ncrit, z1, z2`` are ``critical_points(sigma1, c, J, r)``.
 
     Next to a kink boundary the path grazes a saddle z of F, or starts next to one, and
@@ -764,7 +537,7 @@ def kink_arclength(a, sigma1, c, J, r, rtol, ncrit, z1, z2):
         weighted_err += part * _agreement_error(diff, accept)
     err = weighted_err / total
     if n == 4 or (kinds[0] == PATH_COSH and p0s[0] != 0.0):   # grazing z, or leaving it
-        z, lam = _saddle(sigma1, c, J, r, ncrit, z1, z2)
+        z, lam = saddle(sigma1, c, J, r, ncrit, z1, z2)
         err += _saddle_noise(a if n == 2 else z, z, a, sigma1, c, J, r) / (lam * total)
     return total, max(err, EPS)
 
@@ -810,46 +583,16 @@ def exact_point(D, sigma1, c, J, r, rtol, want_period, want_skink, ncrit, z1, z2
 
 
 @njit(**JIT)
-def in_domain(D, sigma1, c, J, r):
-    """The model's domain: r > 0, 0 < |D| < 1/r, J >= 0, all finite."""
-    if not (math.isfinite(D) and math.isfinite(sigma1) and math.isfinite(c)
-            and math.isfinite(J) and math.isfinite(r)):
-        return False
-    return r > 0.0 and J >= 0.0 and D != 0.0 and r * abs(D) < 1.0
-
-
-BLOCK = 64
-
-
-@njit(**JIT)
-def pick(x, i):
-    """x[i], or x[0] for a length-1 array (a parameter constant over the batch)."""
-    return x[i] if x.size > 1 else x[0]
-
-
-@njit(**JIT)
-def block_order(nblocks):
-    """A stride coprime to nblocks: blocks j -> (j * stride) % nblocks scatter over threads.
-
-    prange hands each thread a contiguous range; scattering the blocks keeps the
-    threads' loads equal when cheap kink points cluster in one part of the grid.
-    """
-    for stride in (7919, 104729, 1299709, 15485863):
-        if math.gcd(stride, nblocks) == 1:
-            return stride
-    return 1
-
-
-@njit(**JIT)
 def _exact_block(b, D, sigma1, c, J, r, rtol, want_period, want_skink,
                  regime, omega, s_kink, kappa_min, kappa_max, rel_err):
-    """Points b*BLOCK ... of the flat arrays. The critical points of F, which do not
+    """The points of block b (see ``_batch``). The critical points of F, which do not
     depend on D, are reused while (sigma1, c, J, r) repeat."""
     out = np.empty(5)
     last = (np.nan, np.nan, np.nan, np.nan)
     ncrit, z1, z2 = 0, np.nan, np.nan
-    for i in range(b * BLOCK, min(regime.size, (b + 1) * BLOCK)):
-        Di, s1i, ci, Ji, ri = pick(D, i), pick(sigma1, i), pick(c, i), pick(J, i), pick(r, i)
+    start, stop = block_span(b, regime.size)
+    for i in range(start, stop):
+        Di, s1i, ci, Ji, ri = params_at(i, D, sigma1, c, J, r)
         if not in_domain(Di, s1i, ci, Ji, ri):
             regime[i] = INVALID
             omega[i] = np.nan
@@ -872,24 +615,15 @@ def _exact_block(b, D, sigma1, c, J, r, rtol, want_period, want_skink,
         rel_err[i] = out[4]
 
 
-@njit(parallel=True, nogil=True, cache=True, error_model="numpy")
-def exact_batch(D, sigma1, c, J, r, rtol, want_period, want_skink,
-                regime, omega, s_kink, kappa_min, kappa_max, rel_err):
-    """The exact method over flat parameter arrays (all of one length), on all cores."""
-    nblocks = (regime.size + BLOCK - 1) // BLOCK
-    stride = block_order(nblocks)
-    for jb in prange(nblocks):
-        _exact_block((jb * stride) % nblocks, D, sigma1, c, J, r, rtol, want_period, want_skink,
-                     regime, omega, s_kink, kappa_min, kappa_max, rel_err)
+exact_batch, exact_batch_serial = batch_functions(
+    _exact_block, "exact_batch",
+    """The exact method over flat parameter arrays (all of one length), on all cores.
 
-
-@njit(**JIT)
-def exact_batch_serial(D, sigma1, c, J, r, rtol, want_period, want_skink,
-                       regime, omega, s_kink, kappa_min, kappa_max, rel_err):
-    """As exact_batch on the calling thread only (for dask workers, which own the cores)."""
-    for b in range((regime.size + BLOCK - 1) // BLOCK):
-        _exact_block(b, D, sigma1, c, J, r, rtol, want_period, want_skink,
-                     regime, omega, s_kink, kappa_min, kappa_max, rel_err)
+    D, sigma1, c, J, r: float64 arrays (length n, or 1 for a constant); rtol the target
+    relative error; want_period, want_skink: integrate the period, s_kink (else they stay
+    NaN). Written, length n each: regime (int8 codes of ``_codes``), omega (0 at a
+    separatrix), s_kink, kappa_min, kappa_max and rel_err (estimated relative error).
+    """)
 
 
 @njit(**JIT)

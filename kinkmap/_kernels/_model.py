@@ -1,15 +1,26 @@
 """Numba kernels for the seed's Eq. 9 and its potential, in digit-keeping forms.
 
-All functions take plain floats. ``s`` arguments are ``sqrt(1 - r^2 k^2)``; callers
-pass them in so that points near the kink limit r|k| = 1 can be parametrised by
-``s`` itself without losing digits (see ``_exact``).
+The scalar functions take plain floats. ``s`` arguments are ``sqrt(1 - r^2 k^2)``;
+callers pass them in so that points near the kink limit r|k| = 1 can be parametrised by
+``s`` itself without losing digits (see ``_exact``). ``force_array`` and
+``potential_array`` evaluate f and F over an array (for ``kinkmap.model``).
 
-Notation (MODEL.md): f(k) = -J^2/k^3 - c k + k^3/2 + (2 pi sigma1/(r k))(1 - 1/sqrt(1 - r^2 k^2)),
-F(k) = J^2/(2k^2) - c k^2/2 + k^4/8 + (2 pi sigma1/r) ln(1 + sqrt(1 - r^2 k^2)), F' = f.
+Notation (docs/model.md): the force of Eq. 9 (kappa'' + f(kappa) = 0) and its potential,
+
+    f(k) = -J^2/k^3 - c k + k^3/2 + (2 pi sigma1/(r k))(1 - 1/sqrt(1 - r^2 k^2)),
+    F(k) = J^2/(2k^2) - c k^2/2 + k^4/8 + (2 pi sigma1/r) ln(1 + sqrt(1 - r^2 k^2)),
+
+F' = f. F keeps the 1/r of the traction term that the seed's Hamiltonian drops.
+
+``JIT`` holds the options of every kernel: ``nogil`` (dask threads call them),
+``cache=True`` (compiled once per machine, loaded from ``__pycache__`` afterwards; see
+``_batch`` for what invalidates the cache) and ``error_model="numpy"`` (a division by
+zero gives inf/NaN, which the kernels test for, rather than raising).
 """
 
 import math
 
+import numpy as np
 from numba import njit
 
 TWO_PI = 2.0 * math.pi
@@ -140,3 +151,25 @@ def reduced_force_slope(k, s, sigma1, c, J, r):
     if J != 0.0:
         val += 2.0 * J * J / (x * x * x)
     return val
+
+
+@njit(**JIT)
+def force_array(k, sigma1, c, J, r, out):
+    """out[i] = f(k[i]); NaN outside r|k| < 1, and at k = 0 for J > 0."""
+    for i in range(k.size):
+        if r * abs(k[i]) < 1.0 and (k[i] != 0.0 or J == 0.0):
+            s = root_one_minus_sq(r * k[i])
+            out[i] = force(k[i], s, sigma1, c, J, r)
+        else:
+            out[i] = np.nan
+
+
+@njit(**JIT)
+def potential_array(k, sigma1, c, J, r, out):
+    """out[i] = F(k[i]); NaN outside r|k| <= 1, and at k = 0 for J > 0."""
+    for i in range(k.size):
+        if r * abs(k[i]) <= 1.0 and (k[i] != 0.0 or J == 0.0):
+            s = root_one_minus_sq(r * k[i])
+            out[i] = potential(k[i], s, sigma1, c, J, r)
+        else:
+            out[i] = np.nan

@@ -1,8 +1,8 @@
-"""Quadrature tables and a bracketed root finder shared by the kernels.
+"""Gauss-Legendre tables for the exact method's quadratures.
 
-Gauss-Legendre tables are built once at import (scipy) and frozen into the compiled
-kernels as constants; only the non-negative half of each symmetric rule is kept,
-because every Gauss-Legendre integrand here is even.
+The tables are built once at import (scipy) and frozen into the compiled kernels as
+constants; only the positive half of each symmetric rule is kept, because ``_exact``
+applies it to even integrands or folds the integrand about the midpoint.
 """
 
 import numpy as np

@@ -19,11 +19,12 @@
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from .._codes import EQUILIBRIUM, INVALID, KINK, OSCILLATION, UNRESOLVED
-from ._exact import BLOCK, pick, SEPARATRIX_ULPS, block_order, in_domain
-from ._model import EPS, JIT, force, force_scale, root_one_minus_sq
+from ._batch import batch_functions, block_span, params_at
+from ._classify import in_domain, is_equilibrium
+from ._model import EPS, JIT, force, root_one_minus_sq
 
 MAX_HALVINGS = 50
 
@@ -103,13 +104,6 @@ def _inside(k, k_new, J, r):
 
 
 @njit(**JIT)
-def is_equilibrium(D, sigma1, c, J, r):
-    sD = root_one_minus_sq(r * D)
-    fD = force(D, sD, sigma1, c, J, r)
-    return math.isfinite(fD) and abs(fD) <= SEPARATRIX_ULPS * EPS * force_scale(D, sD, sigma1, c, J, r)
-
-
-@njit(**JIT)
 def rk4_point(D, sigma1, c, J, r, h, s_max, out):
     """RK4 outputs for one point; ``out`` = (period, s_kink, kappa_min, kappa_max).
 
@@ -167,9 +161,11 @@ def rk4_point(D, sigma1, c, J, r, h, s_max, out):
 
 @njit(**JIT)
 def _rk4_block(b, D, sigma1, c, J, r, h, s_max, regime, omega, s_kink, kappa_min, kappa_max):
+    """The points of block b (see ``_batch``)."""
     out = np.empty(4)
-    for i in range(b * BLOCK, min(regime.size, (b + 1) * BLOCK)):
-        Di, s1i, ci, Ji, ri = pick(D, i), pick(sigma1, i), pick(c, i), pick(J, i), pick(r, i)
+    start, stop = block_span(b, regime.size)
+    for i in range(start, stop):
+        Di, s1i, ci, Ji, ri = params_at(i, D, sigma1, c, J, r)
         if not in_domain(Di, s1i, ci, Ji, ri):
             regime[i] = INVALID
             omega[i] = np.nan
@@ -186,21 +182,14 @@ def _rk4_block(b, D, sigma1, c, J, r, h, s_max, regime, omega, s_kink, kappa_min
         kappa_max[i] = out[3] if resolved else np.nan
 
 
-@njit(parallel=True, nogil=True, cache=True, error_model="numpy")
-def rk4_batch(D, sigma1, c, J, r, h, s_max, regime, omega, s_kink, kappa_min, kappa_max):
-    """RK4 over flat parameter arrays of one length, on all cores."""
-    nblocks = (regime.size + BLOCK - 1) // BLOCK
-    stride = block_order(nblocks)
-    for jb in prange(nblocks):
-        _rk4_block((jb * stride) % nblocks, D, sigma1, c, J, r, h, s_max,
-                   regime, omega, s_kink, kappa_min, kappa_max)
+rk4_batch, rk4_batch_serial = batch_functions(
+    _rk4_block, "rk4_batch",
+    """RK4 over flat parameter arrays of one length, on all cores.
 
-
-@njit(**JIT)
-def rk4_batch_serial(D, sigma1, c, J, r, h, s_max, regime, omega, s_kink, kappa_min, kappa_max):
-    """As rk4_batch on the calling thread only."""
-    for b in range((regime.size + BLOCK - 1) // BLOCK):
-        _rk4_block(b, D, sigma1, c, J, r, h, s_max, regime, omega, s_kink, kappa_min, kappa_max)
+    D, sigma1, c, J, r: float64 arrays (length n, or 1 for a constant); h the step and
+    s_max the arclength budget. Written, length n each: regime (int8 codes of ``_codes``),
+    omega, s_kink, kappa_min, kappa_max (NaN where unresolved).
+    """)
 
 
 @njit(**JIT)
