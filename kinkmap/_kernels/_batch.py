@@ -18,8 +18,8 @@ Why the drivers are generated from source rather than made by a closure
 A jitted closure over the block kernel does not cache across processes: Numba keys a
 cached closure on the pickled contents of its cells, and a dispatcher pickles with a
 UUID drawn anew in each process (numba/numba#6264, #2065). Every process would miss the
-cache, compile the driver again (seconds for the exact kernels) and leave one more
-``.nbc`` file in ``__pycache__``. :func:`batch_functions` therefore writes each driver's
+cache, compile the driver again at its first call and leave one more ``.nbc`` file in
+``__pycache__``. :func:`batch_functions` therefore writes each driver's
 source from one template (:data:`_PARALLEL`, :data:`_SERIAL`), with the block kernel's
 parameter names, compiles it with the block kernel as a global (no closure, so the
 cache key is the bytecode alone) and jits it.

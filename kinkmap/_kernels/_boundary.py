@@ -1,9 +1,10 @@
-"""The kink boundary in sigma1 by bisection on the exact classifier.
+"""The kink boundary in sigma1 by bisection on the exact classifier (``_classify``).
 
-For k in (|D|, 1/r], F(D) - F(k) grows with sigma1 (its traction part is
-(2 pi sigma1/r) ln((1 + s_D)/(1 + s_k)) with s_k < s_D), and the orbit kinks iff
+With F the potential of Eq. 9, for k in (|D|, 1/r] F(D) - F(k) grows with sigma1 (its
+traction part is (2 pi sigma1/r) ln((1 + s_D)/(1 + s_k)) with s_k < s_D), and the orbit kinks iff
 F(D) - F(k) > 0 on all of (|D|, 1/r]. So the kink set is {sigma1 > sigma1_c}: one
 threshold per (D, c, J, r), found by bisection on the regime to a relative width.
+The energy balance method's threshold, where Eq. 11's omega^2 changes sign, is beside it.
 """
 
 import math

@@ -14,8 +14,9 @@ F alone, without integrating:
 
 Roots are bracketed and found by Brent-Dekker (:func:`brent`) on a target chosen by an
 integer (``ROOT_*``), so that the kernels stay cacheable (no function arguments).
-The quadratures (``_exact``), the energy balance method's validity check (``_ebm``) and
-the kink boundary (``_boundary``) build on these.
+The quadratures (``_exact``), the energy balance method's validity check (``_ebm``),
+the kink boundary (``_boundary``) and RK4's domain and equilibrium tests (``_rk4``) build
+on these.
 """
 
 import math
