@@ -267,7 +267,7 @@ def error_stats(ref, res, mask=None):
 
 # --------------------------------------------------------------------------- the model (double)
 def F_np(k, sigma1, c, J, r):
-    """F(k) written from MODEL.md (double precision; for locating separatrices only)."""
+    """F(k) as in docs/model.md (double precision; for locating separatrices only)."""
     k = np.asarray(k, float)
     s = np.sqrt(np.maximum(1.0 - (r * k) ** 2, 0.0))
     val = -0.5 * c * k * k + k ** 4 / 8.0 + (2.0 * math.pi * sigma1 / r) * np.log1p(s)

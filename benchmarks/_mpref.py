@@ -1,4 +1,4 @@
-"""Arbitrary-precision reference for Eq. 9, written from MODEL.md without kinkmap.
+"""Arbitrary-precision reference for Eq. 9, written from docs/model.md without kinkmap.
 
     F(k) = J^2/(2 k^2) - c k^2/2 + k^4/8 + (2 pi sigma1 / r) ln(1 + sqrt(1 - r^2 k^2)),
     f = F',  kappa'^2/2 + F(kappa) = F(D).

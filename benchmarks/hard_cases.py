@@ -4,7 +4,7 @@
 
 Writes hard_cases.md and hard_cases.json to results/ (results/quick/ with --quick).
 
-The cases (MODEL.md and the core issue): D within 1e-3 (and 1e-6) of 1/r; orbits
+The cases (docs/reliability.md, "Hard cases"): D within 1e-3 (and 1e-6) of 1/r; orbits
 within 1e-6 of a separatrix on both sides; curvatures as small as 1e-3; J > 0;
 r != 1; sigma1 < 0; c < 0; points within 1e-6 (relative, in sigma1) of the kink
 boundary on both sides, located with kinkmap.boundary.
@@ -258,8 +258,9 @@ def _v(x):
 
 def write_md(path, results, methods, info):
     L = ["# Hard cases: every method against the mpmath reference", "", C.machine_md(info), "",
-         "Reference: `benchmarks/_mpref.py` (F from MODEL.md, turning points by mpmath.findroot, "
-         f"period / s_kink by tanh-sinh mpmath.quad, dps = {REF_DPS}). Each cell: the method's regime, "
+         "Reference: `benchmarks/_mpref.py` (F of docs/model.md, turning points by "
+         f"mpmath.findroot, period / s_kink by tanh-sinh mpmath.quad, dps = {REF_DPS}). "
+         "Each cell: the method's regime, "
          "and the relative error of omega (oscillation) or s_kink (kink) against the reference "
          "when the regime agrees. **Stable** = finished within the time limit "
          f"({TIMEOUT['kinkmap']:g} s kinkmap, {TIMEOUT['ivp']:g} s scipy), raised nothing, "

@@ -1,6 +1,6 @@
 """Shared references for the core test suite, written independently of kinkmap.
 
-Nothing here imports kinkmap. The model is restated from MODEL.md:
+Nothing here imports kinkmap. The model is restated from docs/model.md:
 
     kappa'' + f(kappa) = 0,  kappa(0) = D,  kappa'(0) = 0,
     f(k) = -J^2/k^3 - c k + k^3/2 + (2 pi sigma1/(r k)) (1 - 1/sqrt(1 - r^2 k^2)),
@@ -70,7 +70,7 @@ def rel_err(y, ref):
 
 # --------------------------------------------------------------------------- the model
 def f_np(k, sigma1, c=0.0, J=0.0, r=1.0):
-    """f(k) in double precision, with the cancellation-free traction form of MODEL.md."""
+    """f(k) in double precision, with the cancellation-free traction form of docs/model.md."""
     k = np.asarray(k, dtype=float)
     x = r * np.abs(k)
     s = np.sqrt(np.maximum((1.0 - x) * (1.0 + x), 0.0))
@@ -103,14 +103,14 @@ def F_np(k, sigma1, c=0.0, J=0.0, r=1.0):
 
 
 def f_mp(k, sigma1, c=0.0, J=0.0, r=1.0):
-    """f(k) of Eq. 9 exactly as printed (MODEL.md), in mpmath at the working precision."""
+    """f(k) of Eq. 9 exactly as printed (docs/model.md), in mpmath at the working precision."""
     k, sigma1, c, J, r = (mp.mpf(v) for v in (k, sigma1, c, J, r))
     return (-J**2 / k**3 - c * k + k**3 / 2
             + (2 * mp.pi * sigma1 / (r * k)) * (1 - 1 / mp.sqrt(1 - r**2 * k**2)))
 
 
 def F_mp(k, sigma1, c=0.0, J=0.0, r=1.0):
-    """F(k) (MODEL.md, with the 1/r), in mpmath; J = 0 allows k = 0."""
+    """F(k) (docs/model.md, with the 1/r), in mpmath; J = 0 allows k = 0."""
     k, sigma1, c, J, r = (mp.mpf(v) for v in (k, sigma1, c, J, r))
     val = -c * k**2 / 2 + k**4 / 8 + (2 * mp.pi * sigma1 / r) * mp.log(1 + mp.sqrt(1 - r**2 * k**2))
     if J != 0:
@@ -120,7 +120,7 @@ def F_mp(k, sigma1, c=0.0, J=0.0, r=1.0):
 
 # --------------------------------------------------------------------------- Duffing
 def duffing(D, c):
-    """Closed form (MODEL.md) for sigma1 = 0, J = 0: x'' + a x + b x^3 = 0, a = -c, b = 1/2.
+    """Closed form (docs/model.md) for sigma1 = 0, J = 0: x'' + a x + b x^3 = 0, a = -c, b = 1/2.
 
     Returns dict(branch, W, m, period, kappa_min, kappa_max) in double precision.
     """

@@ -2,7 +2,7 @@
 
 References, independent of the code under test:
 
-* the energy argument of MODEL.md: from rest at D the orbit kinks iff
+* the energy argument of docs/model.md ("The kink boundary"): from rest at D the orbit kinks iff
   F(D) - F(k) > 0 for every k in (|D|, 1/r]. F(D) - F(k) = A(k) + sigma1 B(k) with
   B(k) = (2 pi / r) ln((1 + s_D)/(1 + s_k)) > 0 there, so the boundary is
   sigma1_c = sup_k -A(k)/B(k), found here by a dense scan refined with scipy;

@@ -17,7 +17,7 @@ FIG1 = dict(D=0.8, sigma1=1e-5, c=0.01, J=0.0, r=1.0)
 
 
 def eq11_omega_sq(D, sigma1, c, J, r, consistent=True):
-    """omega^2 of the seed's Eq. 11; ``consistent`` divides the traction term by r (MODEL.md)."""
+    """omega^2 of the seed's Eq. 11; ``consistent`` divides the traction by r (docs/model.md)."""
     factor = 2 * math.pi * sigma1 / (r if consistent else 1.0)
     log_term = math.log((1 + math.sqrt(1 - r * r * D * D)) / (1 + math.sqrt(1 - r * r * D * D / 2)))
     bracket = -J * J / (2 * D * D) - c * D * D / 4 + 3 * D**4 / 32 + factor * log_term

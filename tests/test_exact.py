@@ -1,9 +1,9 @@
 """The exact method (energy quadrature) against independent references.
 
-* sigma1 = 0, J = 0: the Jacobi-elliptic closed forms of MODEL.md (cn, dn, nd branches)
+* sigma1 = 0, J = 0: the Jacobi-elliptic closed forms of docs/model.md (cn, dn, nd branches)
   for the period, the turning points and trajectory() values;
 * general points: mpmath at 30 digits (turning points by mp.findroot, tanh-sinh quadrature
-  of dk / sqrt(2 (F(D) - F(k))) straight in k, F written in _helpers from MODEL.md);
+  of dk / sqrt(2 (F(D) - F(k))) straight in k, F written in _helpers from docs/model.md);
 * invariants: kappa -> -kappa for J = 0, equilibria, the exact separatrix.
 """
 

@@ -314,7 +314,7 @@ def test_kink_boundary_cusp_continuity(cusp_boundary):
 # ------------------------------------------------------------ small curvature
 def test_small_curvature_harmonic_limit():
     """D = 1e-3: omega^2 = -(c + pi sigma1 r) + (3/4) beta D^2, beta = 1/2 - (3/4) pi sigma1 r^3
-    (Lindstedt; the traction term expanded as in MODEL.md), error O(D^4)."""
+    (Lindstedt; the traction expanded as in docs/model.md, "Small curvature"), error O(D^4)."""
     for sigma1, c, r in [(0.01, -0.1, 1.0), (-0.02, 0.03, 1.0), (0.005, -0.05, 2.0)]:
         D = 1e-3 / r
         w0sq = -(c + math.pi * sigma1 * r)

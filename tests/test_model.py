@@ -1,6 +1,6 @@
 """The model (Eq. 9, its potential) and the closed forms the other tests lean on.
 
-References: Eq. 9 and F as printed in MODEL.md, evaluated in mpmath at 30 digits; the
+References: Eq. 9 and F as written in docs/model.md, evaluated in mpmath at 30 digits; the
 Duffing (sigma1 = 0, J = 0) Jacobi-elliptic solutions checked against the ODE itself.
 """
 
@@ -70,7 +70,7 @@ def test_potential_matches_mpmath_including_the_1_over_r(sigma1, c, J, r):
 
 @pytest.mark.parametrize("sigma1,c,J,r", PARAMS)
 def test_F_prime_is_f(sigma1, c, J, r):
-    """MODEL.md's claim F' = f, in mpmath; and kinkmap's potential/force agree likewise."""
+    """docs/model.md's claim F' = f, in mpmath; and kinkmap's potential/force agree likewise."""
     with mp.workdps(30):
         for kk in (0.1 / r, -0.37 / r, 0.8 / r, 0.999 / r):
             dF = mp.diff(lambda x: F_mp(x, sigma1, c, J, r), mp.mpf(kk))
@@ -84,7 +84,7 @@ def test_F_prime_is_f(sigma1, c, J, r):
 
 
 def test_small_curvature_traction_shifts_c_by_pi_sigma_r():
-    """f(k)/k -> -c - pi sigma1 r as k -> 0 (MODEL.md), with no cancellation at tiny k."""
+    """f(k)/k -> -c - pi sigma1 r as k -> 0 (docs/model.md), with no cancellation at tiny k."""
     sigma1, c, r = 0.03, 0.07, 1.7
     for k in (1e-6, 1e-9, 1e-12):
         got = kinkmap.force(k, sigma1, c=c, r=r) / k

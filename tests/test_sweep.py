@@ -524,7 +524,7 @@ def test_kink_map_1000_by_1000():
     assert ds.kink.shape == (1000, 1000) and ds.kink.dtype == bool
     k = ds.kink.values
     assert k.any() and not k.all()
-    # the kink set is {sigma1 > sigma1_c(D)} (MODEL.md energy argument): along sigma1
+    # the kink set is {sigma1 > sigma1_c(D)} (docs/model.md, "The kink boundary"): along sigma1
     # every column switches from no kink to kink at most once
     assert np.all(np.diff(k.astype(np.int8), axis=0) >= 0)
     assert k[0].sum() == 0 and k[-1].all()

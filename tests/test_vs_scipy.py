@@ -1,6 +1,6 @@
 """exact against scipy's DOP853 (rtol 1e-12) on hypothesis-generated points in every regime.
 
-DOP853 integrates Eq. 9 (f written in _helpers from MODEL.md) from rest at D with events
+DOP853 integrates Eq. 9 (f written in _helpers from docs/model.md) from rest at D with events
 kappa' = 0 (turning point: period = 2 s_turn) and r|kappa| = 1 - 1e-8 (kink: s_kink adds
 the last (1/r - |kappa|)/|kappa'|, whose error is O(1e-8^1.5) relative).
 
