@@ -238,7 +238,8 @@ def test_readme_findings_are_what_the_recorded_maps_show():
     }
     text = re.sub(r"\s+", " ", found).replace(" %", "%")
     for computed, quoted in claims.items():
-        assert computed == quoted and quoted in text, (computed, quoted)
+        assert computed == quoted, f"the recorded map gives {computed!r}, not {quoted!r}"
+        assert quoted in text, f"the README no longer says {quoted!r}"
 
     # the concentration effect: kink below eta_c, and the eta_c quoted
     eta = kinkmap.open_map(ROOT / "results" / "eta_D.nc")
@@ -249,3 +250,34 @@ def test_readme_findings_are_what_the_recorded_maps_show():
                          r=float(eta.r), salt=salt, eta_range=(0.0, 1.0))
     for value in b.eta_critical.values:
         assert f"{value:.2g} mol/L" in found, value
+
+
+# docs/design.md is written by hand at the merge of the issue-9 branches; drop it from
+# this set once it exists.
+NOT_YET_WRITTEN = {ROOT / "docs" / "design.md"}
+
+
+def _anchors(path):
+    """GitHub's anchors of a Markdown file's headings."""
+    out = set()
+    for line in path.read_text().splitlines():
+        heading = re.match(r"^#+\s+(.*)$", line)
+        if heading:
+            text = re.sub(r"[^\w\- ]", "", heading.group(1).strip().lower())
+            out.add(text.replace(" ", "-"))
+    return out
+
+
+@pytest.mark.parametrize("path", DOCS, ids=_name)
+def test_links_lead_somewhere(path):
+    text = re.sub(r"```.*?```", "", path.read_text(), flags=re.S)
+    for target in re.findall(r"\]\(([^)\s]+)\)", text):
+        if re.match(r"^[a-z]+://", target):
+            continue
+        file, _, anchor = target.partition("#")
+        dest = (path.parent / file).resolve() if file else path
+        if dest in NOT_YET_WRITTEN:
+            continue
+        assert dest.exists(), f"{_name(path)}: {target}"
+        if anchor:
+            assert anchor in _anchors(dest), f"{_name(path)}: {target}"
