@@ -18,9 +18,9 @@ import pytest
 import xarray as xr
 
 import kinkmap
-from kinkmap import cli
 from kinkmap.cli import ProgressBar, main
-from kinkmap.scene import SWEEP_KEYS
+from kinkmap.cli import info as info_command
+from kinkmap.config import SWEEP_KEYS
 
 PNG = b"\x89PNG\r\n\x1a\n"
 SMALL = """\
@@ -477,7 +477,7 @@ def test_keyboard_interrupt_exits_130(capsys, monkeypatch):
     def boom(args, ui):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(cli, "_cmd_info", boom)
+    monkeypatch.setattr(info_command, "execute", boom)
     status, _, err = run(capsys, "info", "x.nc")
     assert status == 130 and err.strip() == "kinkmap: interrupted"
 
@@ -488,7 +488,7 @@ def test_warnings_are_one_line(capsys, monkeypatch):
     def warn(args, ui):
         warnings.warn("a stale lock\nwas removed", UserWarning)
 
-    monkeypatch.setattr(cli, "_cmd_info", warn)
+    monkeypatch.setattr(info_command, "execute", warn)
     status, _, err = run(capsys, "info", "x.nc")
     assert status == 0 and err == "kinkmap: warning: a stale lock was removed\n"
 

@@ -12,7 +12,8 @@ from matplotlib.figure import Figure
 
 import kinkmap
 from kinkmap import plot
-from kinkmap.scene import map_boundary, seed_figure1_data, seed_figure2_data
+from kinkmap.scene import map_boundary
+from kinkmap.seed import seed_figure1_data, seed_figure2_data
 
 REGIMES = ("oscillation", "kink", "equilibrium", "separatrix", "unresolved", "invalid")
 PNG = b"\x89PNG\r\n\x1a\n"

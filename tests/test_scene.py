@@ -1,9 +1,10 @@
-"""Tests for kinkmap.scene: the TOML parser shared by sweep configs and scenes, the default
-scene, boundaries matched to maps, and the data of the seed's figures.
+"""Tests for kinkmap.config (the TOML schema shared by sweep configs and scenes),
+kinkmap.scene (the default scene, boundaries matched to maps, rendering) and kinkmap.seed
+(the data of the seed's figures).
 
 References are numpy's linspace/geomspace, kinkmap.boundary called directly, closed-form
 facts (tau = m/2 for J = 0, |T| = 1) and the seed's stated parameters, never the
-scene module's own output.
+modules' own output.
 """
 
 import math
@@ -12,10 +13,10 @@ import numpy as np
 import pytest
 
 import kinkmap
-from kinkmap import scene
-from kinkmap.scene import (load_scene, load_sweep_config, map_boundary, parse_axis,
-                           parse_axis_text, seed_figure1_data, seed_figure2_data,
-                           sweep_kwargs)
+from kinkmap import scene, seed
+from kinkmap.config import load_sweep_config, parse_axis, parse_axis_text, sweep_kwargs
+from kinkmap.scene import load_scene, map_boundary
+from kinkmap.seed import seed_figure1_data, seed_figure2_data
 
 
 # -- axes -------------------------------------------------------------------------------
@@ -182,7 +183,7 @@ def test_default_scene_matches_the_design():
     assert b["salt"] == kinkmap.SaltModel(gamma_max=2.9e-6, length_unit=5.5e-10)
     assert sc.figure1 == {"c": 0.01, "J": 0.0, "r": 1.0, "D": 0.8, "sigma1": 1e-5,
                           "periods": 2.0, "num": 2001, "h": 0.05}
-    assert sc.figure2["D"] == [0.8, 0.5] and sc.figure2["m"] == scene.DEFAULT_M
+    assert sc.figure2["D"] == [0.8, 0.5] and sc.figure2["m"] == seed.DEFAULT_M
 
 
 def test_default_scene_scale():

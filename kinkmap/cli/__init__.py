@@ -1,0 +1,183 @@
+"""The ``kinkmap`` command line (also ``python -m kinkmap``).
+
+A thin layer over the public API: it parses arguments, calls the library and speaks to
+people. Results (tables, summaries, written files) go to stdout, the progress bar and
+notes to stderr. Bad input (a missing file, a bad config, an invalid parameter) gives a
+one-line ``kinkmap: error: ...`` on stderr and exit status 2, without a traceback unless
+``--debug``; Ctrl-C gives status 130.
+
+Each command (:data:`COMMANDS`: run, reproduce, sweep, plot, info, orbit, boundary;
+``kinkmap CMD --help``) is a module of this package that defines its parser
+(``add_parser(subparsers, common)``) next to its code (``execute(args, ui)``). This
+module holds what they share: the exit codes, :class:`UI` (where a command speaks),
+:func:`output_path`, the one-line error message, and :func:`main`. Argument types and
+option groups used by several commands are in :mod:`kinkmap.cli.options`, the progress
+bar in :mod:`kinkmap.cli.progress`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+import tomllib
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from .._version import __version__
+from ..config import AXIS_KEYS
+from .progress import ProgressBar
+
+__all__ = ["main", "build_parser", "COMMANDS", "EXIT_OK", "EXIT_USAGE", "EXIT_INTERRUPTED",
+           "UI", "ProgressBar", "output_path", "error_line", "axes_text"]
+
+EXIT_OK = 0
+EXIT_USAGE = 2          # bad input of any kind
+EXIT_INTERRUPTED = 130  # 128 + SIGINT
+
+COMMANDS = ("run", "reproduce", "sweep", "plot", "info", "orbit", "boundary")
+"""The commands, in the order ``kinkmap --help`` lists them; each is a module here."""
+
+
+class UI:
+    """Where a command speaks: stdout for results, stderr for notes.
+
+    Parameters
+    ----------
+    quiet : bool
+        ``--quiet``: no status lines and no notes (results still print).
+    """
+
+    def __init__(self, quiet: bool = False):
+        self.quiet = quiet
+
+    def out(self, text: str = "") -> None:
+        """A result line (tables, info): printed even with --quiet."""
+        print(text, file=sys.stdout, flush=True)
+
+    def say(self, text: str = "") -> None:
+        """A status line (written files, timings): silenced by --quiet."""
+        if not self.quiet:
+            print(text, file=sys.stdout, flush=True)
+
+    def note(self, text: str) -> None:
+        """A note on stderr (what was chosen for the user): silenced by --quiet."""
+        if not self.quiet:
+            print(f"kinkmap: note: {text}", file=sys.stderr, flush=True)
+
+
+def output_path(path) -> Path:
+    """`path` as a Path, with its directory created.
+
+    Raises
+    ------
+    ValueError
+        If `path` is a directory.
+    """
+    path = Path(path)
+    if path.is_dir():
+        raise ValueError(f"{path} is a directory; give a file name")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    return path
+
+
+def axes_text(kwargs: dict) -> str:
+    """The swept axes of :func:`kinkmap.sweep` keyword arguments, e.g. ``"D 12 x sigma1 9"``
+    ("" if every axis is a single value)."""
+    parts = [f"{k} {np.size(v)}" for k, v in kwargs.items()
+             if k in AXIS_KEYS and np.ndim(v) == 1]
+    return " x ".join(parts)
+
+
+def error_line(exc: BaseException) -> str:
+    """An exception as the one line the user sees (a file error names the file)."""
+    if isinstance(exc, OSError) and exc.filename and exc.strerror:
+        text = f"{exc.filename}: {exc.strerror}"
+    else:
+        text = str(exc) or type(exc).__name__
+    return " ".join(text.split())
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None):
+    """Warnings as one line each on stderr."""
+    print(f"kinkmap: warning: {' '.join(str(message).split())}", file=sys.stderr)
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with a one-line error message (exit status 2)."""
+
+    def error(self, message):
+        self.exit(EXIT_USAGE, f"kinkmap: error: {message} (see '{self.prog} --help')\n")
+
+
+def _common_options() -> argparse.ArgumentParser:
+    """--debug and --quiet, accepted after the command as well as before it."""
+    common = argparse.ArgumentParser(add_help=False)
+    default = argparse.SUPPRESS  # subparsers must not overwrite the top-level values
+    common.add_argument("--debug", action="store_true", default=default,
+                        help="show the full traceback on errors")
+    common.add_argument("-q", "--quiet", action="store_true", default=default,
+                        help="no progress bar, no status lines (results still print)")
+    return common
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``kinkmap`` argument parser with all its subcommands."""
+    common = _common_options()
+    parser = _Parser(
+        prog="kinkmap",
+        description="Phase diagrams of DNA kink onset: Kirchhoff rod with interfacial "
+                    "traction (Wang et al., Genet. Mol. Res. 15(2), 2016, Eq. 9).",
+        epilog="Start with 'kinkmap run' (maps and figures of the default scene into "
+               "results/), then 'kinkmap sweep --example > my.toml' for a config of your "
+               "own. 'kinkmap CMD --help' describes each command.")
+    parser.add_argument("--version", action="version", version=f"kinkmap {__version__}")
+    parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
+    parser.add_argument("-q", "--quiet", action="store_true",
+                        help="no progress bar, no status lines")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    for name in COMMANDS:
+        importlib.import_module(f"{__name__}.{name}").add_parser(sub, common)
+    return parser
+
+
+def main(argv=None) -> int:
+    """Run the ``kinkmap`` command line; returns the exit status.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        Arguments without the program name (default ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        0 on success, 2 for bad input, 130 if interrupted.
+    """
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # --help, --version, usage errors
+        return exc.code if isinstance(exc.code, int) else EXIT_USAGE
+    if args.command is None:
+        print("kinkmap: error: choose a command (start with 'kinkmap run'; see "
+              "'kinkmap --help')", file=sys.stderr)
+        return EXIT_USAGE
+    ui = UI(quiet=args.quiet)
+    try:
+        with warnings.catch_warnings():
+            warnings.showwarning = _show_warning
+            return int(args.func(args, ui) or EXIT_OK)
+    except KeyboardInterrupt as exc:
+        if args.debug:
+            raise
+        detail = error_line(exc) if str(exc) else ""
+        print(f"kinkmap: interrupted{': ' + detail if detail else ''}", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except (ValueError, OSError, tomllib.TOMLDecodeError) as exc:
+        if args.debug:
+            raise
+        print(f"kinkmap: error: {error_line(exc)}", file=sys.stderr)
+        return EXIT_USAGE

@@ -1,0 +1,105 @@
+"""``kinkmap boundary``: the traced kink boundary as a table, a .csv or a netCDF file."""
+
+from __future__ import annotations
+
+import csv
+
+from ..boundary import REASON_NAMES, boundary
+from ..config import parse_axis_text
+from ..describe import format_number as g
+from ..describe import text_table
+from ..io import replace_atomically
+from . import EXIT_OK, UI, output_path
+from .options import model_options, number, pair, salt_from_pairs, salt_option
+
+__all__ = ["add_parser", "execute"]
+
+
+def add_parser(subparsers, common) -> None:
+    """Add ``boundary`` to the ``kinkmap`` subcommands."""
+    p = subparsers.add_parser(
+        "boundary", parents=[common], help="the traced kink boundary as a table or netCDF",
+        description="For each D the critical sigma1 above which the orbit kinks (exact "
+                    "classifier, bisection), beside the EBM's prediction (where Eq. 11's "
+                    "omega^2 changes sign); with --along eta the critical salt "
+                    "concentration (kinks below it).")
+    p.add_argument("--D", default="0.05:0.95:19", metavar="AXIS",
+                   help="initial curvatures: a number, a list a,b,c, or start:stop:num[:log] "
+                        "(default 0.05:0.95:19)")
+    p.add_argument("--along", choices=("sigma1", "eta"), default="sigma1",
+                   help="trace in sigma1 (default) or in concentration eta")
+    model_options(p)
+    salt_option(p)
+    p.add_argument("--sigma1-range", type=pair, default=(-1e4, 1e4), metavar="LOW,HIGH",
+                   help="searched sigma1 interval (default -1e4,1e4)")
+    p.add_argument("--eta-range", type=pair, default=(0.0, 10.0), metavar="LOW,HIGH",
+                   help="searched concentrations in mol/L (default 0,10)")
+    p.add_argument("--rtol", type=number, default=1e-12, help="bisection tolerance")
+    p.add_argument("--variant", default="consistent", choices=("consistent", "published"),
+                   help="EBM variant (default consistent)")
+    p.add_argument("-o", "--output", metavar="FILE",
+                   help="write a .nc (netCDF) or .csv file instead of printing the table")
+    p.add_argument("--plot", metavar="FIG.png", help="draw the boundary against D")
+    p.set_defaults(func=execute)
+
+
+def execute(args, ui: UI) -> int:
+    """Trace the boundary over ``args.D``; print it or write ``args.output``."""
+    D = parse_axis_text("D", args.D)
+    kwargs = dict(along=args.along, c=args.c, J=args.J, r=args.r, rtol=args.rtol,
+                  ebm_variant=args.variant)
+    if args.along == "eta":
+        kwargs["salt"] = salt_from_pairs(args.salt)
+        kwargs["eta_range"] = args.eta_range
+    else:
+        if args.salt:
+            raise ValueError("--salt needs --along eta")
+        kwargs["sigma1_range"] = args.sigma1_range
+    bnd = boundary(D, **kwargs)
+    if bnd["sigma1_critical"].ndim == 0:
+        bnd = bnd.expand_dims("D")
+    cols = ["D", "sigma1_critical", "sigma1_critical_ebm"]
+    if args.along == "eta":
+        cols += ["eta_critical", "eta_critical_ebm"]
+    reasons = ["reason", "reason_ebm"]
+
+    def rows(fmt):
+        out = []
+        for i in range(bnd.sizes["D"]):
+            row = [fmt(bnd[c].values[i]) for c in cols]
+            row += [REASON_NAMES[int(bnd[r].values[i])] for r in reasons]
+            out.append(row)
+        return out
+
+    rule = ("kink iff eta < eta_critical" if args.along == "eta"
+            else "kink iff sigma1 > sigma1_critical")
+    head = (f"kink boundary ({rule}); c = {g(args.c)}, J = {g(args.J)}, r = {g(args.r)}"
+            f", EBM variant {args.variant}")
+    if args.output:
+        out = output_path(args.output)
+        suffix = out.suffix.lower()
+        if suffix == ".nc":
+            replace_atomically(out, lambda tmp: bnd.to_netcdf(tmp, engine="netcdf4",
+                                                              format="NETCDF4"))
+        elif suffix == ".csv":
+            def write_csv(tmp):
+                with open(tmp, "w", newline="") as fh:
+                    w = csv.writer(fh)
+                    w.writerow(cols + reasons)
+                    w.writerows(rows(lambda x: repr(float(x))))
+            replace_atomically(out, write_csv)
+        else:
+            raise ValueError(f"-o {out}: give a .nc (netCDF) or .csv file name")
+        ui.say(f"wrote {out}: {head}")
+    else:
+        ui.out(head)
+        for line in text_table(rows(lambda x: g(x, 10)), cols + reasons):
+            ui.out(line)
+    if args.plot:
+        from .. import plot  # matplotlib only when drawing
+
+        fig = plot.boundary_plot(bnd)
+        out = output_path(args.plot)
+        plot.save_figure(fig, out)
+        ui.say(f"wrote {out}")
+    return EXIT_OK

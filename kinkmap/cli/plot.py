@@ -1,0 +1,94 @@
+"""``kinkmap plot``: a phase diagram or any variable of a saved map.
+
+:func:`draw_map` is shared with ``kinkmap sweep --plot``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..describe import format_number
+from ..io import open_map
+from ..scene import map_boundary
+from . import EXIT_OK, UI, output_path
+from .options import key_value, positive_int
+
+__all__ = ["add_parser", "execute", "draw_map"]
+
+
+def add_parser(subparsers, common) -> None:
+    """Add ``plot`` to the ``kinkmap`` subcommands."""
+    p = subparsers.add_parser(
+        "plot", parents=[common], help="a phase diagram or any variable of a saved map",
+        description="Draw a saved map: the kink phase diagram (regimes, with the traced "
+                    "exact and EBM boundaries) or any variable with a colour scale. "
+                    "Variables: the map's own (see 'kinkmap info') and the derived "
+                    "ebm_error (|EBM omega relative error|) and r_kappa_max. A base name "
+                    "such as omega picks omega_exact in a multi-method map.")
+    p.add_argument("map", metavar="MAP.nc")
+    p.add_argument("-o", "--output", metavar="FIG.png",
+                   help="the figure (.png, .pdf, .svg; default: MAP's name with .png, or "
+                        "_VAR.png for --var)")
+    p.add_argument("--var", default=None, metavar="NAME",
+                   help="the variable (default: regime, i.e. the phase diagram)")
+    p.add_argument("--x", default=None, metavar="DIM", help="dimension across (default D)")
+    p.add_argument("--y", default=None, metavar="DIM",
+                   help="dimension up (default sigma1 or eta)")
+    p.add_argument("--sel", type=key_value, action="append", default=[],
+                   metavar="DIM=VALUE",
+                   help="the value of a further dimension (nearest grid value; repeatable; "
+                        "default: its first value)")
+    p.add_argument("--no-boundary", action="store_true",
+                   help="do not trace and overlay the kink boundaries")
+    scale = p.add_mutually_exclusive_group()
+    scale.add_argument("--log", dest="log", action="store_const", const=True, default=None,
+                       help="log colour scale")
+    scale.add_argument("--linear", dest="log", action="store_const", const=False,
+                       help="linear colour scale")
+    p.add_argument("--title", default=None, help="the figure's title")
+    p.add_argument("--dpi", type=positive_int, default=150, help="resolution (default 150)")
+    p.set_defaults(func=execute)
+
+
+def draw_map(ds, out: Path, ui: UI, *, var=None, x=None, y=None, sel=None, boundary=True,
+             log=None, title=None, dpi=150) -> None:
+    """Draw variable `var` of map `ds` (default: the phase diagram) into `out`.
+
+    A 2-D slice is chosen first (further dimensions at `sel`, or at their first value,
+    which a note names); with `boundary` the traced kink boundaries are overlaid.
+    """
+    from .. import plot  # matplotlib only when drawing
+    from ..plot import _is_regime as is_regime  # SHIM: kinkmap.variables.is_regime (i9-vars)
+
+    ds2, picked = plot.select_2d(ds, x=x, y=y, sel=sel)
+    for dim, value in picked.items():
+        ui.note(f"showing {dim} = {format_number(value)} (the first of {ds.sizes[dim]} "
+                f"values); choose another with --sel {dim}=VALUE")
+    name = var or "regime"
+    da = plot.get_variable(ds2, name)
+    bnd = map_boundary(ds2) if boundary else None
+    if is_regime(da):
+        fig = plot.phase_diagram(ds2, name, x=x, y=y, boundary=bnd, title=title)
+    else:
+        fig = plot.map_plot(ds2, name, x=x, y=y, boundary=bnd, log=log, title=title)
+    plot.save_figure(fig, output_path(out), dpi=dpi)
+    ui.say(f"wrote {out} ({da.name})")
+
+
+def execute(args, ui: UI) -> int:
+    """Draw ``args.map`` into ``args.output`` (default: beside the map)."""
+    ds = open_map(args.map)
+    sel = {}
+    for dim, value in args.sel:
+        try:
+            sel[dim] = float(value)
+        except ValueError:
+            raise ValueError(f"--sel {dim}={value}: {value!r} is not a number") from None
+    if args.output:
+        out = Path(args.output)
+    else:
+        stem = Path(args.map).stem + (f"_{args.var}" if args.var else "")
+        out = Path(args.map).with_name(stem + ".png")
+    draw_map(ds, out, ui, var=args.var, x=args.x, y=args.y, sel=sel,
+             boundary=not args.no_boundary, log=args.log, title=args.title, dpi=args.dpi)
+    return EXIT_OK

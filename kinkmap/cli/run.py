@@ -1,0 +1,62 @@
+"""``kinkmap run``: the kink maps of a scene (default: the embedded one), as netCDF and PNG.
+
+:func:`render` is shared with ``kinkmap reproduce``, which adds the seed's figures.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from ..scene import load_scene, render_scene
+from . import EXIT_OK, UI, axes_text
+from .options import SCALE_HELP, number
+from .progress import ProgressBar
+
+__all__ = ["add_parser", "execute", "render"]
+
+
+def add_parser(subparsers, common) -> None:
+    """Add ``run`` to the ``kinkmap`` subcommands."""
+    p = subparsers.add_parser(
+        "run", parents=[common], help="the kink maps of the default scene, as netCDF and PNG",
+        description="Sweep the scene's maps - by default the (sigma1, D) and (eta, D) kink "
+                    "maps at the seed's parameters c = 0.01, J = 0, r = 1, exact and EBM - "
+                    "and write NAME.nc, phase_NAME.png, s_kink_NAME.png and "
+                    "ebm_error_NAME.png for each map. The first run compiles the Numba "
+                    "kernels (10-30 s, cached on disk); later runs take seconds.")
+    p.add_argument("--out", "-o", default="results", metavar="DIR",
+                   help="output directory (default: results/; created if missing)")
+    p.add_argument("--scene", metavar="FILE",
+                   help="a scene TOML file instead of the embedded default "
+                        "(kinkmap/data/default_scene.toml shows the layout)")
+    p.add_argument("--scale", type=number, default=1.0, metavar="F", help=SCALE_HELP)
+    p.set_defaults(func=execute)
+
+
+def execute(args, ui: UI) -> int:
+    """Render the scene's maps into ``args.out``."""
+    return render(args, ui, figures=False)
+
+
+def render(args, ui: UI, *, figures: bool) -> int:
+    """Load ``args.scene`` (scaled by ``args.scale``) and render it into ``args.out``,
+    saying what is written; with `figures` also the seed's figures (``args.m``)."""
+    sc = load_scene(args.scene, scale=args.scale)
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"--out {out}: exists and is not a directory")
+    sizes = ", ".join(f"{name} ({axes_text(kw)})" for name, kw in sc.maps.items())
+    ui.say(f"kinkmap {args.command}: {sc.source}: {sizes} -> {out}/")
+    ui.say("  (the first run on a machine compiles the Numba kernels, up to a minute; "
+           "they are cached on disk)")
+    t0 = time.perf_counter()
+    bar = ProgressBar(enabled=None if not ui.quiet else False)
+    try:
+        written = render_scene(
+            sc, out, figures=figures, m=getattr(args, "m", None), progress=bar,
+            report=lambda path: (bar.close(), ui.say(f"  wrote {path}")))
+    finally:
+        bar.close()
+    ui.say(f"{len(written)} files in {time.perf_counter() - t0:.1f} s")
+    return EXIT_OK

@@ -1,0 +1,136 @@
+"""``kinkmap sweep``: a sweep from a TOML config into a netCDF map, checkpointed by chunks.
+
+The config's schema is :mod:`kinkmap.config`'s; ``kinkmap sweep --example`` prints
+``kinkmap/data/example_sweep.toml``. With :mod:`kinkmap.checkpoint` available the map is
+written chunk by chunk and an interrupted sweep resumes; without it, one sweep and one
+write.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from ..config import AXIS_KEYS, load_sweep_config
+from ..describe import shape_text
+from ..io import open_map, save_map
+from . import EXIT_OK, UI, axes_text, output_path
+from .options import SCALE_HELP, number, positive_int
+from .plot import draw_map
+from .progress import ProgressBar
+
+__all__ = ["add_parser", "execute"]
+
+
+def add_parser(subparsers, common) -> None:
+    """Add ``sweep`` to the ``kinkmap`` subcommands."""
+    p = subparsers.add_parser(
+        "sweep", parents=[common], help="a sweep from a TOML config into a netCDF map",
+        description="Sweep a grid described by a TOML file whose keys are kinkmap.sweep()'s "
+                    "keyword arguments (D, sigma1 or eta, c, J, r, method, outputs, chunks, "
+                    "rtol, h, s_max, variant, salt-model axes, and a [salt] table). An axis "
+                    "is a number, a list, or {start, stop, num, spacing = \"linear\" | "
+                    "\"log\"}. 'kinkmap sweep --example' prints a commented config.")
+    p.add_argument("config", nargs="?", metavar="CONFIG.toml", help="the sweep config")
+    p.add_argument("-o", "--output", metavar="MAP.nc",
+                   help="the map file (default: CONFIG's name with .nc, in the current "
+                        "directory)")
+    p.add_argument("--example", action="store_true",
+                   help="print an example config and exit")
+    p.add_argument("--scale", type=number, default=1.0, metavar="F", help=SCALE_HELP)
+    p.add_argument("--chunk-points", type=positive_int, default=None, metavar="N",
+                   help="points per checkpointed chunk; finished chunks are kept in "
+                        "MAP.nc.partial/ and an interrupted sweep resumes when the same "
+                        "command is run again")
+    p.add_argument("--fresh", action="store_true",
+                   help="discard an existing checkpoint of MAP.nc and start over")
+    p.add_argument("--plot", metavar="FIG.png", help="also draw the map's phase diagram")
+    p.set_defaults(func=execute)
+
+
+def _grid_size(kwargs: dict) -> int:
+    return int(np.prod([np.size(v) for k, v in kwargs.items() if k in AXIS_KEYS],
+                       dtype=np.int64))
+
+
+def _methods(kwargs: dict) -> list[str]:
+    m = kwargs.get("method", "exact")
+    return [m] if isinstance(m, str) else list(m)
+
+
+def _kink_share(ds) -> str:
+    from ..plot import get_variable  # matplotlib only when asked
+
+    try:
+        reg = get_variable(ds, "regime")
+    except ValueError:
+        return ""
+    codes = np.asarray(reg.values)
+    return f"kink at {100 * np.mean(codes == 1):.3g}% of the points ({reg.name})"
+
+
+def execute(args, ui: UI) -> int:
+    """Sweep ``args.config`` into ``args.output`` (and draw it with ``--plot``)."""
+    from ..sweep import sweep  # at call time, so that a replaced kinkmap.sweep.sweep runs
+
+    if args.example:
+        text = resources.files("kinkmap").joinpath(
+            "data", "example_sweep.toml").read_text(encoding="utf-8")
+        sys.stdout.write(text)
+        return EXIT_OK
+    if args.config is None:
+        raise ValueError("give a config file (kinkmap sweep CONFIG.toml -o MAP.nc), or "
+                         "'kinkmap sweep --example' for one to start from")
+    kwargs = load_sweep_config(args.config, scale=args.scale)
+    outputs = kwargs.get("outputs")
+    if outputs is not None and "regime" not in ([outputs] if isinstance(outputs, str)
+                                                else outputs):
+        kwargs["outputs"] = ["regime"] + ([outputs] if isinstance(outputs, str) else outputs)
+        ui.note("added 'regime' to outputs: every map file holds it")
+    out = output_path(args.output or Path(args.config).with_suffix(".nc").name)
+    total = _grid_size(kwargs)
+    ui.say(f"kinkmap sweep: {args.config}: {axes_text(kwargs) or 'one point'} "
+           f"({total:,} points), method {', '.join(_methods(kwargs))} -> {out}")
+    try:
+        from ..checkpoint import CheckpointError, sweep_to_file
+    except ImportError:
+        sweep_to_file = None
+        CheckpointError = ()  # noqa: N806 - nothing to except without the module
+    bar = ProgressBar(enabled=None if not ui.quiet else False, methods=_methods(kwargs))
+    t0 = time.perf_counter()
+    try:
+        if sweep_to_file is not None:
+            def progress(done, total, what=None, *rest):
+                if isinstance(what, str) and what.startswith("resuming"):
+                    bar.close()
+                    ui.note(what)
+                bar(done, total, what, *rest)
+
+            sweep_to_file(dict(kwargs), out, chunk_points=args.chunk_points,
+                          progress=progress, quiet=ui.quiet, fresh=args.fresh)
+        else:
+            if args.chunk_points is not None or args.fresh:
+                ui.note("checkpointing is not available in this version; --chunk-points "
+                        "and --fresh are ignored")
+            ds = sweep(**kwargs, progress=bar)
+            lazy = any(v.chunks is not None for v in ds.data_vars.values())
+            save_map(ds, out, progress=(lambda f: bar(f * total, total, "write"))
+                     if lazy else None)
+    except CheckpointError:
+        raise
+    except ValueError as exc:  # a bad value in the config: say which file
+        raise ValueError(f"{args.config}: {exc}") from exc
+    finally:
+        bar.close()
+    ds = open_map(out)
+    ui.say(f"wrote {out}: {shape_text(ds)}; {_kink_share(ds)}; "
+           f"{time.perf_counter() - t0:.1f} s")
+    if args.plot:
+        draw_map(ds, Path(args.plot), ui)
+    ui.say(f"next: kinkmap info {out}  |  kinkmap plot {out} -o "
+           f"{Path(out).with_suffix('.png').name}")
+    return EXIT_OK

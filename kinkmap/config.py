@@ -1,0 +1,381 @@
+"""Sweep configurations: TOML tables in, validated :func:`kinkmap.sweep` keyword arguments out.
+
+One schema serves the ``kinkmap sweep`` config files and the ``[maps.NAME]`` tables of a
+scene (:mod:`kinkmap.scene`), so a map of a scene can be copied into a file of its own
+and swept as it stands.
+
+Format
+------
+Top-level keys are the keyword arguments of :func:`kinkmap.sweep`:
+
+* axes ``D``, ``sigma1`` or ``eta``, ``c``, ``J``, ``r`` and the salt-model parameters
+  ``sigma0``, ``gamma_max``, ``temperature``, ``K``, ``bending_stiffness``,
+  ``persistence_length``, ``length_unit`` (swept with ``eta``). Each is a number, a list
+  of numbers, or a table ``{start, stop, num, spacing = "linear" | "log"}`` (numpy
+  linspace / geomspace, both ends included; ``spacing`` defaults to "linear");
+* ``method`` (a name or a list of ``"exact"``, ``"rk4"``, ``"ebm"``), ``outputs`` (a list
+  of variable names), ``chunks`` (an int, or a table of dimension sizes);
+* the methods' options (:data:`OPTION_KEYS`: ``rtol`` of exact, ``h`` and ``s_max`` of
+  rk4, ``variant`` of ebm);
+* an optional ``[salt]`` table of :class:`kinkmap.SaltModel` keyword arguments.
+
+Unknown keys raise ValueError naming the key and the nearest valid one; types are
+checked here, the values themselves by :func:`kinkmap.sweep`. Nothing here prints.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import numbers
+import tomllib
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .checks import suggest
+from .salt import SaltModel
+from .solvers import METHODS
+from .sweep import SALT_PARAMETERS
+
+__all__ = [
+    "AXIS_KEYS", "OPTION_KEYS", "SWEEP_KEYS", "SALT_KEYS", "parse_axis", "parse_axis_text",
+    "sweep_kwargs", "load_sweep_config", "salt_model", "read_toml", "check_number",
+    "unknown_key",
+]
+
+AXIS_KEYS = ("D", "sigma1", "eta", "c", "J", "r") + SALT_PARAMETERS
+"""Keys whose value is an axis (a number, a list or a range table)."""
+OPTION_KEYS = tuple(sorted({k for m in METHODS.values() for k in m.defaults}))
+"""The methods' option names, as :func:`kinkmap.sweep` takes them."""
+SWEEP_KEYS = AXIS_KEYS + ("method", "outputs", "chunks") + OPTION_KEYS + ("salt",)
+"""Every top-level key of a sweep config."""
+SALT_KEYS = tuple(f.name for f in dataclasses.fields(SaltModel))
+"""The keys of a ``[salt]`` table (:class:`kinkmap.SaltModel`'s fields)."""
+
+_AXIS_TABLE_KEYS = ("start", "stop", "num", "spacing")
+_SPACINGS = ("linear", "log")
+_STRING_OPTIONS = ("variant",)
+_MIN_SCALED_NUM = 3
+
+
+# -- checks shared with the scene files -------------------------------------------------
+
+def unknown_key(where: str, what: str, key: str, valid) -> ValueError:
+    """The error for an unknown `key`: names it, the closest valid one and all of them.
+
+    Parameters
+    ----------
+    where : str
+        Prefix of the message (the file, the table).
+    what : str
+        What the key is (e.g. "key").
+    key : str
+        What was given.
+    valid : sequence of str
+        What is allowed.
+
+    Returns
+    -------
+    ValueError
+        To be raised by the caller.
+    """
+    return ValueError(f"{where}: unknown {what} {key!r}{suggest(key, valid)}; "
+                      f"valid {what}s: {', '.join(valid)}")
+
+
+def _is_number(value) -> bool:
+    return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+
+
+def check_number(where: str, key: str, value) -> float:
+    """`value` as a float if it is a finite real number (not a bool).
+
+    Raises
+    ------
+    ValueError
+        Naming `where`, `key` and `value` otherwise.
+    """
+    if not _is_number(value):
+        raise ValueError(f"{where}: {key} must be a number, got {value!r}")
+    x = float(value)
+    if not math.isfinite(x):
+        raise ValueError(f"{where}: {key} must be finite, got {value!r}")
+    return x
+
+
+def _check_scale(scale) -> float:
+    if not _is_number(scale) or not (0.0 < float(scale) <= 100.0):
+        raise ValueError(f"scale must be a number in (0, 100], got {scale!r}")
+    return float(scale)
+
+
+def read_toml(path) -> dict:
+    """A TOML file as a dict; every failure is a ValueError or OSError naming `path`.
+
+    Raises
+    ------
+    FileNotFoundError
+        If `path` does not exist.
+    ValueError
+        If it is a directory, not UTF-8 text, or not valid TOML.
+    """
+    path = Path(path)
+    if path.is_dir():
+        raise ValueError(f"{path}: is a directory, not a TOML file")
+    with open(path, "rb") as fh:
+        try:
+            return tomllib.load(fh)
+        except tomllib.TOMLDecodeError as exc:
+            raise ValueError(f"{path}: not valid TOML: {exc}") from None
+        except UnicodeDecodeError as exc:
+            raise ValueError(f"{path}: not a text (UTF-8) TOML file: {exc}") from None
+
+
+# -- axes -------------------------------------------------------------------------------
+
+def parse_axis(name: str, value: Any, *, scale: float = 1.0, where: str = "config"):
+    """One axis of a sweep from its config value.
+
+    Parameters
+    ----------
+    name : str
+        The key (used in messages).
+    value : number, list of numbers, or mapping
+        A number gives a scalar; a list a 1-D array; a table ``{start, stop, num,
+        spacing}`` ``numpy.linspace(start, stop, num)`` (``spacing = "linear"``, the
+        default) or ``numpy.geomspace(start, stop, num)`` (``"log"``).
+    scale : float, default 1
+        Multiplies ``num`` of a table (rounded, at least 3), to shrink or refine grids;
+        numbers and lists are left as they are.
+    where : str
+        Prefix for error messages (e.g. the file name).
+
+    Returns
+    -------
+    float or numpy.ndarray
+        A float for a number, a float64 array of shape (n,) otherwise.
+
+    Raises
+    ------
+    ValueError
+        For a value of the wrong type, an unknown table key (with a suggestion), a
+        ``num`` that is not an integer >= 1, or a log spacing with a non-positive end.
+    """
+    scale = _check_scale(scale)
+    if _is_number(value):
+        return check_number(where, name, value)
+    if isinstance(value, (list, tuple)):
+        if not value:
+            raise ValueError(f"{where}: {name} is an empty list; give at least one value")
+        bad = [v for v in value if not _is_number(v)]
+        if bad:
+            raise ValueError(f"{where}: {name} must be a list of numbers, found {bad[0]!r}")
+        return np.array([float(v) for v in value])
+    if isinstance(value, Mapping):
+        for key in value:
+            if key not in _AXIS_TABLE_KEYS:
+                raise unknown_key(f"{where}: axis {name}", "key", key, _AXIS_TABLE_KEYS)
+        missing = [k for k in ("start", "stop", "num") if k not in value]
+        if missing:
+            raise ValueError(f"{where}: axis {name} lacks {', '.join(missing)}; an axis table "
+                             "is {start = ..., stop = ..., num = ..., spacing = "
+                             "\"linear\" | \"log\"}")
+        start = check_number(where, f"{name}.start", value["start"])
+        stop = check_number(where, f"{name}.stop", value["stop"])
+        num = value["num"]
+        if isinstance(num, bool) or not isinstance(num, int) or num < 1:
+            raise ValueError(f"{where}: {name}.num must be an integer >= 1, got {num!r}")
+        spacing = value.get("spacing", "linear")
+        if spacing not in _SPACINGS:
+            raise ValueError(f"{where}: {name}.spacing must be \"linear\" or \"log\", got "
+                             f"{spacing!r}{suggest(spacing, _SPACINGS)}")
+        if scale != 1.0 and num > 1:
+            num = max(_MIN_SCALED_NUM, int(round(num * scale)))
+        if spacing == "log":
+            if not (start > 0 and stop > 0):
+                raise ValueError(f"{where}: {name} has spacing = \"log\", so start and stop "
+                                 f"must be > 0; got start={start!r}, stop={stop!r}")
+            return np.geomspace(start, stop, num)
+        return np.linspace(start, stop, num)
+    raise ValueError(f"{where}: {name} must be a number, a list of numbers or a table "
+                     f"{{start, stop, num, spacing}}, got {value!r}")
+
+
+def parse_axis_text(name: str, text: str, *, scale: float = 1.0):
+    """An axis from command-line text.
+
+    ``"0.5"`` is a number, ``"0.1,0.2,0.4"`` a list, ``"0.01:0.99:50"`` a linear range
+    (start:stop:num) and ``"1e-5:1:50:log"`` a log range.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        As :func:`parse_axis`.
+
+    Raises
+    ------
+    ValueError
+        If the text is none of these forms.
+    """
+    where = f"--{name}"
+    text = text.strip()
+
+    def num(part):
+        try:
+            return float(part)
+        except ValueError:
+            raise ValueError(f"{where}: {part!r} is not a number (give a number, a list "
+                             "a,b,c, or a range start:stop:num[:log])") from None
+
+    if ":" in text:
+        parts = text.split(":")
+        if len(parts) not in (3, 4):
+            raise ValueError(f"{where}: a range is start:stop:num or start:stop:num:log, "
+                             f"got {text!r}")
+        try:
+            n = int(parts[2])
+        except ValueError:
+            raise ValueError(f"{where}: num must be an integer, got {parts[2]!r}") from None
+        table = {"start": num(parts[0]), "stop": num(parts[1]), "num": n}
+        if len(parts) == 4:
+            table["spacing"] = parts[3]
+        return parse_axis(name, table, scale=scale, where=where)
+    if "," in text:
+        return parse_axis(name, [num(p) for p in text.split(",") if p.strip()], where=where)
+    return parse_axis(name, num(text), where=where)
+
+
+# -- sweep configs ----------------------------------------------------------------------
+
+def _names(where: str, key: str, value) -> str | list[str]:
+    if isinstance(value, str):
+        return value
+    if isinstance(value, list) and value and all(isinstance(v, str) for v in value):
+        return list(value)
+    raise ValueError(f"{where}: {key} must be a name or a list of names, got {value!r}")
+
+
+def _chunks(where: str, value):
+    if isinstance(value, int) and not isinstance(value, bool):
+        return value
+    if isinstance(value, Mapping):
+        for dim, size in value.items():
+            if isinstance(size, bool) or not isinstance(size, int):
+                raise ValueError(f"{where}: chunks.{dim} must be an integer, got {size!r}")
+        return dict(value)
+    raise ValueError(f"{where}: chunks must be an integer or a table of dimension sizes, "
+                     f"got {value!r}")
+
+
+def salt_model(where: str, table) -> SaltModel:
+    """A :class:`kinkmap.SaltModel` from a ``[salt]`` table (or ``--salt KEY=VALUE`` pairs).
+
+    Parameters
+    ----------
+    where : str
+        Prefix for error messages (the file, or the command-line flag).
+    table : mapping
+        SaltModel keyword arguments (:data:`SALT_KEYS`), numbers.
+
+    Returns
+    -------
+    SaltModel
+
+    Raises
+    ------
+    ValueError
+        For a table that is not a mapping, an unknown key (with a suggestion), a value
+        that is not a number, or one the salt model refuses.
+    """
+    if not isinstance(table, Mapping):
+        raise ValueError(f"{where}: salt must be a table of SaltModel parameters "
+                         f"([salt] with {', '.join(SALT_KEYS)}), got {table!r}")
+    for key, value in table.items():
+        if key not in SALT_KEYS:
+            raise unknown_key(f"{where}: [salt]", "key", key, SALT_KEYS)
+        check_number(where, f"salt.{key}", value)
+    try:
+        return SaltModel(**table)
+    except ValueError as exc:
+        raise ValueError(f"{where}: [salt]: {exc}") from None
+
+
+def sweep_kwargs(config: Mapping, *, where: str = "config", scale: float = 1.0) -> dict:
+    """Keyword arguments for :func:`kinkmap.sweep` from a parsed sweep config.
+
+    Parameters
+    ----------
+    config : mapping
+        The config's top-level keys (see the module docstring).
+    where : str
+        Prefix for error messages (e.g. the file name).
+    scale : float, default 1
+        Multiplies the ``num`` of every axis table (see :func:`parse_axis`).
+
+    Returns
+    -------
+    dict
+        Ready for ``kinkmap.sweep(**kwargs)``: axes as floats or float64 arrays,
+        ``salt`` as a :class:`kinkmap.SaltModel`.
+
+    Raises
+    ------
+    ValueError
+        For an unknown key (naming the nearest valid one) or a value of the wrong type.
+    """
+    if not isinstance(config, Mapping):
+        raise ValueError(f"{where}: a sweep config must be a table of keys, got {config!r}")
+    out: dict[str, Any] = {}
+    for key, value in config.items():
+        if key not in SWEEP_KEYS:
+            raise unknown_key(where, "key", key, SWEEP_KEYS)
+        if key in AXIS_KEYS:
+            out[key] = parse_axis(key, value, scale=scale, where=where)
+        elif key in ("method", "outputs"):
+            out[key] = _names(where, key, value)
+        elif key == "chunks":
+            out[key] = _chunks(where, value)
+        elif key == "salt":
+            out[key] = salt_model(where, value)
+        elif key in _STRING_OPTIONS:
+            if not isinstance(value, str):
+                raise ValueError(f"{where}: {key} must be a string, got {value!r}")
+            out[key] = value
+        else:
+            out[key] = check_number(where, key, value)
+    if "D" not in out:
+        raise ValueError(f"{where}: no D axis; a sweep needs D (initial curvatures) and "
+                         "sigma1 or eta")
+    if "sigma1" not in out and "eta" not in out:
+        raise ValueError(f"{where}: give sigma1 (interfacial factor) or eta (salt "
+                         "concentration, mol/L, with an optional [salt] table)")
+    return out
+
+
+def load_sweep_config(path, *, scale: float = 1.0) -> dict:
+    """Read a sweep config file into :func:`kinkmap.sweep` keyword arguments.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A TOML file (format in the module docstring).
+    scale : float, default 1
+        Multiplies the ``num`` of every axis table.
+
+    Returns
+    -------
+    dict
+        As :func:`sweep_kwargs`.
+
+    Raises
+    ------
+    FileNotFoundError
+        If `path` does not exist.
+    ValueError
+        If it is not valid TOML or holds an unknown key or a bad value; the message
+        starts with the path.
+    """
+    return sweep_kwargs(read_toml(path), where=str(path), scale=scale)

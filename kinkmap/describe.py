@@ -1,0 +1,156 @@
+"""Maps and results described in plain text, for people (``kinkmap info`` and the CLI's
+tables).
+
+:func:`describe_map` says what a map holds: its dimensions and their spacing, scalar
+parameters, methods and options, the salt model, the counts of every regime and flag,
+and the range of every variable. It returns lines and never prints, so that the CLI,
+a notebook or a log can show them. The small formatting helpers (:func:`format_number`,
+:func:`text_table`, :func:`shape_text`) are the ones the CLI's other tables use, so that
+every number a person reads is written the same way.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import xarray as xr
+
+from .grids import spacing
+
+__all__ = ["describe_map", "format_number", "text_table", "shape_text"]
+
+
+def format_number(x, digits: int = 6) -> str:
+    """A number for people: ``%g`` with `digits` significant digits, "nan", "inf".
+
+    Anything that is not a number is returned as ``str(x)``.
+    """
+    try:
+        x = float(x)
+    except (TypeError, ValueError):
+        return str(x)
+    return f"{x:.{digits}g}"
+
+
+def text_table(rows, header) -> list[str]:
+    """Left-aligned text columns, one string per line (the header first).
+
+    Parameters
+    ----------
+    rows : iterable of sequences
+        The cells (converted with ``str``).
+    header : sequence
+        The column names.
+
+    Returns
+    -------
+    list of str
+        Lines without trailing blanks.
+    """
+    rows = [[str(c) for c in row] for row in rows]
+    widths = [max(len(str(h)), *(len(r[i]) for r in rows)) if rows else len(str(h))
+              for i, h in enumerate(header)]
+    lines = ["  ".join(str(h).ljust(w) for h, w in zip(header, widths)).rstrip()]
+    for r in rows:
+        lines.append("  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip())
+    return lines
+
+
+def shape_text(ds: xr.Dataset) -> str:
+    """A map's dimensions and sizes, e.g. ``"sigma1 9 x D 12"`` ("a single point" if none)."""
+    dims = [f"{d} {ds.sizes[d]}" for d in ds.dims]
+    return " x ".join(dims) if dims else "a single point"
+
+
+def describe_map(ds: xr.Dataset, source: str = "") -> list[str]:
+    """Lines of text saying what a map holds (the output of ``kinkmap info``).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A kinkmap map (as :func:`kinkmap.open_map` returns it).
+    source : str, optional
+        Where it came from (the file name), for the first line.
+
+    Returns
+    -------
+    list of str
+        The description, one line per item: format and version; dimensions with
+        size, range, spacing and axis label; scalar parameters; methods and options;
+        the salt model (Eq. 12) if any; counts of every regime and flag; the range,
+        units and meaning of every other variable; the history.
+    """
+    from .plot import axis_label  # matplotlib only when asked
+
+    a = ds.attrs
+    g = format_number
+    lines = [f"{source or 'map'}: kinkmap map (format {a.get('kinkmap_format_version')}, "
+             f"written by kinkmap {a.get('kinkmap_version')})"]
+    if a.get("title"):
+        lines.append(f"  {a['title']}")
+    lines.append("")
+    lines.append(f"dimensions ({shape_text(ds)}, {int(np.prod(list(ds.sizes.values()))):,}"
+                 " points):")
+    rows = []
+    for d in ds.dims:
+        v = np.asarray(ds[d].values, float)
+        rows.append([d, ds.sizes[d], f"{g(v.min())} .. {g(v.max())}", spacing(v),
+                     axis_label(str(d), ds[d])])
+    lines += ["  " + s for s in text_table(rows, ["name", "size", "range", "spacing",
+                                                  "axis"])]
+    scalars = [f"{k} = {g(ds[k].values)}" for k in ds.coords if ds[k].ndim == 0]
+    if scalars:
+        lines.append("")
+        lines.append("parameters: " + ", ".join(scalars))
+    lines.append("")
+    methods = str(a.get("methods", "")).split()
+    lines.append(f"methods: {', '.join(methods) or '(not recorded)'}")
+    options = [f"{k[len('option_'):]} = {a[k]}" for k in a if str(k).startswith("option_")]
+    if options:
+        lines.append("options: " + ", ".join(options))
+    salt = [k for k in a if str(k).startswith("salt_") and k not in ("salt_model",
+                                                                      "salt_units")]
+    if salt:
+        lines.append("salt model (Eq. 12, illustrative parameters): "
+                     + ", ".join(f"{k[5:]} = {g(a[k])}" for k in salt))
+        if "salt_units" in a:
+            lines.append(f"  units: {a['salt_units']}")
+        if "sigma_negative_points" in a:
+            lines.append(f"  points with sigma < 0: {int(a['sigma_negative_points']):,}")
+    lines.append("")
+    lines.append("regimes and flags (counts of points):")
+    for name, var in ds.data_vars.items():
+        if "flag_meanings" not in var.attrs:
+            continue
+        codes = np.asarray(var.values).ravel()
+        meanings = str(var.attrs["flag_meanings"]).split()
+        values = np.atleast_1d(np.asarray(var.attrs["flag_values"])).astype(int)
+        counts = []
+        for code, meaning in zip(values, meanings):
+            n = int(np.count_nonzero(codes == code))
+            if n:
+                counts.append(f"{meaning} {n:,} ({100 * n / max(codes.size, 1):.3g}%)")
+        lines.append(f"  {name}: " + (", ".join(counts) or "empty"))
+    lines.append("")
+    lines.append("variables:")
+    rows = []
+    for name, var in ds.data_vars.items():
+        if "flag_meanings" in var.attrs:
+            continue
+        values = np.asarray(var.values)
+        if values.dtype == bool:
+            n = int(np.count_nonzero(values))
+            rows.append([name, "bool", f"true at {n:,} ({100 * n / max(values.size, 1):.3g}%)",
+                         var.attrs.get("long_name", "")])
+            continue
+        finite = values[np.isfinite(values)]
+        rng = f"{g(finite.min())} .. {g(finite.max())}" if finite.size else "no values"
+        missing = values.size - finite.size
+        if missing and finite.size:
+            rng += f" (no value at {100 * missing / values.size:.3g}%)"
+        units = var.attrs.get("scene_units", var.attrs.get("units", ""))
+        rows.append([name, units, rng, var.attrs.get("long_name", "")])
+    lines += ["  " + s for s in text_table(rows, ["name", "units", "range", "meaning"])]
+    if a.get("history"):
+        lines.append("")
+        lines.append(f"history: {a['history']}")
+    return lines

@@ -1,0 +1,115 @@
+"""The data of the seed paper's figures, computed afresh.
+
+Figure 1 compares kappa(s) by the exact solution, RK4 and the EBM (Eq. 11) at one
+oscillating point; Figure 2 draws the rod's centreline (Frenet-Serret) for two initial
+curvatures. The functions return Datasets; :mod:`kinkmap.plot` draws them
+(:func:`kinkmap.plot.seed_figure1`, :func:`kinkmap.plot.seed_figure2`) and
+:func:`kinkmap.scene.render_scene` writes them for ``kinkmap reproduce``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import xarray as xr
+
+from .centerline import centerline, torsion_from_curvature
+from .solvers import orbit, trajectory
+
+__all__ = ["DEFAULT_M", "seed_figure1_data", "seed_figure2_data"]
+
+DEFAULT_M = 0.2
+"""Default of the seed's m = omega_3 - a/2 for Figure 2 (1/l; the seed gives none, so this
+is our choice)."""
+
+_FALLBACK_LENGTH = 50.0  # arclength drawn when the orbit neither oscillates nor kinks
+
+
+def _periods_length(D, sigma1, c, J, r, periods) -> float:
+    """Arclength of `periods` periods of the exact orbit, or up to its kink."""
+    ref = orbit(D, sigma1, c=c, J=J, r=r, method="exact")
+    if ref.regime == "oscillation" and math.isfinite(ref.period):
+        return periods * ref.period
+    if ref.regime == "kink":
+        return ref.s_kink
+    return _FALLBACK_LENGTH
+
+
+def seed_figure1_data(*, D=0.8, sigma1=1e-5, c=0.01, J=0.0, r=1.0, periods=2.0, num=2001,
+                      h=0.05) -> xr.Dataset:
+    """kappa(s) by the exact, RK4 and EBM solvers: the data of the seed's Figure 1.
+
+    Parameters
+    ----------
+    D, sigma1, c, J, r : float
+        The point (default: the seed's, D = 0.8, sigma1 = 1e-5, c = 0.01, J = 0, r = 1;
+        D and c in 1/l and 1/l^2, r in l).
+    periods : float
+        Arclength covered, in periods of the exact orbit (up to the kink if it kinks).
+    num : int
+        Samples of s.
+    h : float
+        RK4 step (l).
+
+    Returns
+    -------
+    xarray.Dataset
+        ``kappa_exact``, ``kappa_rk4``, ``kappa_ebm`` over ``s`` (NaN past a kink), with
+        the parameters and each method's regime in the attributes.
+    """
+    s_max = _periods_length(D, sigma1, c, J, r, periods)
+    s = np.linspace(0.0, s_max, int(num))
+    data, attrs = {}, {"D": D, "sigma1": sigma1, "c": c, "J": J, "r": r, "periods": periods,
+                       "option_rk4_h": h}
+    for method, opts in (("exact", {}), ("rk4", {"h": h}), ("ebm", {})):
+        traj = trajectory(D, sigma1, c=c, J=J, r=r, method=method, s=s, **opts)
+        data[f"kappa_{method}"] = ("s", traj["kappa"].values,
+                                   {"long_name": f"curvature ({method})", "units": "1/l"})
+        attrs[f"regime_{method}"] = traj.attrs["regime"]
+    return xr.Dataset(data, coords={"s": ("s", s, {"long_name": "arclength", "units": "l"})},
+                      attrs=attrs)
+
+
+def seed_figure2_data(*, D=(0.8, 0.5), sigma1=1e-5, c=0.01, J=0.0, r=1.0, m=DEFAULT_M,
+                      periods=2.0, num=2001) -> list[xr.Dataset]:
+    """The rod's centreline for each D: the data of the seed's Figure 2.
+
+    kappa(s) from the exact solver, torsion ``tau = m/2 + J/kappa^2`` (from
+    ``kappa^2 (tau - m/2) = J``, see docs/model.md; the seed gives no m, so `m` is a
+    parameter, default :data:`DEFAULT_M`), centreline from :func:`kinkmap.centerline`
+    (Frenet-Serret).
+
+    Parameters
+    ----------
+    D : float or sequence of float
+        One panel per value (1/l; default the seed's 0.8 and 0.5).
+    sigma1, c, J, r : float
+        Model parameters (default the seed's).
+    m : float
+        The seed's m = omega_3 - a/2 (1/l).
+    periods : float
+        Rod length in periods of kappa(s) (up to the kink if it kinks).
+    num : int
+        Samples along the rod.
+
+    Returns
+    -------
+    list of xarray.Dataset
+        :meth:`kinkmap.CenterlineResult.to_dataset` for each D, with attributes D,
+        sigma1, c, J, r and m.
+    """
+    out = []
+    for d in np.atleast_1d(np.asarray(D, dtype=float)):
+        d = float(d)
+        s_max = _periods_length(d, sigma1, c, J, r, periods)
+        s = np.linspace(0.0, s_max, int(num))
+        kappa = trajectory(d, sigma1, c=c, J=J, r=r, method="exact", s=s)["kappa"].values
+        ok = np.isfinite(kappa)
+        s, kappa = s[ok], kappa[ok]
+        tau = torsion_from_curvature(kappa, J, m)
+        ds = centerline(s, kappa, tau).to_dataset()
+        ds.attrs.update({"D": d, "sigma1": sigma1, "c": c, "J": J, "r": r, "m": m,
+                         "periods": periods})
+        out.append(ds)
+    return out
