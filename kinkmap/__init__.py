@@ -3,15 +3,18 @@
 Public API (everything else is private):
 
 * :func:`orbit`, :func:`trajectory` - one parameter point by ``"exact"``, ``"rk4"`` or ``"ebm"``;
-* :func:`sweep` - grids into xarray Datasets (eager, or lazy with dask ``chunks=``);
+* :func:`sweep` - grids into xarray Datasets (eager, or lazy with dask ``chunks=``), and
+  :class:`SweepPlan`, a validated sweep that computes any block of its grid;
 * :func:`boundary` - the kink boundary traced by root-finding on the exact classifier;
 * :class:`SaltModel` - the seed's Eq. 12, concentration to sigma and sigma1;
 * :func:`save_map`, :func:`open_map` - atomic netCDF maps, checked on reading;
 * :func:`centerline` - the rod's centreline from curvature and torsion (Frenet-Serret);
 * :func:`force`, :func:`potential`, :func:`validate_params` - Eq. 9 and its potential;
-* :data:`METHODS` - the solver registry.
+* :data:`METHODS` - the solver registry (each method's options, outputs, behaviour);
+* :mod:`kinkmap.variables` - the variable registry (dtype, CF attributes, labels).
 """
 
+from . import variables
 from ._version import __version__
 from .boundary import boundary
 from .centerline import CenterlineResult, centerline, torsion_from_curvature
@@ -19,11 +22,12 @@ from .io import open_map, regime_names, save_map
 from .model import Params, force, kink_limit, potential, validate_params
 from .salt import SaltModel
 from .solvers import METHODS, OrbitResult, orbit, trajectory
-from .sweep import sweep
+from .sweep import SweepPlan, sweep
 
 __all__ = [
     "__version__", "Params", "force", "potential", "kink_limit", "validate_params",
-    "METHODS", "OrbitResult", "orbit", "trajectory", "sweep", "boundary", "SaltModel",
+    "METHODS", "OrbitResult", "orbit", "trajectory", "sweep", "SweepPlan", "boundary",
+    "SaltModel", "variables",
     "save_map", "open_map", "regime_names", "centerline", "CenterlineResult",
     "torsion_from_curvature",
 ]

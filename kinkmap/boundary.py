@@ -14,18 +14,18 @@ import math
 import numpy as np
 import xarray as xr
 
-from ._kernels import _boundary, _ebm
+from . import variables
+from ._kernels import _boundary
 from ._version import __version__
+from .checks import suggest
+from .grids import check_axis
 from .model import validate_model
 from .salt import SaltModel
-from .sweep import COORD_ATTRS, _axis
+from .solvers import METHODS
 
 __all__ = ["boundary", "REASON_NAMES"]
 
-REASON_NAMES = _boundary.REASON_NAMES
-_REASON_ATTRS = {"flag_values": np.arange(len(REASON_NAMES), dtype=np.int8),
-                 "flag_meanings": " ".join(REASON_NAMES)}
-_VARIANTS = {"consistent": _ebm.VARIANT_CONSISTENT, "published": _ebm.VARIANT_PUBLISHED}
+REASON_NAMES = variables.BOUNDARY_REASON_FLAGS.names
 
 
 def _range(name, value):
@@ -83,7 +83,7 @@ def _refine_eta(d_arr, c, J, r, salt, crit, reason, e_lo, e_hi, rtol):
 
 
 def boundary(D, *, along="sigma1", c=0.0, J=0.0, r=1.0, salt=None, sigma1_range=(-1e4, 1e4),
-             eta_range=(0.0, 10.0), rtol=1e-12, ebm_variant="consistent") -> xr.Dataset:
+             eta_range=(0.0, 10.0), rtol=1e-12, ebm_variant=None) -> xr.Dataset:
     """Critical sigma1 (or eta) of the kink onset for each D.
 
     Parameters
@@ -103,8 +103,9 @@ def boundary(D, *, along="sigma1", c=0.0, J=0.0, r=1.0, salt=None, sigma1_range=
     rtol : float
         Relative width of the final bisection bracket (default 1e-12, so the boundary is
         good to 1e-10 and better).
-    ebm_variant : {"consistent", "published"}
-        Eq. 11 with or without the 1/r of Eq. 9's potential.
+    ebm_variant : {"consistent", "published"}, optional
+        Eq. 11 with or without the 1/r of Eq. 9's potential (the choices and default of
+        ``METHODS["ebm"].options["variant"]``: consistent).
 
     Returns
     -------
@@ -117,12 +118,17 @@ def boundary(D, *, along="sigma1", c=0.0, J=0.0, r=1.0, salt=None, sigma1_range=
     """
     if along not in ("sigma1", "eta"):
         raise ValueError(f"along must be 'sigma1' or 'eta', got along={along!r}")
-    if ebm_variant not in _VARIANTS:
-        raise ValueError(f"ebm_variant must be one of {sorted(_VARIANTS)}, got {ebm_variant!r}")
+    ebm = METHODS["ebm"]
+    variant = ebm.options["variant"]
+    if ebm_variant is None:
+        ebm_variant = variant.default
+    if ebm_variant not in variant.choices:
+        raise ValueError(f"ebm_variant must be one of {sorted(variant.choices)}, got "
+                         f"{ebm_variant!r}{suggest(ebm_variant, variant.choices)}")
     if not (isinstance(rtol, (int, float)) and 1e-15 <= rtol <= 1e-2):
         raise ValueError(f"rtol must lie in [1e-15, 1e-2], got rtol={rtol!r}")
     _, c, J, r = validate_model(0.0, c, J, r)
-    d_axis = _axis("D", D)
+    d_axis = check_axis("D", D)
     d_arr = np.atleast_1d(np.asarray(d_axis, dtype=float))
     if along == "eta":
         if salt is None:
@@ -143,34 +149,23 @@ def boundary(D, *, along="sigma1", c=0.0, J=0.0, r=1.0, salt=None, sigma1_range=
     crit, crit_ebm = np.empty(n), np.empty(n)
     reason, reason_ebm = np.empty(n, np.int8), np.empty(n, np.int8)
     _boundary.threshold_batch(np.ascontiguousarray(d_arr), c, J, r, lo, hi, float(rtol),
-                              _VARIANTS[ebm_variant], crit, reason, crit_ebm, reason_ebm)
+                              ebm.variant_code(ebm_variant), crit, reason, crit_ebm, reason_ebm)
     dims = ("D",) if np.ndim(d_axis) else ()
     shape = (lambda a: a) if dims else (lambda a: a[0])
-    s1_attrs = {"long_name": "critical sigma1 of the kink onset (kink iff sigma1 above)",
-                "units": "1", "scene_units": "1/l^3", "nan_reason": "see reason"}
-    data = {
-        "sigma1_critical": (dims, shape(crit), s1_attrs),
-        "sigma1_critical_ebm": (dims, shape(crit_ebm), {
-            **s1_attrs, "long_name": "sigma1 where Eq. 11's omega^2 changes sign (EBM)",
-            "nan_reason": "see reason_ebm"}),
-        "reason": (dims, shape(reason), {"long_name": "outcome of the exact search",
-                                         "units": "1", **_REASON_ATTRS}),
-        "reason_ebm": (dims, shape(reason_ebm), {"long_name": "outcome of the EBM search",
-                                                  "units": "1", **_REASON_ATTRS}),
-    }
-    attrs = {"kinkmap_version": __version__, "along": along, "c": c, "J": J, "r": r,
+    data = {name: (dims, shape(values), variables.attrs_for(name)) for name, values in (
+        ("sigma1_critical", crit), ("sigma1_critical_ebm", crit_ebm),
+        ("reason", reason), ("reason_ebm", reason_ebm))}
+    attrs = {"comment": variables.LENGTH_UNIT_NOTE, "kinkmap_version": __version__,
+             "along": along, "c": c, "J": J, "r": r,
              "rtol": float(rtol), "ebm_variant": ebm_variant,
              "search_sigma1_low": lo, "search_sigma1_high": hi}
     if along == "eta":
-        eta_attrs = {"long_name": "critical concentration of the kink onset (kink iff eta below)",
-                     "units": "mol/L", "nan_reason": "see reason"}
         # sigma1 falls with eta: the reasons read the other way round in eta
         eta_c = _refine_eta(d_arr, c, J, r, salt, crit, reason, e_lo, e_hi, float(rtol))
-        data["eta_critical"] = (dims, shape(eta_c), eta_attrs)
+        data["eta_critical"] = (dims, shape(eta_c), variables.attrs_for("eta_critical"))
         data["eta_critical_ebm"] = (dims, shape(_eta_of(salt, crit_ebm)),
-                                    {**eta_attrs, "long_name": "eta where Eq. 11's omega^2 "
-                                     "changes sign (EBM)", "nan_reason": "see reason_ebm"})
+                                    variables.attrs_for("eta_critical_ebm"))
         attrs.update(salt.attrs())
         attrs["search_eta_low"], attrs["search_eta_high"] = e_lo, e_hi
-    coords = {"D": (dims, d_axis if dims else float(d_axis), COORD_ATTRS["D"])}
+    coords = {"D": (dims, d_axis if dims else float(d_axis), variables.attrs_for("D"))}
     return xr.Dataset(data, coords=coords, attrs=attrs)

@@ -37,7 +37,6 @@ import dataclasses
 import datetime as _dt
 import errno
 import hashlib
-import inspect
 import json
 import math
 import os
@@ -55,6 +54,7 @@ import numpy as np
 
 from ._version import __version__
 from .io import replace_atomically
+from .sweep import SweepPlan
 
 try:                                    # POSIX advisory locks; absent on Windows
     import fcntl
@@ -69,10 +69,9 @@ SUFFIX = ".partial"
 MANIFEST = "manifest.json"
 LOCK = "lock"
 DEFAULT_CHUNK_POINTS = 1 << 20          # about 1.4 s of the exact method on two cores
-# rk4 costs up to s_max/h steps per point: its default chunk shrinks in proportion,
-# so that Ctrl-C (handled between kernel calls) and checkpoints stay a few seconds apart.
-_RK4_REFERENCE_STEPS = 40_000           # s_max/h of rk4's defaults (2000 / 0.05)
-_RK4_REFERENCE_POINTS = 1 << 18
+# A costlier method (Method.cost_per_point, relative to exact) gets a default chunk
+# smaller in proportion, so that Ctrl-C (handled between kernel calls) and checkpoints
+# stay a few seconds apart.
 MIN_DEFAULT_CHUNK_POINTS = 1 << 12
 _META = "__meta__"
 _RETRIES = 3                            # assembly attempts when a chunk file goes bad
@@ -132,8 +131,6 @@ def _plan(sweep_kwargs):
     coords and attributes are those of the eager sweep; nothing is computed. ``chunks``
     is the normalised ``sweep_kwargs["chunks"]`` (per-dimension sizes) or None.
     """
-    from .sweep import _normalise_chunks, _Plan, sweep
-
     if not isinstance(sweep_kwargs, Mapping):
         raise ValueError(f"sweep_kwargs must be a dict of kinkmap.sweep keyword arguments, "
                          f"got {type(sweep_kwargs).__name__}")
@@ -147,16 +144,10 @@ def _plan(sweep_kwargs):
             raise ValueError(f"sweep_kwargs keys must be str, got {key!r}")
     if "D" not in kwargs:
         raise ValueError("sweep_kwargs lacks 'D' (the initial curvature(s) kappa(0))")
-    sig = inspect.signature(sweep)
-    bound = sig.bind(**kwargs)
-    bound.apply_defaults()
-    a = dict(bound.arguments)
-    options = dict(a.pop("options", {}))
-    plan = _Plan(a["D"], a["sigma1"], a["eta"], a["salt"], a["c"], a["J"], a["r"],
-                            a["method"], a["outputs"], dict(options))
-    template = sweep(**kwargs, chunks={})
+    plan = SweepPlan.from_kwargs(kwargs)
+    template = plan.template()
     if chunks is not None:
-        chunks = _normalise_chunks(plan, chunks)
+        chunks = plan.normalise_chunks(chunks)
     return plan, template, chunks
 
 
@@ -226,11 +217,13 @@ def _summary(plan):
 # -- chunk layout ------------------------------------------------------------------------
 
 def _default_chunk_points(plan) -> int:
+    """Points per chunk: DEFAULT_CHUNK_POINTS over the costliest method's cost per point,
+    rounded down to a power of two, at least MIN_DEFAULT_CHUNK_POINTS."""
     points = DEFAULT_CHUNK_POINTS
     for m in plan.methods:
-        if m.name == "rk4":
-            steps = plan.options["rk4"]["s_max"] / plan.options["rk4"]["h"]
-            scaled = _RK4_REFERENCE_POINTS * _RK4_REFERENCE_STEPS / max(steps, 1.0)
+        cost = m.cost_per_point(plan.options[m.name])
+        if cost > 1.0:
+            scaled = DEFAULT_CHUNK_POINTS / cost
             points = min(points, max(MIN_DEFAULT_CHUNK_POINTS,
                                      1 << int(math.floor(math.log2(max(scaled, 1.0))))))
     return points
@@ -677,8 +670,6 @@ def _restore_sigterm(installed):
 
 def _run(plan, template, parts, fingerprint, path, partial, layout_request, fresh, report,
          warn, lock, state):
-    from .sweep import _compute_block
-
     total = plan.size
     if fresh:
         for p in partial.iterdir():
@@ -695,11 +686,8 @@ def _run(plan, template, parts, fingerprint, path, partial, layout_request, fres
             p.unlink()
             warn(f"removed {str(p)!r}, a temporary map file left by a killed process")
 
-    # the dtypes of the eager sweep: run its code on the grid's first point
-    first = {d: np.asarray(plan.values[d])[:1] for d in plan.dims}
-    probe = _compute_block(plan, first, parallel=True)
-    variables = {v: np.dtype(probe[v].dtype).str for v in plan.output_names()}
-    dtypes = {v: np.dtype(s) for v, s in variables.items()}
+    dtypes = plan.dtypes()
+    variables = {v: dtype.str for v, dtype in dtypes.items()}
 
     manifest = _read_manifest(partial)
     summary = _summary(plan)
@@ -774,7 +762,7 @@ def _run(plan, template, parts, fingerprint, path, partial, layout_request, fres
             def inner(stop, n, method, _base=done_points, _npts=npts, _index=index):
                 frac = (names.index(method) + stop / max(n, 1)) / nmethods
                 report(_base + int(_npts * frac), total, f"chunk {_index}: {method}")
-            data = _compute_block(plan, block, parallel=True, progress=inner)
+            data = plan.compute_block(block, parallel=True, progress=inner)
             _write_chunk(partial, index, data, fingerprint, list(variables))
             done.add(index)
             done_points += npts

@@ -577,7 +577,7 @@ def _cmd_sweep(args, ui):
 
 def _plot_map(ds, out: Path, ui, *, var=None, x=None, y=None, sel=None, boundary=True,
               log=None, title=None, dpi=150) -> None:
-    from . import plot
+    from . import plot, variables
     from .scene import map_boundary
 
     ds2, picked = plot.select_2d(ds, x=x, y=y, sel=sel)
@@ -587,7 +587,7 @@ def _plot_map(ds, out: Path, ui, *, var=None, x=None, y=None, sel=None, boundary
     name = var or "regime"
     da = plot.get_variable(ds2, name)
     bnd = map_boundary(ds2) if boundary else None
-    if plot._is_regime(da):
+    if variables.is_regime(da):
         fig = plot.phase_diagram(ds2, name, x=x, y=y, boundary=bnd, title=title)
     else:
         fig = plot.map_plot(ds2, name, x=x, y=y, boundary=bnd, log=log, title=title)
@@ -630,7 +630,7 @@ def _spacing(values: np.ndarray) -> str:
 
 def describe_map(ds, source: str = "") -> list[str]:
     """Lines of text saying what a map holds (the output of ``kinkmap info``)."""
-    from .plot import axis_label
+    from .variables import label
 
     a = ds.attrs
     lines = [f"{source or 'map'}: kinkmap map (format {a.get('kinkmap_format_version')}, "
@@ -644,7 +644,7 @@ def describe_map(ds, source: str = "") -> list[str]:
     for d in ds.dims:
         v = np.asarray(ds[d].values, float)
         rows.append([d, ds.sizes[d], f"{_g(v.min())} .. {_g(v.max())}", _spacing(v),
-                     axis_label(str(d), ds[d])])
+                     label(str(d), ds[d].attrs, tex=False)])
     lines += ["  " + s for s in _table(rows, ["name", "size", "range", "spacing", "axis"])]
     scalars = [f"{k} = {_g(ds[k].values)}" for k in ds.coords if ds[k].ndim == 0]
     if scalars:

@@ -1,14 +1,73 @@
 """Coordinate axes: checking what a user passes as an axis, and telling its spacing.
 
-One home for "is this axis linear or logarithmic", used by the plots (log scales),
-``kinkmap info`` (the spacing column) and the scene's boundary tracing.
+One home for "is this a valid axis" (:func:`check_axis`, used by the sweeps and the
+boundary tracer) and for "is this axis linear or logarithmic" (:func:`spacing`, used by
+the plots' log scales, ``kinkmap info`` and the scene's boundary tracing).
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-__all__ = ["spacing"]
+__all__ = ["check_axis", "spacing"]
+
+
+def check_axis(name: str, value):
+    """A user's axis as a float (a scalar) or a strictly monotonic 1-D float64 array.
+
+    Parameters
+    ----------
+    name : str
+        The parameter's name, for messages.
+    value : number or array_like
+        A number, or a 1-D sequence of numbers.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        The scalar, or the 1-D array (float64).
+
+    Raises
+    ------
+    ValueError
+        If `value` is not numeric, not finite, of more than one dimension, empty, or not
+        strictly monotonic (the message names the parameter and the offending value).
+
+    Examples
+    --------
+    >>> check_axis("c", 3), check_axis("D", [0.1, 0.2]).tolist()
+    (3.0, [0.1, 0.2])
+    """
+    try:
+        arr = np.asarray(value, dtype=float) if not isinstance(value, str) else None
+    except (TypeError, ValueError):
+        arr = None
+    if arr is None:
+        raise ValueError(f"{name} must be a number or a 1-D array of numbers, got {value!r}")
+    if arr.ndim == 0:
+        x = float(arr)
+        if not math.isfinite(x):
+            raise ValueError(f"{name} must be finite, got {name}={x!r}")
+        return x
+    if arr.ndim != 1:
+        raise ValueError(f"{name} must be a scalar or a 1-D array, got shape {arr.shape}")
+    if arr.size == 0:
+        raise ValueError(f"{name} is an empty array; give at least one value")
+    if not np.all(np.isfinite(arr)):
+        bad = arr[~np.isfinite(arr)][0]
+        raise ValueError(f"{name} must hold finite values only, found {float(bad)!r}")
+    if arr.size > 1:
+        d = np.diff(arr)
+        if np.any(d == 0):
+            i = int(np.flatnonzero(d == 0)[0])
+            raise ValueError(f"{name} has a duplicated value {float(arr[i])!r} (at index {i + 1}); "
+                             "coordinates must be strictly monotonic")
+        if not (np.all(d > 0) or np.all(d < 0)):
+            raise ValueError(f"{name} is not monotonic; give strictly increasing or "
+                             "decreasing values")
+    return arr
 
 
 def spacing(values, *, rtol: float = 1e-6) -> str:

@@ -4,13 +4,16 @@ A kinkmap map is an :class:`xarray.Dataset` with this schema (format version 1):
 
 * global attributes ``kinkmap_format = "kinkmap-map"``, ``kinkmap_format_version = 1``
   (int) and ``kinkmap_version`` (str);
-* at least one data variable named ``regime`` or ``regime_*``: int8 codes of
+* at least one data variable named ``regime`` or ``regime_<method>``: int8 codes of
   :mod:`kinkmap._codes` (the regime of seed Eq. 9's orbit), with attributes
   ``flag_values`` (int8 0..5) and ``flag_meanings`` (CF flag conventions);
-* optional ``ebm_status*`` variables: int8 codes of the energy balance method's
-  validity (seed Eq. 11) with their own ``flag_values``/``flag_meanings``;
-* ``kink*`` variables: bool;
-* every other data variable: float64.
+* a data variable whose name starts with that of a flag or bool output of
+  :mod:`kinkmap.variables` has its dtype: ``regime*`` and ``ebm_status*`` (the energy
+  balance method's validity, seed Eq. 11) int8 with that output's ``flag_values`` and
+  ``flag_meanings``, ``kink*`` bool; every other data variable is float64;
+* ``units`` attributes in the scene's length unit ``l`` (``"1/l"`` for curvature); files
+  written by kinkmap 0.1.0 had ``units = "1"`` beside ``scene_units``, which
+  :func:`open_map` reads as the units.
 
 :func:`save_map` checks the schema, writes atomically (temporary file in the same
 directory, fsync, :func:`os.replace`) and streams dask-backed data chunk by chunk;
@@ -38,7 +41,7 @@ import numpy as np
 import xarray as xr
 from dask.callbacks import Callback
 
-from kinkmap._codes import EBM_FLAG_MEANINGS, EBM_STATUS_NAMES, FLAG_MEANINGS, FLAG_VALUES
+from . import variables
 
 __all__ = ["FORMAT_NAME", "FORMAT_VERSION", "save_map", "open_map", "regime_names"]
 
@@ -46,7 +49,6 @@ FORMAT_NAME = "kinkmap-map"
 FORMAT_VERSION = 1
 
 _ENGINE = "netcdf4"
-_EBM_FLAG_VALUES = np.arange(len(EBM_STATUS_NAMES), dtype=np.int8)
 _COMPRESSION = {"zlib": True, "complevel": 1}
 # netCDF classic ("CDF\x01", "CDF\x02", "CDF\x05") and HDF5 (netCDF4) signatures.
 _CDF_SIGNATURE = b"CDF"
@@ -55,17 +57,20 @@ _HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"
 
 # -- schema -----------------------------------------------------------------------------
 
+# The outputs that are not float64, longest name first (kink_mismatch before kink).
+_TYPED = sorted((v for v in variables.VARIABLES.values()
+                 if v.kind in ("output", "comparison") and np.dtype(v.dtype) != np.float64),
+                key=lambda v: -len(v.name))
+
+
+def _typed(name: Hashable) -> variables.Variable | None:
+    """The flag or bool output whose name `name` starts with (None: a float64 variable)."""
+    return next((v for v in _TYPED if str(name).startswith(v.name)), None)
+
+
 def _is_regime(name: Hashable) -> bool:
-    return str(name) == "regime" or str(name).startswith("regime_")
-
-
-def _flag_kind(name: Hashable) -> tuple[np.ndarray, str] | None:
-    """Expected ``(flag_values, flag_meanings)`` of a flag variable, None for others."""
-    if _is_regime(name):
-        return FLAG_VALUES, FLAG_MEANINGS
-    if str(name).startswith("ebm_status"):
-        return _EBM_FLAG_VALUES, EBM_FLAG_MEANINGS
-    return None
+    v = _typed(name)
+    return v is not None and v.flags == variables.REGIME_FLAGS
 
 
 def _schema_problems(ds: xr.Dataset, *, reading: bool) -> list[str]:
@@ -93,10 +98,10 @@ def _schema_problems(ds: xr.Dataset, *, reading: bool) -> list[str]:
         problems.append("no regime variable (a data variable named 'regime' or "
                         f"'regime_*'); data variables are {sorted(map(str, ds.data_vars))}")
     for name, var in ds.data_vars.items():
-        flags = _flag_kind(name)
-        if flags is not None:
-            problems += _flag_problems(name, var, *flags)
-        elif str(name).startswith("kink"):
+        typed = _typed(name)
+        if typed is not None and typed.flags is not None:
+            problems += _flag_problems(name, var, typed.flags.values, typed.flags.meanings)
+        elif typed is not None:
             if var.dtype != bool:
                 problems.append(f"variable {name!r} must be bool, got {var.dtype}")
         elif var.dtype != np.float64:
@@ -317,7 +322,8 @@ def open_map(path: str | os.PathLike, *, chunks=None) -> xr.Dataset:
     -------
     xarray.Dataset
         The map, with dtypes (int8 flags, bool ``kink*``, float64), coordinates and
-        attributes as written.
+        attributes as written (the units of a kinkmap 0.1.0 file read as today's: its
+        ``scene_units`` become the ``units``).
 
     Raises
     ------
@@ -355,7 +361,15 @@ def open_map(path: str | os.PathLike, *, chunks=None) -> xr.Dataset:
         raise
     if chunks is None:
         ds.close()
+    _read_legacy_units(ds)
     return ds
+
+
+def _read_legacy_units(ds: xr.Dataset) -> None:
+    """Units of a kinkmap 0.1.0 file (``units = "1"``, ``scene_units``) as written now."""
+    for var in ds.variables.values():
+        if "scene_units" in var.attrs and var.attrs.get("units") == "1":
+            var.attrs["units"] = var.attrs.pop("scene_units")
 
 
 def _check_file(path: str) -> None:

@@ -20,9 +20,6 @@ Regimes have the same colours in every figure (:data:`REGIME_COLORS`).
 
 from __future__ import annotations
 
-import contextlib
-import os
-import secrets
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
@@ -34,8 +31,11 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 from matplotlib.ticker import MaxNLocator
 
-from . import _codes
-from .sweep import COORD_ATTRS
+from . import _codes, variables
+from .checks import suggest
+from .grids import spacing
+from .io import replace_atomically
+from .solvers import METHODS, reference_method
 
 __all__ = [
     "REGIME_COLORS", "regime_colormap", "axis_label", "has_variable", "get_variable",
@@ -67,34 +67,28 @@ BOUNDARY_STYLES = {
 _FLAG_COLORS = ("#66c2a5", "#fc8d62", "#8da0cb", "#e78ac3", "#a6d854", "#ffd92f",
                 "#e5c494", "#b3b3b3")
 
-_LABELS = {
-    "D": "initial curvature D (1/l)",
-    "sigma1": "sigma1 (dimensionless)",
-    "eta": "eta (mol/L)",
-    "c": "integration constant c (1/l^2)",
-    "J": "integration constant J (1/l^3)",
-    "r": "cross-section radius r (l)",
-    "s": "arclength s (l)",
-}
-_METHODS = ("exact", "rk4", "ebm")
-_DERIVED = ("ebm_error", "r_kappa_max")
+# computed by get_variable from a map's variables
+_DERIVED = tuple(n for n, v in variables.VARIABLES.items() if v.kind == "derived")
 _FIGSIZE = (7.5, 6.2)
 
 
 # -- variables --------------------------------------------------------------------------
 
 def _methods_of(ds: xr.Dataset) -> list[str]:
+    """The map's methods, the reference (exact) first."""
     names = str(ds.attrs.get("methods", "")).split()
-    return [m for m in ("exact", *names) if m in names or m == "exact"]
+    ref = reference_method().name
+    return [m for m in (ref, *names) if m in names or m == ref]
 
 
 def _lookup(ds: xr.Dataset, name: str) -> str | None:
     """The data variable `name` stands for: itself, or `name`_<method> (exact first)."""
     if name in ds.data_vars:
         return name
-    for m in dict.fromkeys(_methods_of(ds) + list(_METHODS)):
-        if f"{name}_{m}" in ds.data_vars:
-            return f"{name}_{m}"
+    for m in dict.fromkeys(_methods_of(ds) + list(METHODS)):
+        var = variables.variable_name(name, m, single=False)
+        if var in ds.data_vars:
+            return var
     return None
 
 
@@ -140,105 +134,49 @@ def get_variable(ds: xr.Dataset, name: str) -> xr.DataArray:
     """
     if name == "ebm_error" and has_variable(ds, name):
         err = np.abs(ds["omega_rel_error_ebm"])
-        err.attrs = {"long_name": "EBM omega relative error |omega_ebm - omega_exact| / "
-                                  "omega_exact", "units": "1",
-                     "nan_reason": "EBM or exact gives no omega (no zero-crossing "
-                                   "oscillation)", "method": "ebm"}
+        err.attrs = variables.attrs_for("ebm_error")
         return err.rename("ebm_error")
     if name in ("r_kappa_max", "r*kappa_max") and has_variable(ds, "r_kappa_max"):
         base = ds[_lookup(ds, "kappa_max")]
         r = ds["r"] if "r" in ds.coords else 1.0
         out = (base * r).rename("r_kappa_max")
-        out.attrs = {"long_name": "r kappa_max (1 = kink limit)", "units": "1",
+        out.attrs = {**variables.attrs_for("r_kappa_max"),
                      "nan_reason": base.attrs.get("nan_reason", ""),
                      "method": base.attrs.get("method", "")}
         return out
     found = _lookup(ds, name)
     if found is None:
         valid = variable_names(ds)
-        import difflib
-        close = difflib.get_close_matches(name, valid, n=1)
-        hint = f" (did you mean {close[0]!r}?)" if close else ""
-        raise ValueError(f"the map has no variable {name!r}{hint}; it has: "
+        raise ValueError(f"the map has no variable {name!r}{suggest(name, valid)}; it has: "
                          f"{', '.join(valid)}")
     return ds[found]
-
-
-def _is_flag(da: xr.DataArray) -> bool:
-    return "flag_values" in da.attrs and "flag_meanings" in da.attrs
-
-
-def _is_regime(da: xr.DataArray) -> bool:
-    return _is_flag(da) and str(da.attrs["flag_meanings"]) == _codes.FLAG_MEANINGS
 
 
 # -- axes -------------------------------------------------------------------------------
 
 def axis_label(name: str, da: xr.DataArray | None = None) -> str:
-    """Axis label with units for a coordinate (e.g. ``"eta (mol/L)"``)."""
-    if name in _LABELS:
-        return _LABELS[name]
-    attrs = dict(COORD_ATTRS.get(name, {}))
-    if da is not None:
-        attrs.update(da.attrs)
-    units = attrs.get("scene_units", attrs.get("units"))
-    long = attrs.get("long_name", name)
-    text = f"{long} {name}" if long != name else name
-    return f"{text} ({units})" if units and units != "1" else f"{text} (dimensionless)"
-
-
-_SHORT = {
-    "omega": ("omega", "1/l"), "period": ("period", "l"), "s_kink": ("s_kink", "l"),
-    "kappa_max": ("kappa_max", "1/l"), "kappa_min": ("kappa_min", "1/l"),
-    "rel_error": ("estimated relative error", "1"),
-    "omega_rel_error": ("(omega - omega_exact) / omega_exact", "1"),
-    "ebm_error": ("|omega_EBM - omega_exact| / omega_exact", "1"),
-    "r_kappa_max": ("r kappa_max", "1"),
-}
-_TITLES = {
-    "omega": "Angular frequency omega = 2 pi / period of kappa(s)",
-    "period": "Period of kappa(s)",
-    "s_kink": "Arclength s_kink at which r|kappa| reaches 1",
-    "kappa_max": "Largest curvature kappa_max on the orbit",
-    "kappa_min": "Smallest curvature kappa_min on the orbit",
-    "r_kappa_max": "Largest r kappa on the orbit, 1 at the kink limit",
-    "ebm_error": "EBM error in omega against the exact solution",
-    "omega_rel_error": "Relative error of omega against the exact solution",
-    "rel_error": "Estimated relative error of the exact quadrature",
-}
-
-
-def _base_name(name) -> str:
-    name = str(name)
-    for m in _METHODS:
-        if name.endswith("_" + m) and name[: -len(m) - 1]:
-            return name[: -len(m) - 1]
-    return name
+    """The axis label a figure gives coordinate `name`, with units (matplotlib mathtext,
+    e.g. ``"salt concentration $\\eta$ (mol/L)"``; see :func:`kinkmap.variables.label`)."""
+    return variables.label(name, da.attrs if da is not None else None)
 
 
 def _value_label(da: xr.DataArray) -> str:
-    base = _base_name(da.name)
-    if base in _SHORT:
-        text, units = _SHORT[base]
-    else:
-        text = base
-        units = da.attrs.get("scene_units", da.attrs.get("units"))
-    if units is None:
-        return text
-    return f"{text} ({units})" if units != "1" else f"{text} (dimensionless)"
+    """The colour-bar label of a variable, with units."""
+    return variables.label(str(da.name), da.attrs)
 
 
 def _is_log_axis(name: str, values: np.ndarray) -> bool:
+    """Whether a plot draws axis `name` on a log scale: eta always (concentrations span
+    decades), other positive axes that span two decades or more with equal ratios."""
     values = np.asarray(values, dtype=float)
     if values.size < 2 or np.any(values <= 0):
         return False
     if name == "eta":
         return True
-    lo, hi = values.min(), values.max()
-    if hi / lo < 100:
+    if values.max() / values.min() < 100:
         return False
-    steps = np.diff(np.log(np.sort(values)))
-    return bool(np.allclose(steps, steps.mean(), rtol=1e-3))
+    # two values that far apart count as log spaced ("" is spacing's answer for them)
+    return spacing(np.sort(values), rtol=1e-3) in ("log", "")
 
 
 def _edges(values: np.ndarray, log: bool) -> np.ndarray:
@@ -332,7 +270,7 @@ def _scalars_text(da: xr.DataArray, skip=()) -> str:
     parts = []
     for name in ("c", "J", "r", "sigma1", "eta"):
         if name in da.coords and da.coords[name].ndim == 0 and name not in skip:
-            parts.append(f"{name} = {float(da.coords[name].values):.4g}")
+            parts.append(f"{variables.short_label(name)} = {float(da.coords[name].values):.4g}")
     return ", ".join(parts)
 
 
@@ -400,7 +338,7 @@ def _overlay_boundary(ax, boundary, xname, yname) -> list:
     handles = []
     for kind, var, label in (
             ("exact", f"{along}_critical", "kink boundary, exact (traced)"),
-            ("ebm", f"{along}_critical_ebm", "kink boundary, EBM (omega^2 = 0)")):
+            ("ebm", f"{along}_critical_ebm", r"kink boundary, EBM ($\omega^2 = 0$)")):
         if var not in boundary:
             continue
         crit = np.asarray(boundary[var].values, float).copy()
@@ -461,7 +399,7 @@ def _flag_tables(da: xr.DataArray):
     if not np.array_equal(values, np.arange(len(values))):
         raise ValueError(f"{da.name!r}: flag_values must be 0..n-1 to plot, got "
                          f"{values.tolist()}")
-    if _is_regime(da):
+    if variables.is_regime(da):
         colors = [REGIME_COLORS[n] for n in meanings]
     else:
         colors = [_FLAG_COLORS[i % len(_FLAG_COLORS)] for i in range(len(meanings))]
@@ -469,8 +407,7 @@ def _flag_tables(da: xr.DataArray):
 
 
 def _method_text(da: xr.DataArray) -> str:
-    m = da.attrs.get("method") or next((m for m in _METHODS
-                                        if str(da.name).endswith("_" + m)), None)
+    m = da.attrs.get("method") or variables.split_name(da.name)[1]
     return f" ({m})" if m else ""
 
 
@@ -503,13 +440,13 @@ def phase_diagram(ds: xr.Dataset, var: str = "regime", *, x: str | None = None,
     matplotlib.figure.Figure
     """
     da = get_variable(ds, var)
-    if not _is_regime(da):
+    if not variables.is_regime(da):
         raise ValueError(f"{da.name!r} is not a regime variable; use map_plot for it")
     xname, yname, xv, yv, codes = _grid(da, x, y)
     rows = None
     if yname is None:   # a 1-D map: one strip per method (all of them for "regime")
         group = [da] if var != "regime" else \
-            [v for v in ds.data_vars.values() if _is_regime(v) and v.dims == da.dims]
+            [v for v in ds.data_vars.values() if variables.is_regime(v) and v.dims == da.dims]
         codes = np.stack([np.asarray(v.values) for v in group])
         rows = [_method_text(v).strip(" ()") or str(v.name) for v in group]
     own = ax is None
@@ -521,7 +458,7 @@ def phase_diagram(ds: xr.Dataset, var: str = "regime", *, x: str | None = None,
     handles += _overlay_boundary(ax, boundary, xname, yname)
     _legend(ax, handles, own=own)
     if title is None:
-        title = f"Kink phase diagram{_method_text(da) if rows is None else ''}"
+        title = f"{variables.title('regime')}{_method_text(da) if rows is None else ''}"
         title += _title_context(da, xname, yname)
     ax.set_title(title, fontsize=11)
     return fig
@@ -561,15 +498,15 @@ def map_plot(ds: xr.Dataset, var: str, *, x: str | None = None, y: str | None = 
     variable's ``nan_reason``).
     """
     da = get_variable(ds, var)
-    if _is_regime(da):
+    if variables.is_regime(da):
         return phase_diagram(ds, str(da.name), x=x, y=y, boundary=boundary, ax=ax,
                              title=title)
     own = ax is None
     xname, yname, xv, yv, values = _grid(da, x, y)
     fig, ax = _new_axes(ax, figsize=_FIGSIZE if yname is not None else (_FIGSIZE[0], 3.0))
-    if da.dtype == bool or _is_flag(da):
+    if da.dtype == bool or variables.is_flag(da):
         if da.dtype == bool:
-            base = str(da.name).split("_")[0]
+            base = variables.split_name(da.name)[0]
             names = [f"not {base}", base] if base == "kink" else ["false", "true"]
             # kink in its regime colour; "not kink" neutral (it is several regimes)
             colors = ["#f7f7f7", REGIME_COLORS["kink"]] if base == "kink" else \
@@ -612,9 +549,9 @@ def map_plot(ds: xr.Dataset, var: str, *, x: str | None = None, y: str | None = 
     handles += _overlay_boundary(ax, boundary, xname, yname)
     _legend(ax, handles, own=own)
     if title is None:
-        base = _base_name(da.name)
-        title = _TITLES.get(base, da.attrs.get("long_name", str(da.name)))
-        if base != "ebm_error":
+        title = variables.title(str(da.name), da.attrs)
+        base = variables.VARIABLES.get(variables.split_name(da.name)[0])
+        if base is None or "method" not in base.attrs:   # ebm_error's title names EBM
             title += _method_text(da)
         title += _title_context(da, xname, yname)
     ax.set_title(title, fontsize=11)
@@ -633,7 +570,8 @@ def _colormap(name):
 # -- the seed's figures ------------------------------------------------------------------
 
 def _params_text(attrs) -> str:
-    return ", ".join(f"{k} = {attrs[k]:.4g}" for k in ("sigma1", "r", "J", "c", "D")
+    return ", ".join(f"{variables.short_label(k)} = {attrs[k]:.4g}"
+                     for k in ("sigma1", "r", "J", "c", "D")
                      if k in attrs and isinstance(attrs[k], (int, float, np.floating)))
 
 
@@ -658,31 +596,33 @@ def seed_figure1(ds: xr.Dataset) -> Figure:
     top, bottom = fig.subplots(2, 1, sharex=True, height_ratios=(3, 2))
     s = ds["s"].values
     ref = ds["kappa_exact"].values
-    for m in _METHODS:
-        var = f"kappa_{m}"
+    for m in METHODS:
+        var = variables.variable_name("kappa", m, single=False)
         if var in ds:
             top.plot(s, ds[var].values, label=METHOD_LABELS[m], **METHOD_STYLES[m])
-    top.set_ylabel("curvature kappa (1/l)")
+    top.set_ylabel(variables.label("kappa"))
     top.axhline(0.0, color="0.75", linewidth=0.6, zorder=0)
     top.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncols=3, frameon=False,
                fontsize=9)
     fig.suptitle(f"Seed Figure 1: EBM and RK4 against the exact solution\n"
                  f"{_params_text(ds.attrs)}", fontsize=11)
-    for m in ("rk4", "ebm"):
-        var = f"kappa_{m}"
-        if var not in ds:
+    for m, method in METHODS.items():
+        var = variables.variable_name("kappa", m, single=False)
+        if method.is_reference or var not in ds:
             continue
         diff = np.abs(ds[var].values - ref)
         diff[~(diff > 0)] = np.nan
         style = dict(METHOD_STYLES[m])
         style["linestyle"] = "-"
         label = METHOD_LABELS[m]
-        if m == "rk4" and "option_rk4_h" in ds.attrs:
-            label += f", h = {ds.attrs['option_rk4_h']:g}"
+        for key, opt in method.options.items():     # the numeric options the data record
+            value = ds.attrs.get(f"option_{m}_{key}")
+            if value is not None and opt.type is float:
+                label += f", {key} = {value:g}"
         bottom.plot(s, diff, label=label, **style)
     bottom.set_yscale("log")
     bottom.set_xlabel(axis_label("s"))
-    bottom.set_ylabel("|kappa - kappa_exact| (1/l)")
+    bottom.set_ylabel(rf"$|\kappa - \kappa_\mathrm{{exact}}|$ ({variables.get('kappa').units})")
     bottom.legend(loc="lower right", fontsize=9, framealpha=0.9)
     bottom.grid(True, which="major", color="0.9", linewidth=0.6)
     bottom.set_xlim(s[0], s[-1])
@@ -739,10 +679,10 @@ def seed_figure2(datasets: Sequence[xr.Dataset]) -> Figure:
         tau = float(np.nanmean(ds["torsion"].values))
         label = f"({chr(ord('A') + i)}) D = {a.get('D', float('nan')):.3g}"
         _centerline_axes(ax, ds, f"{label}\nm = {a.get('m', float('nan')):.3g}, "
-                                 f"tau = m/2 + J/kappa^2 = {tau:.3g} 1/l")
+                                 rf"$\tau = m/2 + J/\kappa^2$ = {tau:.3g} 1/l")
     first = datasets[0].attrs
-    common = ", ".join(f"{k} = {first[k]:.4g}" for k in ("sigma1", "r", "J", "c")
-                       if k in first)
+    common = ", ".join(f"{variables.short_label(k)} = {first[k]:.4g}"
+                       for k in ("sigma1", "r", "J", "c") if k in first)
     fig.suptitle(f"Seed Figure 2: rod centreline from Frenet-Serret\n{common}; "
                  "m is not given by the seed (our choice)", fontsize=11)
     return fig
@@ -780,9 +720,9 @@ def orbit_figure(trajectories: Sequence[xr.Dataset], centreline: xr.Dataset | No
     limits = [sign for sign in (1, -1) if np.any(sign * finite > 0.8 / r)]
     for sign in limits:
         ax.axhline(sign / r, color="#b2182b", linewidth=1.0, linestyle=":",
-                   label="kink limit r|kappa| = 1" if sign == limits[0] else None)
+                   label=r"kink limit $r|\kappa| = 1$" if sign == limits[0] else None)
     ax.set_xlabel(axis_label("s"))
-    ax.set_ylabel("curvature kappa (1/l)")
+    ax.set_ylabel(variables.label("kappa"))
     ax.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncols=2, fontsize=9,
               frameon=False)
     fig.suptitle(f"Eq. 9 from rest at D: {_params_text(a)}", fontsize=11)
@@ -814,17 +754,17 @@ def boundary_plot(bnd: xr.Dataset, *, ax=None, title: str | None = None) -> Figu
     D = bnd["D"].values
     anything = False
     for kind, var, label in (("exact", f"{along}_critical", "exact (traced)"),
-                             ("ebm", f"{along}_critical_ebm", "EBM (Eq. 11: omega^2 = 0)")):
+                             ("ebm", f"{along}_critical_ebm", r"EBM (Eq. 11: $\omega^2 = 0$)")):
         if var in bnd and np.any(np.isfinite(bnd[var].values)):
             ax.plot(D, bnd[var].values, label=label, **BOUNDARY_STYLES[kind])
             anything = True
     if along == "eta":
         ax.set_yscale("log")
     ax.set_xlabel(axis_label("D"))
-    ax.set_ylabel(f"critical {axis_label(along)}")
+    ax.set_ylabel(variables.label(f"{along}_critical"))
     where = "below" if along == "eta" else "above"
     if title is None:
-        title = (f"Kink boundary: kink for {along} {where} the curve\n"
+        title = (f"Kink boundary: kink for {variables.short_label(along)} {where} the curve\n"
                  + ", ".join(f"{k} = {bnd.attrs[k]:.4g}" for k in ("c", "J", "r")
                              if k in bnd.attrs))
     ax.set_title(title, fontsize=10)
@@ -861,12 +801,5 @@ def save_figure(fig: Figure, path, *, dpi: int = 150) -> Path:
         raise ValueError(f"cannot write a figure to {str(path)!r}: unknown format "
                          f"{path.suffix or '(no suffix)'!r}; use one of "
                          f"{', '.join('.' + k for k in sorted(supported))}")
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}-{secrets.token_hex(4)}")
-    try:
-        fig.savefig(tmp, format=fmt, dpi=dpi)
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.remove(tmp)
-        raise
+    replace_atomically(path, lambda tmp: fig.savefig(tmp, format=fmt, dpi=dpi))
     return path

@@ -2,72 +2,157 @@
 
 Every method takes flat float64 parameter arrays and returns the same schema
 (``regime`` codes plus float outputs), so sweeps, plots and benchmarks treat them
-alike. Methods are looked up by name in :data:`METHODS`.
+alike. Methods are looked up by name in :data:`METHODS`. Each :class:`Method` carries
+its own behaviour: its options as data (:class:`Option`: default, bounds or choices, help,
+CLI flag), its outputs and default outputs, its one-point result and its trajectory, and a
+cost hint for sizing checkpoint chunks; callers never branch on a method's name.
 """
 
 from __future__ import annotations
 
-import difflib
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Any
 
 import numpy as np
 import xarray as xr
 
-from . import _codes
-from . import _trajectory
+from . import _codes, _trajectory
+from . import variables as _variables
 from ._kernels import _ebm, _exact, _rk4
+from .checks import suggest
 from .model import validate_params
 
-__all__ = ["METHODS", "OrbitResult", "orbit", "trajectory", "get_method", "COMMON_OUTPUTS"]
+__all__ = ["METHODS", "Method", "Option", "OrbitResult", "orbit", "trajectory", "get_method",
+           "COMMON_OUTPUTS", "DEFAULT_OUTPUTS"]
 
 COMMON_OUTPUTS = ("regime", "kink", "omega", "period", "s_kink", "kappa_max", "kappa_min")
+"""Outputs every method gives (names of :data:`kinkmap.variables.VARIABLES`)."""
+DEFAULT_OUTPUTS = ("regime", "kink", "omega", "s_kink", "kappa_max", "kappa_min")
+"""What a sweep computes when no outputs are named (plus each method's own defaults)."""
 
 
-def _suggest(name, valid):
-    close = difflib.get_close_matches(str(name), list(valid), n=1)
-    return f" (did you mean {close[0]!r}?)" if close else ""
+@dataclass(frozen=True)
+class Option:
+    """One option of a method, declared as data: its default, what is allowed, its help.
+
+    Attributes
+    ----------
+    name : str
+        Keyword name (``sweep(..., s_max=...)``, ``orbit(..., s_max=...)``, TOML key).
+    default : float or str
+    help : str
+        One line for ``--help`` and the docs (without the method's name).
+    type : type
+        ``float`` (a finite number within `bounds`) or ``str`` (one of `choices`).
+    bounds : (float, float) or None
+        Closed interval of allowed values of a float option.
+    choices : tuple of str or None
+        Allowed values of a str option.
+    flag : str
+        Its CLI flag (``"--s-max"``).
+    units : str
+        Units of a float option ("l" for lengths, "1" if dimensionless).
+    """
+
+    name: str
+    default: Any
+    help: str
+    type: type = float
+    bounds: tuple[float, float] | None = None
+    choices: tuple[str, ...] | None = None
+    flag: str = ""
+    units: str = "1"
+
+    def check(self, value, method: str = ""):
+        """`value` converted to the option's type; ValueError naming what is allowed."""
+        who = f"{method} option {self.name}" if method else self.name
+        if self.choices is not None:
+            if value not in self.choices:
+                raise ValueError(f"{who} must be one of {sorted(self.choices)}, got "
+                                 f"{self.name}={value!r}{suggest(value, self.choices)}")
+            return value
+        try:
+            x = float(value)
+        except (TypeError, ValueError):
+            raise ValueError(f"{who} must be a number, got {value!r}") from None
+        lo, hi = self.bounds if self.bounds is not None else (-math.inf, math.inf)
+        if not (math.isfinite(x) and lo <= x <= hi):
+            raise ValueError(f"{who} must lie in [{lo:g}, {hi:g}], got {self.name}={value!r}")
+        return x
 
 
-def _positive_float(method, key, value, lo, hi):
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{method} option {key} must be a number, got {value!r}") from None
-    if not (math.isfinite(x) and lo <= x <= hi):
-        raise ValueError(f"{method} option {key} must lie in [{lo:g}, {hi:g}], got {key}={value!r}")
-    return x
+def _options(*options: Option) -> Mapping[str, Option]:
+    return MappingProxyType({o.name: o for o in options})
 
 
 class Method:
-    """A solver: its name, option defaults and checks, and its kernel call."""
+    """A solver: its name, options, outputs, kernel call and single-point results.
+
+    Subclasses declare :attr:`options` (a mapping of :class:`Option`) and implement
+    :meth:`compute` and :meth:`trajectory`; everything that differs between methods
+    lives in them, so callers never branch on a method's name.
+    """
 
     name = ""
-    defaults: dict = {}
+    description = ""
+    options: Mapping[str, Option] = MappingProxyType({})
     extra_outputs: tuple = ()
+    default_outputs: tuple = DEFAULT_OUTPUTS
+    is_reference = False
+    """Whether other methods are compared with this one (``omega_rel_error_<m>``)."""
+    summary_fields: tuple = ()
+    """:class:`OrbitResult` fields worth showing next to its regime (e.g. ``rel_error``)."""
+
+    @property
+    def defaults(self) -> dict:
+        """{option name: default value}."""
+        return {k: o.default for k, o in self.options.items()}
 
     @property
     def outputs(self):
+        """Every output the method can give."""
         return COMMON_OUTPUTS + self.extra_outputs
 
-    def check_options(self, options: dict) -> dict:
-        """Merge ``options`` into the defaults; unknown names raise ValueError."""
-        merged = dict(self.defaults)
+    def check_options(self, options: Mapping) -> dict:
+        """Merge ``options`` into the defaults, checking each; ValueError otherwise."""
+        merged = self.defaults
         for key, value in options.items():
-            if key not in self.defaults:
-                valid = ", ".join(sorted(self.defaults)) or "none"
+            if key not in self.options:
+                valid = ", ".join(sorted(self.options)) or "none"
                 raise ValueError(f"unknown option {key!r} for method {self.name!r}"
-                                 f"{_suggest(key, self.defaults)}; valid options: {valid}")
-            merged[key] = self._check(key, value)
+                                 f"{suggest(key, self.options)}; valid options: {valid}")
+            merged[key] = self.options[key].check(value, self.name)
+        self._check_together(merged)
         return merged
 
-    def _check(self, key, value):
-        raise NotImplementedError
+    def _check_together(self, options: dict) -> None:
+        """Checks that involve several options (ValueError); none by default."""
+
+    def cost_per_point(self, options: Mapping) -> float:
+        """Work per grid point relative to the exact method's (1.0), for chunk sizing."""
+        return 1.0
 
     def compute(self, D, sigma1, c, J, r, outputs, options, parallel=True):
         """Run the kernel on flat float64 arrays; returns a dict of output arrays.
 
-        ``parallel=False`` runs on the calling thread (dask workers own the cores).
+        Parameters constant over the batch may be length-1 arrays. ``parallel=False``
+        runs on the calling thread (dask workers own the cores).
+        """
+        raise NotImplementedError
+
+    def orbit_extras(self, res: Mapping) -> dict:
+        """:class:`OrbitResult` fields beyond the common ones, from a one-point ``res``."""
+        return {}
+
+    def trajectory(self, p, options: Mapping, s: np.ndarray, ref: "OrbitResult"):
+        """kappa(s), kappa'(s), s_kink and the regime at validated parameters ``p``.
+
+        ``ref`` is the exact method's orbit (its period and kink arclength). Returns
+        ``(kappa, dkappa, s_kink, regime)``; NaN past a kink or where the method gives
+        no curve.
         """
         raise NotImplementedError
 
@@ -98,14 +183,16 @@ def _size(*arrays):
 
 
 class Exact(Method):
-    """Energy quadrature (reference). Options: ``rtol`` target relative error."""
+    """Energy quadrature (reference): the period and kink arclength as integrals of Eq. 9."""
 
     name = "exact"
-    defaults = {"rtol": 1e-12}
+    description = "energy quadrature (reference)"
+    options = _options(
+        Option("rtol", 1e-12, "target relative error of the quadratures",
+               bounds=(1e-15, 1e-2), flag="--rtol"))
     extra_outputs = ("rel_error",)
-
-    def _check(self, key, value):
-        return _positive_float(self.name, key, value, 1e-15, 1e-2)
+    is_reference = True
+    summary_fields = ("rel_error",)
 
     def compute(self, D, sigma1, c, J, r, outputs, options, parallel=True):
         n = _size(D, sigma1, c, J, r)
@@ -118,45 +205,84 @@ class Exact(Method):
                            regime, omega, s_kink, kmin, kmax, err)
         return self._finish(regime, omega, s_kink, kmin, kmax, outputs, {"rel_error": err})
 
+    def orbit_extras(self, res):
+        return {"rel_error": float(res["rel_error"][0])}
+
+    def trajectory(self, p, options, s, ref):
+        kappa, dkappa, s_kink = _trajectory.exact_trajectory(p, ref, s)
+        return kappa, dkappa, s_kink, ref.regime
+
+
+_RK4_MAX_STEPS = 1e9        # s_max / h per point at most (a bound on the work)
+# 2**20 exact points take about as long as 2**18 rk4 points at rk4's default steps per
+# point (s_max/h = 40 000); rk4's work grows in proportion to its steps.
+_RK4_COST_AT_DEFAULTS = 4.0
+
 
 class RK4(Method):
-    """Fixed-step classical Runge-Kutta. Options: step ``h`` and arclength budget ``s_max``."""
+    """Fixed-step classical Runge-Kutta on Eq. 9, followed until it kinks or closes."""
 
     name = "rk4"
-    defaults = {"h": 0.05, "s_max": 2000.0}
+    description = "fixed-step Runge-Kutta"
+    options = _options(
+        Option("h", 0.05, "step in arclength", bounds=(1e-6, 10.0), flag="--h", units="l"),
+        # the orbit is followed until it kinks, closes or has run this far
+        Option("s_max", 2000.0, "arclength budget per point", bounds=(1e-6, 1e8),
+               flag="--s-max", units="l"))
 
-    def _check(self, key, value):
-        if key == "h":
-            return _positive_float(self.name, key, value, 1e-6, 10.0)
-        return _positive_float(self.name, key, value, 1e-6, 1e8)
+    def _check_together(self, options):
+        steps = options["s_max"] / options["h"]
+        if steps > _RK4_MAX_STEPS:
+            raise ValueError(f"rk4: s_max/h = {steps:.3g} steps per point exceeds the bound "
+                             "1e9; raise h or lower s_max")
+
+    def cost_per_point(self, options):
+        steps = max(options["s_max"] / options["h"], 1.0)
+        at_defaults = self.options["s_max"].default / self.options["h"].default
+        return _RK4_COST_AT_DEFAULTS * steps / at_defaults
 
     def compute(self, D, sigma1, c, J, r, outputs, options, parallel=True):
         n = _size(D, sigma1, c, J, r)
         regime = np.empty(n, np.int8)
         omega, s_kink, kmin, kmax = (np.empty(n) for _ in range(4))
-        if options["s_max"] / options["h"] > 1e9:
-            raise ValueError(f"rk4: s_max/h = {options['s_max'] / options['h']:.3g} steps per point "
-                             "exceeds the bound 1e9; raise h or lower s_max")
         kernel = _rk4.rk4_batch if _threads(parallel, n) else _rk4.rk4_batch_serial
         kernel(D, sigma1, c, J, r, options["h"], options["s_max"],
                        regime, omega, s_kink, kmin, kmax)
         return self._finish(regime, omega, s_kink, kmin, kmax, outputs)
 
+    def trajectory(self, p, options, s, ref):
+        kappa = np.full(s.size, np.nan)
+        dkappa = np.full(s.size, np.nan)
+        s_kink = _rk4.rk4_trajectory(p.D, p.sigma1, p.c, p.J, p.r, options["h"], s, kappa,
+                                     dkappa)
+        if math.isfinite(s_kink):
+            regime = "kink"
+        else:
+            regime = orbit(p.D, p.sigma1, c=p.c, J=p.J, r=p.r, method=self.name,
+                           **options).regime
+        return kappa, dkappa, s_kink, regime
+
+
+_EBM_VARIANTS = {"consistent": _ebm.VARIANT_CONSISTENT, "published": _ebm.VARIANT_PUBLISHED}
+
 
 class EBM(Method):
-    """Energy balance method, Eq. 11. Option ``variant``: "consistent" (default, with
-    the 1/r of Eq. 9's potential) or "published" (as printed in the seed)."""
+    """Energy balance method, Eq. 11: the trial orbit D cos(omega s) and its omega."""
 
     name = "ebm"
-    defaults = {"variant": "consistent"}
+    description = "energy balance method (Eq. 11)"
+    options = _options(
+        Option("variant", "consistent", "Eq. 11 with the 1/r of Eq. 9's potential "
+               "(consistent) or as printed in the seed (published)", type=str,
+               choices=tuple(_EBM_VARIANTS), flag="--variant"))
     extra_outputs = ("ebm_status",)
-    VARIANTS = {"consistent": _ebm.VARIANT_CONSISTENT, "published": _ebm.VARIANT_PUBLISHED}
+    default_outputs = DEFAULT_OUTPUTS + ("ebm_status",)
+    summary_fields = ("ebm_status",)
 
-    def _check(self, key, value):
-        if value not in self.VARIANTS:
-            raise ValueError(f"ebm option variant must be one of {sorted(self.VARIANTS)}, "
-                             f"got variant={value!r}{_suggest(value, self.VARIANTS)}")
-        return value
+    @staticmethod
+    def variant_code(variant: str) -> int:
+        """The kernels' code of an (already checked) ``variant`` name."""
+        return _EBM_VARIANTS[variant]
 
     def compute(self, D, sigma1, c, J, r, outputs, options, parallel=True):
         n = _size(D, sigma1, c, J, r)
@@ -164,7 +290,7 @@ class EBM(Method):
         omega = np.empty(n)
         status = np.empty(n, np.int8)
         kernel = _ebm.ebm_batch if _threads(parallel, n) else _ebm.ebm_batch_serial
-        kernel(D, sigma1, c, J, r, self.VARIANTS[options["variant"]],
+        kernel(D, sigma1, c, J, r, self.variant_code(options["variant"]),
                        "ebm_status" in outputs, regime, omega, status)
         nan = np.full(n, np.nan) if {"s_kink", "kappa_max", "kappa_min"} & set(outputs) else None
         kmax = kmin = None
@@ -173,8 +299,27 @@ class EBM(Method):
             kmin = -kmax
         return self._finish(regime, omega, nan, kmin, kmax, outputs, {"ebm_status": status})
 
+    def orbit_extras(self, res):
+        status = int(res["ebm_status"][0])
+        return {"ebm_status": _codes.EBM_STATUS_NAMES[status],
+                "ebm_valid": status == _codes.EBM_VALID}
+
+    def trajectory(self, p, options, s, ref):
+        res = orbit(p.D, p.sigma1, c=p.c, J=p.J, r=p.r, method=self.name, **options)
+        kappa = np.full(s.size, np.nan)
+        dkappa = np.full(s.size, np.nan)
+        if res.regime == "oscillation":
+            kappa = p.D * np.cos(res.omega * s)
+            dkappa = -p.D * res.omega * np.sin(res.omega * s)
+        return kappa, dkappa, math.nan, res.regime
+
 
 METHODS = {m.name: m for m in (Exact(), RK4(), EBM())}
+
+
+def reference_method() -> Method:
+    """The method the others are compared with (the exact quadrature)."""
+    return next(m for m in METHODS.values() if m.is_reference)
 
 
 def get_method(name) -> Method:
@@ -182,7 +327,7 @@ def get_method(name) -> Method:
     try:
         return METHODS[name]
     except (KeyError, TypeError):
-        raise ValueError(f"unknown method {name!r}{_suggest(name, METHODS)}; "
+        raise ValueError(f"unknown method {name!r}{suggest(name, METHODS)}; "
                          f"valid methods: {', '.join(METHODS)}") from None
 
 
@@ -236,14 +381,15 @@ def orbit(D, sigma1, *, c=0.0, J=0.0, r=1.0, method="exact", **options) -> Orbit
     Parameters
     ----------
     D : float
-        Initial curvature kappa(0), 0 < |D| < 1/r (1/length).
+        Initial curvature kappa(0), 0 < |D| < 1/r (1/l).
     sigma1 : float
-        Interfacial factor sigma/A (Eq. 8-9).
+        Interfacial factor sigma/A (Eq. 8-9), 1/l^3.
     c, J, r : float
         Integration constants (J >= 0) and cross-section radius (r > 0).
     method : {"exact", "rk4", "ebm"}
     **options
-        Method options: exact ``rtol``; rk4 ``h``, ``s_max``; ebm ``variant``.
+        Options of the method, declared in ``METHODS[method].options`` (exact ``rtol``;
+        rk4 ``h``, ``s_max``; ebm ``variant``); defaults fill the others.
 
     Returns
     -------
@@ -261,18 +407,11 @@ def orbit(D, sigma1, *, c=0.0, J=0.0, r=1.0, method="exact", **options) -> Orbit
     arr = [np.array([v], dtype=float) for v in (p.D, p.sigma1, p.c, p.J, p.r)]
     res = m.compute(*arr, outputs=m.outputs, options=opts)
     code = int(res["regime"][0])
-    extra = {}
-    if m.name == "exact":
-        extra["rel_error"] = float(res["rel_error"][0])
-    if m.name == "ebm":
-        status = int(res["ebm_status"][0])
-        extra["ebm_status"] = _codes.EBM_STATUS_NAMES[status]
-        extra["ebm_valid"] = status == _codes.EBM_VALID
     return OrbitResult(
         regime=_codes.REGIME_NAMES[code], omega=float(res["omega"][0]),
         period=float(res["period"][0]), s_kink=float(res["s_kink"][0]),
         kappa_max=float(res["kappa_max"][0]), kappa_min=float(res["kappa_min"][0]),
-        method=m.name, options=opts, **extra)
+        method=m.name, options=opts, **m.orbit_extras(res))
 
 
 def trajectory(D, sigma1, *, c=0.0, J=0.0, r=1.0, method="exact", s=None, s_max=None,
@@ -302,7 +441,7 @@ def trajectory(D, sigma1, *, c=0.0, J=0.0, r=1.0, method="exact", s=None, s_max=
     p = validate_params(D, sigma1, c, J, r)
     m = get_method(method)
     opts = m.check_options(options)
-    ref = orbit(p.D, p.sigma1, c=p.c, J=p.J, r=p.r, method="exact")
+    ref = orbit(p.D, p.sigma1, c=p.c, J=p.J, r=p.r, method=reference_method().name)
     if s is None:
         if s_max is None:
             if ref.regime == "oscillation":
@@ -320,26 +459,11 @@ def trajectory(D, sigma1, *, c=0.0, J=0.0, r=1.0, method="exact", s=None, s_max=
         if s_arr.size == 0 or not np.all(np.isfinite(s_arr)) or np.any(s_arr < 0) \
                 or np.any(np.diff(s_arr) < 0):
             raise ValueError("s must be a non-empty, sorted array of finite arclengths >= 0")
-    kappa = np.full(s_arr.size, np.nan)
-    dkappa = np.full(s_arr.size, np.nan)
-    s_kink = math.nan
-    regime = ref.regime
-    if m.name == "rk4":
-        s_kink = _rk4.rk4_trajectory(p.D, p.sigma1, p.c, p.J, p.r, opts["h"], s_arr, kappa, dkappa)
-        regime = "kink" if math.isfinite(s_kink) else orbit(
-            p.D, p.sigma1, c=p.c, J=p.J, r=p.r, method="rk4", **opts).regime
-    elif m.name == "ebm":
-        res = orbit(p.D, p.sigma1, c=p.c, J=p.J, r=p.r, method="ebm", **opts)
-        regime = res.regime
-        if res.regime == "oscillation":
-            kappa = p.D * np.cos(res.omega * s_arr)
-            dkappa = -p.D * res.omega * np.sin(res.omega * s_arr)
-    else:
-        kappa, dkappa, s_kink = _trajectory.exact_trajectory(p, ref, s_arr)
+    kappa, dkappa, s_kink, regime = m.trajectory(p, opts, s_arr, ref)
     ds = xr.Dataset(
-        {"kappa": ("s", kappa, {"long_name": "curvature", "units": "1/length"}),
-         "dkappa": ("s", dkappa, {"long_name": "d kappa / d s", "units": "1/length^2"})},
-        coords={"s": ("s", s_arr, {"long_name": "arclength", "units": "length"})},
+        {"kappa": ("s", kappa, _variables.attrs_for("kappa")),
+         "dkappa": ("s", dkappa, _variables.attrs_for("dkappa"))},
+        coords={"s": ("s", s_arr, _variables.attrs_for("s"))},
         attrs={"method": m.name, "regime": regime, "s_kink": s_kink, "D": p.D,
                "sigma1": p.sigma1, "c": p.c, "J": p.J, "r": p.r,
                **{f"option_{k}": v for k, v in opts.items()}})

@@ -4,26 +4,33 @@ Every parameter given as a 1-D array becomes a dimension named after it; scalars
 become scalar coordinates. Dimensions always come in the order of :data:`DIM_ORDER`
 (D last, so that points sharing (sigma1, c, J, r) are adjacent and the kernels
 reuse F's critical points along D).
+
+A :class:`SweepPlan` is a validated sweep: its axes, methods, options and outputs, the
+lazy template of its result, and the computation of any block of its grid. :func:`sweep`
+runs one whole (eager) or hands its blocks to dask (lazy); the checkpointed sweeps of
+:mod:`kinkmap.checkpoint` run one chunk by chunk through the same plan.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import itertools
-import math
 import warnings
+from collections.abc import Mapping
 from datetime import datetime, timezone
 
 import numpy as np
 import xarray as xr
 
-from . import _codes
+from . import variables
 from ._version import __version__
+from .checks import suggest
+from .grids import check_axis
 from .model import validate_model
 from .salt import SaltModel
-from .solvers import COMMON_OUTPUTS, METHODS, _suggest, get_method
+from .solvers import COMMON_OUTPUTS, METHODS, get_method
 
-__all__ = ["sweep", "DIM_ORDER", "SALT_PARAMETERS", "VARIABLE_ATTRS", "COORD_ATTRS"]
+__all__ = ["sweep", "SweepPlan", "DIM_ORDER", "SALT_PARAMETERS"]
 
 SALT_PARAMETERS = ("sigma0", "gamma_max", "temperature", "K", "bending_stiffness",
                    "persistence_length", "length_unit")
@@ -31,59 +38,10 @@ MODEL_PARAMETERS = ("D", "sigma1", "c", "J", "r")
 # Outer to inner. Exactly one of sigma1 / eta is given.
 DIM_ORDER = ("r", "J", "c") + SALT_PARAMETERS + ("sigma1", "eta", "D")
 
-_SCENE = "in the scene's length unit l (the seed's r = 1)"
-COORD_ATTRS = {
-    "D": {"long_name": "initial curvature kappa(0)", "units": "1", "scene_units": "1/l",
-          "description": f"curvature {_SCENE}"},
-    "sigma1": {"long_name": "interfacial factor sigma/A (Eq. 9)", "units": "1", "scene_units": "1/l^3"},
-    "c": {"long_name": "integration constant c (Eq. 9)", "units": "1", "scene_units": "1/l^2"},
-    "J": {"long_name": "integration constant J = kappa^2 (tau - m/2) (Eq. 9)", "units": "1",
-          "scene_units": "1/l^3"},
-    "r": {"long_name": "cross-section radius", "units": "1", "scene_units": "l"},
-    "eta": {"long_name": "salt concentration (Eq. 12)", "units": "mol/L"},
-    "sigma0": {"long_name": "interfacial tension of the pure solvent (Eq. 12)", "units": "N/m"},
-    "gamma_max": {"long_name": "saturation surface excess (Eq. 12)", "units": "mol/m^2"},
-    "temperature": {"long_name": "temperature (Eq. 12)", "units": "K"},
-    "K": {"long_name": "adsorption constant (Eq. 12)", "units": "L/mol"},
-    "bending_stiffness": {"long_name": "bending stiffness A", "units": "J m"},
-    "persistence_length": {"long_name": "persistence length L_p (A = k_B T L_p)", "units": "m"},
-    "length_unit": {"long_name": "scene length unit l", "units": "m"},
-}
-VARIABLE_ATTRS = {
-    "regime": {"long_name": "regime of the orbit from rest at D", "units": "1",
-               "flag_values": _codes.FLAG_VALUES, "flag_meanings": _codes.FLAG_MEANINGS},
-    "kink": {"long_name": "curvature reaches the kink limit r|kappa| = 1", "units": "1"},
-    "omega": {"long_name": "angular frequency 2 pi / period of kappa(s)", "units": "1",
-              "scene_units": "1/l", "nan_reason": "regime is not oscillation (0 at a separatrix)"},
-    "period": {"long_name": "period of kappa(s)", "units": "1", "scene_units": "l",
-               "nan_reason": "regime is not oscillation (inf at a separatrix)"},
-    "s_kink": {"long_name": "arclength at which r|kappa| reaches 1", "units": "1",
-               "scene_units": "l", "nan_reason": "regime is not kink (or the method gives none)"},
-    "kappa_max": {"long_name": "largest signed curvature on the orbit", "units": "1",
-                  "scene_units": "1/l", "nan_reason": "regime is invalid or unresolved"},
-    "kappa_min": {"long_name": "smallest signed curvature on the orbit", "units": "1",
-                  "scene_units": "1/l", "nan_reason": "regime is invalid or unresolved"},
-    "rel_error": {"long_name": "estimated relative error of the exact quadrature", "units": "1",
-                  "nan_reason": "regime is invalid"},
-    "ebm_status": {"long_name": "validity of the energy balance method's trial function",
-                   "units": "1",
-                   "flag_values": np.arange(len(_codes.EBM_STATUS_NAMES), dtype=np.int8),
-                   "flag_meanings": _codes.EBM_FLAG_MEANINGS},
-    "omega_rel_error": {"long_name": "relative error of omega against the exact method",
-                        "units": "1", "nan_reason": "either method gives no omega"},
-    "kink_mismatch": {"long_name": "kink flag differs from the exact method's", "units": "1"},
-}
-# The energy balance method has no orbit where its omega^2 <= 0 (its "kink").
-_METHOD_NAN_REASONS = {
-    ("ebm", "kappa_max"): "regime is not oscillation (no trial orbit D cos(omega s))",
-    ("ebm", "kappa_min"): "regime is not oscillation (no trial orbit D cos(omega s))",
-    ("ebm", "s_kink"): "the energy balance method gives no kink arclength",
-}
-DEFAULT_OUTPUTS = ("regime", "kink", "omega", "s_kink", "kappa_max", "kappa_min")
-_DTYPES = {"regime": np.int8, "kink": np.bool_, "ebm_status": np.int8,
-           "kink_mismatch": np.bool_}
 SLAB = 1 << 18            # points per eager kernel call (progress granularity)
 MEMORY_FRACTION = 0.5     # eager results may use at most this share of available memory
+_RUN_ONLY = {"chunks": "chunks say how to run a sweep, not what it computes",
+             "progress": "progress says how to report a sweep, not what it computes"}
 
 
 def _available_memory() -> int:
@@ -95,38 +53,6 @@ def _available_memory() -> int:
     except OSError:
         pass
     return 8 << 30
-
-
-def _axis(name, value):
-    """A 1-D coordinate array or a scalar (float); ValueError for bad arrays."""
-    try:
-        arr = np.asarray(value, dtype=float) if not isinstance(value, str) else None
-    except (TypeError, ValueError):
-        arr = None
-    if arr is None:
-        raise ValueError(f"{name} must be a number or a 1-D array of numbers, got {value!r}")
-    if arr.ndim == 0:
-        x = float(arr)
-        if not math.isfinite(x):
-            raise ValueError(f"{name} must be finite, got {name}={x!r}")
-        return x
-    if arr.ndim != 1:
-        raise ValueError(f"{name} must be a scalar or a 1-D array, got shape {arr.shape}")
-    if arr.size == 0:
-        raise ValueError(f"{name} is an empty array; give at least one value")
-    if not np.all(np.isfinite(arr)):
-        bad = arr[~np.isfinite(arr)][0]
-        raise ValueError(f"{name} must hold finite values only, found {float(bad)!r}")
-    if arr.size > 1:
-        d = np.diff(arr)
-        if np.any(d == 0):
-            i = int(np.flatnonzero(d == 0)[0])
-            raise ValueError(f"{name} has a duplicated value {float(arr[i])!r} (at index {i + 1}); "
-                             "coordinates must be strictly monotonic")
-        if not (np.all(d > 0) or np.all(d < 0)):
-            raise ValueError(f"{name} is not monotonic; give strictly increasing or "
-                             "decreasing values")
-    return arr
 
 
 def _salt_with(base, params):
@@ -157,11 +83,11 @@ def _split_options(methods, options):
     """Each option goes to the listed methods that know it; unknown ones raise."""
     per = {m.name: {} for m in methods}
     for key, value in options.items():
-        takers = [m for m in methods if key in m.defaults]
+        takers = [m for m in methods if key in m.options]
         if not takers:
-            known = sorted({k for m in methods for k in m.defaults} | set(SALT_PARAMETERS))
+            known = sorted({k for m in methods for k in m.options} | set(SALT_PARAMETERS))
             raise ValueError(f"unknown option {key!r} for method(s) "
-                             f"{', '.join(m.name for m in methods)}{_suggest(key, known)}; "
+                             f"{', '.join(m.name for m in methods)}{suggest(key, known)}; "
                              f"valid options: {', '.join(known)}")
         for m in takers:
             per[m.name][key] = value
@@ -173,35 +99,56 @@ def _outputs(methods, outputs):
     for m in methods:
         valid |= set(m.extra_outputs)
     if outputs is None:
-        wanted = list(DEFAULT_OUTPUTS)
-        if any(m.name == "ebm" for m in methods):
-            wanted.append("ebm_status")
-        return wanted
+        return list(dict.fromkeys(o for m in methods for o in m.default_outputs))
     wanted = [outputs] if isinstance(outputs, str) else list(outputs)
     if not wanted:
         raise ValueError("outputs is empty; name at least one of " + ", ".join(sorted(valid)))
     for name in wanted:
         if name not in valid:
-            raise ValueError(f"unknown output {name!r}{_suggest(name, valid)}; "
+            raise ValueError(f"unknown output {name!r}{suggest(name, valid)}; "
                              f"valid outputs: {', '.join(sorted(valid))}")
     return list(dict.fromkeys(wanted))
 
 
-def _variables(methods, wanted):
-    """(method, output, variable name) triples, plus the comparison variables."""
-    single = len(methods) == 1
-    triples = []
-    for m in methods:
-        for name in wanted:
-            if name in m.outputs:
-                triples.append((m, name, name if single else f"{name}_{m.name}"))
-    return triples
+class SweepPlan:
+    """A validated sweep of Eq. 9: its grid, methods, options and outputs.
 
+    Built from the keyword arguments of :func:`kinkmap.sweep` (without ``chunks`` and
+    ``progress``, which say how to run it); every check of :func:`kinkmap.sweep` runs
+    here, so a plan that exists is one that can be computed.
 
-class _Plan:
-    """A validated sweep: axes, scalars, methods, options and what to compute."""
+    Attributes
+    ----------
+    dims : list of str
+        The swept dimensions, in :data:`DIM_ORDER`.
+    shape : tuple of int
+        Their sizes.
+    size : int
+        Points in the grid.
+    values : dict
+        Every parameter: a 1-D float64 array (swept) or a float (scalar).
+    methods : list of kinkmap.solvers.Method
+    options : dict
+        ``{method name: {option: value}}``, defaults filled in.
+    outputs : list of str
+        The outputs computed for each method (base names).
+    salt : SaltModel or None
+        The salt model of an ``eta`` sweep (with its scalar salt parameters applied).
 
-    def __init__(self, D, sigma1, eta, salt, c, J, r, method, outputs, options):
+    Examples
+    --------
+    >>> plan = SweepPlan(D=[0.2, 0.5, 0.8], sigma1=[1e-3, 1e-2], c=0.01)
+    >>> plan.dims, plan.shape, plan.output_names()[:2]
+    (['sigma1', 'D'], (2, 3), ['regime', 'kink'])
+    >>> plan.compute_block({"sigma1": np.array([1e-3]), "D": np.array([0.5])})["kink"]
+    array([[False]])
+    """
+
+    def __init__(self, *, D, sigma1=None, eta=None, salt=None, c=0.0, J=0.0, r=1.0,
+                 method="exact", outputs=None, **options):
+        for key, why in _RUN_ONLY.items():
+            if key in options:
+                raise ValueError(f"a sweep plan takes no {key!r}: {why}")
         salt_axes = {k: options.pop(k) for k in list(options) if k in SALT_PARAMETERS}
         if sigma1 is None and eta is None:
             raise ValueError("give sigma1 (the interfacial factor) or eta (a concentration, "
@@ -217,211 +164,297 @@ class _Plan:
         if salt is not None and not isinstance(salt, SaltModel):
             raise ValueError(f"salt must be a kinkmap.SaltModel, got {type(salt).__name__}")
         self.salt = salt if salt is not None else (SaltModel() if eta is not None else None)
-        self.salt_base = self.salt
+        self._salt_base = self.salt
         self.methods = _methods(method)
         self.options = _split_options(self.methods, options)
-        self.wanted = _outputs(self.methods, outputs)
+        self.outputs = _outputs(self.methods, outputs)
         given = {"D": D, "c": c, "J": J, "r": r, **salt_axes}
         given["sigma1" if eta is None else "eta"] = sigma1 if eta is None else eta
-        values = {k: _axis(k, v) for k, v in given.items()}
+        values = {k: check_axis(k, v) for k, v in given.items()}
         # scalars outside the domain are user errors; array points outside are 'invalid'
         scal = {k: v for k, v in values.items() if np.ndim(v) == 0}
         validate_model(scal.get("sigma1", 0.0), scal.get("c", 0.0), scal.get("J", 0.0),
                        scal.get("r", 1.0))
         if "eta" in values and np.any(np.asarray(values["eta"]) < 0):
             raise ValueError(f"eta must be >= 0 (mol/L), got min {np.min(values['eta'])!r}")
+        self._salt_scalars = {}
         if salt_axes:
             probe = {k: (v if np.ndim(v) == 0 else v[0]) for k, v in salt_axes.items()}
             for k, v in salt_axes.items():        # every swept value must make a valid model
                 for x in np.atleast_1d(v):
                     _salt_with(self.salt, {**probe, k: float(x)})
-            self.salt_scalars = {k: float(v) for k, v in values.items()
-                                 if k in SALT_PARAMETERS and np.ndim(v) == 0}
-            self.salt = _salt_with(self.salt, self.salt_scalars)
-        if not salt_axes:
-            self.salt_scalars = {}
+            self._salt_scalars = {k: float(v) for k, v in values.items()
+                                  if k in SALT_PARAMETERS and np.ndim(v) == 0}
+            self.salt = _salt_with(self.salt, self._salt_scalars)
         self.dims = [d for d in DIM_ORDER if d in values and np.ndim(values[d]) == 1]
         self.values = values
         self.shape = tuple(values[d].size for d in self.dims)
         self.size = int(np.prod(self.shape, dtype=np.int64))
-        self.triples = _variables(self.methods, self.wanted)
+        single = len(self.methods) == 1
+        # (method, output, variable name) of every computed variable
+        self._triples = [(m, o, variables.variable_name(o, m.name, single))
+                         for m in self.methods for o in self.outputs if o in m.outputs]
 
-    def coords(self):
+    @classmethod
+    def from_kwargs(cls, kwargs: Mapping) -> "SweepPlan":
+        """The plan of ``kinkmap.sweep(**kwargs)`` (``kwargs`` without chunks/progress)."""
+        if not isinstance(kwargs, Mapping):
+            raise ValueError(f"sweep keyword arguments must be a mapping, got "
+                             f"{type(kwargs).__name__}")
+        for key in kwargs:
+            if not isinstance(key, str):
+                raise ValueError(f"sweep keyword arguments must have str keys, got {key!r}")
+        if "D" not in kwargs:
+            raise ValueError("D (the initial curvature(s) kappa(0)) is required")
+        return cls(**kwargs)
+
+    # -- what the result holds ---------------------------------------------------------
+
+    def output_names(self) -> list[str]:
+        """Names of the result's data variables, in order."""
+        return [v for _, _, v in self._triples] + [n for n, _ in self._comparisons()]
+
+    def dtypes(self) -> dict[str, np.dtype]:
+        """{data variable: dtype} of the result."""
+        return {v: variables.dtype_of(v) for v in self.output_names()}
+
+    def bytes_per_point(self) -> int:
+        """Memory an eager sweep needs per grid point (results, inputs, kernel scratch)."""
+        out = sum(variables.dtype_of(o).itemsize for _, o, _ in self._triples)
+        return out + 5 * 8 * 2      # broadcast inputs and kernel scratch
+
+    def coords(self) -> dict:
+        """The result's coordinates (swept and scalar) with their attributes."""
         out = {}
         for name, v in self.values.items():
-            attrs = COORD_ATTRS[name]
+            attrs = variables.attrs_for(name)
             out[name] = (name, v, attrs) if np.ndim(v) == 1 else ((), v, attrs)
         return out
 
-    def bytes_per_point(self):
-        out = sum(np.dtype(_DTYPES.get(o, np.float64)).itemsize for _, o, _ in self.triples)
-        return out + 5 * 8 * 2      # broadcast inputs and kernel scratch
+    def attrs(self) -> dict:
+        """The result's global attributes (methods, options, salt model, history)."""
+        attrs = {
+            "title": "kinkmap kink phase map (Eq. 9 of Wang et al. 2016, Genet. Mol. Res. 15(2))",
+            "Conventions": "CF-1.8",
+            "comment": variables.LENGTH_UNIT_NOTE,
+            "kinkmap_format": "kinkmap-map",
+            "kinkmap_format_version": 1,
+            "kinkmap_version": __version__,
+            "methods": " ".join(m.name for m in self.methods),
+            "dims_order": " ".join(self.dims),
+            "history": f"{datetime.now(timezone.utc).isoformat(timespec='seconds')} "
+                       f"kinkmap {__version__}: {self._describe_call()}",
+        }
+        for m in self.methods:
+            for k, v in self.options[m.name].items():
+                attrs[f"option_{m.name}_{k}"] = v
+        if self.salt is not None:
+            attrs.update(self.salt.attrs())
+            swept = [d for d in self.dims if d in SALT_PARAMETERS]
+            if swept:
+                attrs["salt_swept_parameters"] = " ".join(swept)   # their salt_* attrs: see coords
+        if "eta" in self.values:
+            full = {d: self.values[d] for d in self.dims}
+            grid = self._sigma1_grid(full)        # length 1 along the dims Eq. 12 ignores
+            attrs["sigma_negative_points"] = int(np.sum(grid < 0.0)) * (self.size // grid.size)
+        return attrs
 
-    def output_names(self):
-        names = [v for _, _, v in self.triples]
-        return names + [n for n, _ in self.comparisons()]
+    def variable_attrs(self, var: str) -> dict:
+        """Attributes of data variable `var` (those of the registry, for its method)."""
+        return variables.attrs_for(var, method=self.methods[0].name)
 
-    def comparisons(self):
-        """(variable, (kind, method)) for the differences against the reference method."""
+    def template(self) -> xr.Dataset:
+        """The lazy result (``sweep(..., chunks={})``): coordinates, attributes and one dask
+        block per variable; nothing is computed until it is."""
+        return self._lazy({}, self.coords(), self.attrs())
+
+    def normalise_chunks(self, chunks) -> dict[str, int]:
+        """``chunks`` (an int, or {dimension: size}) as {swept dimension: size}."""
+        if isinstance(chunks, (int, np.integer)):
+            if chunks < 1:
+                raise ValueError(f"chunks must be >= 1, got {chunks!r}")
+            return {d: int(chunks) for d in self.dims}
+        if not isinstance(chunks, dict):
+            raise ValueError(f"chunks must be an int or a dict of dimension sizes, got {chunks!r}")
+        out = {}
+        for d, size in chunks.items():
+            if d not in self.dims:
+                raise ValueError(f"chunks names {d!r}, which is not a swept dimension "
+                                 f"(swept: {', '.join(self.dims) or 'none'})")
+            if not isinstance(size, (int, np.integer)) or size < 1:
+                raise ValueError(f"chunks[{d!r}] must be an int >= 1, got {size!r}")
+            out[d] = int(size)
+        return out
+
+    # -- computing ------------------------------------------------------------------------
+
+    def compute_block(self, block_values: Mapping, parallel: bool = True,
+                      progress=None) -> dict[str, np.ndarray]:
+        """Every output on one block of the grid.
+
+        Parameters
+        ----------
+        block_values : mapping
+            {swept dimension: 1-D array}, a contiguous piece of each axis.
+        parallel : bool, default True
+            Run the kernels' thread pool (False inside dask tasks, which own the cores).
+        progress : callable, optional
+            ``progress(done, total, method)`` between slabs of :data:`SLAB` points.
+
+        Returns
+        -------
+        dict
+            {data variable: array of the block's shape}; the values are bitwise those of
+            the same points in any other block or in the whole grid.
+        """
+        ndim = len(self.dims)
+        grids = {}
+        for name, v in self.values.items():
+            if name in self.dims:
+                ax = self.dims.index(name)
+                shape = [1] * ndim
+                piece = block_values[name]
+                shape[ax] = piece.size
+                grids[name] = np.asarray(piece, dtype=float).reshape(shape)
+            else:
+                grids[name] = np.asarray(v, dtype=float).reshape([1] * ndim)
+        shape = tuple(block_values[d].size for d in self.dims)
+        sigma1 = self._sigma1_grid(block_values) if "eta" in grids else grids["sigma1"]
+        # parameters constant over the block go to the kernels as length-1 arrays
+        flat = [np.ascontiguousarray(g, dtype=float).reshape(1) if g.size == 1
+                else np.ascontiguousarray(np.broadcast_to(g, shape), dtype=float).ravel()
+                for g in (grids["D"], sigma1, grids["c"], grids["J"], grids["r"])]
+        n = int(np.prod(shape, dtype=np.int64))
+        slab = SLAB if progress is not None else max(n, 1)
+        comparisons = self._comparisons()
+        results = {}
+        for m in self.methods:
+            need = {o for mm, o, _ in self._triples if mm is m}
+            need |= {kind for _, (kind, name, ref) in comparisons if m.name in (name, ref)}
+            if "rel_error" in need:
+                # the error estimate of the period or s_kink quadrature: without them it
+                # would read 0 and depend on which other outputs were asked for
+                need |= {"omega", "s_kink"}
+            need = [o for o in m.outputs if o in need]
+            parts = {o: [] for o in need}
+            for start in range(0, n, slab):
+                stop = min(n, start + slab)
+                res = m.compute(*(f if f.size == 1 else f[start:stop] for f in flat),
+                                outputs=need, options=self.options[m.name], parallel=parallel)
+                for o in need:
+                    parts[o].append(res[o])
+                if progress is not None:
+                    progress(stop, n, m.name)
+            results[m.name] = {o: (p[0] if len(p) == 1 else np.concatenate(p)).reshape(shape)
+                               for o, p in parts.items()}
+        out = {}
+        for m, o, var in self._triples:
+            out[var] = results[m.name][o]
+        for var, (kind, name, ref) in comparisons:
+            if kind == "omega":
+                a, b = results[name]["omega"], results[ref]["omega"]
+                with np.errstate(invalid="ignore", divide="ignore"):
+                    out[var] = (a - b) / b
+            else:
+                out[var] = results[name]["kink"] != results[ref]["kink"]
+        return out
+
+    # -- internals ------------------------------------------------------------------------
+
+    def _comparisons(self):
+        """(variable, (kind, method, reference)) for the differences against the reference
+        method (the exact one, else the first listed)."""
         if len(self.methods) < 2:
             return []
-        ref = "exact" if any(m.name == "exact" for m in self.methods) else self.methods[0].name
+        ref = next((m for m in self.methods if m.is_reference), self.methods[0]).name
         out = []
         for m in self.methods:
             if m.name == ref:
                 continue
-            if "omega" in self.wanted:
-                out.append((f"omega_rel_error_{m.name}", ("omega", m.name, ref)))
-            if "kink" in self.wanted:
-                out.append((f"kink_mismatch_{m.name}", ("kink", m.name, ref)))
+            if "omega" in self.outputs:
+                out.append((variables.variable_name("omega_rel_error", m.name, False),
+                            ("omega", m.name, ref)))
+            if "kink" in self.outputs:
+                out.append((variables.variable_name("kink_mismatch", m.name, False),
+                            ("kink", m.name, ref)))
+        return out
+
+    def _describe_call(self):
+        parts = []
+        for k, v in self.values.items():
+            if np.ndim(v):
+                parts.append(f"{k}=[{v[0]:.6g} .. {v[-1]:.6g}] ({v.size})")
+            else:
+                parts.append(f"{k}={v:.6g}")
+        parts.append("method=" + ",".join(m.name for m in self.methods))
+        return "sweep(" + ", ".join(parts) + ")"
+
+    def _sigma1_grid(self, values):
+        """sigma1 from eta by Eq. 12 over the (salt parameters, eta) part of the grid.
+
+        ``values`` maps swept dims to their (block of) coordinates. The result has the
+        grid's number of dimensions, with length 1 along every dimension Eq. 12 ignores.
+        """
+        ndim = len(self.dims)
+        salt_dims = [d for d in self.dims if d in SALT_PARAMETERS]
+        shape = [1] * ndim
+        for d in salt_dims + (["eta"] if "eta" in self.dims else []):
+            shape[self.dims.index(d)] = np.size(values[d])
+        eta = np.asarray(values["eta"] if "eta" in self.dims else self.values["eta"], dtype=float)
+        eta_shape = [1] * ndim
+        if "eta" in self.dims:
+            eta_shape[self.dims.index("eta")] = eta.size
+        eta = eta.reshape(eta_shape)
+        out = np.empty(shape)
+        for idx in itertools.product(*[range(np.size(values[d])) for d in salt_dims]):
+            # from the model as given, so that e.g. a fixed A stays fixed while T is swept
+            model = _salt_with(self._salt_base, {**self._salt_scalars,
+                                                **{d: float(values[d][i])
+                                                   for d, i in zip(salt_dims, idx)}})
+            sel = [slice(None)] * ndim
+            for d, i in zip(salt_dims, idx):
+                sel[self.dims.index(d)] = slice(i, i + 1)
+            out[tuple(sel)] = np.broadcast_to(model.sigma1(eta), out[tuple(sel)].shape)
         return out
 
 
-def _sigma1_grid(plan, values):
-    """sigma1 from eta by Eq. 12 over the (salt parameters, eta) part of the grid.
+    def _lazy(self, chunks, coords, attrs):
+        import dask.array as da
 
-    ``values`` maps swept dims to their (block of) coordinates. The result has the
-    grid's number of dimensions, with length 1 along every dimension Eq. 12 ignores.
-    """
-    ndim = len(plan.dims)
-    salt_dims = [d for d in plan.dims if d in SALT_PARAMETERS]
-    shape = [1] * ndim
-    for d in salt_dims + (["eta"] if "eta" in plan.dims else []):
-        shape[plan.dims.index(d)] = np.size(values[d])
-    eta = np.asarray(values["eta"] if "eta" in plan.dims else plan.values["eta"], dtype=float)
-    eta_shape = [1] * ndim
-    if "eta" in plan.dims:
-        eta_shape[plan.dims.index("eta")] = eta.size
-    eta = eta.reshape(eta_shape)
-    out = np.empty(shape)
-    for idx in itertools.product(*[range(np.size(values[d])) for d in salt_dims]):
-        # from the model as given, so that e.g. a fixed A stays fixed while T is swept
-        model = _salt_with(plan.salt_base, {**plan.salt_scalars,
-                                            **{d: float(values[d][i])
-                                               for d, i in zip(salt_dims, idx)}})
-        sel = [slice(None)] * ndim
-        for d, i in zip(salt_dims, idx):
-            sel[plan.dims.index(d)] = slice(i, i + 1)
-        out[tuple(sel)] = np.broadcast_to(model.sigma1(eta), out[tuple(sel)].shape)
-    return out
+        names = self.output_names()
+        dtypes = self.dtypes()
+        dim_chunks = tuple(chunks.get(d, self.values[d].size) for d in self.dims)
+        # one dask array per swept coordinate, blocked like the result
+        axes = [da.from_array(np.asarray(self.values[d]), chunks=(cs,))
+                for d, cs in zip(self.dims, dim_chunks)]
 
-
-def _compute_block(plan, block_values, parallel=True, progress=None):
-    """Run every method on one block; ``block_values`` maps dims to their 1-D pieces."""
-    ndim = len(plan.dims)
-    grids = {}
-    for name, v in plan.values.items():
-        if name in plan.dims:
-            ax = plan.dims.index(name)
-            shape = [1] * ndim
-            piece = block_values[name]
-            shape[ax] = piece.size
-            grids[name] = np.asarray(piece, dtype=float).reshape(shape)
-        else:
-            grids[name] = np.asarray(v, dtype=float).reshape([1] * ndim)
-    shape = tuple(block_values[d].size for d in plan.dims)
-    sigma1 = _sigma1_grid(plan, block_values) if "eta" in grids else grids["sigma1"]
-    # parameters constant over the block go to the kernels as length-1 arrays
-    flat = [np.ascontiguousarray(g, dtype=float).reshape(1) if g.size == 1
-            else np.ascontiguousarray(np.broadcast_to(g, shape), dtype=float).ravel()
-            for g in (grids["D"], sigma1, grids["c"], grids["J"], grids["r"])]
-    n = int(np.prod(shape, dtype=np.int64))
-    slab = SLAB if progress is not None else max(n, 1)
-    results = {}
-    for m in plan.methods:
-        outs = [o for mm, o, _ in plan.triples if mm is m]
-        need = set(outs)
-        need |= {kind for _, (kind, name, ref) in plan.comparisons() if m.name in (name, ref)}
-        if "rel_error" in need:
-            # the error estimate of the period or s_kink quadrature: without them it
-            # would read 0 and depend on which other outputs were asked for
-            need |= {"omega", "s_kink"}
-        need = [o for o in m.outputs if o in need]
-        parts = {o: [] for o in need}
-        for start in range(0, n, slab):
-            stop = min(n, start + slab)
-            res = m.compute(*(f if f.size == 1 else f[start:stop] for f in flat), outputs=need,
-                            options=plan.options[m.name], parallel=parallel)
-            for o in need:
-                parts[o].append(res[o])
-            if progress is not None:
-                progress(stop, n, m.name)
-        results[m.name] = {o: (p[0] if len(p) == 1 else np.concatenate(p)).reshape(shape)
-                           for o, p in parts.items()}
-    out = {}
-    for m, o, var in plan.triples:
-        out[var] = results[m.name][o]
-    for var, (kind, name, ref) in plan.comparisons():
-        if kind == "omega":
-            a, b = results[name]["omega"], results[ref]["omega"]
-            with np.errstate(invalid="ignore", divide="ignore"):
-                out[var] = (a - b) / b
-        else:
-            out[var] = results[name]["kink"] != results[ref]["kink"]
-    return out
+        ndim = len(self.dims)
+        index = "".join(chr(ord("a") + i) for i in range(ndim))
+        args = []
+        for i, ax in enumerate(axes):
+            args += [ax, index[i]]
+        # One task per block runs the kernels once and returns every variable (a dict of
+        # arrays, like dask's own multi-output gufuncs); each variable picks its array.
+        with warnings.catch_warnings():
+            # the outer product of the coordinate axes is the point: no PerformanceWarning
+            warnings.simplefilter("ignore", da.PerformanceWarning)
+            blocks = da.blockwise(_block_kernel, index, *args, plan=self, dtype=object,
+                                  concatenate=True, meta=np.empty((0,) * ndim, object))
+        data = {}
+        for v in names:
+            arr = da.blockwise(_pick, index, blocks, index, var=v, dtype=dtypes[v],
+                               meta=np.empty((0,) * ndim, dtypes[v]))
+            data[v] = (self.dims, arr, self.variable_attrs(v))
+        return xr.Dataset(data, coords=coords, attrs=attrs)
 
 
-def _var_attrs(var, plan):
-    base = _base(var)
-    attrs = dict(VARIABLE_ATTRS[base])
-    if base != var:
-        attrs["method"] = var.rsplit("_", 1)[1]
-    method = attrs.get("method", plan.methods[0].name)
-    if (method, base) in _METHOD_NAN_REASONS:
-        attrs["nan_reason"] = _METHOD_NAN_REASONS[method, base]
-    return attrs
+def _block_kernel(*pieces, plan):
+    blocks = {d: np.asarray(p).ravel() for d, p in zip(plan.dims, pieces)}
+    return plan.compute_block(blocks, parallel=False)
 
 
-def _global_attrs(plan, call):
-    attrs = {
-        "title": "kinkmap kink phase map (Eq. 9 of Wang et al. 2016, Genet. Mol. Res. 15(2))",
-        "Conventions": "CF-1.8",
-        "kinkmap_format": "kinkmap-map",
-        "kinkmap_format_version": 1,
-        "kinkmap_version": __version__,
-        "methods": " ".join(m.name for m in plan.methods),
-        "dims_order": " ".join(plan.dims),
-        "history": f"{datetime.now(timezone.utc).isoformat(timespec='seconds')} "
-                   f"kinkmap {__version__}: {call}",
-    }
-    for m in plan.methods:
-        for k, v in plan.options[m.name].items():
-            attrs[f"option_{m.name}_{k}"] = v
-    if plan.salt is not None:
-        attrs.update(plan.salt.attrs())
-        swept = [d for d in plan.dims if d in SALT_PARAMETERS]
-        if swept:
-            attrs["salt_swept_parameters"] = " ".join(swept)   # their salt_* attrs: see coords
-    return attrs
-
-
-def _describe_call(plan):
-    parts = []
-    for k, v in plan.values.items():
-        if np.ndim(v):
-            parts.append(f"{k}=[{v[0]:.6g} .. {v[-1]:.6g}] ({v.size})")
-        else:
-            parts.append(f"{k}={v:.6g}")
-    parts.append("method=" + ",".join(m.name for m in plan.methods))
-    return "sweep(" + ", ".join(parts) + ")"
-
-
-def _normalise_chunks(plan, chunks):
-    if isinstance(chunks, (int, np.integer)):
-        if chunks < 1:
-            raise ValueError(f"chunks must be >= 1, got {chunks!r}")
-        return {d: int(chunks) for d in plan.dims}
-    if not isinstance(chunks, dict):
-        raise ValueError(f"chunks must be an int or a dict of dimension sizes, got {chunks!r}")
-    out = {}
-    for d, size in chunks.items():
-        if d not in plan.dims:
-            raise ValueError(f"chunks names {d!r}, which is not a swept dimension "
-                             f"(swept: {', '.join(plan.dims) or 'none'})")
-        if not isinstance(size, (int, np.integer)) or size < 1:
-            raise ValueError(f"chunks[{d!r}] must be an int >= 1, got {size!r}")
-        out[d] = int(size)
-    return out
+def _pick(block, var):
+    return block[var]
 
 
 def sweep(*, D, sigma1=None, eta=None, salt=None, c=0.0, J=0.0, r=1.0, method="exact",
@@ -482,71 +515,20 @@ def sweep(*, D, sigma1=None, eta=None, salt=None, c=0.0, J=0.0, r=1.0, method="e
     >>> ds.kink.dims
     ('sigma1', 'D')
     """
-    plan = _Plan(D, sigma1, eta, salt, c, J, r, method, outputs, dict(options))
-    attrs = _global_attrs(plan, _describe_call(plan))
-    if "eta" in plan.values:
-        full = {d: plan.values[d] for d in plan.dims}
-        grid = _sigma1_grid(plan, full)        # length 1 along the dims Eq. 12 ignores
-        attrs["sigma_negative_points"] = int(np.sum(grid < 0.0)) * (plan.size // grid.size)
-    coords = plan.coords()
-    if chunks is None:
-        need = plan.size * plan.bytes_per_point()
-        limit = MEMORY_FRACTION * _available_memory()
-        if need > limit:
-            raise ValueError(
-                f"this grid has {plan.size:,} points and its eager result needs about "
-                f"{need / 2**30:.1f} GiB, more than {MEMORY_FRACTION:.0%} of the available "
-                f"memory ({limit / MEMORY_FRACTION / 2**30:.1f} GiB); pass chunks= (e.g. "
-                f"chunks={{'D': 1000}}) for a lazy dask sweep and write it with save_map")
-        blocks = {d: np.asarray(plan.values[d]) for d in plan.dims}
-        data = _compute_block(plan, blocks, parallel=True, progress=progress)
-        variables = {v: (plan.dims, data[v], _var_attrs(v, plan)) for v in plan.output_names()}
-        return xr.Dataset(variables, coords=coords, attrs=attrs)
-    return _lazy(plan, _normalise_chunks(plan, chunks), coords, attrs)
-
-
-def _lazy(plan, chunks, coords, attrs):
-    import dask.array as da
-
-    names = plan.output_names()
-    dtypes = {v: np.dtype(_DTYPES.get(_base(v), np.float64)) for v in names}
-    dim_chunks = tuple(chunks.get(d, plan.values[d].size) for d in plan.dims)
-    # one dask array per swept coordinate, blocked like the result
-    axes = [da.from_array(np.asarray(plan.values[d]), chunks=(cs,))
-            for d, cs in zip(plan.dims, dim_chunks)]
-
-    ndim = len(plan.dims)
-    index = "".join(chr(ord("a") + i) for i in range(ndim))
-    args = []
-    for i, ax in enumerate(axes):
-        args += [ax, index[i]]
-    # One task per block runs the kernels once and returns every variable (a dict of
-    # arrays, like dask's own multi-output gufuncs); each variable picks its array.
-    with warnings.catch_warnings():
-        # the outer product of the coordinate axes is the point: no PerformanceWarning
-        warnings.simplefilter("ignore", da.PerformanceWarning)
-        blocks = da.blockwise(_block_kernel, index, *args, plan=plan, dtype=object,
-                              concatenate=True, meta=np.empty((0,) * ndim, object))
-    variables = {}
-    for v in names:
-        arr = da.blockwise(_pick, index, blocks, index, var=v, dtype=dtypes[v],
-                           meta=np.empty((0,) * ndim, dtypes[v]))
-        variables[v] = (plan.dims, arr, _var_attrs(v, plan))
-    return xr.Dataset(variables, coords=coords, attrs=attrs)
-
-
-def _base(var):
-    """The output a variable holds: ``omega_ebm`` -> ``omega`` (names without a suffix as is)."""
-    for m in METHODS:
-        if var.endswith("_" + m) and var[: -len(m) - 1] in VARIABLE_ATTRS:
-            return var[: -len(m) - 1]
-    return var
-
-
-def _block_kernel(*pieces, plan):
-    blocks = {d: np.asarray(p).ravel() for d, p in zip(plan.dims, pieces)}
-    return _compute_block(plan, blocks, parallel=False)
-
-
-def _pick(block, var):
-    return block[var]
+    plan = SweepPlan(D=D, sigma1=sigma1, eta=eta, salt=salt, c=c, J=J, r=r, method=method,
+                     outputs=outputs, **options)
+    if chunks is not None:
+        return plan._lazy(plan.normalise_chunks(chunks), plan.coords(), plan.attrs())
+    need = plan.size * plan.bytes_per_point()
+    limit = MEMORY_FRACTION * _available_memory()
+    if need > limit:
+        raise ValueError(
+            f"this grid has {plan.size:,} points and its eager result needs about "
+            f"{need / 2**30:.1f} GiB, more than {MEMORY_FRACTION:.0%} of the available "
+            f"memory ({limit / MEMORY_FRACTION / 2**30:.1f} GiB); pass chunks= (e.g. "
+            f"chunks={{'D': 1000}}) for a lazy dask sweep and write it with save_map")
+    attrs = plan.attrs()
+    blocks = {d: np.asarray(plan.values[d]) for d in plan.dims}
+    data = plan.compute_block(blocks, parallel=True, progress=progress)
+    out = {v: (plan.dims, data[v], plan.variable_attrs(v)) for v in plan.output_names()}
+    return xr.Dataset(out, coords=plan.coords(), attrs=attrs)

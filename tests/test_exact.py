@@ -61,7 +61,7 @@ def test_trajectory_default_grid_is_two_periods():
     assert ds.sizes["s"] == 11
     assert_close(ds["s"].values[-1], 2 * T, rtol=1e-12, what="s_max")
     assert_close(ds["kappa"].values[[0, -1]], [0.8, 0.8], rtol=1e-10, what="kappa at 0 and 2T")
-    assert ds["kappa"].attrs["units"] == "1/length" and ds["s"].attrs["units"] == "length"
+    assert ds["kappa"].attrs["units"] == "1/l" and ds["s"].attrs["units"] == "l"
 
 
 # ---------------------------------------------------------------- mpmath references

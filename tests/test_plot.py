@@ -70,7 +70,7 @@ def test_phase_diagram(two_methods):
     assert any("exact" in lab for lab in labels) and any("EBM" in lab for lab in labels)
     assert ax.get_yscale() == "log" and ax.get_xscale() == "linear"
     assert ax.get_xlabel() == "initial curvature D (1/l)"
-    assert ax.get_ylabel() == "sigma1 (dimensionless)"
+    assert ax.get_ylabel() == r"interfacial factor $\sigma_1$ (1/l$^3$)"
     solid, dashed = ax.lines[0], ax.lines[1]
     assert solid.get_linestyle() == "-" and dashed.get_linestyle() != "-"
     np.testing.assert_array_equal(solid.get_ydata(), bnd["sigma1_critical"].values)
@@ -80,7 +80,7 @@ def test_phase_diagram(two_methods):
 def test_phase_diagram_eta_axis(eta_map):
     fig = plot.phase_diagram(eta_map, boundary=map_boundary(eta_map))
     ax, _ = mesh_of(fig)
-    assert ax.get_ylabel() == "eta (mol/L)" and ax.get_yscale() == "log"
+    assert ax.get_ylabel() == r"salt concentration $\eta$ (mol/L)" and ax.get_yscale() == "log"
     assert "illustrative" in ax.get_title()
     assert len(ax.lines) >= 1
 
@@ -125,7 +125,7 @@ def test_map_plot_ebm_error_log_scale_and_nan_legend(two_methods):
     assert isinstance(mesh.norm, LogNorm)
     err = np.abs(two_methods.omega_rel_error_ebm.values)
     assert mesh.norm.vmin == pytest.approx(np.nanmin(err[err > 0]))
-    assert "omega_EBM - omega_exact" in fig.axes[1].get_ylabel()
+    assert r"\omega_\mathrm{EBM} - \omega_\mathrm{exact}" in fig.axes[1].get_ylabel()
     assert any(lab.startswith("no value") for lab in legend_labels(fig))
 
 
@@ -194,8 +194,8 @@ def test_select_2d_and_dimension_errors():
 
 def test_axis_labels_have_units():
     assert plot.axis_label("D") == "initial curvature D (1/l)"
-    assert plot.axis_label("sigma1") == "sigma1 (dimensionless)"
-    assert plot.axis_label("eta") == "eta (mol/L)"
+    assert plot.axis_label("sigma1") == r"interfacial factor $\sigma_1$ (1/l$^3$)"
+    assert plot.axis_label("eta") == r"salt concentration $\eta$ (mol/L)"
     assert "(K)" in plot.axis_label("temperature")
 
 
