@@ -2,8 +2,8 @@
 
 On a half-orbit between turning points k1 < k2 the substitution
 k = k1 + (k2 - k1) sin^2(theta/2) makes ds/dtheta smooth; a piecewise Chebyshev
-interpolant of it (degree 32 per panel, panels halved until the coefficient tail is
-negligible against the whole integral) is integrated to s(theta) and inverted by
+interpolant of it (degree :data:`DEGREE` = 128 per panel, panels halved until the
+coefficient tail is negligible against the whole integral) is integrated to s(theta) and inverted by
 bisection, which is spectrally accurate and monotone by construction. Panels matter
 near a separatrix or the cusp of F at r|k| = 1, where ds/dtheta has a narrow peak
 that no single polynomial of moderate degree resolves. The kink path uses the

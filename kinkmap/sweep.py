@@ -466,7 +466,7 @@ def sweep(*, D, sigma1=None, eta=None, salt=None, c=0.0, J=0.0, r=1.0, method="e
     D : float or 1-D array
         Initial curvature(s) kappa(0); points with |D| >= 1/r or D = 0 are ``invalid``.
     sigma1 : float or 1-D array, optional
-        Interfacial factor sigma/A (dimensionless in the scene's unit).
+        Interfacial factor sigma/A (1/l^3, l the scene's length unit).
     eta : float or 1-D array, optional
         Salt concentration (mol/L), mapped to sigma1 by ``salt`` (Eq. 12). Exactly one of
         ``sigma1`` and ``eta`` is given.
@@ -491,7 +491,8 @@ def sweep(*, D, sigma1=None, eta=None, salt=None, c=0.0, J=0.0, r=1.0, method="e
     progress : callable, optional
         ``progress(done, total, method)`` called between slabs of an eager sweep.
     **options
-        Method options (exact ``rtol``; rk4 ``h``, ``s_max``; ebm ``variant``) and swept
+        Method options, as each method declares them in ``METHODS[name].options`` (exact
+        ``rtol``; rk4 ``h``, ``s_max``; ebm ``variant``), and swept
         salt-model parameters (``sigma0``, ``gamma_max``, ``temperature``, ``K``,
         ``bending_stiffness``, ``persistence_length``, ``length_unit``). A = k_B T L_p is
         kept consistent: a given A fixes A (L_p follows), otherwise a given T or L_p

@@ -178,7 +178,7 @@ VARIABLES = _table(
     Variable("kink", "curvature reaches the kink limit r|kappa| = 1", dtype=np.bool_),
     Variable("omega", "angular frequency 2 pi / period of kappa(s)", "1/l",
              symbol=r"$\omega$", text="omega",
-             title=r"Angular frequency $\omega = 2\pi\,/$ period of $\kappa(s)$",
+             title=r"Angular frequency $\omega = 2\pi/T$ of $\kappa(s)$, $T$ its period",
              nan_reason="regime is not oscillation (0 at a separatrix)"),
     Variable("period", "period of kappa(s)", "l", symbol="period",
              title=r"Period of $\kappa(s)$",
