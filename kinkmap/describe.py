@@ -15,6 +15,7 @@ import numpy as np
 import xarray as xr
 
 from .grids import spacing
+from .variables import label
 
 __all__ = ["describe_map", "format_number", "text_table", "shape_text"]
 
@@ -79,8 +80,6 @@ def describe_map(ds: xr.Dataset, source: str = "") -> list[str]:
         the salt model (Eq. 12) if any; counts of every regime and flag; the range,
         units and meaning of every other variable; the history.
     """
-    from .plot import axis_label  # matplotlib only when asked
-
     a = ds.attrs
     g = format_number
     lines = [f"{source or 'map'}: kinkmap map (format {a.get('kinkmap_format_version')}, "
@@ -94,7 +93,7 @@ def describe_map(ds: xr.Dataset, source: str = "") -> list[str]:
     for d in ds.dims:
         v = np.asarray(ds[d].values, float)
         rows.append([d, ds.sizes[d], f"{g(v.min())} .. {g(v.max())}", spacing(v),
-                     axis_label(str(d), ds[d])])
+                     label(str(d), ds[d].attrs, tex=False)])
     lines += ["  " + s for s in text_table(rows, ["name", "size", "range", "spacing",
                                                   "axis"])]
     scalars = [f"{k} = {g(ds[k].values)}" for k in ds.coords if ds[k].ndim == 0]

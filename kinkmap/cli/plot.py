@@ -10,6 +10,7 @@ from pathlib import Path
 from ..describe import format_number
 from ..io import open_map
 from ..scene import map_boundary
+from ..variables import is_regime
 from . import EXIT_OK, UI, output_path
 from .options import key_value, positive_int
 
@@ -58,7 +59,6 @@ def draw_map(ds, out: Path, ui: UI, *, var=None, x=None, y=None, sel=None, bound
     which a note names); with `boundary` the traced kink boundaries are overlaid.
     """
     from .. import plot  # matplotlib only when drawing
-    from ..plot import _is_regime as is_regime  # SHIM: kinkmap.variables.is_regime (i9-vars)
 
     ds2, picked = plot.select_2d(ds, x=x, y=y, sel=sel)
     for dim, value in picked.items():
