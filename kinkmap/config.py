@@ -15,8 +15,8 @@ Top-level keys are the keyword arguments of :func:`kinkmap.sweep`:
   linspace / geomspace, both ends included; ``spacing`` defaults to "linear");
 * ``method`` (a name or a list of ``"exact"``, ``"rk4"``, ``"ebm"``), ``outputs`` (a list
   of variable names), ``chunks`` (an int, or a table of dimension sizes);
-* the methods' options (:data:`OPTION_KEYS`: ``rtol`` of exact, ``h`` and ``s_max`` of
-  rk4, ``variant`` of ebm);
+* the methods' options (:data:`OPTION_KEYS`, declared in ``METHODS[name].options``:
+  ``rtol`` of exact, ``h`` and ``s_max`` of rk4, ``variant`` of ebm);
 * an optional ``[salt]`` table of :class:`kinkmap.SaltModel` keyword arguments.
 
 Unknown keys raise ValueError naming the key and the nearest valid one; types are
@@ -48,8 +48,9 @@ __all__ = [
 
 AXIS_KEYS = ("D", "sigma1", "eta", "c", "J", "r") + SALT_PARAMETERS
 """Keys whose value is an axis (a number, a list or a range table)."""
-OPTION_KEYS = tuple(sorted({k for m in METHODS.values() for k in m.defaults}))
-"""The methods' option names, as :func:`kinkmap.sweep` takes them."""
+OPTION_KEYS = tuple(sorted({k for m in METHODS.values() for k in m.options}))
+"""The methods' option names (``METHODS[name].options``), as :func:`kinkmap.sweep` takes
+them."""
 SWEEP_KEYS = AXIS_KEYS + ("method", "outputs", "chunks") + OPTION_KEYS + ("salt",)
 """Every top-level key of a sweep config."""
 SALT_KEYS = tuple(f.name for f in dataclasses.fields(SaltModel))
@@ -57,7 +58,8 @@ SALT_KEYS = tuple(f.name for f in dataclasses.fields(SaltModel))
 
 _AXIS_TABLE_KEYS = ("start", "stop", "num", "spacing")
 _SPACINGS = ("linear", "log")
-_STRING_OPTIONS = ("variant",)
+_STRING_OPTIONS = tuple(sorted({k for m in METHODS.values() for k, o in m.options.items()
+                                 if o.type is str}))
 _MIN_SCALED_NUM = 3
 
 

@@ -26,6 +26,7 @@ from .grids import spacing
 from .io import save_map
 from .salt import SaltModel
 from .seed import seed_figure1_data, seed_figure2_data
+from .solvers import METHODS
 from .sweep import SALT_PARAMETERS, sweep
 
 __all__ = ["SCENE_KEYS", "FIGURE1_KEYS", "FIGURE2_KEYS", "Scene", "load_scene",
@@ -190,9 +191,10 @@ def map_boundary(ds: xr.Dataset, *, min_points: int = _BOUNDARY_MIN_POINTS):
             D = np.geomspace(lo, hi, min_points)
         else:
             D = np.linspace(lo, hi, min_points)
-    variant = str(ds.attrs.get("option_ebm_variant", "consistent"))
-    if variant not in ("consistent", "published"):
-        variant = "consistent"
+    option = METHODS["ebm"].options["variant"]
+    variant = str(ds.attrs.get("option_ebm_variant", option.default))
+    if variant not in option.choices:  # a map without EBM, or from a foreign writer
+        variant = option.default
     if "sigma1" in ds.coords:
         return boundary(D, along="sigma1", ebm_variant=variant, **params)
     if "eta" not in ds.coords:
@@ -208,10 +210,12 @@ def map_boundary(ds: xr.Dataset, *, min_points: int = _BOUNDARY_MIN_POINTS):
         if name in ds.coords:
             replace[name] = float(ds.coords[name].values)
     if replace:
-        # bending stiffness and persistence length are tied: keep the one the map swept
-        if "bending_stiffness" in replace and "persistence_length" not in replace:
-            replace["persistence_length"] = None
-        elif "persistence_length" in replace and "bending_stiffness" not in replace:
+        # A = k_B T L_p ties three parameters; free the one kinkmap.sweep frees for its salt
+        # axes, so that the boundary is that of the map's model: giving A frees L_p,
+        # otherwise giving T or L_p frees A
+        if "bending_stiffness" in replace:
+            replace.setdefault("persistence_length", None)
+        elif "temperature" in replace or "persistence_length" in replace:
             replace["bending_stiffness"] = None
         salt = dataclasses.replace(salt, **replace)
     eta = np.asarray(ds["eta"].values, dtype=float)

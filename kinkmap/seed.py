@@ -15,9 +15,9 @@ import numpy as np
 import xarray as xr
 
 from .centerline import centerline, torsion_from_curvature
-from .solvers import orbit, trajectory
+from .solvers import orbit, reference_method, trajectory
 
-__all__ = ["DEFAULT_M", "seed_figure1_data", "seed_figure2_data"]
+__all__ = ["DEFAULT_M", "seed_figure1_data", "seed_figure2_data", "shown_length"]
 
 DEFAULT_M = 0.2
 """Default of the seed's m = omega_3 - a/2 for Figure 2 (1/l; the seed gives none, so this
@@ -26,9 +26,24 @@ is our choice)."""
 _FALLBACK_LENGTH = 50.0  # arclength drawn when the orbit neither oscillates nor kinks
 
 
-def _periods_length(D, sigma1, c, J, r, periods) -> float:
-    """Arclength of `periods` periods of the exact orbit, or up to its kink."""
-    ref = orbit(D, sigma1, c=c, J=J, r=r, method="exact")
+def shown_length(D, sigma1, *, c=0.0, J=0.0, r=1.0, periods=2.0) -> float:
+    """The arclength a figure of the orbit from rest at D shows.
+
+    Parameters
+    ----------
+    D, sigma1, c, J, r : float
+        The point, as for :func:`kinkmap.orbit`.
+    periods : float
+        How many periods of an oscillating orbit to show.
+
+    Returns
+    -------
+    float
+        `periods` periods of the reference (exact) orbit if it oscillates, its kink
+        arclength if it kinks, 50 otherwise (an equilibrium or separatrix shows no
+        period); lengths in l.
+    """
+    ref = orbit(D, sigma1, c=c, J=J, r=r, method=reference_method().name)
     if ref.regime == "oscillation" and math.isfinite(ref.period):
         return periods * ref.period
     if ref.regime == "kink":
@@ -58,7 +73,7 @@ def seed_figure1_data(*, D=0.8, sigma1=1e-5, c=0.01, J=0.0, r=1.0, periods=2.0, 
         ``kappa_exact``, ``kappa_rk4``, ``kappa_ebm`` over ``s`` (NaN past a kink), with
         the parameters and each method's regime in the attributes.
     """
-    s_max = _periods_length(D, sigma1, c, J, r, periods)
+    s_max = shown_length(D, sigma1, c=c, J=J, r=r, periods=periods)
     s = np.linspace(0.0, s_max, int(num))
     data, attrs = {}, {"D": D, "sigma1": sigma1, "c": c, "J": J, "r": r, "periods": periods,
                        "option_rk4_h": h}
@@ -99,12 +114,13 @@ def seed_figure2_data(*, D=(0.8, 0.5), sigma1=1e-5, c=0.01, J=0.0, r=1.0, m=DEFA
         :meth:`kinkmap.CenterlineResult.to_dataset` for each D, with attributes D,
         sigma1, c, J, r and m.
     """
+    reference = reference_method().name
     out = []
     for d in np.atleast_1d(np.asarray(D, dtype=float)):
         d = float(d)
-        s_max = _periods_length(d, sigma1, c, J, r, periods)
+        s_max = shown_length(d, sigma1, c=c, J=J, r=r, periods=periods)
         s = np.linspace(0.0, s_max, int(num))
-        kappa = trajectory(d, sigma1, c=c, J=J, r=r, method="exact", s=s)["kappa"].values
+        kappa = trajectory(d, sigma1, c=c, J=J, r=r, method=reference, s=s)["kappa"].values
         ok = np.isfinite(kappa)
         s, kappa = s[ok], kappa[ok]
         tau = torsion_from_curvature(kappa, J, m)

@@ -242,6 +242,19 @@ def test_map_boundary_eta_uses_the_maps_salt_model():
                                rtol=1e-12)
 
 
+def test_map_boundary_of_a_slice_at_one_temperature():
+    # the map's model at T = 320 K is A = k_B T L_p with the default L_p, as if built so
+    salt = kinkmap.SaltModel(gamma_max=2.9e-6, length_unit=5.5e-10)
+    D = np.linspace(0.1, 0.9, 5)
+    ds = kinkmap.sweep(D=D, eta=np.geomspace(1e-5, 1, 4), salt=salt, c=0.01,
+                       temperature=[280.0, 320.0], outputs=["regime"])
+    bnd = map_boundary(ds.isel(temperature=1), min_points=3)
+    at_320 = kinkmap.SaltModel(gamma_max=2.9e-6, length_unit=5.5e-10, temperature=320.0)
+    ref = kinkmap.boundary(D, c=0.01, along="eta", salt=at_320)
+    np.testing.assert_allclose(bnd["eta_critical"].values, ref["eta_critical"].values,
+                               rtol=1e-12)
+
+
 def test_map_boundary_not_applicable():
     ds = kinkmap.sweep(D=np.array([0.2, 0.5]), sigma1=0.01, c=np.array([0.0, 0.01]),
                        outputs=["regime"])

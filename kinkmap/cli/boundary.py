@@ -9,8 +9,9 @@ from ..config import parse_axis_text
 from ..describe import format_number as g
 from ..describe import text_table
 from ..io import replace_atomically
+from ..solvers import METHODS
 from . import EXIT_OK, UI, output_path
-from .options import model_options, number, pair, salt_from_pairs, salt_option
+from .options import model_options, number, option_help, pair, salt_from_pairs, salt_option
 
 __all__ = ["add_parser", "execute"]
 
@@ -35,8 +36,9 @@ def add_parser(subparsers, common) -> None:
     p.add_argument("--eta-range", type=pair, default=(0.0, 10.0), metavar="LOW,HIGH",
                    help="searched concentrations in mol/L (default 0,10)")
     p.add_argument("--rtol", type=number, default=1e-12, help="bisection tolerance")
-    p.add_argument("--variant", default="consistent", choices=("consistent", "published"),
-                   help="EBM variant (default consistent)")
+    variant = METHODS["ebm"].options["variant"]
+    p.add_argument("--variant", default=variant.default, choices=variant.choices,
+                   help=f"EBM variant: {option_help(variant)}")
     p.add_argument("-o", "--output", metavar="FILE",
                    help="write a .nc (netCDF) or .csv file instead of printing the table")
     p.add_argument("--plot", metavar="FIG.png", help="draw the boundary against D")

@@ -2,7 +2,10 @@
 
 The types turn command-line text into values and fail with argparse's one-line usage
 error (naming the option and what it takes); the groups (``--c --J --r``, ``--salt``,
-``--scale``) are written once so that every command spells and explains them alike.
+``--scale``) are written once so that every command spells and explains them alike. The
+methods' flags (``--rtol``, ``--h``, ``--s-max``, ``--variant``, ...) are made from the
+method registry (``METHODS[name].options``): a new option of a method is a new flag with
+no change here.
 """
 
 from __future__ import annotations
@@ -11,9 +14,11 @@ import argparse
 import math
 
 from ..config import salt_model
+from ..solvers import METHODS
 
 __all__ = ["number", "positive_int", "pair", "key_value", "SCALE_HELP", "model_options",
-           "salt_option", "salt_from_pairs"]
+           "salt_option", "salt_from_pairs", "method_flags", "method_options",
+           "method_option_values", "option_help"]
 
 SCALE_HELP = ("multiply the number of points of every axis table by F (e.g. 0.1 for a "
               "quick look at a tenth of the resolution; at least 3 points per axis)")
@@ -94,3 +99,69 @@ def salt_from_pairs(pairs):
         except ValueError:
             raise ValueError(f"--salt {key}={value}: {value!r} is not a number") from None
     return salt_model("--salt", table)
+
+
+def option_help(option) -> str:
+    """A method option's help text with its default (and units), from the registry."""
+    if option.choices is not None:
+        return f"{option.help} (default {option.default})"
+    units = "" if option.units == "1" else f" {option.units}"
+    return f"{option.help} (default {option.default:g}{units})"
+
+
+def method_flags() -> dict:
+    """``{flag: [(method name, Option), ...]}``: each flag of the methods' options and
+    the options it sets (one per method that declares it)."""
+    flags: dict = {}
+    for method in METHODS.values():
+        for option in method.options.values():
+            flags.setdefault(option.flag, []).append((method.name, option))
+    return flags
+
+
+def _dest(flag: str) -> str:
+    # a namespace of its own, so that no option can clash with a command's arguments
+    return "method_option_" + flag.lstrip("-").replace("-", "_")
+
+
+def method_options(p: argparse.ArgumentParser) -> None:
+    """One flag per method option of the registry, unset by default (the method's own
+    default applies); read back by :func:`method_option_values`."""
+    for flag, owners in method_flags().items():
+        option = owners[0][1]
+        who = ", ".join(name for name, _ in owners)
+        text = option_help(option) if len(owners) == 1 else option.help
+        kwargs = {"choices": option.choices} if option.choices is not None else \
+            {"type": number}
+        p.add_argument(flag, dest=_dest(flag), default=None, metavar=option.name.upper()
+                       if option.choices is None else None, help=f"{who}: {text}", **kwargs)
+
+
+def method_option_values(args, names) -> dict[str, dict]:
+    """The method options given on the command line, for each of the methods `names`.
+
+    Returns
+    -------
+    dict
+        ``{method name: {option name: value}}`` for the names that are methods (unknown
+        names are left to :func:`kinkmap.orbit` to refuse).
+
+    Raises
+    ------
+    ValueError
+        For a flag given that none of `names` takes.
+    """
+    given = {}
+    for flag, owners in method_flags().items():
+        value = getattr(args, _dest(flag))
+        if value is None:
+            continue
+        takers = [name for name, _ in owners]
+        if not set(takers) & set(names):
+            who = (f"method {takers[0]!r}, which is" if len(takers) == 1 else
+                   f"methods {', '.join(map(repr, takers))}, which are")
+            raise ValueError(f"{flag} is an option of {who} not among --method "
+                             f"{','.join(names)}")
+        for name, option in owners:
+            given.setdefault(name, {})[option.name] = value
+    return {name: given.get(name, {}) for name in names if name in METHODS}

@@ -9,13 +9,13 @@ import numpy as np
 from ..centerline import centerline, torsion_from_curvature
 from ..describe import format_number as g
 from ..describe import text_table
-from ..solvers import METHODS, orbit, trajectory
+from ..seed import shown_length
+from ..solvers import METHODS, get_method, orbit, reference_method, trajectory
 from . import EXIT_OK, UI, output_path
-from .options import model_options, number, salt_from_pairs, salt_option
+from .options import (method_option_values, method_options, model_options, number,
+                      salt_from_pairs, salt_option)
 
 __all__ = ["add_parser", "execute"]
-
-_FALLBACK_LENGTH = 50.0  # arclength drawn by --plot when the orbit neither oscillates nor kinks
 
 
 def add_parser(subparsers, common) -> None:
@@ -33,14 +33,10 @@ def add_parser(subparsers, common) -> None:
                        help="salt concentration (mol/L), mapped to sigma1 by Eq. 12")
     model_options(p)
     salt_option(p)
-    p.add_argument("--method", default="exact", metavar="M[,M...]",
-                   help="exact, rk4, ebm, or a comma-separated list, or 'all' (default exact)")
-    p.add_argument("--rtol", type=number, default=None, help="exact: target relative error")
-    p.add_argument("--h", type=number, default=None, help="rk4: step")
-    p.add_argument("--s-max", type=number, default=None, dest="s_max",
-                   help="rk4: arclength budget")
-    p.add_argument("--variant", default=None, choices=("consistent", "published"),
-                   help="ebm: Eq. 11 with Eq. 9's 1/r (consistent, default) or as printed")
+    p.add_argument("--method", default=reference_method().name, metavar="M[,M...]",
+                   help=f"{', '.join(METHODS)}, or a comma-separated list, or 'all' "
+                        f"(default {reference_method().name})")
+    method_options(p)
     p.add_argument("--plot", metavar="FIG.png", help="draw kappa(s) and the centreline")
     p.add_argument("--m", type=number, default=0.2, metavar="M",
                    help="the seed's m for the torsion in --plot (default 0.2, our choice)")
@@ -54,16 +50,8 @@ def execute(args, ui: UI) -> int:
     names = list(METHODS) if args.method.strip() == "all" else \
         [m.strip() for m in args.method.split(",") if m.strip()]
     if not names:
-        raise ValueError("--method is empty; give exact, rk4, ebm or a list")
-    options = {"exact": {"rtol": args.rtol}, "rk4": {"h": args.h, "s_max": args.s_max},
-               "ebm": {"variant": args.variant}}
-    given = [k for k, v in (("--rtol", args.rtol), ("--h", args.h), ("--s-max", args.s_max),
-                            ("--variant", args.variant)) if v is not None]
-    owner = {"--rtol": "exact", "--h": "rk4", "--s-max": "rk4", "--variant": "ebm"}
-    for flag in given:
-        if owner[flag] not in names:
-            raise ValueError(f"{flag} is an option of method {owner[flag]!r}, which is not "
-                             f"among --method {','.join(names)}")
+        raise ValueError(f"--method is empty; give {', '.join(METHODS)} or a list")
+    options = method_option_values(args, names)
     sigma1 = args.sigma1
     if args.eta is not None:
         salt = salt_from_pairs(args.salt)
@@ -72,16 +60,12 @@ def execute(args, ui: UI) -> int:
                "illustrative parameters)")
     elif args.salt:
         raise ValueError("--salt needs --eta (the salt model maps eta to sigma1)")
-    rows, results = [], {}
+    rows = []
     for name in names:
-        opts = {k: v for k, v in options.get(name, {}).items() if v is not None}
-        res = orbit(args.D, sigma1, c=args.c, J=args.J, r=args.r, method=name, **opts)
-        results[name] = (res, opts)
-        notes = []
-        if name == "exact":
-            notes.append(f"rel_error {g(res.rel_error, 2)}")
-        if name == "ebm":
-            notes.append(f"ebm_status {res.ebm_status}")
+        res = orbit(args.D, sigma1, c=args.c, J=args.J, r=args.r, method=name,
+                    **options.get(name, {}))
+        notes = [f"{field} {_note(getattr(res, field))}"
+                 for field in get_method(res.method).summary_fields]
         rows.append([res.method, res.regime, g(res.omega, 10), g(res.period, 10),
                      g(res.s_kink, 10), g(res.kappa_min, 10), g(res.kappa_max, 10),
                      "; ".join(notes)])
@@ -91,36 +75,36 @@ def execute(args, ui: UI) -> int:
                                   "kappa_min", "kappa_max", "notes"]):
         ui.out(line)
     if args.plot:
-        _draw(args, sigma1, names, {name: opts for name, (_, opts) in results.items()}, ui)
+        _draw(args, sigma1, names, options, ui)
     return EXIT_OK
 
 
+def _note(value) -> str:
+    return value if isinstance(value, str) else g(value, 2)
+
+
 def _draw(args, sigma1, names, options, ui: UI) -> None:
-    """kappa(s) by each method and the exact orbit's centreline, into ``args.plot``."""
+    """kappa(s) by each method and the reference orbit's centreline, into ``args.plot``."""
     from .. import plot  # matplotlib only when drawing
 
     if not (math.isfinite(args.periods) and args.periods > 0):
         raise ValueError(f"--periods must be > 0, got {args.periods!r}")
-    ref = orbit(args.D, sigma1, c=args.c, J=args.J, r=args.r, method="exact")
-    if ref.regime == "oscillation":
-        s_max = args.periods * ref.period
-    elif ref.regime == "kink":
-        s_max = ref.s_kink
-    else:
-        s_max = _FALLBACK_LENGTH
-    s = np.linspace(0.0, s_max, 2001)
+    reference = reference_method().name
+    s = np.linspace(0.0, shown_length(args.D, sigma1, c=args.c, J=args.J, r=args.r,
+                                      periods=args.periods), 2001)
     trajs = [trajectory(args.D, sigma1, c=args.c, J=args.J, r=args.r, method=name, s=s,
                         **options[name]) for name in names]
-    base = next((t for t in trajs if t.attrs["method"] == "exact"), None)
+    base = next((t for t in trajs if t.attrs["method"] == reference), None)
     if base is None:
-        base = trajectory(args.D, sigma1, c=args.c, J=args.J, r=args.r, s=s)
+        base = trajectory(args.D, sigma1, c=args.c, J=args.J, r=args.r, method=reference,
+                          s=s)
     kappa = base["kappa"].values
     ok = np.isfinite(kappa)
     cl = None
     if np.count_nonzero(ok) >= 2:
         tau = torsion_from_curvature(kappa[ok], args.J, args.m)
         cl = centerline(s[ok], kappa[ok], tau).to_dataset()
-        cl.attrs.update({"m": args.m, "method": "exact"})
+        cl.attrs.update({"m": args.m, "method": reference})
     fig = plot.orbit_figure(trajs, cl)
     out = output_path(args.plot)
     plot.save_figure(fig, out)
