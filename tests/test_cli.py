@@ -352,6 +352,16 @@ def test_info_salt_model(tmp_path, capsys):
     assert "eta (mol/L)" in out
 
 
+def test_describe_map_returns_lines_and_prints_nothing(capsys, small_map):
+    from kinkmap.describe import describe_map
+
+    capsys.readouterr()
+    lines = describe_map(kinkmap.open_map(small_map), "m.nc")
+    assert capsys.readouterr() == ("", "")
+    assert all(isinstance(line, str) and "\n" not in line for line in lines)
+    assert lines[0].startswith("m.nc: kinkmap map")
+
+
 # -- orbit ------------------------------------------------------------------------------
 
 def test_orbit_prints_each_method(tmp_path, capsys):
@@ -399,6 +409,24 @@ def test_orbit_options_salt_and_kink(tmp_path, capsys):
 def test_orbit_errors(capsys, args, fragments):
     status, _, err = run(capsys, "orbit", *args)
     assert_usage_error(status, err, *fragments)
+
+
+def test_orbit_flags_are_the_registrys_options(capsys):
+    status, out, _ = run(capsys, "orbit", "--help")
+    assert status == 0
+    text = " ".join(out.split())
+    for method in kinkmap.METHODS.values():
+        for option in method.options.values():
+            assert option.flag in out and f"{method.name}: {option.help}" in text
+            if option.choices is not None:
+                assert "{" + ",".join(option.choices) + "}" in out
+    # a flag reaches the method that declares it: rk4 at h = 1 differs from its default
+    status, out, _ = run(capsys, "orbit", "--D", 0.8, "--sigma1", 1e-5, "--c", 0.01,
+                         "--method", "rk4", "--h", 1.0)
+    coarse = kinkmap.orbit(0.8, 1e-5, c=0.01, method="rk4", h=1.0)
+    assert coarse.omega != kinkmap.orbit(0.8, 1e-5, c=0.01, method="rk4").omega
+    row = next(line.split() for line in out.splitlines() if line.startswith("rk4"))
+    assert float(row[2]) == pytest.approx(coarse.omega, rel=1e-9)
 
 
 # -- boundary ---------------------------------------------------------------------------

@@ -9,7 +9,7 @@ import numpy as np
 from ..centerline import centerline, torsion_from_curvature
 from ..describe import format_number as g
 from ..describe import text_table
-from ..seed import shown_length
+from ..seed import DEFAULT_M, shown_length
 from ..solvers import METHODS, get_method, orbit, reference_method, trajectory
 from . import EXIT_OK, UI, output_path
 from .options import (method_option_values, method_options, model_options, number,
@@ -38,8 +38,9 @@ def add_parser(subparsers, common) -> None:
                         f"(default {reference_method().name})")
     method_options(p)
     p.add_argument("--plot", metavar="FIG.png", help="draw kappa(s) and the centreline")
-    p.add_argument("--m", type=number, default=0.2, metavar="M",
-                   help="the seed's m for the torsion in --plot (default 0.2, our choice)")
+    p.add_argument("--m", type=number, default=DEFAULT_M, metavar="M",
+                   help=f"the seed's m for the torsion in --plot (default {DEFAULT_M:g}, our "
+                        "choice)")
     p.add_argument("--periods", type=number, default=2.0,
                    help="arclength drawn by --plot, in periods (default 2)")
     p.set_defaults(func=execute)
