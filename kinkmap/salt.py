@@ -1,44 +1,83 @@
-"""Interfacial energy factor as a function of salt concentration (seed Eq. 12).
+"""Salt models: interfacial tension against salt concentration, scaled to Eq. 9's sigma1.
 
-The seed closes its model with the Szyszkowski-Langmuir isotherm of Xiao, Huang and
-Wang (2014)::
+Every model is a :class:`SaltLaw`: a law ``sigma(eta)`` (N/m against mol/L) and the
+mechanics that make it the dimensionless traction parameter of seed Eq. 9::
 
-    sigma(eta) = sigma0 - Gamma_max R T ln(1 + K eta)            (seed Eq. 12)
+    sigma1 = sigma(eta) l**3 / A,        A = k_B T L_p
 
-and feeds ``sigma`` into the shape equation through ``sigma1 = sigma / A``
-(seed Eq. 8-9), made dimensionless with the length unit ``l`` of the scene:
-``sigma1 = sigma l**3 / A`` (see MODEL.md, "The salt model"). The seed writes "log";
-the isotherm is the natural logarithm.
+(the seed writes ``sigma1 = sigma / A`` after Eq. 8; the scene's length unit ``l`` makes
+it dimensionless, see docs/model.md). The laws share one interface (``sigma``,
+``sigma1``, ``eta_for_sigma1``, ``attrs``/``from_attrs``, ...) and differ only in
+``sigma(eta)``:
 
-The seed gives no parameter values and its source (Xiao, Huang, Wang 2014, J. Biol.
-Phys. 40:179-192) was not available to us, so every default below is ILLUSTRATIVE:
-an order of magnitude, not a fitted value. Every parameter can be set.
+* :class:`SaltModel` - the Szyszkowski-Langmuir isotherm of seed Eq. 12,
+  ``sigma0 - Gamma_max R T ln(1 + K eta)``, with a SIGNED surface excess: Gamma_max > 0
+  (a surfactant) lowers the tension, Gamma_max < 0 (an inorganic salt) raises it;
+* :class:`LinearSalt` - the linear increment law ``sigma0 + (d sigma/d eta) eta``;
+* :class:`TableSalt` - measured (eta, sigma) pairs, monotone cubic (PCHIP) interpolation,
+  no extrapolation unless asked for;
+* :class:`SeawaterSalt` - the published seawater correlation of Sharqawy, Lienhard and
+  Zubair (2010), shipped as package data (``kinkmap/data/salts/``).
+
+Calibration from measurements: :meth:`SaltModel.fit` and :meth:`LinearSalt.fit`
+(scipy.optimize.curve_fit) return a model that carries its :class:`Calibration`
+(covariance, identifiability). :meth:`SaltLaw.eta_for_sigma1_stderr` carries the
+covariance to the concentration at a given sigma1 by implicit differentiation;
+:func:`propagate` carries it to any derived quantity by the delta method or by sampling.
+
+The Odijk-Skolnick-Fixman electrostatic persistence length (:func:`ionic_strength`,
+:func:`osf_persistence_length`) is available, and used only when asked for.
+
+The seed gives no parameter values for Eq. 12 and its source (Xiao, Huang, Wang 2014,
+J. Biol. Phys. 40:179-192) was not available, so :class:`SaltModel`'s defaults are
+ILLUSTRATIVE. docs/salt.md describes every model, its units and signs.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import numbers
-from typing import Any
+import tomllib
+import warnings
+from collections.abc import Callable, Mapping
+from importlib import resources
+from typing import Any, ClassVar
 
 import numpy as np
 
-__all__ = ["GAS_CONSTANT", "BOLTZMANN", "SaltModel", "DEFAULT_SALT"]
+from .checks import suggest
+
+__all__ = [
+    "GAS_CONSTANT", "BOLTZMANN", "SaltLaw", "SaltModel", "LinearSalt", "TableSalt",
+    "SeawaterSalt", "SEAWATER", "DEFAULT_SALT", "LAWS", "make_salt", "Calibration",
+    "Propagation", "propagate", "SaltFitWarning", "SaltExtrapolationWarning",
+    "ionic_strength", "osf_persistence_length", "OSF_CONSTANT",
+]
 
 GAS_CONSTANT = 8.314462618  # R, J/(mol K) (CODATA 2018, exact to these digits)
 BOLTZMANN = 1.380649e-23    # k_B, J/K (SI, exact)
 
 _ATTR_PREFIX = "salt_"
-_DESCRIPTION = ("Szyszkowski-Langmuir isotherm, seed Eq. 12: "
-                "sigma = sigma0 - gamma_max*R*T*ln(1 + K*eta); "
-                "sigma1 = sigma*length_unit**3/bending_stiffness (seed Eq. 9); "
-                "defaults illustrative")
-_UNITS = ("sigma0 N/m; gamma_max mol/m^2; temperature K; K L/mol; bending_stiffness J m; "
-          "persistence_length m; length_unit m; eta mol/L")
+_FIT_PREFIX = "salt_fit_"
 # Relative tolerance for bending_stiffness == k_B T persistence_length when both are given.
 _CONSISTENCY_RTOL = 1e-12
+_MECHANICS_UNITS = "temperature K; bending_stiffness J m; persistence_length m; length_unit m"
 
+LAWS: dict[str, type] = {}
+"""Registry of the salt laws by name (``SaltLaw.law``), as stored in ``salt_law``."""
+
+
+class SaltFitWarning(UserWarning):
+    """A calibration whose parameters the data do not determine (see Calibration.problems)."""
+
+
+class SaltExtrapolationWarning(UserWarning):
+    """A salt model evaluated outside its data or validity range, with extrapolate=True."""
+
+
+# -- input checks ------------------------------------------------------------------------
 
 def _is_dataarray(obj: Any) -> bool:
     """Duck-typed test for xarray.DataArray (salt.py does not import xarray)."""
@@ -46,7 +85,7 @@ def _is_dataarray(obj: Any) -> bool:
 
 
 def _parameter(name: str, value: Any, unit: str, *, positive: bool = False,
-               nonnegative: bool = False) -> float:
+               nonnegative: bool = False, why: str = "") -> float:
     """Return the model parameter ``value`` as a float, or raise ValueError naming it."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
         raise ValueError(f"{name} must be a finite real number ({unit}), got {value!r}")
@@ -54,18 +93,24 @@ def _parameter(name: str, value: Any, unit: str, *, positive: bool = False,
     if not math.isfinite(value):
         raise ValueError(f"{name} must be a finite real number ({unit}), got {value!r}")
     if positive and not value > 0.0:
-        raise ValueError(f"{name} must be > 0 ({unit}), got {value!r}")
+        raise ValueError(f"{name} must be > 0 ({unit}){why}, got {value!r}")
     if nonnegative and not value >= 0.0:
-        raise ValueError(f"{name} must be >= 0 ({unit}), got {value!r}")
+        raise ValueError(f"{name} must be >= 0 ({unit}){why}, got {value!r}")
     return value
 
 
-def _argument(name: str, values: Any, unit: str, *, nonnegative: bool) -> tuple[Any, bool]:
+def _flag(name: str, value: Any) -> bool:
+    if not isinstance(value, (bool, np.bool_)):
+        raise ValueError(f"{name} must be True or False, got {value!r}")
+    return bool(value)
+
+
+def _argument(name: str, values: Any, unit: str, *, nonnegative: bool):
     """Check that ``values`` are real, finite (and ``>= 0`` if asked).
 
-    Returns ``(values, scalar)``: a float64 ndarray for scalars and array-likes, the
-    DataArray itself for xarray input (numpy ufuncs then keep its coords), and whether
-    the input was a scalar.
+    Returns ``(values, scalar, arr)``: a float64 ndarray for scalars and array-likes, the
+    DataArray itself for xarray input (numpy ufuncs then keep its coords), whether the
+    input was a scalar, and the values as a plain float ndarray (for range checks).
     """
     arr = np.asarray(values)  # loads a dask-backed DataArray once, for the check only
     if arr.dtype.kind not in "iuf":
@@ -78,9 +123,10 @@ def _argument(name: str, values: Any, unit: str, *, nonnegative: bool) -> tuple[
         allowed = "finite and >= 0" if nonnegative else "finite"
         raise ValueError(f"{name} must be {allowed} ({unit}); got {int(bad.sum())} "
                          f"value(s) that are not, e.g. {arr[bad].flat[0]!r}")
+    arr = arr.astype(np.float64, copy=False)
     if _is_dataarray(values):
-        return values, False
-    return arr.astype(np.float64, copy=False), arr.ndim == 0
+        return values, False, arr
+    return arr, arr.ndim == 0, arr
 
 
 def _result(values: Any, scalar: bool) -> Any:
@@ -88,18 +134,462 @@ def _result(values: Any, scalar: bool) -> Any:
     return float(values) if scalar else values
 
 
+def _where(keep, values):
+    """``values`` where ``keep``, NaN elsewhere; a DataArray stays a DataArray."""
+    if _is_dataarray(values):
+        return values.where(keep)
+    return np.where(keep, values, np.nan)
+
+
+def _elementwise(func: Callable[[np.ndarray], np.ndarray], values):
+    """Apply a numpy function to an ndarray, or to a DataArray keeping its coords (and
+    its dask chunks: the function then runs block by block)."""
+    if not _is_dataarray(values):
+        return func(np.asarray(values, dtype=np.float64))
+    import xarray as xr
+
+    return xr.apply_ufunc(func, values, dask="parallelized", output_dtypes=[np.float64])
+
+
+def _vector(name: str, values: Any, unit: str) -> np.ndarray:
+    """A 1-D float array of finite reals, or ValueError naming ``name``."""
+    try:
+        arr = np.asarray(values, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a 1-D sequence of real numbers ({unit}), "
+                         f"got {values!r}") from None
+    if arr.ndim != 1:
+        raise ValueError(f"{name} must be 1-D ({unit}), got shape {arr.shape}")
+    bad = ~np.isfinite(arr)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise ValueError(f"{name} must be finite ({unit}); {name}[{i}] = {arr[i]!r}")
+    return arr
+
+
+def _mechanics(model) -> dict[str, float]:
+    """Validated temperature, length unit, and a consistent pair A = k_B T L_p."""
+    temperature = _parameter("temperature", model.temperature, "K", positive=True)
+    length_unit = _parameter("length_unit", model.length_unit, "m", positive=True)
+    kT = BOLTZMANN * temperature
+    stiffness, persistence = model.bending_stiffness, model.persistence_length
+    if stiffness is not None:
+        stiffness = _parameter("bending_stiffness", stiffness, "J m", positive=True)
+    if persistence is not None:
+        persistence = _parameter("persistence_length", persistence, "m", positive=True)
+    if stiffness is None:
+        if persistence is None:
+            persistence = model.DEFAULT_PERSISTENCE_LENGTH
+        stiffness = kT * persistence
+    elif persistence is None:
+        persistence = stiffness / kT
+    elif not math.isclose(stiffness, kT * persistence, rel_tol=_CONSISTENCY_RTOL):
+        raise ValueError(
+            f"bending_stiffness={stiffness!r} J m disagrees with "
+            f"k_B*temperature*persistence_length={kT * persistence!r} J m; "
+            "give one of them, or both consistent")
+    return {"temperature": temperature, "bending_stiffness": stiffness,
+            "persistence_length": persistence, "length_unit": length_unit}
+
+
+# -- the shared interface ------------------------------------------------------------------
+
+class SaltLaw:
+    """Base of every salt model: a law sigma(eta) and its scaling to sigma1 (seed Eq. 9).
+
+    A subclass is a frozen dataclass whose fields are its law's parameters followed by
+    the mechanics ``temperature`` (K), ``bending_stiffness`` (A, J m),
+    ``persistence_length`` (L_p, m) and ``length_unit`` (l, m), and implements
+    ``_checked``, ``_sigma``, ``_dsigma_deta`` and ``_eta_for_sigma1`` (and
+    ``_dsigma_dparameters`` if it can be calibrated). Everything else - argument
+    checks, ``sigma1 = sigma l**3 / A``, the range checks, the metadata, the propagation
+    of a calibration's covariance - lives here, once.
+
+    ``isinstance(salt, SaltLaw)`` is the test for "a salt model" wherever ``salt=`` is
+    taken. Models compare equal when their fields are equal (a calibration is not
+    compared), and ``dataclasses.replace`` gives a model without calibration.
+    """
+
+    law: ClassVar[str] = ""
+    law_parameters: ClassVar[tuple[str, ...]] = ()   # calibrated parameters, in order
+    description: ClassVar[str] = ""
+    units: ClassVar[str] = ""
+    DEFAULT_PERSISTENCE_LENGTH: ClassVar[float] = 50e-9  # m, B-DNA
+
+    def __init_subclass__(cls, **kwargs):
+        super().__init_subclass__(**kwargs)
+        if cls.__dict__.get("law"):
+            LAWS[cls.law] = cls
+
+    def __post_init__(self) -> None:
+        checked = _mechanics(self)
+        checked.update(self._checked(checked["temperature"]))
+        for name, value in checked.items():
+            object.__setattr__(self, name, value)  # frozen: store the validated values
+
+    # -- what a law implements ----------------------------------------------------------
+
+    def _checked(self, temperature: float) -> dict[str, Any]:
+        """The law's own fields, validated (ValueError naming a bad one)."""
+        raise NotImplementedError
+
+    def _sigma(self, eta):
+        """sigma(eta) in N/m for checked eta (ndarray or DataArray)."""
+        raise NotImplementedError
+
+    def _dsigma_deta(self, eta: np.ndarray) -> np.ndarray:
+        """d sigma / d eta in N/m per mol/L, for checked eta (ndarray)."""
+        raise NotImplementedError
+
+    def _dsigma_dparameters(self, eta: np.ndarray) -> np.ndarray:
+        """d sigma / d theta for theta in ``law_parameters``, shape (n,) + eta.shape."""
+        raise ValueError(f"the {self.law!r} salt model has no calibrated parameters")
+
+    def _eta_for_sigma1(self, sigma1):
+        """The inverse of sigma1 for checked sigma1 (ndarray or DataArray); NaN where the
+        model reaches no such value."""
+        raise NotImplementedError
+
+    @property
+    def eta_valid(self) -> tuple[float, float]:
+        """Concentrations (mol/L) where the law is defined by its data or validity range."""
+        return (0.0, math.inf)
+
+    @property
+    def direction(self) -> int:
+        """+1 if sigma rises with eta, -1 if it falls, 0 if it is flat."""
+        raise NotImplementedError
+
+    # -- the scaling to Eq. 9 ----------------------------------------------------------
+
+    @property
+    def scale(self) -> float:
+        """``d sigma1 / d sigma = l**3 / A``, in m^2/N (so that sigma1 is dimensionless)."""
+        return self.length_unit ** 3 / self.bending_stiffness
+
+    def _check_range(self, arr: np.ndarray, name: str = "eta") -> None:
+        lo, hi = self.eta_valid
+        outside = (arr < lo) | (arr > hi)
+        if not outside.any():
+            return
+        first = float(arr[outside].flat[0])
+        msg = (f"{name} = {first!r} mol/L is outside the {self.law} salt model's range "
+               f"[{lo:.6g}, {hi:.6g}] mol/L ({self._range_reason()})")
+        if getattr(self, "extrapolate", False):
+            warnings.warn(msg + "; extrapolating, as asked by extrapolate=True",
+                          SaltExtrapolationWarning, stacklevel=4)
+            return
+        raise ValueError(msg + "; pass extrapolate=True to evaluate beyond it")
+
+    def _range_reason(self) -> str:
+        return "its validity range"
+
+    def sigma(self, eta):
+        """Interfacial tension sigma(eta) of the model.
+
+        Parameters
+        ----------
+        eta : float, array_like or xarray.DataArray
+            Salt concentration, mol/L, finite and ``>= 0`` (and inside :attr:`eta_valid`
+            unless the model was built with ``extrapolate=True``).
+
+        Returns
+        -------
+        float, numpy.ndarray or xarray.DataArray
+            sigma in N/m, same shape as `eta` (float for scalar input). May be negative.
+
+        Raises
+        ------
+        ValueError
+            If `eta` is not real, not finite, negative, or outside the model's range.
+        """
+        eta, scalar, arr = _argument("eta", eta, "mol/L", nonnegative=True)
+        self._check_range(arr)
+        return _result(self._sigma(eta), scalar)
+
+    def sigma1(self, eta):
+        """Dimensionless traction parameter ``sigma1 = sigma(eta) l**3 / A`` of seed Eq. 9.
+
+        Parameters
+        ----------
+        eta : float, array_like or xarray.DataArray
+            Salt concentration, mol/L, as for :meth:`sigma`.
+
+        Returns
+        -------
+        float, numpy.ndarray or xarray.DataArray
+            sigma1 (dimensionless), same shape as `eta` (float for scalar input).
+
+        Raises
+        ------
+        ValueError
+            As :meth:`sigma`.
+        """
+        return self.sigma(eta) * self.scale
+
+    def eta_for_sigma1(self, sigma1):
+        """Concentration at which the model gives `sigma1`: the inverse of :meth:`sigma1`.
+
+        The laws are strictly monotone (or flat), so the inverse is unique where it
+        exists.
+
+        Parameters
+        ----------
+        sigma1 : float, array_like or xarray.DataArray
+            Dimensionless traction parameter of seed Eq. 9, finite.
+
+        Returns
+        -------
+        float, numpy.ndarray or xarray.DataArray
+            eta in mol/L, same shape as `sigma1` (float for scalar input). NaN where the
+            model reaches no such sigma1 at an eta >= 0 inside its range (see each
+            model), and everywhere for a flat law (eta is then not determined).
+
+        Raises
+        ------
+        ValueError
+            If `sigma1` is not real or not finite.
+        """
+        sigma1, scalar, _ = _argument("sigma1", sigma1, "dimensionless", nonnegative=False)
+        return _result(self._eta_for_sigma1(sigma1), scalar)
+
+    def dsigma_deta(self, eta):
+        """Slope d sigma / d eta, N/m per mol/L (N L m^-1 mol^-1), at `eta` (as for sigma).
+
+        Its sign is :attr:`direction`: > 0 for a tension-raising salt.
+        """
+        _, scalar, arr = _argument("eta", eta, "mol/L", nonnegative=True)
+        self._check_range(arr)
+        return _result(self._dsigma_deta(arr), scalar)
+
+    def check_sigma_positive(self, eta, *, name: str = "eta") -> None:
+        """Raise ValueError if the model gives sigma < 0 anywhere on the axis `eta`.
+
+        The error names the first such concentration (in the order given) and where
+        sigma changes sign. A negative sigma reverses the traction of Eq. 3 (it pulls
+        the rod's surface outwards); Eq. 9 stays defined, so whether it is an error is
+        the caller's choice.
+
+        Parameters
+        ----------
+        eta : float or array_like
+            Concentrations, mol/L, as for :meth:`sigma`.
+        name : str
+            The axis's name in the message.
+
+        Raises
+        ------
+        ValueError
+            If some sigma(eta) < 0, or `eta` is invalid.
+        """
+        _, _, arr = _argument(name, eta, "mol/L", nonnegative=True)
+        self._check_range(arr, name)
+        values = np.asarray(self._sigma(arr), dtype=float)
+        bad = values < 0
+        if not bad.any():
+            return
+        i = int(np.flatnonzero(bad.ravel())[0])
+        zero = float(np.asarray(self._eta_for_sigma1(np.asarray(0.0))))
+        where = (f"; sigma changes sign at eta = {zero:.6g} mol/L" if math.isfinite(zero)
+                 else "")
+        raise ValueError(
+            f"the {self.law} salt model gives sigma < 0 at {name} = {arr.ravel()[i]!r} mol/L "
+            f"(index {i} of {name}; sigma = {values.ravel()[i]:.6g} N/m){where}; "
+            f"choose {name} where sigma >= 0 or other salt parameters")
+
+    # -- calibration ---------------------------------------------------------------------
+
+    @property
+    def calibration(self) -> "Calibration | None":
+        """The :class:`Calibration` of a fitted model, None otherwise."""
+        return self.__dict__.get("_calibration")
+
+    @property
+    def covariance(self) -> np.ndarray | None:
+        """Covariance of :attr:`fitted_parameters` (their SI units), None if not fitted."""
+        cal = self.calibration
+        return None if cal is None else cal.covariance
+
+    @property
+    def fitted_parameters(self) -> tuple[str, ...] | None:
+        """Names of the fitted parameters, in the order of :attr:`covariance`."""
+        cal = self.calibration
+        return None if cal is None else cal.parameters
+
+    def _with_calibration(self, calibration: "Calibration"):
+        object.__setattr__(self, "_calibration", calibration)
+        return self
+
+    def _require_calibration(self) -> "Calibration":
+        cal = self.calibration
+        if cal is None:
+            raise ValueError(f"this {type(self).__name__} carries no covariance; build it "
+                             f"with {type(self).__name__}.fit(eta, sigma, sigma_err)")
+        return cal
+
+    def eta_for_sigma1_stderr(self, sigma1):
+        """Standard error of :meth:`eta_for_sigma1` from the calibration's covariance.
+
+        Implicit differentiation of ``sigma1(eta; theta) = sigma1`` at fixed sigma1 (the
+        sigma1 of a kink boundary depends on D, c, J, r only, not on the salt)::
+
+            d eta / d theta = -(d sigma / d theta) / (d sigma / d eta)
+
+        and ``stderr = sqrt(g^T C g)``, first order in the parameter errors (the
+        delta method); :func:`propagate` checks it by sampling.
+
+        Parameters
+        ----------
+        sigma1 : float or array_like
+            Dimensionless traction parameter(s), finite.
+
+        Returns
+        -------
+        float or numpy.ndarray
+            Standard error of eta, mol/L (NaN where eta_for_sigma1 is NaN, inf where
+            sigma is flat in eta).
+
+        Raises
+        ------
+        ValueError
+            If the model carries no calibration, or `sigma1` is invalid.
+        """
+        cal = self._require_calibration()
+        sigma1, scalar, arr = _argument("sigma1", sigma1, "dimensionless", nonnegative=False)
+        eta = np.asarray(self._eta_for_sigma1(arr), dtype=float)
+        out = np.full(eta.shape, np.nan)
+        ok = np.isfinite(eta)
+        if ok.any():
+            e = eta[ok]
+            with np.errstate(divide="ignore", invalid="ignore"):
+                grad = -self._dsigma_dparameters(e) / self._dsigma_deta(e)
+                out[ok] = np.sqrt(np.einsum("ik,ij,jk->k", grad, cal.covariance, grad))
+        return _result(out, scalar)
+
+    # -- metadata ------------------------------------------------------------------------
+
+    @classmethod
+    def scalar_parameters(cls) -> tuple[str, ...]:
+        """The model's float parameters (fields) in order: those a sweep may vary."""
+        flags = {"extrapolate", "source"}
+        return tuple(f.name for f in dataclasses.fields(cls)
+                     if f.name not in flags and f.name not in cls._ARRAY_FIELDS)
+
+    _ARRAY_FIELDS: ClassVar[tuple[str, ...]] = ()
+
+    def attrs(self) -> dict[str, Any]:
+        """The model as flat netCDF attributes, keys prefixed ``salt_``.
+
+        Returns
+        -------
+        dict of str to float, int, str or numpy.ndarray
+            One value per field (floats in the SI units of ``salt_units``; tables as
+            float arrays; True/False as 1/0), ``salt_law`` (which model: a key of
+            :data:`LAWS`), ``salt_model`` (its equation) and ``salt_units``; for a
+            calibrated model also the ``salt_fit_*`` keys of its :class:`Calibration`.
+        """
+        out: dict[str, Any] = {}
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, bool):
+                value = int(value)
+            elif isinstance(value, tuple):
+                value = np.asarray(value, dtype=np.float64)
+            elif not isinstance(value, str):
+                value = float(value)
+            out[_ATTR_PREFIX + f.name] = value
+        out[_ATTR_PREFIX + "model"] = self.description
+        out[_ATTR_PREFIX + "units"] = self.units
+        out[_ATTR_PREFIX + "law"] = self.law
+        if self.calibration is not None:
+            out.update(self.calibration.attrs())
+        return out
+
+    @classmethod
+    def from_attrs(cls, attrs: Mapping) -> "SaltLaw":
+        """Rebuild a model from :meth:`attrs` output (e.g. a map's ``ds.attrs``).
+
+        ``salt_law`` says which model wrote them; attributes without it (maps of
+        kinkmap 0.1.0) are read as a :class:`SaltModel`. Called on :class:`SaltLaw`,
+        any model is returned; called on a model class, the attributes must be of
+        that model.
+
+        Parameters
+        ----------
+        attrs : mapping
+            Must hold every ``salt_<field>`` key of the model; other keys are ignored.
+
+        Returns
+        -------
+        SaltLaw
+            Equal to the model that wrote `attrs`, with its calibration if it had one.
+
+        Raises
+        ------
+        ValueError
+            If ``salt_law`` is unknown or names another model than `cls`, if a key is
+            missing, or a value is invalid.
+        """
+        law = attrs.get(_ATTR_PREFIX + "law", SaltModel.law)
+        law = law.item() if isinstance(law, np.generic) else law
+        if law not in LAWS:
+            raise ValueError(f"unknown salt_law {law!r}{suggest(law, LAWS)}; "
+                             f"known: {', '.join(LAWS)}")
+        target = LAWS[law]
+        if cls is not SaltLaw and target is not cls:
+            raise ValueError(f"the attributes describe a {law!r} salt model (salt_law), "
+                             f"not a {cls.law!r} one; read them with SaltLaw.from_attrs")
+        names = [f.name for f in dataclasses.fields(target)]
+        missing = [_ATTR_PREFIX + n for n in names if _ATTR_PREFIX + n not in attrs]
+        if missing:
+            raise ValueError(f"attrs lacks the salt model keys {missing}; "
+                             f"expected all of {[_ATTR_PREFIX + n for n in names]}")
+        values = {}
+        for n in names:
+            value = attrs[_ATTR_PREFIX + n]
+            if n in target._ARRAY_FIELDS:
+                value = tuple(np.atleast_1d(np.asarray(value, dtype=np.float64)).tolist())
+            elif isinstance(value, (np.generic, np.ndarray)) and np.ndim(value) == 0:
+                value = value.item()
+            if n == "extrapolate" and isinstance(value, numbers.Integral) \
+                    and not isinstance(value, bool) and value in (0, 1):
+                value = bool(value)
+            values[n] = value
+        model = target(**values)
+        if _FIT_PREFIX + "parameters" in attrs:
+            model._with_calibration(Calibration.from_attrs(attrs))
+        return model
+
+
+# -- Szyszkowski (seed Eq. 12) ------------------------------------------------------------
+
+_SZ_DESCRIPTION = ("Szyszkowski-Langmuir isotherm, seed Eq. 12: "
+                   "sigma = sigma0 - gamma_max*R*T*ln(1 + K*eta) (gamma_max > 0: tension "
+                   "falls, a surfactant; < 0: it rises, an inorganic salt); "
+                   "sigma1 = sigma*length_unit**3/bending_stiffness (seed Eq. 9); "
+                   "defaults illustrative")
+_SZ_UNITS = ("sigma0 N/m; gamma_max mol/m^2; temperature K; K L/mol; bending_stiffness J m; "
+             "persistence_length m; length_unit m; eta mol/L")
+
+
 @dataclasses.dataclass(frozen=True)
-class SaltModel:
-    r"""Interfacial energy factor against salt concentration, seed Eq. 12.
+class SaltModel(SaltLaw):
+    r"""Interfacial tension against salt concentration, seed Eq. 12 (Szyszkowski).
 
     .. math::
 
         \sigma(\eta) = \sigma_0 - \Gamma_{max} R T \ln(1 + K\eta),
         \qquad \sigma_1 = \sigma\, l^3 / A
 
-    with :math:`\sigma_1` the dimensionless traction parameter of seed Eq. 9
-    (the seed defines :math:`\sigma_1 = \sigma/A` after Eq. 8; ``l`` makes it
-    dimensionless, see MODEL.md). ``R`` is :data:`GAS_CONSTANT`.
+    with :math:`\sigma_1` the dimensionless traction parameter of seed Eq. 9 (the seed
+    defines :math:`\sigma_1 = \sigma/A` after Eq. 8; ``l`` makes it dimensionless, see
+    docs/model.md). ``R`` is :data:`GAS_CONSTANT`; the logarithm is natural.
+
+    The surface excess is signed (Gibbs): ``gamma_max > 0`` is a surfactant, adsorbed at
+    the interface, and the tension falls with eta; ``gamma_max < 0`` is a salt depleted
+    from the interface (NaCl, MgCl2, ZnCl2 at air-water), and the tension rises. The
+    seawater correlation (:class:`SeawaterSalt`) has this form with
+    ``gamma_max = -4.4e-7 mol/m^2`` and ``K = 1.93 L/mol`` at 25 C.
 
     All defaults are ILLUSTRATIVE orders of magnitude: the seed gives no values and
     its source (Xiao, Huang, Wang 2014, J. Biol. Phys. 40:179-192) was not available.
@@ -110,13 +600,15 @@ class SaltModel:
         Interfacial tension of the pure solvent, N/m (any finite real). Default: water
         at 25 C (0.0720 N/m).
     gamma_max : float, default 1e-6
-        Saturation surface excess Gamma_max, mol/m^2, ``>= 0``. Default: an order of
-        magnitude for a saturated adsorbed monolayer (about 1.7 nm^2 per molecule).
+        Saturation surface excess Gamma_max, mol/m^2, any finite real (sign as above).
+        Default: an order of magnitude for a saturated adsorbed monolayer (about
+        1.7 nm^2 per molecule).
     temperature : float, default 298.15
         Temperature T, K, ``> 0``.
     K : float, default 1e3
-        Adsorption constant, L/mol, ``>= 0``. Default puts the isotherm's knee
-        (``K eta = 1``) at 1 mM, the Zn2+ range of Han et al. (1997).
+        Adsorption constant, L/mol, ``>= 0`` (so that 1 + K eta > 0 for every eta >= 0,
+        the isotherm's domain). Default puts the isotherm's knee (``K eta = 1``) at
+        1 mM, the Zn2+ range of Han et al. (1997).
     bending_stiffness : float or None, default None
         Bending stiffness A, J m, ``> 0``. ``None`` means
         ``k_B * temperature * persistence_length`` (about 2.06e-28 J m at the
@@ -136,13 +628,16 @@ class SaltModel:
 
     Notes
     -----
-    ``sigma`` becomes negative for ``ln(1 + K eta) > sigma0 / (Gamma_max R T)``; this
-    is allowed, Eq. 9 stays defined and the traction changes sign.
+    With ``gamma_max > 0``, sigma becomes negative for
+    ``ln(1 + K eta) > sigma0 / (Gamma_max R T)``; :meth:`sigma` allows it (Eq. 9 stays
+    defined and the traction changes sign) and :meth:`check_sigma_positive` refuses it.
 
     Examples
     --------
     >>> m = SaltModel()
     >>> eta = m.eta_for_sigma1(m.sigma1(1e-3))   # mol/L, round trip
+    >>> SaltModel(gamma_max=-4.4e-7, K=1.93).direction   # an inorganic salt
+    1
     """
 
     sigma0: float = 0.072
@@ -153,175 +648,1193 @@ class SaltModel:
     persistence_length: float | None = None
     length_unit: float = 1e-9
 
-    DEFAULT_PERSISTENCE_LENGTH = 50e-9  # m; class constant, not a field (no annotation)
+    law = "szyszkowski"
+    law_parameters = ("sigma0", "gamma_max", "K")
+    description = _SZ_DESCRIPTION
+    units = _SZ_UNITS
 
-    def __post_init__(self) -> None:
-        checked = {
+    def _checked(self, temperature):
+        return {
             "sigma0": _parameter("sigma0", self.sigma0, "N/m"),
-            "gamma_max": _parameter("gamma_max", self.gamma_max, "mol/m^2", nonnegative=True),
-            "temperature": _parameter("temperature", self.temperature, "K", positive=True),
-            "K": _parameter("K", self.K, "L/mol", nonnegative=True),
-            "length_unit": _parameter("length_unit", self.length_unit, "m", positive=True),
+            "gamma_max": _parameter("gamma_max", self.gamma_max,
+                                    "mol/m^2; > 0 for a surfactant, < 0 for a salt that "
+                                    "raises the tension"),
+            "K": _parameter("K", self.K, "L/mol", nonnegative=True,
+                            why=", so that 1 + K*eta > 0 for every eta >= 0"),
         }
-        kT = BOLTZMANN * checked["temperature"]
-        stiffness, persistence = self.bending_stiffness, self.persistence_length
-        if stiffness is not None:
-            stiffness = _parameter("bending_stiffness", stiffness, "J m", positive=True)
-        if persistence is not None:
-            persistence = _parameter("persistence_length", persistence, "m", positive=True)
-        if stiffness is None:
-            if persistence is None:
-                persistence = self.DEFAULT_PERSISTENCE_LENGTH
-            stiffness = kT * persistence
-        elif persistence is None:
-            persistence = stiffness / kT
-        elif not math.isclose(stiffness, kT * persistence, rel_tol=_CONSISTENCY_RTOL):
-            raise ValueError(
-                f"bending_stiffness={stiffness!r} J m disagrees with "
-                f"k_B*temperature*persistence_length={kT * persistence!r} J m; "
-                "give one of them, or both consistent")
-        checked["bending_stiffness"] = stiffness
-        checked["persistence_length"] = persistence
-        for name, value in checked.items():
-            object.__setattr__(self, name, value)  # frozen: store the validated floats
-
-    # -- Eq. 12 and its scaling to Eq. 9 -------------------------------------------------
-
-    @property
-    def scale(self) -> float:
-        """``d sigma1 / d sigma = l**3 / A``, in m^2/N (so that sigma1 is dimensionless)."""
-        return self.length_unit ** 3 / self.bending_stiffness
 
     @property
     def _rt_gamma(self) -> float:
-        """Gamma_max R T, N/m: the isotherm's tension scale."""
+        """Gamma_max R T, N/m: the isotherm's tension scale (signed)."""
         return self.gamma_max * GAS_CONSTANT * self.temperature
 
-    def sigma(self, eta):
-        """Interfacial energy factor sigma(eta), seed Eq. 12.
+    @property
+    def direction(self) -> int:
+        return int(-np.sign(self.gamma_max * self.K))
 
-        Parameters
-        ----------
-        eta : float, array_like or xarray.DataArray
-            Salt concentration, mol/L, finite and ``>= 0``.
+    def _sigma(self, eta):
+        return self.sigma0 - self._rt_gamma * np.log1p(self.K * eta)
 
-        Returns
-        -------
-        float, numpy.ndarray or xarray.DataArray
-            sigma in N/m, same shape as `eta` (float for scalar input). May be negative.
+    def _dsigma_deta(self, eta):
+        return -self._rt_gamma * self.K / (1.0 + self.K * eta)
 
-        Raises
-        ------
-        ValueError
-            If `eta` is not real, not finite or negative.
-        """
-        eta, scalar = _argument("eta", eta, "mol/L", nonnegative=True)
-        return _result(self.sigma0 - self._rt_gamma * np.log1p(self.K * eta), scalar)
+    def _dsigma_dparameters(self, eta):
+        rt = GAS_CONSTANT * self.temperature
+        return np.stack([np.ones_like(eta), -rt * np.log1p(self.K * eta),
+                         -self._rt_gamma * eta / (1.0 + self.K * eta)])
 
-    def sigma1(self, eta):
-        """Dimensionless traction parameter ``sigma1 = sigma(eta) l**3 / A`` of seed Eq. 9.
-
-        Parameters
-        ----------
-        eta : float, array_like or xarray.DataArray
-            Salt concentration, mol/L, finite and ``>= 0``.
-
-        Returns
-        -------
-        float, numpy.ndarray or xarray.DataArray
-            sigma1 (dimensionless), same shape as `eta` (float for scalar input).
-
-        Raises
-        ------
-        ValueError
-            If `eta` is not real, not finite or negative.
-        """
-        return self.sigma(eta) * self.scale
-
-    def eta_for_sigma1(self, sigma1):
-        """Concentration at which the model gives `sigma1`: the inverse of :meth:`sigma1`.
-
-        Closed form of seed Eq. 12 solved for eta::
+    def _eta_for_sigma1(self, sigma1):
+        """Closed form of seed Eq. 12 solved for eta (either sign of gamma_max)::
 
             eta = (exp((sigma0 - sigma1 A / l**3) / (Gamma_max R T)) - 1) / K
 
-        Parameters
-        ----------
-        sigma1 : float, array_like or xarray.DataArray
-            Dimensionless traction parameter of seed Eq. 9, finite.
-
-        Returns
-        -------
-        float, numpy.ndarray or xarray.DataArray
-            eta in mol/L, same shape as `sigma1` (float for scalar input). NaN where no
-            non-negative eta exists, i.e. ``sigma1 > sigma1(0) = sigma0 l**3 / A``, and
-            everywhere when ``gamma_max * K == 0`` (the isotherm is flat, so eta is not
-            determined by sigma1). ``inf`` where eta exists but exceeds the float range.
-
-        Raises
-        ------
-        ValueError
-            If `sigma1` is not real or not finite.
+        NaN where no eta >= 0 gives sigma1 (sigma1 above sigma1(0) for gamma_max > 0,
+        below it for gamma_max < 0), and everywhere when ``gamma_max * K == 0`` (flat).
+        ``inf`` where eta exists but exceeds the float range: the isotherm is unbounded
+        on its open side, so every sigma1 on that side is reached.
         """
-        sigma1, scalar = _argument("sigma1", sigma1, "dimensionless", nonnegative=False)
         if self.gamma_max * self.K == 0.0:
-            return _result(sigma1 * np.nan, scalar)
+            return sigma1 * np.nan
         # Difference in sigma1 units first: sigma1(0) is sigma0*scale to the last bit, so
         # eta = 0 round-trips exactly and rounding never produces a spurious x < 0.
         x = (self.sigma0 * self.scale - sigma1) / (self.scale * self._rt_gamma)
         with np.errstate(over="ignore"):
             eta = np.expm1(x) / self.K
         # x < 0 would give eta in (-1/K, 0): no physical concentration.
-        eta = eta.where(x >= 0) if _is_dataarray(eta) else np.where(x >= 0, eta, np.nan)
-        return _result(eta, scalar)
-
-    # -- metadata --------------------------------------------------------------------------
-
-    def attrs(self) -> dict[str, float | str]:
-        """Parameters as flat netCDF attributes, keys prefixed ``salt_``.
-
-        Returns
-        -------
-        dict of str to float or str
-            One float per parameter (SI units as in the class docstring, K in L/mol),
-            plus ``salt_model`` (the equation) and ``salt_units``.
-        """
-        out: dict[str, float | str] = {
-            _ATTR_PREFIX + f.name: float(getattr(self, f.name)) for f in dataclasses.fields(self)}
-        out[_ATTR_PREFIX + "model"] = _DESCRIPTION
-        out[_ATTR_PREFIX + "units"] = _UNITS
-        return out
+        return _where(x >= 0, eta)
 
     @classmethod
-    def from_attrs(cls, attrs: dict) -> "SaltModel":
-        """Rebuild a model from :meth:`attrs` output (e.g. a map's ``ds.attrs``).
+    def fit(cls, eta, sigma, sigma_err=None, *, temperature: float = 298.15,
+            absolute_sigma: bool | None = None, correlation_limit: float = 0.999,
+            **mechanics) -> "SaltModel":
+        r"""Calibrate Eq. 12 on measured tensions (scipy.optimize.curve_fit).
+
+        Fitted: ``sigma0`` (N/m), ``gamma_max`` (mol/m^2, either sign) and ``K``
+        (L/mol, kept > 0 by fitting ln K). Fixed: ``temperature`` (Gamma_max enters
+        only as Gamma_max R T) and the mechanics. The start is the best K on a
+        logarithmic grid with (sigma0, Gamma_max) solved by linear least squares for
+        each, so no initial guess is needed.
 
         Parameters
         ----------
-        attrs : mapping
-            Must hold every ``salt_<field>`` key; other keys are ignored.
+        eta : array_like
+            Concentrations, mol/L, 1-D, finite, ``>= 0``, at least 3 distinct values
+            and one ``> 0``.
+        sigma : array_like
+            Measured tensions, N/m, same length, finite.
+        sigma_err : float or array_like, optional
+            One-standard-deviation errors of `sigma`, N/m, ``> 0``. Without it the
+            points are weighted equally and the noise is estimated from the residuals.
+        temperature : float, default 298.15
+            Temperature of the measurements, K.
+        absolute_sigma : bool, optional
+            True: `sigma_err` are absolute errors and the covariance is
+            ``(J^T W J)^-1``; False: it is scaled by chi^2 / (n - 3). Default: True
+            when `sigma_err` is given, False otherwise.
+        correlation_limit : float, default 0.999
+            Parameters whose correlation exceeds this in magnitude are reported as not
+            identifiable (see Notes).
+        **mechanics
+            ``bending_stiffness``, ``persistence_length``, ``length_unit`` of the
+            returned model (as for :class:`SaltModel`).
 
         Returns
         -------
         SaltModel
-            Equal to the model that wrote `attrs`.
+            The best-fit model; ``.calibration`` holds the covariance of
+            (sigma0, gamma_max, K) in those units (``.covariance``,
+            ``.fitted_parameters``), the standard errors, correlations and problems.
+
+        Warns
+        -----
+        SaltFitWarning
+            If the data do not determine the parameters (``calibration.identifiable``
+            is then False, and ``calibration.problems`` says why).
 
         Raises
         ------
         ValueError
-            If a parameter key is missing or its value is invalid.
+            On invalid data or options.
+
+        Notes
+        -----
+        In the near-linear regime ``K eta << 1`` the isotherm is
+        ``sigma0 - Gamma_max R T K eta (1 - K eta / 2 + ...)``: only the product
+        Gamma_max K (the initial slope) is determined, Gamma_max and K separately are
+        not, their correlation tends to -1 and their standard errors exceed the values.
+        That is reported as a problem rather than as an interval of +-800 %; fit
+        :class:`LinearSalt` instead, or measure to concentrations where K eta ~ 1.
+        Likewise, at ``K eta >> 1`` everywhere only ``sigma0 - Gamma_max R T ln K`` is
+        determined.
         """
-        names = [f.name for f in dataclasses.fields(cls)]
-        missing = [_ATTR_PREFIX + n for n in names if _ATTR_PREFIX + n not in attrs]
-        if missing:
-            raise ValueError(f"attrs lacks the salt model keys {missing}; "
-                             f"expected all of {[_ATTR_PREFIX + n for n in names]}")
-        values = {}
-        for n in names:
-            value = attrs[_ATTR_PREFIX + n]
-            values[n] = value.item() if isinstance(value, np.generic) else value
-        return cls(**values)
+        from scipy.optimize import curve_fit
+
+        T = _parameter("temperature", temperature, "K", positive=True)
+        eta, sigma, err, absolute = _fit_data(cls, eta, sigma, sigma_err, absolute_sigma,
+                                              len(cls.law_parameters))
+        limit = _correlation_limit(correlation_limit)
+        mechanics = _fit_mechanics(cls, mechanics)
+        rt = GAS_CONSTANT * T
+        positive = eta[eta > 0]
+        if positive.size == 0 or np.unique(eta).size < 3:
+            raise ValueError("SaltModel.fit needs at least 3 distinct concentrations, one "
+                             f"of them > 0 (three parameters), got eta = {eta.tolist()!r}")
+        # Profile over K: for a fixed K, Eq. 12 is linear in (sigma0, Gamma_max R T).
+        grid = np.geomspace(1e-4 / eta.max(), 1e4 / positive.min(), 321)
+        # Weighted normal equations of (sigma0, Gamma R T) for every K of the grid at once.
+        w2 = err ** -2.0
+        L = -np.log1p(grid[:, None] * eta[None, :])           # d sigma / d(Gamma R T)
+        s_1, s_L, s_LL = w2.sum(), L @ w2, (L * L) @ w2
+        s_y, s_Ly = w2 @ sigma, (L * sigma) @ w2
+        det = s_1 * s_LL - s_L ** 2
+        with np.errstate(divide="ignore", invalid="ignore"):
+            s0 = (s_LL * s_y - s_L * s_Ly) / det
+            a = (s_1 * s_Ly - s_L * s_y) / det
+            ss = ((s0[:, None] + a[:, None] * L - sigma) ** 2) @ w2
+        i_best = int(np.nanargmin(np.where(det > 0, ss, np.nan)))
+        coef = (s0[i_best], a[i_best])
+        problems = []
+        if i_best in (0, grid.size - 1):
+            problems.append(f"the best K lies at the edge of the searched range "
+                            f"{grid[0]:.3g} .. {grid[-1]:.3g} L/mol: the data do not bound K")
+
+        def f(x, s0, a, u):
+            return s0 - a * np.log1p(np.exp(u) * x)
+
+        def jac(x, s0, a, u):
+            k = np.exp(u)
+            return np.column_stack([np.ones_like(x), -np.log1p(k * x), -a * k * x / (1 + k * x)])
+
+        p0 = np.array([coef[0], coef[1], math.log(grid[i_best])])
+        popt, pcov, converged = _curve_fit(curve_fit, f, jac, eta, sigma, err, p0)
+        if not converged:
+            problems.append("curve_fit did not converge; the values are the grid search's")
+        K = math.exp(popt[2])
+        # (sigma0, Gamma R T, ln K) -> (sigma0, Gamma, K): the Jacobian is diagonal
+        t = np.array([1.0, 1.0 / rt, K])
+        pcov = pcov * np.outer(t, t)
+        values = (float(popt[0]), float(popt[1] / rt), K)
+        chi2 = float(np.sum(((f(eta, *popt) - sigma) / err) ** 2))
+        model = cls(sigma0=values[0], gamma_max=values[1], temperature=T, K=K, **mechanics)
+        cal = Calibration.build(cls.law_parameters, values, pcov, absolute, eta.size, chi2,
+                                limit, problems, cls.__name__)
+        return model._with_calibration(cal)
 
 
 DEFAULT_SALT = SaltModel()
 """The illustrative default :class:`SaltModel` (see its docstring for the values)."""
+
+
+# -- the linear increment law --------------------------------------------------------------
+
+@dataclasses.dataclass(frozen=True, kw_only=True)
+class LinearSalt(SaltLaw):
+    r"""Linear increment law: :math:`\sigma(\eta) = \sigma_0 + (d\sigma/d\eta)\,\eta`.
+
+    The common description of simple inorganic salts at an air-water interface, whose
+    tension rises by a few mN/m per mol/L (a positive increment); a negative increment
+    lowers it. It is Eq. 12's limit ``K eta << 1`` with
+    ``increment = -Gamma_max R T K``.
+
+    Parameters
+    ----------
+    sigma0 : float, default 0.072
+        Tension at eta = 0, N/m (any finite real). Default: water at 25 C.
+    increment : float
+        Surface tension increment d sigma / d eta, N/m per mol/L (N L m^-1 mol^-1), any
+        finite real. Required: kinkmap ships no value for any salt.
+    temperature, bending_stiffness, persistence_length, length_unit
+        As for :class:`SaltModel` (K, J m, m, m); here the temperature enters only
+        A = k_B T L_p.
+
+    Raises
+    ------
+    ValueError
+        If a parameter is not a finite real number or is out of its range.
+
+    Examples
+    --------
+    >>> salt = LinearSalt(increment=1.6e-3)            # 1.6 mN/m per mol/L
+    >>> round(salt.sigma(0.5), 6)
+    0.0728
+    """
+
+    sigma0: float = 0.072
+    increment: float
+    temperature: float = 298.15
+    bending_stiffness: float | None = None
+    persistence_length: float | None = None
+    length_unit: float = 1e-9
+
+    law = "linear"
+    law_parameters = ("sigma0", "increment")
+    description = ("linear increment law: sigma = sigma0 + increment*eta; "
+                   "sigma1 = sigma*length_unit**3/bending_stiffness (seed Eq. 9)")
+    units = "sigma0 N/m; increment N/m per mol/L; " + _MECHANICS_UNITS + "; eta mol/L"
+
+    def _checked(self, temperature):
+        return {"sigma0": _parameter("sigma0", self.sigma0, "N/m"),
+                "increment": _parameter("increment", self.increment, "N/m per mol/L")}
+
+    @property
+    def direction(self) -> int:
+        return int(np.sign(self.increment))
+
+    def _sigma(self, eta):
+        return self.sigma0 + self.increment * eta
+
+    def _dsigma_deta(self, eta):
+        return np.full(np.shape(eta), self.increment)
+
+    def _dsigma_dparameters(self, eta):
+        return np.stack([np.ones_like(eta), np.asarray(eta, dtype=float)])
+
+    def _eta_for_sigma1(self, sigma1):
+        """eta = (sigma1 - sigma0 l^3/A) / (increment l^3/A); NaN where that is < 0 or
+        the increment is 0; every sigma1 on the law's side of sigma1(0) is reached."""
+        if self.increment == 0.0:
+            return sigma1 * np.nan
+        eta = (sigma1 - self.sigma0 * self.scale) / (self.increment * self.scale)
+        return _where(eta >= 0, eta)
+
+    @classmethod
+    def fit(cls, eta, sigma, sigma_err=None, *, temperature: float = 298.15,
+            absolute_sigma: bool | None = None, correlation_limit: float = 0.999,
+            **mechanics) -> "LinearSalt":
+        """Calibrate the linear law on measured tensions (scipy.optimize.curve_fit).
+
+        Fitted: ``sigma0`` (N/m) and ``increment`` (N/m per mol/L); fixed: the
+        temperature and the mechanics. Parameters, returns, warnings and errors as
+        for :meth:`SaltModel.fit` (at least 2 distinct concentrations; the covariance
+        is exact for this linear model).
+        """
+        from scipy.optimize import curve_fit
+
+        T = _parameter("temperature", temperature, "K", positive=True)
+        eta, sigma, err, absolute = _fit_data(cls, eta, sigma, sigma_err, absolute_sigma,
+                                              len(cls.law_parameters))
+        limit = _correlation_limit(correlation_limit)
+        mechanics = _fit_mechanics(cls, mechanics)
+        if np.unique(eta).size < 2:
+            raise ValueError("LinearSalt.fit needs at least 2 distinct concentrations, "
+                             f"got eta = {eta.tolist()!r}")
+
+        def f(x, s0, inc):
+            return s0 + inc * x
+
+        def jac(x, s0, inc):
+            return np.column_stack([np.ones_like(x), x])
+
+        w = 1.0 / err
+        p0 = np.linalg.lstsq(np.column_stack([w, w * eta]), w * sigma, rcond=None)[0]
+        popt, pcov, converged = _curve_fit(curve_fit, f, jac, eta, sigma, err, p0)
+        problems = [] if converged else ["curve_fit did not converge"]
+        chi2 = float(np.sum(((f(eta, *popt) - sigma) / err) ** 2))
+        values = (float(popt[0]), float(popt[1]))
+        model = cls(sigma0=values[0], increment=values[1], temperature=T, **mechanics)
+        cal = Calibration.build(cls.law_parameters, values, pcov, absolute, eta.size, chi2,
+                                limit, problems, cls.__name__)
+        return model._with_calibration(cal)
+
+
+# -- measured data ---------------------------------------------------------------------------
+
+@dataclasses.dataclass(frozen=True)
+class TableSalt(SaltLaw):
+    """Measured tensions: a table (eta, sigma) with monotone cubic interpolation.
+
+    Between the points sigma(eta) is the PCHIP interpolant (Fritsch-Carlson,
+    scipy.interpolate.PchipInterpolator): it passes through every point, has a
+    continuous slope, and is monotone wherever the data are, with no overshoot.
+    That matters here: the kink boundary in eta is found by inverting sigma(eta), which
+    needs a strictly monotone law. A cubic spline can overshoot between points (and
+    make a monotone table non-invertible); linear interpolation is monotone too but has
+    a slope that jumps at every point.
+
+    Outside the table the model refuses (ValueError naming the concentration) unless
+    ``extrapolate=True``; then it continues linearly with the end slopes and warns
+    (:class:`SaltExtrapolationWarning`).
+
+    Parameters
+    ----------
+    eta_points : sequence of float
+        Concentrations, mol/L, finite, ``>= 0``, strictly increasing, at least 2.
+    sigma_points : sequence of float
+        Tensions at `eta_points`, N/m, finite, strictly monotone (rising or falling).
+    extrapolate : bool, default False
+        Allow eta outside [eta_points[0], eta_points[-1]] (with a warning).
+    source : str, default ""
+        Where the data come from (a citation); stored in the metadata.
+    temperature, bending_stiffness, persistence_length, length_unit
+        As for :class:`SaltModel` (K, J m, m, m); the temperature enters only
+        A = k_B T L_p and should be the one of the measurements.
+
+    Raises
+    ------
+    ValueError
+        If the table is not as described, or another parameter is invalid.
+
+    Examples
+    --------
+    >>> salt = TableSalt([0.0, 0.5, 1.0], [0.0720, 0.0728, 0.0736])
+    >>> salt.direction
+    1
+    """
+
+    eta_points: tuple
+    sigma_points: tuple
+    extrapolate: bool = False
+    source: str = ""
+    temperature: float = 298.15
+    bending_stiffness: float | None = None
+    persistence_length: float | None = None
+    length_unit: float = 1e-9
+
+    law = "table"
+    description = ("measured table (eta, sigma), monotone cubic (PCHIP) interpolation, "
+                   "linear beyond the ends only with extrapolate; "
+                   "sigma1 = sigma*length_unit**3/bending_stiffness (seed Eq. 9)")
+    units = "eta_points mol/L; sigma_points N/m; " + _MECHANICS_UNITS
+    _ARRAY_FIELDS = ("eta_points", "sigma_points")
+
+    def _checked(self, temperature):
+        eta = _vector("eta_points", self.eta_points, "mol/L")
+        sigma = _vector("sigma_points", self.sigma_points, "N/m")
+        if eta.size < 2:
+            raise ValueError(f"a salt table needs at least 2 points, got eta_points = {eta.tolist()}")
+        if sigma.size != eta.size:
+            raise ValueError(f"eta_points and sigma_points must have the same length, got {eta.size} "
+                             f"and {sigma.size}")
+        if eta[0] < 0:
+            raise ValueError(f"eta_points must be >= 0 (mol/L), got eta_points[0] = {eta[0]!r}")
+        step = np.diff(eta)
+        if np.any(step <= 0):
+            i = int(np.flatnonzero(step <= 0)[0]) + 1
+            raise ValueError(f"eta_points must be strictly increasing; eta_points[{i}] = "
+                             f"{eta[i]!r} follows eta_points[{i - 1}] = {eta[i - 1]!r}")
+        d = np.sign(np.diff(sigma))
+        if np.any(d == 0) or np.any(d != d[0]):
+            i = int(np.flatnonzero((d == 0) | (d != d[0]))[0]) + 1
+            raise ValueError(
+                f"sigma_points must be strictly monotone in eta (its inverse gives the "
+                f"kink boundary); sigma_points[{i}] = {sigma[i]!r} N/m after "
+                f"sigma_points[{i - 1}] = "
+                f"{sigma[i - 1]!r} breaks the trend; smooth the data or fit a law "
+                "(SaltModel.fit, LinearSalt.fit)")
+        if not isinstance(self.source, str):
+            raise ValueError(f"source must be a string, got {self.source!r}")
+        return {"eta_points": tuple(eta.tolist()), "sigma_points": tuple(sigma.tolist()),
+                "extrapolate": _flag("extrapolate", self.extrapolate)}
+
+    @functools.cached_property
+    def _pchip(self):
+        from scipy.interpolate import PchipInterpolator
+
+        return PchipInterpolator(np.asarray(self.eta_points), np.asarray(self.sigma_points),
+                                 extrapolate=False)
+
+    @functools.cached_property
+    def _end_slopes(self) -> tuple[float, float]:
+        d = self._pchip.derivative()
+        return float(d(self.eta_points[0])), float(d(self.eta_points[-1]))
+
+    @property
+    def eta_valid(self):
+        return (self.eta_points[0], self.eta_points[-1])
+
+    def _range_reason(self):
+        return f"the table's {len(self.eta_points)} points"
+
+    @property
+    def direction(self) -> int:
+        return int(np.sign(self.sigma_points[-1] - self.sigma_points[0]))
+
+    def _evaluate(self, eta: np.ndarray, slope: bool = False) -> np.ndarray:
+        lo, hi = self.eta_points[0], self.eta_points[-1]
+        inside = np.clip(eta, lo, hi)
+        out = (self._pchip.derivative() if slope else self._pchip)(inside)
+        s_lo, s_hi = self._end_slopes
+        below, above = eta < lo, eta > hi
+        if slope:
+            return np.where(below, s_lo, np.where(above, s_hi, out))
+        out = np.where(below, self.sigma_points[0] + s_lo * (eta - lo), out)
+        return np.where(above, self.sigma_points[-1] + s_hi * (eta - hi), out)
+
+    def _sigma(self, eta):
+        return _elementwise(self._evaluate, eta)
+
+    def _dsigma_deta(self, eta):
+        return self._evaluate(np.asarray(eta, dtype=float), slope=True)
+
+    def _eta_for_sigma1(self, sigma1):
+        """Inverse of the interpolant (root of the cubic piece, Brent's method); NaN
+        outside the table's sigma range unless extrapolate=True (then the linear
+        continuation, where it gives eta >= 0, with a warning)."""
+        return _elementwise(self._invert, sigma1)
+
+    def _invert(self, sigma1: np.ndarray) -> np.ndarray:
+        from scipy.optimize import brentq
+
+        d = self.direction
+        eta_k = np.asarray(self.eta_points)
+        key = d * np.asarray(self.sigma_points)               # increasing along eta
+        target = d * np.asarray(sigma1, dtype=float) / self.scale
+        out = np.full(target.shape, np.nan)
+        flat_t, flat_o = target.ravel(), out.ravel()
+        tol = 8 * np.finfo(float).eps * float(np.max(np.abs(key)))
+        extrapolated = False
+        for j, y in enumerate(flat_t):
+            if key[0] - tol <= y <= key[-1] + tol:
+                y = min(max(y, key[0]), key[-1])
+                k = int(np.searchsorted(key, y))
+                if key[k] == y:
+                    flat_o[j] = eta_k[k]
+                    continue
+                a, b = eta_k[k - 1], eta_k[k]
+
+                def g(e, y=y):
+                    return d * float(self._pchip(e)) - y
+
+                ga, gb = g(a), g(b)
+                if ga >= 0 or gb <= 0:                 # y within rounding of a knot
+                    flat_o[j] = a if abs(ga) <= abs(gb) else b
+                else:
+                    flat_o[j] = brentq(g, a, b, xtol=1e-300, rtol=4 * np.finfo(float).eps)
+            elif self.extrapolate:
+                s_lo, s_hi = self._end_slopes
+                end, slope = (0, s_lo) if y < key[0] else (-1, s_hi)
+                if slope != 0:
+                    e = eta_k[end] + (d * y - self.sigma_points[end]) / slope
+                    if e >= 0:
+                        flat_o[j] = e
+                        extrapolated = True
+        if extrapolated:
+            warnings.warn("eta_for_sigma1: some sigma1 lie outside the table's range; "
+                          "extrapolating linearly, as asked by extrapolate=True",
+                          SaltExtrapolationWarning, stacklevel=4)
+        return out
+
+    @classmethod
+    def from_csv(cls, path, *, eta_unit: str = "mol/L", sigma_unit: str = "N/m",
+                 **kwargs) -> "TableSalt":
+        """Read a table from a CSV file with two columns (eta, sigma) and a header line.
+
+        Parameters
+        ----------
+        path : str or path-like
+            The file; lines starting with ``#`` are comments.
+        eta_unit : {"mol/L", "mmol/L"}
+            Unit of the first column.
+        sigma_unit : {"N/m", "mN/m"}
+            Unit of the second column.
+        **kwargs
+            Other :class:`TableSalt` parameters (``source``, ``extrapolate``, ...).
+
+        Raises
+        ------
+        ValueError
+            On an unknown unit or a malformed file.
+        """
+        eta_scale = {"mol/L": 1.0, "mmol/L": 1e-3}
+        sigma_scale = {"N/m": 1.0, "mN/m": 1e-3}
+        if eta_unit not in eta_scale:
+            raise ValueError(f"eta_unit must be one of {list(eta_scale)}, got {eta_unit!r}")
+        if sigma_unit not in sigma_scale:
+            raise ValueError(f"sigma_unit must be one of {list(sigma_scale)}, "
+                             f"got {sigma_unit!r}")
+        try:
+            data = np.loadtxt(path, delimiter=",", comments="#", skiprows=1, ndmin=2)
+        except ValueError as exc:
+            raise ValueError(f"{path}: not a two-column numeric CSV table ({exc})") from None
+        if data.shape[1] != 2:
+            raise ValueError(f"{path}: expected 2 columns (eta, sigma), got {data.shape[1]}")
+        return cls(tuple(data[:, 0] * eta_scale[eta_unit]),
+                   tuple(data[:, 1] * sigma_scale[sigma_unit]), **kwargs)
+
+
+# -- seawater, shipped correlation -------------------------------------------------------
+
+@functools.cache
+def _seawater_data() -> dict:
+    path = resources.files("kinkmap").joinpath("data", "salts", "seawater_sharqawy2010.toml")
+    return tomllib.loads(path.read_text(encoding="utf-8"))
+
+
+@dataclasses.dataclass(frozen=True)
+class SeawaterSalt(SaltLaw):
+    r"""Surface tension of seawater against air (Sharqawy, Lienhard and Zubair 2010).
+
+    .. math::
+
+        \sigma_{sw} = \sigma_w(T)\,[1 + (a_1 t + a_2) \ln(1 + a_3 S)],\qquad
+        \sigma_w = B\,\tau^{\mu}(1 + b\,\tau),\ \tau = 1 - T/T_c
+
+    M. H. Sharqawy, J. H. Lienhard V and S. M. Zubair, "Thermophysical properties of
+    seawater: a review of existing correlations and data", Desalination and Water
+    Treatment 16 (2010) 354-380, Eq. 28, doi:10.5004/dwt.2010.1079; sigma_w is the
+    IAPWS (1994) pure-water tension. ``t`` in degrees C, ``T = t + 273.15`` K, ``S`` the
+    salinity in g/kg; a1 = 2.2637334337e-4 /C, a2 = 9.4579521377e-3,
+    a3 = 3.3104954843e-2 kg/g, B = 0.2358 N/m, b = -0.625, mu = 1.256,
+    Tc = 647.096 K (package data ``kinkmap/data/salts/seawater_sharqawy2010.toml``).
+    Valid for 0-40 C and 0 <= S <= 40 g/kg, to 0.2 %.
+
+    It is Eq. 12's form with a negative surface excess (sea salt raises the tension):
+    :meth:`szyszkowski` gives the equal :class:`SaltModel`, with
+    ``sigma0 = sigma_w``, ``Gamma_max R T = -sigma_w (a1 t + a2)`` and
+    ``K = a3 M / rho``.
+
+    Concentration: ``eta = S rho / M`` (mol/L), i.e. ``S = eta M / rho``, treating sea
+    salt as one solute of molar mass M (default 58.443 g/mol: NaCl-equivalent
+    moles, NaCl being the main salt) in a solution of constant density rho (default
+    1.0 kg/L; seawater's density is 0.992-1.032 kg/L over the validity range, so the
+    conversion is good to about 3 %). The validity bound S <= 40 g/kg is
+    ``eta <= 40 rho / M`` = 0.684 mol/L at the defaults.
+
+    Parameters
+    ----------
+    temperature : float, default 298.15
+        K, within 273.15-313.15 (0-40 C).
+    density : float, default 1.0
+        Solution density rho for the conversion, kg/L, ``> 0``.
+    molar_mass : float, default 58.443
+        Molar mass M of the salt counted by eta, g/mol, ``> 0``.
+    extrapolate : bool, default False
+        Allow temperatures and salinities outside the validity range, with a
+        :class:`SaltExtrapolationWarning` instead of a ValueError.
+    bending_stiffness, persistence_length, length_unit
+        As for :class:`SaltModel` (J m, m, m).
+
+    Raises
+    ------
+    ValueError
+        If a parameter is invalid, or the temperature is outside 0-40 C without
+        `extrapolate`.
+
+    Examples
+    --------
+    >>> sw = SeawaterSalt(temperature=298.15)
+    >>> round(sw.sigma(0.0) * 1e3, 2)      # pure water at 25 C, mN/m
+    71.97
+    """
+
+    temperature: float = 298.15
+    density: float = 1.0
+    molar_mass: float = 58.443
+    extrapolate: bool = False
+    bending_stiffness: float | None = None
+    persistence_length: float | None = None
+    length_unit: float = 1e-9
+
+    law = "seawater"
+    description = ("seawater against air, Sharqawy, Lienhard and Zubair 2010 (Desalination "
+                   "and Water Treatment 16:354, Eq. 28, doi:10.5004/dwt.2010.1079): "
+                   "sigma = sigma_w(T)*(1 + (a1*t + a2)*ln(1 + a3*S)), S = eta*molar_mass/"
+                   "density g/kg; valid 0-40 C, S <= 40 g/kg, 0.2 %; "
+                   "sigma1 = sigma*length_unit**3/bending_stiffness (seed Eq. 9)")
+    units = "density kg/L; molar_mass g/mol; " + _MECHANICS_UNITS + "; eta mol/L"
+
+    def _checked(self, temperature):
+        out = {"density": _parameter("density", self.density, "kg/L", positive=True),
+               "molar_mass": _parameter("molar_mass", self.molar_mass, "g/mol", positive=True),
+               "extrapolate": _flag("extrapolate", self.extrapolate)}
+        v = _seawater_data()["validity"]
+        if not v["temperature_min"] <= temperature <= v["temperature_max"]:
+            msg = (f"temperature = {temperature!r} K is outside the seawater correlation's "
+                   f"validity range {v['temperature_min']}-{v['temperature_max']} K (0-40 C)")
+            if not out["extrapolate"]:
+                raise ValueError(msg + "; pass extrapolate=True to use it anyway")
+            if not temperature < _seawater_data()["pure_water"]["critical_temperature"]:
+                raise ValueError(msg + " and not below water's critical temperature")
+            warnings.warn(msg + "; extrapolating, as asked by extrapolate=True",
+                          SaltExtrapolationWarning, stacklevel=4)
+        return out
+
+    @property
+    def citation(self) -> str:
+        """The correlation's source, with its DOI."""
+        data = _seawater_data()
+        return f"{data['citation']}, doi:{data['doi']}"
+
+    @property
+    def sigma_water(self) -> float:
+        """Pure-water tension sigma_w(T) (IAPWS 1994), N/m."""
+        w = _seawater_data()["pure_water"]
+        tau = 1.0 - self.temperature / w["critical_temperature"]
+        return w["B"] * tau ** w["mu"] * (1.0 + w["b"] * tau)
+
+    @property
+    def _coefficient(self) -> float:
+        """a1 t + a2 (t in degrees C), the factor of ln(1 + a3 S)."""
+        c = _seawater_data()["coefficients"]
+        return c["a1"] * (self.temperature - 273.15) + c["a2"]
+
+    @property
+    def _k(self) -> float:
+        """a3 M / rho, L/mol: a3 S = K eta."""
+        return _seawater_data()["coefficients"]["a3"] * self.molar_mass / self.density
+
+    def salinity(self, eta):
+        """Salinity S = eta M / rho, g/kg, of concentrations `eta` (mol/L)."""
+        eta, scalar, _ = _argument("eta", eta, "mol/L", nonnegative=True)
+        return _result(eta * self.molar_mass / self.density, scalar)
+
+    @property
+    def eta_valid(self):
+        v = _seawater_data()["validity"]
+        return (v["salinity_min"] * self.density / self.molar_mass,
+                v["salinity_max"] * self.density / self.molar_mass)
+
+    def _range_reason(self):
+        return "salinity S <= 40 g/kg, the correlation's validity range"
+
+    @property
+    def direction(self) -> int:
+        return int(np.sign(self._coefficient))
+
+    def _sigma(self, eta):
+        return self.sigma_water * (1.0 + self._coefficient * np.log1p(self._k * eta))
+
+    def _dsigma_deta(self, eta):
+        return self.sigma_water * self._coefficient * self._k / (1.0 + self._k * eta)
+
+    def _eta_for_sigma1(self, sigma1):
+        """Eq. 28 solved for S, then eta = S rho / M; NaN below sigma1(0) (no eta >= 0)
+        and above the validity bound unless extrapolate=True."""
+        s_w = self.sigma_water * self.scale
+        x = (sigma1 - s_w) / (s_w * self._coefficient)
+        with np.errstate(over="ignore"):
+            eta = np.expm1(x) / self._k
+        keep = x >= 0
+        if not self.extrapolate:
+            keep = keep & (eta <= self.eta_valid[1])
+        return _where(keep, eta)
+
+    def szyszkowski(self) -> SaltModel:
+        """The equal :class:`SaltModel` at this temperature (without the validity range).
+
+        ``sigma0 = sigma_w(T)``, ``gamma_max = -sigma_w (a1 t + a2) / (R T)`` (mol/m^2,
+        negative), ``K = a3 M / rho`` (L/mol); same mechanics.
+        """
+        return SaltModel(sigma0=self.sigma_water,
+                         gamma_max=-self.sigma_water * self._coefficient
+                         / (GAS_CONSTANT * self.temperature),
+                         temperature=self.temperature, K=self._k,
+                         bending_stiffness=self.bending_stiffness,
+                         length_unit=self.length_unit)
+
+
+SEAWATER = SeawaterSalt()
+"""Seawater against air at 25 C (:class:`SeawaterSalt` with its defaults)."""
+
+
+def make_salt(spec: Mapping) -> SaltLaw:
+    """A salt model from a table such as a TOML ``[salt]`` section.
+
+    Parameters
+    ----------
+    spec : mapping
+        ``model`` (a key of :data:`LAWS`: "szyszkowski", "linear", "table",
+        "seawater"; default "szyszkowski", so that tables of SaltModel keywords keep
+        working) and that model's keyword arguments. A "table" takes ``eta`` and
+        ``sigma`` lists (or ``eta_points``, ``sigma_points``), or ``file`` (a CSV path
+        for :meth:`TableSalt.from_csv`, with
+        optional ``eta_unit`` and ``sigma_unit``).
+
+    Returns
+    -------
+    SaltLaw
+
+    Raises
+    ------
+    ValueError
+        On an unknown model or key (with a suggestion), or invalid values.
+    """
+    if not isinstance(spec, Mapping):
+        raise ValueError(f"a salt model is given by a table of parameters, got {spec!r}")
+    kwargs = dict(spec)
+    law = kwargs.pop("model", SaltModel.law)
+    if law not in LAWS:
+        raise ValueError(f"unknown salt model {law!r}{suggest(law, LAWS)}; "
+                         f"known: {', '.join(LAWS)}")
+    cls = LAWS[law]
+    valid = [f.name for f in dataclasses.fields(cls)]
+    if cls is TableSalt:
+        if "file" in kwargs:
+            path = kwargs.pop("file")
+            units = {k: kwargs.pop(k) for k in ("eta_unit", "sigma_unit") if k in kwargs}
+            valid = [v for v in valid if v not in TableSalt._ARRAY_FIELDS]
+            _unknown_keys(law, kwargs, valid + ["file", "eta_unit", "sigma_unit"])
+            return TableSalt.from_csv(path, **units, **kwargs)
+        for short, name in (("eta", "eta_points"), ("sigma", "sigma_points")):
+            if short in kwargs:
+                if name in kwargs:
+                    raise ValueError(f"give {short} or {name} for the table salt model, "
+                                     "not both")
+                kwargs[name] = kwargs.pop(short)
+        _unknown_keys(law, kwargs, valid + ["eta", "sigma", "file"])
+        if not {"eta_points", "sigma_points"} <= set(kwargs):
+            raise ValueError("the table salt model needs eta and sigma (lists, mol/L and "
+                             "N/m) or file (a CSV table)")
+        return cls(**kwargs)
+    _unknown_keys(law, kwargs, valid)
+    if cls is LinearSalt and "increment" not in kwargs:
+        raise ValueError("the linear salt model needs increment (N/m per mol/L)")
+    return cls(**kwargs)
+
+
+def _unknown_keys(law, kwargs, valid):
+    for key in kwargs:
+        if key not in valid:
+            raise ValueError(f"unknown key {key!r} for the {law} salt model"
+                             f"{suggest(key, valid)}; valid keys: model, {', '.join(valid)}")
+
+
+# -- calibration ---------------------------------------------------------------------------
+
+def _fit_data(cls, eta, sigma, sigma_err, absolute_sigma, n_params):
+    """Checked fit inputs: (eta, sigma, sigma_err as an array, absolute_sigma)."""
+    name = cls.__name__ + ".fit"
+    eta = _vector("eta", eta, "mol/L")
+    sigma = _vector("sigma", sigma, "N/m")
+    if sigma.size != eta.size:
+        raise ValueError(f"{name}: eta and sigma must have the same length, got "
+                         f"{eta.size} and {sigma.size}")
+    if np.any(eta < 0):
+        i = int(np.flatnonzero(eta < 0)[0])
+        raise ValueError(f"{name}: eta must be >= 0 (mol/L); eta[{i}] = {eta[i]!r}")
+    if sigma_err is None:
+        err = np.ones_like(sigma)
+    else:
+        err = np.broadcast_to(np.asarray(sigma_err, dtype=np.float64)
+                              if np.ndim(sigma_err) else float(sigma_err), sigma.shape)
+        err = _vector("sigma_err", err, "N/m")
+        if np.any(err <= 0):
+            i = int(np.flatnonzero(err <= 0)[0])
+            raise ValueError(f"{name}: sigma_err must be > 0 (N/m); "
+                             f"sigma_err[{i}] = {err[i]!r}")
+    if absolute_sigma is None:
+        absolute_sigma = sigma_err is not None
+    absolute_sigma = _flag("absolute_sigma", absolute_sigma)
+    if absolute_sigma and sigma_err is None:
+        raise ValueError(f"{name}: absolute_sigma=True needs sigma_err (the absolute "
+                         "errors of sigma, N/m)")
+    if not absolute_sigma and eta.size <= n_params:
+        raise ValueError(f"{name}: {eta.size} points leave no degree of freedom to estimate "
+                         f"the noise of {n_params} parameters; give more points or sigma_err")
+    return eta, sigma, err, absolute_sigma
+
+
+def _correlation_limit(value) -> float:
+    value = _parameter("correlation_limit", value, "1")
+    if not 0.0 < value < 1.0:
+        raise ValueError(f"correlation_limit must lie in (0, 1), got {value!r}")
+    return value
+
+
+def _fit_mechanics(cls, mechanics: dict) -> dict:
+    allowed = ("bending_stiffness", "persistence_length", "length_unit")
+    for key in mechanics:
+        if key not in allowed:
+            raise ValueError(f"{cls.__name__}.fit got an unknown keyword {key!r}"
+                             f"{suggest(key, allowed)}; the model's other parameters are "
+                             f"{', '.join(allowed)}")
+    return mechanics
+
+
+def _curve_fit(curve_fit, f, jac, eta, sigma, err, p0):
+    """(popt, unscaled covariance, converged). The covariance is (J^T W J)^-1 at popt
+    (curve_fit with absolute_sigma=True); scaling by the residuals is done by
+    Calibration, which also keeps the correlations when chi^2 is 0."""
+    from scipy.optimize import OptimizeWarning
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", OptimizeWarning)
+        try:
+            popt, pcov = curve_fit(f, eta, sigma, p0=p0, sigma=err, absolute_sigma=True,
+                                   jac=jac, method="lm", maxfev=20000)
+            return popt, pcov, True
+        except RuntimeError:
+            J = jac(eta, *p0) / err[:, None]
+            return np.asarray(p0, float), np.linalg.pinv(J.T @ J), False
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class Calibration:
+    """What a fit determined: values, covariance, and whether the data determine them.
+
+    Attributes
+    ----------
+    parameters : tuple of str
+        Fitted parameter names, in the order of `values` and `covariance`.
+    values : tuple of float
+        Best-fit values (SI units of the model's fields; K in L/mol).
+    covariance : numpy.ndarray
+        Parameter covariance, shape (n, n), same units squared (read-only).
+    correlation : numpy.ndarray
+        Correlation matrix, shape (n, n) (NaN where undefined).
+    absolute_sigma : bool
+        True if the covariance comes from the given absolute errors; False if scaled
+        by chi^2 / dof (the noise estimated from the residuals).
+    n_points : int
+        Number of data points.
+    chi2 : float
+        Weighted residual sum of squares.
+    problems : tuple of str
+        Why parameters are not identifiable (empty if they are).
+    """
+
+    parameters: tuple
+    values: tuple
+    covariance: np.ndarray
+    correlation: np.ndarray
+    absolute_sigma: bool
+    n_points: int
+    chi2: float
+    problems: tuple
+
+    @classmethod
+    def build(cls, names, values, unscaled, absolute, n_points, chi2, limit, problems,
+              who) -> "Calibration":
+        """Scale the covariance, diagnose identifiability, warn (SaltFitWarning)."""
+        unscaled = np.asarray(unscaled, dtype=float)
+        dof = n_points - len(names)
+        if absolute:
+            cov = unscaled.copy()
+        else:
+            cov = unscaled * (chi2 / dof)
+        problems = list(problems)
+        finite = bool(np.all(np.isfinite(unscaled)))
+        d = np.sqrt(np.abs(np.diag(unscaled))) if finite else np.full(len(names), np.nan)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            corr = unscaled / np.outer(d, d)
+        if not finite:
+            problems.append("the covariance is not finite: the Jacobian is singular, so "
+                            "some parameters are not determined by the data")
+        else:
+            for i in range(len(names)):
+                for j in range(i + 1, len(names)):
+                    if abs(corr[i, j]) > limit:
+                        problems.append(f"corr({names[i]}, {names[j]}) = {corr[i, j]:+.4f} "
+                                        f"(|corr| > {limit:g}): only a combination of the "
+                                        "two is determined")
+            se = np.sqrt(np.diag(cov))
+            for name, v, s in zip(names, values, se):
+                if s > abs(v):
+                    rel = "inf" if v == 0 else f"{s / abs(v):.2g}"
+                    problems.append(f"{name} = {v:.4g} +- {s:.2g}: relative standard error "
+                                    f"{rel} > 1, not determined by the data")
+        cov.setflags(write=False)
+        corr.setflags(write=False)
+        out = cls(tuple(names), tuple(float(v) for v in values), cov, corr, bool(absolute),
+                  int(n_points), float(chi2), tuple(problems))
+        if problems:
+            hint = (" In the near-linear regime K*eta << 1 only the initial slope "
+                    "-gamma_max*R*T*K is determined: fit LinearSalt, or measure where "
+                    "K*eta ~ 1." if "gamma_max" in names else "")
+            warnings.warn(f"{who}.fit: the parameters are not identifiable from these "
+                          f"data: {'; '.join(problems)}.{hint}", SaltFitWarning, stacklevel=3)
+        return out
+
+    @property
+    def identifiable(self) -> bool:
+        """True if no problem was found (the standard errors then mean something)."""
+        return not self.problems
+
+    @property
+    def dof(self) -> int:
+        """Degrees of freedom, n_points - number of parameters."""
+        return self.n_points - len(self.parameters)
+
+    @property
+    def stderr(self) -> np.ndarray:
+        """Standard errors of `values` (square roots of the covariance's diagonal)."""
+        return np.sqrt(np.diag(self.covariance))
+
+    def interval(self, level: float = 0.95) -> dict[str, tuple[float, float]]:
+        """Confidence intervals value +- q stderr, q the normal quantile (absolute
+        errors) or Student's t with `dof` degrees of freedom (estimated noise).
+
+        Parameters
+        ----------
+        level : float, default 0.95
+            Coverage, in (0, 1).
+
+        Returns
+        -------
+        dict of str to (float, float)
+            (low, high) for each parameter.
+        """
+        from scipy import stats
+
+        level = _parameter("level", level, "1")
+        if not 0.0 < level < 1.0:
+            raise ValueError(f"level must lie in (0, 1), got {level!r}")
+        p = 0.5 * (1.0 + level)
+        q = stats.norm.ppf(p) if self.absolute_sigma else stats.t.ppf(p, self.dof)
+        return {n: (v - q * s, v + q * s)
+                for n, v, s in zip(self.parameters, self.values, self.stderr)}
+
+    def summary(self) -> str:
+        """A few lines for people: each value with its standard error, or the problems
+        instead of meaningless intervals."""
+        if not self.identifiable:
+            return ("not identifiable from these data: " + "; ".join(self.problems)
+                    + "\nbest-fit values (no meaningful errors): "
+                    + ", ".join(f"{n} = {v:.6g}" for n, v in zip(self.parameters,
+                                                                 self.values)))
+        lines = [f"{n} = {v:.6g} +- {s:.2g}"
+                 for n, v, s in zip(self.parameters, self.values, self.stderr)]
+        noise = "absolute errors" if self.absolute_sigma else "noise from the residuals"
+        lines.append(f"({self.n_points} points, chi2 = {self.chi2:.4g}, {noise})")
+        return "\n".join(lines)
+
+    def attrs(self) -> dict[str, Any]:
+        """As flat netCDF attributes, keys prefixed ``salt_fit_``."""
+        return {_FIT_PREFIX + "parameters": " ".join(self.parameters),
+                _FIT_PREFIX + "values": np.asarray(self.values, dtype=float),
+                _FIT_PREFIX + "covariance": np.asarray(self.covariance, dtype=float).ravel(),
+                _FIT_PREFIX + "correlation": np.asarray(self.correlation, dtype=float).ravel(),
+                _FIT_PREFIX + "absolute_sigma": int(self.absolute_sigma),
+                _FIT_PREFIX + "points": int(self.n_points),
+                _FIT_PREFIX + "chi2": float(self.chi2),
+                _FIT_PREFIX + "problems": " | ".join(self.problems)}
+
+    @classmethod
+    def from_attrs(cls, attrs: Mapping) -> "Calibration":
+        """Rebuild from :meth:`attrs` output; ValueError if a key is missing or bad."""
+        keys = ("parameters", "values", "covariance", "correlation", "absolute_sigma",
+                "points", "chi2", "problems")
+        missing = [_FIT_PREFIX + k for k in keys if _FIT_PREFIX + k not in attrs]
+        if missing:
+            raise ValueError(f"attrs lacks the calibration keys {missing}")
+        names = tuple(str(attrs[_FIT_PREFIX + "parameters"]).split())
+        n = len(names)
+        values = np.atleast_1d(np.asarray(attrs[_FIT_PREFIX + "values"], dtype=float))
+        cov = np.atleast_1d(np.asarray(attrs[_FIT_PREFIX + "covariance"], dtype=float))
+        corr = np.atleast_1d(np.asarray(attrs[_FIT_PREFIX + "correlation"], dtype=float))
+        if values.size != n or cov.size != n * n or corr.size != n * n:
+            raise ValueError(f"salt_fit_* attributes are inconsistent: {n} parameters, "
+                             f"{values.size} values, {cov.size} covariance entries")
+        cov, corr = cov.reshape(n, n), corr.reshape(n, n)
+        cov.setflags(write=False)
+        corr.setflags(write=False)
+        problems = str(attrs[_FIT_PREFIX + "problems"])
+        return cls(names, tuple(values.tolist()), cov, corr,
+                   bool(int(attrs[_FIT_PREFIX + "absolute_sigma"])),
+                   int(attrs[_FIT_PREFIX + "points"]), float(attrs[_FIT_PREFIX + "chi2"]),
+                   tuple(problems.split(" | ")) if problems else ())
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class Propagation:
+    """A derived quantity with its standard error (see :func:`propagate`).
+
+    Attributes
+    ----------
+    value : float or numpy.ndarray
+        g at the best-fit parameters.
+    stderr : float or numpy.ndarray
+        Its standard error.
+    method : str
+        "delta" or "sampling".
+    mean : float or numpy.ndarray
+        Mean of g over the draws ("sampling"; equal to `value` for "delta").
+    samples : int
+        Draws used ("sampling"; 0 for "delta").
+    rejected : int
+        Draws that gave no valid model (e.g. K < 0) and were left out.
+    """
+
+    value: Any
+    stderr: Any
+    method: str
+    mean: Any
+    samples: int = 0
+    rejected: int = 0
+
+
+def _replaced(model, names, theta):
+    return dataclasses.replace(model, **{n: float(v) for n, v in zip(names, theta)})
+
+
+def propagate(model: SaltLaw, g: Callable[[SaltLaw], Any], *, method: str = "delta",
+              step: float = 1e-3, samples: int = 4000, seed=None) -> Propagation:
+    """Carry a calibrated model's parameter covariance to a derived quantity g(model).
+
+    Parameters
+    ----------
+    model : SaltLaw
+        A model with a calibration (from ``SaltModel.fit`` or ``LinearSalt.fit``).
+    g : callable
+        ``g(m)`` for a model ``m`` of the same kind with other fitted parameters
+        (built by ``dataclasses.replace``); returns a float or an array, e.g.
+        ``lambda m: m.eta_for_sigma1(s)`` or ``eta_critical`` from ``boundary``.
+    method : {"delta", "sampling"}
+        "delta": first order, ``stderr^2 = J C J^T`` with J by central differences of
+        g. "sampling": draw the parameters from N(values, C), evaluate g on each draw,
+        and take the standard deviation (no linearisation; draws that make an invalid
+        model are counted in ``rejected`` and left out, non-finite g ignored).
+    step : float, default 1e-3
+        "delta": the difference step of each parameter, in units of its standard error.
+    samples : int, default 4000
+        "sampling": number of draws.
+    seed : int or numpy.random.Generator, optional
+        "sampling": the random generator or its seed.
+
+    Returns
+    -------
+    Propagation
+
+    Raises
+    ------
+    ValueError
+        If the model has no calibration, its covariance is not finite, or an option is
+        invalid.
+    """
+    cal = model._require_calibration()
+    if method not in ("delta", "sampling"):
+        raise ValueError(f"method must be 'delta' or 'sampling', got {method!r}"
+                         f"{suggest(method, ('delta', 'sampling'))}")
+    if not np.all(np.isfinite(cal.covariance)):
+        raise ValueError("the calibration's covariance is not finite: nothing to propagate "
+                         f"({'; '.join(cal.problems)})")
+    names, theta, cov = cal.parameters, np.asarray(cal.values), cal.covariance
+    value = g(model)
+    scalar = np.ndim(value) == 0
+    if method == "delta":
+        step = _parameter("step", step, "standard errors", positive=True)
+        jac = []
+        for i, s in enumerate(np.sqrt(np.diag(cov))):
+            h = step * s if s > 0 else 0.0
+            if h == 0.0:
+                jac.append(np.zeros(np.shape(value)))
+                continue
+            e = np.zeros_like(theta)
+            e[i] = h
+            up = np.asarray(g(_replaced(model, names, theta + e)), dtype=float)
+            down = np.asarray(g(_replaced(model, names, theta - e)), dtype=float)
+            jac.append((up - down) / (2.0 * h))
+        jac = np.stack(jac)                         # (n,) + shape of g
+        stderr = np.sqrt(np.einsum("i...,ij,j...->...", jac, cov, jac))
+        return Propagation(value if scalar else np.asarray(value),
+                           float(stderr) if scalar else stderr, "delta",
+                           value if scalar else np.asarray(value))
+    if isinstance(samples, (bool, np.bool_)) or not isinstance(samples, numbers.Integral) \
+            or samples < 2:
+        raise ValueError(f"samples must be an integer >= 2, got {samples!r}")
+    rng = np.random.default_rng(seed)
+    # Draw in units of the standard errors: the covariance's entries span many decades
+    # (K^2 against gamma_max^2), and its eigenvectors would carry rounding from the
+    # largest into the smallest; the correlation matrix is well scaled.
+    se = np.sqrt(np.diag(cov))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        corr = np.where(np.outer(se, se) > 0, cov / np.outer(se, se), 0.0)
+    np.fill_diagonal(corr, 1.0)
+    z = rng.multivariate_normal(np.zeros(theta.size), corr, size=int(samples), method="eigh")
+    draws = theta + z * se
+    out, rejected = [], 0
+    for t in draws:
+        try:
+            m = _replaced(model, names, t)
+        except ValueError:
+            rejected += 1
+            continue
+        out.append(np.asarray(g(m), dtype=float))
+    if len(out) < 2:
+        raise ValueError(f"only {len(out)} of {samples} draws gave a valid model")
+    vals = np.stack(out)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        stderr = np.nanstd(vals, axis=0, ddof=1)
+        mean = np.nanmean(vals, axis=0)
+    return Propagation(value if scalar else np.asarray(value),
+                       float(stderr) if scalar else stderr, "sampling",
+                       float(mean) if scalar else mean, len(out), rejected)
+
+
+# -- electrostatic persistence length (Odijk-Skolnick-Fixman) ---------------------------
+
+OSF_CONSTANT = 0.0324e-9
+"""m mol/L: the OSF electrostatic persistence length of DNA is OSF_CONSTANT / I."""
+
+
+def ionic_strength(concentration, charges=(1, -1), stoichiometry=None):
+    """Ionic strength I = 1/2 sum_i nu_i c z_i^2 of a salt at concentration c.
+
+    Parameters
+    ----------
+    concentration : float or array_like
+        Salt concentration c, mol/L, finite, ``>= 0``.
+    charges : sequence of int, default (1, -1)
+        Valences z_i of the salt's ions, e.g. (2, -1) for MgCl2 or ZnCl2.
+    stoichiometry : sequence of int, optional
+        Ions per formula unit nu_i, same length as `charges`. Default for two ions:
+        the smallest neutral formula (|z2|/g, z1/g with g = gcd(z1, z2)), e.g. (1, 2)
+        for charges (2, -1).
+
+    Returns
+    -------
+    float or numpy.ndarray
+        I, mol/L (NaCl: I = c; MgCl2: I = 3 c).
+
+    Raises
+    ------
+    ValueError
+        If the charges are not nonzero integers of both signs, the formula is not
+        neutral, or the concentration is invalid.
+    """
+    c, scalar, _ = _argument("concentration", concentration, "mol/L", nonnegative=True)
+    z = list(charges)
+    if len(z) < 2 or any(isinstance(q, bool) or not isinstance(q, numbers.Integral) or q == 0
+                         for q in z) or not (min(z) < 0 < max(z)):
+        raise ValueError(f"charges must be nonzero integers of both signs, got {charges!r}")
+    if stoichiometry is None:
+        if len(z) != 2:
+            raise ValueError("give stoichiometry for a salt of more than two ions")
+        g = math.gcd(int(z[0]), int(z[1]))
+        nu = [abs(int(z[1])) // g, abs(int(z[0])) // g]
+    else:
+        nu = list(stoichiometry)
+        if len(nu) != len(z) or any(isinstance(n, bool) or not isinstance(n, numbers.Integral)
+                                    or n <= 0 for n in nu):
+            raise ValueError(f"stoichiometry must be positive integers, one per charge, "
+                             f"got {stoichiometry!r}")
+    if sum(n * q for n, q in zip(nu, z)) != 0:
+        raise ValueError(f"the formula is not neutral: sum nu*z = "
+                         f"{sum(n * q for n, q in zip(nu, z))} for charges {z} and "
+                         f"stoichiometry {nu}")
+    return _result(0.5 * c * sum(n * q * q for n, q in zip(nu, z)), scalar)
+
+
+def osf_persistence_length(ionic_strength, *, bare: float = 50e-9):
+    """Odijk-Skolnick-Fixman persistence length of DNA, L_p = L_0 + 0.0324 nm mol/L / I.
+
+    The electrostatic part ``1 / (4 kappa_D^2 l_B)`` (Debye screening kappa_D, Bjerrum
+    length l_B = 0.71 nm in water at 25 C, charges condensed to one per l_B) is
+    0.0324 nm at I = 1 mol/L. Used only when asked for: kinkmap's models take a
+    constant persistence length; pass ``persistence_length=osf_persistence_length(I)``
+    to a model to use it at one concentration.
+
+    Parameters
+    ----------
+    ionic_strength : float or array_like
+        I, mol/L, finite, ``> 0`` (see :func:`ionic_strength`).
+    bare : float, default 50e-9
+        Non-electrostatic persistence length L_0, m, ``> 0``.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        L_p, m.
+
+    Raises
+    ------
+    ValueError
+        If I is not finite and > 0, or `bare` is invalid.
+    """
+    bare = _parameter("bare", bare, "m", positive=True)
+    I, scalar, arr = _argument("ionic_strength", ionic_strength, "mol/L", nonnegative=True)
+    if np.any(arr == 0):
+        raise ValueError("ionic_strength must be > 0 (mol/L): the OSF length diverges "
+                         "without screening")
+    return _result(bare + OSF_CONSTANT / I, scalar)

@@ -64,7 +64,7 @@ def test_sigma_custom_parameters():
 def test_sigma1_scaling():
     m = SaltModel()
     assert close(m.bending_stiffness, A_DEFAULT, rtol=2 * EPS)
-    assert close(A_DEFAULT, 2.058e-28, rtol=1e-3)  # MODEL.md: A ~ 2.1e-28 J m at 298 K
+    assert close(A_DEFAULT, 2.058e-28, rtol=1e-3)  # docs/model.md: A ~ 2.1e-28 J m at 298 K
     assert close(m.scale, 1e-27 / A_DEFAULT, rtol=4 * EPS)
     for eta in (0.0, 1e-3, 0.5):
         assert close(m.sigma1(eta), eq12(eta) * 1e-27 / A_DEFAULT, rtol=8 * EPS)
@@ -203,7 +203,7 @@ def test_inverse_round_trip_property(eta, sigma0, gamma_max, K, temperature):
 BAD_PARAMETERS = [
     ("sigma0", math.nan), ("sigma0", math.inf), ("sigma0", "0.07"), ("sigma0", None),
     ("sigma0", True),
-    ("gamma_max", -1e-9), ("gamma_max", math.nan),
+    ("gamma_max", math.nan), ("gamma_max", math.inf), ("gamma_max", "1e-6"),
     ("temperature", 0.0), ("temperature", -5.0), ("temperature", math.inf),
     ("K", -1.0), ("K", math.nan), ("K", 1j),
     ("bending_stiffness", 0.0), ("bending_stiffness", -1e-28), ("bending_stiffness", math.nan),
