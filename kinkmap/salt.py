@@ -393,7 +393,8 @@ class SaltLaw:
         where = (f"; sigma changes sign at eta = {zero:.6g} mol/L" if math.isfinite(zero)
                  else "")
         raise ValueError(
-            f"the {self.law} salt model gives sigma < 0 at {name} = {arr.ravel()[i]!r} mol/L "
+            f"the {self.law} salt model gives sigma < 0 at {name} = {float(arr.ravel()[i])!r} "
+            f"mol/L "
             f"(index {i} of {name}; sigma = {values.ravel()[i]:.6g} N/m){where}; "
             f"choose {name} where sigma >= 0 or other salt parameters")
 
@@ -1142,10 +1143,13 @@ class TableSalt(SaltLaw):
         if sigma_unit not in sigma_scale:
             raise ValueError(f"sigma_unit must be one of {list(sigma_scale)}, "
                              f"got {sigma_unit!r}")
+        with open(path, encoding="utf-8") as fh:
+            lines = [ln for ln in fh if ln.strip() and not ln.lstrip().startswith("#")]
         try:
-            data = np.loadtxt(path, delimiter=",", comments="#", skiprows=1, ndmin=2)
+            data = np.loadtxt(lines[1:], delimiter=",", ndmin=2)
         except ValueError as exc:
-            raise ValueError(f"{path}: not a two-column numeric CSV table ({exc})") from None
+            raise ValueError(f"{path}: not a two-column numeric CSV table after its header "
+                             f"line ({exc})") from None
         if data.shape[1] != 2:
             raise ValueError(f"{path}: expected 2 columns (eta, sigma), got {data.shape[1]}")
         return cls(tuple(data[:, 0] * eta_scale[eta_unit]),
@@ -1520,9 +1524,9 @@ class Calibration:
             se = np.sqrt(np.diag(cov))
             for name, v, s in zip(names, values, se):
                 if s > abs(v):
-                    rel = "inf" if v == 0 else f"{s / abs(v):.2g}"
-                    problems.append(f"{name} = {v:.4g} +- {s:.2g}: relative standard error "
-                                    f"{rel} > 1, not determined by the data")
+                    rel = "infinitely many" if v == 0 else f"{s / abs(v):.2g}"
+                    problems.append(f"the standard error of {name} is {rel} times its value "
+                                    f"({v:.4g}): not determined by the data")
         cov.setflags(write=False)
         corr.setflags(write=False)
         out = cls(tuple(names), tuple(float(v) for v in values), cov, corr, bool(absolute),
