@@ -63,6 +63,7 @@ _ATTR_PREFIX = "salt_"
 _FIT_PREFIX = "salt_fit_"
 # Relative tolerance for bending_stiffness == k_B T persistence_length when both are given.
 _CONSISTENCY_RTOL = 1e-12
+_CHI2_1DOF_95 = 3.841458820694124  # 95 % quantile of chi^2 with one degree of freedom
 _MECHANICS_UNITS = "temperature K; bending_stiffness J m; persistence_length m; length_unit m"
 
 LAWS: dict[str, type] = {}
@@ -766,7 +767,10 @@ class SaltModel(SaltLaw):
         That is reported as a problem rather than as an interval of +-800 %; fit
         :class:`LinearSalt` instead, or measure to concentrations where K eta ~ 1.
         Likewise, at ``K eta >> 1`` everywhere only ``sigma0 - Gamma_max R T ln K`` is
-        determined.
+        determined. Three checks, any of which makes a problem: the profile likelihood
+        of K (chi^2 minimised over sigma0 and Gamma_max at each K of the grid, not
+        linearised) stays within 3.84 of its minimum out to an end of the grid; a
+        correlation exceeds `correlation_limit`; a standard error exceeds its value.
         """
         from scipy.optimize import curve_fit
 
@@ -792,12 +796,22 @@ class SaltModel(SaltLaw):
             s0 = (s_LL * s_y - s_L * s_Ly) / det
             a = (s_1 * s_Ly - s_L * s_y) / det
             ss = ((s0[:, None] + a[:, None] * L - sigma) ** 2) @ w2
-        i_best = int(np.nanargmin(np.where(det > 0, ss, np.nan)))
+        ss = np.where(det > 0, ss, np.nan)
+        i_best = int(np.nanargmin(ss))
         coef = (s0[i_best], a[i_best])
         problems = []
-        if i_best in (0, grid.size - 1):
-            problems.append(f"the best K lies at the edge of the searched range "
-                            f"{grid[0]:.3g} .. {grid[-1]:.3g} L/mol: the data do not bound K")
+        # Profile likelihood of K, not linearised: the 95 % set {chi2(K) <= min + 3.84}
+        # (chi2 with one degree of freedom; noise from the residuals if not absolute)
+        # must end inside the grid, or the data do not bound K.
+        scale2 = 1.0 if absolute else ss[i_best] / (eta.size - 3)
+        inside = ss <= ss[i_best] + _CHI2_1DOF_95 * scale2
+        if inside[0] or inside[-1]:
+            side = "small" if inside[0] else "large"
+            problems.append(
+                f"the profile likelihood does not bound K: chi2 stays within "
+                f"{_CHI2_1DOF_95} of its minimum out to K = "
+                f"{grid[0] if inside[0] else grid[-1]:.3g} L/mol (K*eta "
+                f"{'<< 1' if side == 'small' else '>> 1'} at every point)")
 
         def f(x, s0, a, u):
             return s0 - a * np.log1p(np.exp(u) * x)

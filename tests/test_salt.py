@@ -724,6 +724,17 @@ def test_fit_flags_the_near_linear_regime():
     assert abs(lin.increment - slope) < 4 * lin.calibration.stderr[1]
 
 
+def test_near_linear_flag_is_not_a_lucky_draw():
+    eta = np.linspace(0.0, 1e-4, 20)
+    flagged = 0
+    for seed in range(40):
+        y = TRUE.sigma(eta) + np.random.default_rng(seed).normal(0.0, 2e-5, eta.size)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", SaltFitWarning)
+            flagged += not SaltModel.fit(eta, y, 2e-5).calibration.identifiable
+    assert flagged >= 36                      # ~98 % are; the profile check does most
+
+
 def test_linear_fit_matches_ordinary_least_squares_by_hand():
     rng = np.random.default_rng(3)
     eta = np.linspace(0.0, 2.0, 15)
