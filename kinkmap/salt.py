@@ -216,6 +216,7 @@ class SaltLaw:
     description: ClassVar[str] = ""
     units: ClassVar[str] = ""
     DEFAULT_PERSISTENCE_LENGTH: ClassVar[float] = 50e-9  # m, B-DNA
+    _ARRAY_FIELDS: ClassVar[tuple[str, ...]] = ()        # fields stored as float tuples
 
     def __init_subclass__(cls, **kwargs):
         super().__init_subclass__(**kwargs)
@@ -367,9 +368,8 @@ class SaltLaw:
         """Raise ValueError if the model gives sigma < 0 anywhere on the axis `eta`.
 
         The error names the first such concentration (in the order given) and where
-        sigma changes sign. A negative sigma reverses the traction of Eq. 3 (it pulls
-        the rod's surface outwards); Eq. 9 stays defined, so whether it is an error is
-        the caller's choice.
+        sigma changes sign. A negative sigma reverses the sign of the traction after
+        Eq. 3; Eq. 9 stays defined, so whether it is an error is the caller's choice.
 
         Parameters
         ----------
@@ -393,9 +393,9 @@ class SaltLaw:
         zero = float(np.asarray(self._eta_for_sigma1(np.asarray(0.0))))
         where = (f"; sigma changes sign at eta = {zero:.6g} mol/L" if math.isfinite(zero)
                  else "")
+        first = float(arr.ravel()[i])
         raise ValueError(
-            f"the {self.law} salt model gives sigma < 0 at {name} = {float(arr.ravel()[i])!r} "
-            f"mol/L "
+            f"the {self.law} salt model gives sigma < 0 at {name} = {first!r} mol/L "
             f"(index {i} of {name}; sigma = {values.ravel()[i]:.6g} N/m){where}; "
             f"choose {name} where sigma >= 0 or other salt parameters")
 
@@ -476,8 +476,6 @@ class SaltLaw:
         flags = {"extrapolate", "source"}
         return tuple(f.name for f in dataclasses.fields(cls)
                      if f.name not in flags and f.name not in cls._ARRAY_FIELDS)
-
-    _ARRAY_FIELDS: ClassVar[tuple[str, ...]] = ()
 
     def attrs(self) -> dict[str, Any]:
         """The model as flat netCDF attributes, keys prefixed ``salt_``.
