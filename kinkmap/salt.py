@@ -164,7 +164,7 @@ def _vector(name: str, values: Any, unit: str) -> np.ndarray:
     bad = ~np.isfinite(arr)
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
-        raise ValueError(f"{name} must be finite ({unit}); {name}[{i}] = {arr[i]!r}")
+        raise ValueError(f"{name} must be finite ({unit}); {name}[{i}] = {float(arr[i])!r}")
     return arr
 
 
@@ -1014,25 +1014,28 @@ class TableSalt(SaltLaw):
         eta = _vector("eta_points", self.eta_points, "mol/L")
         sigma = _vector("sigma_points", self.sigma_points, "N/m")
         if eta.size < 2:
-            raise ValueError(f"a salt table needs at least 2 points, got eta_points = {eta.tolist()}")
+            raise ValueError(f"a salt table needs at least 2 points, got eta_points = "
+                             f"{eta.tolist()}")
         if sigma.size != eta.size:
-            raise ValueError(f"eta_points and sigma_points must have the same length, got {eta.size} "
-                             f"and {sigma.size}")
+            raise ValueError(f"eta_points and sigma_points must have the same length, got "
+                             f"{eta.size} and {sigma.size}")
         if eta[0] < 0:
-            raise ValueError(f"eta_points must be >= 0 (mol/L), got eta_points[0] = {eta[0]!r}")
+            raise ValueError(f"eta_points must be >= 0 (mol/L), got eta_points[0] = "
+                             f"{float(eta[0])!r}")
         step = np.diff(eta)
         if np.any(step <= 0):
             i = int(np.flatnonzero(step <= 0)[0]) + 1
             raise ValueError(f"eta_points must be strictly increasing; eta_points[{i}] = "
-                             f"{eta[i]!r} follows eta_points[{i - 1}] = {eta[i - 1]!r}")
+                             f"{float(eta[i])!r} follows eta_points[{i - 1}] = "
+                             f"{float(eta[i - 1])!r}")
         d = np.sign(np.diff(sigma))
         if np.any(d == 0) or np.any(d != d[0]):
             i = int(np.flatnonzero((d == 0) | (d != d[0]))[0]) + 1
             raise ValueError(
                 f"sigma_points must be strictly monotone in eta (its inverse gives the "
-                f"kink boundary); sigma_points[{i}] = {sigma[i]!r} N/m after "
+                f"kink boundary); sigma_points[{i}] = {float(sigma[i])!r} N/m after "
                 f"sigma_points[{i - 1}] = "
-                f"{sigma[i - 1]!r} breaks the trend; smooth the data or fit a law "
+                f"{float(sigma[i - 1])!r} breaks the trend; smooth the data or fit a law "
                 "(SaltModel.fit, LinearSalt.fit)")
         if not isinstance(self.source, str):
             raise ValueError(f"source must be a string, got {self.source!r}")
@@ -1417,7 +1420,7 @@ def _fit_data(cls, eta, sigma, sigma_err, absolute_sigma, n_params):
                          f"{eta.size} and {sigma.size}")
     if np.any(eta < 0):
         i = int(np.flatnonzero(eta < 0)[0])
-        raise ValueError(f"{name}: eta must be >= 0 (mol/L); eta[{i}] = {eta[i]!r}")
+        raise ValueError(f"{name}: eta must be >= 0 (mol/L); eta[{i}] = {float(eta[i])!r}")
     if sigma_err is None:
         err = np.ones_like(sigma)
     else:
@@ -1427,7 +1430,7 @@ def _fit_data(cls, eta, sigma, sigma_err, absolute_sigma, n_params):
         if np.any(err <= 0):
             i = int(np.flatnonzero(err <= 0)[0])
             raise ValueError(f"{name}: sigma_err must be > 0 (N/m); "
-                             f"sigma_err[{i}] = {err[i]!r}")
+                             f"sigma_err[{i}] = {float(err[i])!r}")
     if absolute_sigma is None:
         absolute_sigma = sigma_err is not None
     absolute_sigma = _flag("absolute_sigma", absolute_sigma)
