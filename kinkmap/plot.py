@@ -191,6 +191,19 @@ def _edges(values: np.ndarray, log: bool) -> np.ndarray:
     return np.exp(e) if log else e
 
 
+def _default_dims(dims: Sequence[str], x: str | None, y: str | None):
+    """(x, y) with defaults filled in: D across, sigma1 or eta (else the innermost other
+    dimension) up; None where `dims` has nothing left."""
+    if x is None:
+        rest = [d for d in dims if d != y]
+        x = "D" if "D" in rest else (rest[-1] if rest else None)
+    if y is None:
+        rest = [d for d in dims if d != x]
+        prefer = [d for d in ("sigma1", "eta") if d in rest]
+        y = prefer[0] if prefer else (rest[-1] if rest else None)
+    return x, y
+
+
 def _plot_dims(dims: Sequence[str], x: str | None, y: str | None) -> tuple[str, str | None]:
     dims = [str(d) for d in dims]
     for name, dim in (("x", x), ("y", y)):
@@ -199,15 +212,9 @@ def _plot_dims(dims: Sequence[str], x: str | None, y: str | None) -> tuple[str, 
                              f"(dimensions: {', '.join(dims) or 'none'})")
     if not dims:
         raise ValueError("the map has no dimension to plot (all parameters are scalars)")
+    x, y = _default_dims(dims, x, y)
     if x is None:
-        rest = [d for d in dims if d != y]
-        x = "D" if "D" in rest else (rest[-1] if rest else None)
-        if x is None:
-            raise ValueError(f"x and y cannot both be {y!r}")
-    if y is None:
-        rest = [d for d in dims if d != x]
-        prefer = [d for d in ("sigma1", "eta") if d in rest]
-        y = prefer[0] if prefer else (rest[-1] if rest else None)
+        raise ValueError(f"x and y cannot both be {y!r}")
     if x == y:
         raise ValueError(f"x and y must differ, both are {x!r}")
     extra = [d for d in dims if d not in (x, y)]
@@ -251,13 +258,7 @@ def select_2d(ds: xr.Dataset, *, x: str | None = None, y: str | None = None,
     if sel:
         ds = ds.sel({d: v for d, v in sel.items()}, method="nearest")
     dims = [str(d) for d in ds.dims]
-    if x is None:
-        x = "D" if "D" in dims and "D" != y else next((d for d in reversed(dims) if d != y),
-                                                       None)
-    if y is None:
-        rest = [d for d in dims if d != x]
-        prefer = [d for d in ("sigma1", "eta") if d in rest]
-        y = prefer[0] if prefer else (rest[-1] if rest else None)
+    x, y = _default_dims(dims, x, y)
     picked = {}
     for d in dims:
         if d not in (x, y):
@@ -266,18 +267,17 @@ def select_2d(ds: xr.Dataset, *, x: str | None = None, y: str | None = None,
     return ds, picked
 
 
-def _scalars_text(da: xr.DataArray, skip=()) -> str:
-    parts = []
-    for name in ("c", "J", "r", "sigma1", "eta"):
-        if name in da.coords and da.coords[name].ndim == 0 and name not in skip:
-            parts.append(f"{variables.short_label(name)} = {float(da.coords[name].values):.4g}")
-    return ", ".join(parts)
+def _params_text(values: Mapping, names: Sequence[str]) -> str:
+    """``"c = 0.01, J = 0"``: the entries of `values` named in `names` that are numbers."""
+    return ", ".join(f"{variables.short_label(k)} = {float(values[k]):.4g}" for k in names
+                     if k in values and isinstance(values[k], (int, float, np.number)))
 
 
 def _title_context(da: xr.DataArray, xname, yname) -> str:
     """A title's second line: the scalar parameters, and a note on the salt model's
     illustrative defaults when an axis is eta."""
-    extra = _scalars_text(da)
+    scalars = {k: v.values[()] for k, v in da.coords.items() if v.ndim == 0}
+    extra = _params_text(scalars, ("c", "J", "r", "sigma1", "eta"))
     text = f"\n{extra}" if extra else ""
     if "eta" in (xname, yname):
         text += "; salt model Eq. 12, illustrative parameters"
@@ -569,12 +569,6 @@ def _colormap(name):
 
 # -- the seed's figures ------------------------------------------------------------------
 
-def _params_text(attrs) -> str:
-    return ", ".join(f"{variables.short_label(k)} = {attrs[k]:.4g}"
-                     for k in ("sigma1", "r", "J", "c", "D")
-                     if k in attrs and isinstance(attrs[k], (int, float, np.floating)))
-
-
 def seed_figure1(ds: xr.Dataset) -> Figure:
     """The seed's Figure 1: kappa(s) by EBM and RK4 with the exact solution, and errors.
 
@@ -605,7 +599,7 @@ def seed_figure1(ds: xr.Dataset) -> Figure:
     top.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncols=3, frameon=False,
                fontsize=9)
     fig.suptitle(f"Seed Figure 1: EBM and RK4 against the exact solution\n"
-                 f"{_params_text(ds.attrs)}", fontsize=11)
+                 f"{_params_text(ds.attrs, ('sigma1', 'r', 'J', 'c', 'D'))}", fontsize=11)
     for m, method in METHODS.items():
         var = variables.variable_name("kappa", m, single=False)
         if method.is_reference or var not in ds:
@@ -681,8 +675,7 @@ def seed_figure2(datasets: Sequence[xr.Dataset]) -> Figure:
         _centerline_axes(ax, ds, f"{label}\nm = {a.get('m', float('nan')):.3g}, "
                                  rf"$\tau = m/2 + J/\kappa^2$ = {tau:.3g} 1/l")
     first = datasets[0].attrs
-    common = ", ".join(f"{variables.short_label(k)} = {first[k]:.4g}"
-                       for k in ("sigma1", "r", "J", "c") if k in first)
+    common = _params_text(first, ("sigma1", "r", "J", "c"))
     fig.suptitle(f"Seed Figure 2: rod centreline from Frenet-Serret\n{common}; "
                  "m is not given by the seed (our choice)", fontsize=11)
     return fig
@@ -725,7 +718,8 @@ def orbit_figure(trajectories: Sequence[xr.Dataset], centreline: xr.Dataset | No
     ax.set_ylabel(variables.label("kappa"))
     ax.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncols=2, fontsize=9,
               frameon=False)
-    fig.suptitle(f"Eq. 9 from rest at D: {_params_text(a)}", fontsize=11)
+    fig.suptitle(f"Eq. 9 from rest at D: {_params_text(a, ('sigma1', 'r', 'J', 'c', 'D'))}",
+                 fontsize=11)
     if centreline is not None:
         ax3 = fig.add_subplot(1, 2, 2, projection="3d")
         m = centreline.attrs.get("m", float("nan"))

@@ -340,11 +340,11 @@ class OrbitResult:
     regime : str
         "oscillation", "kink", "equilibrium", "separatrix" or "unresolved".
     omega : float
-        2 pi / period (1/length); NaN unless oscillation (0 for a separatrix).
+        2 pi / period (1/l); NaN unless oscillation (0 for a separatrix).
     period : float
-        Period of kappa(s) (length); inf for a separatrix, NaN where undefined.
+        Period of kappa(s) (l); inf for a separatrix, NaN where undefined.
     s_kink : float
-        Arclength at which r|kappa| reaches 1 (length); NaN unless kink.
+        Arclength at which r|kappa| reaches 1 (l); NaN unless kink.
     kappa_max, kappa_min : float
         Largest and smallest signed curvature on the orbit (up to the kink).
     method : str
