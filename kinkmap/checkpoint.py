@@ -553,9 +553,10 @@ def sweep_to_file(sweep_kwargs: dict, path, *, chunk_points: int | None = None,
         when the sweep completes.
     chunk_points : int, optional
         Points per chunk (>= 1) when a checkpoint is started: C-order slabs, whole inner
-        dimensions (D innermost). Default :data:`DEFAULT_CHUNK_POINTS`, less for rk4 in
-        proportion to its steps per point ``s_max/h``. A resumed checkpoint keeps the
-        layout it was started with.
+        dimensions (D innermost). Default :data:`DEFAULT_CHUNK_POINTS`, less for a
+        method that costs more per point than the exact one, in proportion
+        (:meth:`kinkmap.solvers.Method.cost_per_point`: rk4's grows with its steps per
+        point ``s_max/h``). A resumed checkpoint keeps the layout it was started with.
     progress : callable, optional
         ``progress(done_points, total_points, message)``, called on start/resume, inside
         each chunk, after each chunk (message ``"computed chunk I (K/N chunks done)"``),
