@@ -318,10 +318,16 @@ class _ChunkGone(Exception):
         self.reason = reason
 
 
+# np.load parses each member's header with ast.literal_eval, which CPython 3.11 can
+# fail spuriously when threads run it at once ("AST constructor recursion depth
+# mismatch", python/cpython#106905); the final write's dask threads read one at a time.
+_READ_LOCK = threading.Lock()
+
+
 def _load_var(fname, index, var, shape, dtype):
     """One variable of one chunk (a dask task of the final write)."""
     try:
-        with open(fname, "rb") as fh, np.load(fh, allow_pickle=False) as z:
+        with _READ_LOCK, open(fname, "rb") as fh, np.load(fh, allow_pickle=False) as z:
             a = z[var]
     except Exception as exc:             # noqa: BLE001
         raise _ChunkGone(index, f"{type(exc).__name__}: {exc}") from exc
