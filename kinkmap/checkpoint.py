@@ -318,10 +318,16 @@ class _ChunkGone(Exception):
         self.reason = reason
 
 
+# np.load parses each member's header with ast.literal_eval, which CPython 3.11 can
+# fail spuriously when threads run it at once ("AST constructor recursion depth
+# mismatch", python/cpython#106905); the final write's dask threads read one at a time.
+_READ_LOCK = threading.Lock()
+
+
 def _load_var(fname, index, var, shape, dtype):
     """One variable of one chunk (a dask task of the final write)."""
     try:
-        with open(fname, "rb") as fh, np.load(fh, allow_pickle=False) as z:
+        with _READ_LOCK, open(fname, "rb") as fh, np.load(fh, allow_pickle=False) as z:
             a = z[var]
     except Exception as exc:             # noqa: BLE001
         raise _ChunkGone(index, f"{type(exc).__name__}: {exc}") from exc
@@ -553,9 +559,10 @@ def sweep_to_file(sweep_kwargs: dict, path, *, chunk_points: int | None = None,
         when the sweep completes.
     chunk_points : int, optional
         Points per chunk (>= 1) when a checkpoint is started: C-order slabs, whole inner
-        dimensions (D innermost). Default :data:`DEFAULT_CHUNK_POINTS`, less for rk4 in
-        proportion to its steps per point ``s_max/h``. A resumed checkpoint keeps the
-        layout it was started with.
+        dimensions (D innermost). Default :data:`DEFAULT_CHUNK_POINTS`, less for a
+        method that costs more per point than the exact one, in proportion
+        (:meth:`kinkmap.solvers.Method.cost_per_point`: rk4's grows with its steps per
+        point ``s_max/h``). A resumed checkpoint keeps the layout it was started with.
     progress : callable, optional
         ``progress(done_points, total_points, message)``, called on start/resume, inside
         each chunk, after each chunk (message ``"computed chunk I (K/N chunks done)"``),
