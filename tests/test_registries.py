@@ -200,30 +200,29 @@ def test_cost_hint_is_relative_to_exact():
 def test_no_branching_on_a_method_name_outside_the_methods():
     # a comparison of a method's name with a literal belongs in the method objects
     names = set(METHODS)
-    for path in sorted(PACKAGE.glob("*.py")):
+    for path in sorted(PACKAGE.rglob("*.py")):
         tree = ast.parse(path.read_text(encoding="utf-8"))
         for node in ast.walk(tree):
             if isinstance(node, ast.Compare):
                 consts = [c.value for c in [node.left, *node.comparators]
                           if isinstance(c, ast.Constant)]
-                if path.name in ("cli.py", "scene.py"):
-                    continue          # interfaces: switch to the registries (helper D)
                 assert not (set(consts) & names), f"{path.name}:{node.lineno}"
 
 
 def test_no_module_imports_another_modules_private_names():
-    mine = ("variables", "solvers", "sweep", "io", "plot", "_trajectory", "boundary",
-            "checkpoint", "grids", "checks", "__init__")
-    for name in mine:
-        tree = ast.parse((PACKAGE / f"{name}.py").read_text(encoding="utf-8"))
+    for path in sorted(PACKAGE.rglob("*.py")):
+        if "_kernels" in path.parts:
+            continue          # the kernel package's modules share its private layers
+        name = str(path.relative_to(PACKAGE).with_suffix(""))
+        tree = ast.parse(path.read_text(encoding="utf-8"))
         for node in ast.walk(tree):
-            if isinstance(node, ast.ImportFrom) and node.level == 1 and node.module and \
+            if isinstance(node, ast.ImportFrom) and node.level >= 1 and node.module and \
                     not node.module.startswith("_"):
                 private = [a.name for a in node.names if a.name.startswith("_")]
                 assert not private, f"{name}.py imports {private} from .{node.module}"
         # nor reaches them as module attributes (``sweep._axis``)
         modules = {a.asname or a.name for node in ast.walk(tree)
-                   if isinstance(node, ast.ImportFrom) and node.level == 1
+                   if isinstance(node, ast.ImportFrom) and node.level >= 1
                    for a in node.names if (PACKAGE / f"{a.name}.py").exists()
                    or (PACKAGE / (node.module or "") / f"{a.name}.py").exists()}
         for node in ast.walk(tree):
