@@ -29,3 +29,12 @@ EBM_DEGENERATE = 5       # true orbit is an equilibrium, separatrix or unresolve
 EBM_STATUS_NAMES = ("valid", "omega_sq_nonpositive", "J_positive", "orbit_not_crossing_zero",
                     "orbit_kinks", "degenerate_orbit")
 EBM_FLAG_MEANINGS = " ".join(EBM_STATUS_NAMES)
+
+# Why a traced boundary value is NaN (the kink boundary in sigma1 or eta, see boundary.py).
+BOUNDARY_FOUND = 0
+BOUNDARY_KINKS_THROUGHOUT = 1     # the whole searched range kinks
+BOUNDARY_NO_KINK_IN_RANGE = 2     # no point of the searched range kinks
+BOUNDARY_INVALID_POINT = 3        # D, c, J, r outside the model's domain
+BOUNDARY_EBM_NO_CROSSING = 4      # EBM's omega^2 keeps one sign over the range
+BOUNDARY_REASON_NAMES = ("found", "kinks_throughout_range", "no_kink_in_range",
+                         "invalid_point", "ebm_no_sign_change_in_range")

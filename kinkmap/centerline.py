@@ -273,7 +273,9 @@ def torsion_from_curvature(kappa, J, m):
         Integration constant of Eq. 8 (1/length^3). J = 0 gives tau = m/2 everywhere,
         including where kappa = 0.
     m : float
-        The seed's m = omega_3 - a/2 (1/length). The seed does not give a value for m
+        The seed's m (1/length): m = 2 omega_3 - a = (C/A) Delta, the form with which
+        its Eq. 8 follows from Eq. 7 (it prints m = omega_3 - a/2, see docs/slips.md;
+        tau = m/2 + J/kappa^2 holds with either reading). The seed does not give a value for m
         (not even for its Figure 2); it is required here, and wherever kinkmap needs it
         (e.g. to redraw Figure 2) it is a settable parameter whose default is a choice,
         not a value from the paper.

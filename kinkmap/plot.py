@@ -5,8 +5,8 @@
 * :func:`map_plot` - any variable of a map (``s_kink``, ``omega``, ``r_kappa_max``,
   ``ebm_error``, flags ...) with the boundaries overlaid;
 * :func:`seed_figure1`, :func:`seed_figure2` - the seed's Figures 1 and 2 from the data
-  built by :func:`kinkmap.scene.seed_figure1_data` and
-  :func:`kinkmap.scene.seed_figure2_data`;
+  built by :func:`kinkmap.seed.seed_figure1_data` and
+  :func:`kinkmap.seed.seed_figure2_data`;
 * :func:`orbit_figure`, :func:`boundary_plot` - one point's kappa(s) and centreline, and
   a traced boundary;
 * :func:`save_figure` - atomic write of a figure to a file.
@@ -576,7 +576,7 @@ def seed_figure1(ds: xr.Dataset) -> Figure:
     ----------
     ds : xarray.Dataset
         ``kappa_exact`` and any of ``kappa_rk4``, ``kappa_ebm`` over ``s`` (see
-        :func:`kinkmap.scene.seed_figure1_data`).
+        :func:`kinkmap.seed.seed_figure1_data`).
 
     Returns
     -------
@@ -654,7 +654,7 @@ def seed_figure2(datasets: Sequence[xr.Dataset]) -> Figure:
     ----------
     datasets : sequence of xarray.Dataset
         Centrelines (:meth:`kinkmap.CenterlineResult.to_dataset`) with attributes D and m
-        (see :func:`kinkmap.scene.seed_figure2_data`).
+        (see :func:`kinkmap.seed.seed_figure2_data`).
 
     Returns
     -------

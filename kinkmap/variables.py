@@ -31,7 +31,6 @@ import numpy as np
 import xarray as xr
 
 from . import _codes
-from ._kernels._boundary import REASON_NAMES
 
 __all__ = [
     "Flags", "Variable", "VARIABLES", "COORDINATES", "REGIME_FLAGS", "EBM_STATUS_FLAGS",
@@ -65,7 +64,7 @@ class Flags:
 
 REGIME_FLAGS = Flags(_codes.REGIME_NAMES)
 EBM_STATUS_FLAGS = Flags(_codes.EBM_STATUS_NAMES)
-BOUNDARY_REASON_FLAGS = Flags(tuple(REASON_NAMES))
+BOUNDARY_REASON_FLAGS = Flags(tuple(_codes.BOUNDARY_REASON_NAMES))
 
 
 @dataclasses.dataclass(frozen=True)

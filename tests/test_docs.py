@@ -252,11 +252,6 @@ def test_readme_findings_are_what_the_recorded_maps_show():
         assert f"{value:.2g} mol/L" in found, value
 
 
-# docs/design.md is written by hand at the merge of the issue-9 branches; drop it from
-# this set once it exists.
-NOT_YET_WRITTEN = {ROOT / "docs" / "design.md"}
-
-
 def _anchors(path):
     """GitHub's anchors of a Markdown file's headings."""
     out = set()
@@ -276,8 +271,6 @@ def test_links_lead_somewhere(path):
             continue
         file, _, anchor = target.partition("#")
         dest = (path.parent / file).resolve() if file else path
-        if dest in NOT_YET_WRITTEN:
-            continue
         assert dest.exists(), f"{_name(path)}: {target}"
         if anchor:
             assert anchor in _anchors(dest), f"{_name(path)}: {target}"

@@ -41,8 +41,8 @@ FUZZ = settings(deadline=None, suppress_health_check=[HealthCheck.too_slow,
 def points(draw, extreme=False):
     """(D, sigma1, c, J, r) in the model's domain.
 
-    ``extreme=False`` keeps |D| >= TINY_D and J = 0 or J >= TINY_J, where the known
-    tiny-magnitude bugs (xfail cases at the end) do not reach; ``extreme=True`` draws
+    ``extreme=False`` keeps |D| >= TINY_D and J = 0 or J >= TINY_J, above the tiny
+    magnitudes (the known bugs there are xfail cases at the end); ``extreme=True`` draws
     from the whole domain, down to subnormal D and J.
     """
     r = draw(st.floats(0.2, 5.0))
@@ -56,13 +56,14 @@ def points(draw, extreme=False):
     else:
         assume(abs(D) >= TINY_D)
         J = draw(st.just(0.0) | st.floats(TINY_J, 1.0))
-    assume(not j_wall_overflows(D, J))        # a known bug, kept as an xfail case below
+    assume(not j_wall_overflows(D, J))        # J^2/D^3 overflows: named tests below
     return D, sigma1, c, J, r
 
 
-# Below this |D| rk4's turning-point test kappa'_n * kappa'_{n+1} < 0 underflows (a known
-# bug, xfail case below): it runs to s_max and says "unresolved".
-TINY_D = 1e-140            # (the exact method has other tiny-D bugs below 1e-300)
+# Below this |D| the orbit's scales (D^3, J^2/D^3) under- or overflow; extreme=True draws
+# there. (rk4's product turning test once underflowed below it; the sign-based test fixed
+# that. The exact method's tiny-D bugs below 1e-300 are xfail cases at the end.)
+TINY_D = 1e-140
 # Below about this J the exact method returns the J = 0 orbit (a known bug, xfail case
 # below; the largest J seen doing so in 3000 random points was 8e-61).
 TINY_J = 1e-50

@@ -7,9 +7,8 @@ wrong map.
 * kinkmap maps truncated at many lengths;
 * kinkmap maps with bytes flipped all over the file (run in a child process, so that a
   crash of the HDF5 library would be reported as such, not take the test run down):
-  each must give a clear error or the identical map, except in the bytes of the
-  uncompressed coordinate arrays, where a flip goes unnoticed (known bug of io.py, a
-  strict xfail below; the data variables are deflated, and zlib's checksum catches it);
+  each must give a clear error or the identical map (every variable and coordinate
+  carries a fletcher32 checksum);
 * foreign netCDF files (netCDF4 and netCDF3 classic) and kinkmap-looking files that
   break the schema (newer format version, wrong dtypes, missing flag attributes, no
   regime variable).

@@ -12,20 +12,22 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .._codes import KINK
+from .._codes import (BOUNDARY_EBM_NO_CROSSING, BOUNDARY_FOUND, BOUNDARY_INVALID_POINT,
+                      BOUNDARY_KINKS_THROUGHOUT, BOUNDARY_NO_KINK_IN_RANGE,
+                      BOUNDARY_REASON_NAMES, KINK)
 from ._ebm import ebm_omega_sq
 from ._classify import classify, critical_points, in_domain
 from ._model import JIT
 
 MAX_BISECTIONS = 400
 
-FOUND = 0
-KINKS_THROUGHOUT = 1     # the whole searched range kinks
-NO_KINK_IN_RANGE = 2     # no point of the searched range kinks
-INVALID_POINT = 3        # D, c, J, r outside the model's domain
-EBM_NO_CROSSING = 4      # EBM's omega^2 keeps one sign over the range
-REASON_NAMES = ("found", "kinks_throughout_range", "no_kink_in_range", "invalid_point",
-                "ebm_no_sign_change_in_range")
+# reason codes: kinkmap._codes.BOUNDARY_*
+FOUND = BOUNDARY_FOUND
+KINKS_THROUGHOUT = BOUNDARY_KINKS_THROUGHOUT
+NO_KINK_IN_RANGE = BOUNDARY_NO_KINK_IN_RANGE
+INVALID_POINT = BOUNDARY_INVALID_POINT
+EBM_NO_CROSSING = BOUNDARY_EBM_NO_CROSSING
+REASON_NAMES = BOUNDARY_REASON_NAMES
 
 
 @njit(**JIT)
