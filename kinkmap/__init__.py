@@ -6,7 +6,10 @@ Public API (everything else is private):
 * :func:`sweep` - grids into xarray Datasets (eager, or lazy with dask ``chunks=``), and
   :class:`SweepPlan`, a validated sweep that computes any block of its grid;
 * :func:`boundary` - the kink boundary traced by root-finding on the exact classifier;
-* :class:`SaltModel` - the seed's Eq. 12, concentration to sigma and sigma1;
+* salt laws, concentration (mol/L) to sigma (N/m) and sigma1, all :class:`SaltLaw`:
+  :class:`SaltModel` (the seed's Eq. 12 with a signed surface excess), :class:`LinearSalt`,
+  :class:`TableSalt` (measured data), :class:`SeawaterSalt` (a published correlation),
+  :func:`make_salt` (from a TOML-style table), :func:`propagate` (a fit's uncertainty);
 * :func:`save_map`, :func:`open_map` - atomic netCDF maps, checked on reading;
 * :func:`centerline` - the rod's centreline from curvature and torsion (Frenet-Serret);
 * :func:`force`, :func:`potential`, :func:`validate_params` - Eq. 9 and its potential;
@@ -20,14 +23,16 @@ from .boundary import boundary
 from .centerline import CenterlineResult, centerline, torsion_from_curvature
 from .io import open_map, regime_names, save_map
 from .model import Params, force, kink_limit, potential, validate_params
-from .salt import SaltModel
+from .salt import (LinearSalt, SaltLaw, SaltModel, SeawaterSalt, TableSalt, make_salt,
+                   propagate)
 from .solvers import METHODS, OrbitResult, orbit, trajectory
 from .sweep import SweepPlan, sweep
 
 __all__ = [
     "__version__", "Params", "force", "potential", "kink_limit", "validate_params",
     "METHODS", "OrbitResult", "orbit", "trajectory", "sweep", "SweepPlan", "boundary",
-    "SaltModel", "variables",
+    "SaltLaw", "SaltModel", "LinearSalt", "TableSalt", "SeawaterSalt", "make_salt",
+    "propagate", "variables",
     "save_map", "open_map", "regime_names", "centerline", "CenterlineResult",
     "torsion_from_curvature",
 ]

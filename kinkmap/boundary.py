@@ -3,12 +3,16 @@
 For each initial curvature D the critical interfacial factor sigma1_c above which the
 orbit reaches r|kappa| = 1 (exact classifier, bisection to a relative tolerance),
 beside the energy balance method's prediction (where Eq. 11's omega^2 changes sign).
-With a salt model the same boundary is given in concentration: sigma1 falls with eta
-(Eq. 12), so kinks occur below eta_c.
+With a salt model the same boundary is given in concentration: kinks occur below eta_c
+where sigma falls with eta (a surfactant, Eq. 12 with Gamma_max > 0) and above it where
+sigma rises (an inorganic salt at an air-water interface, Gamma_max < 0), since the kink
+set is sigma1 > sigma1_c in either case. c, J, r and the salt model's parameters may be
+arrays: the result is then a Dataset over all of them and D.
 """
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -20,8 +24,9 @@ from ._version import __version__
 from .checks import suggest
 from .grids import check_axis
 from .model import validate_model
-from .salt import SaltModel
+from .salt import SaltLaw, SaltModel
 from .solvers import METHODS
+from .sweep import DIM_ORDER
 
 __all__ = ["boundary", "REASON_NAMES"]
 
@@ -48,33 +53,37 @@ def _eta_of(salt, sigma1):
 
 
 def _refine_eta(d_arr, c, J, r, salt, crit, reason, e_lo, e_hi, rtol):
-    """eta_c (kink iff eta < eta_c) to a relative bracket width rtol, bisecting in eta.
+    """eta_c to a relative bracket width rtol, bisecting in eta itself.
 
-    The sigma1 bisection's relative width does not carry over to eta where K eta is
-    small (d eta / eta = d sigma1 / (eta d sigma1/d eta) grows like 1/(K eta)), so the
-    bracket is narrowed in eta itself, starting from the sigma1 result. NaN where the
-    sigma1 search found no crossing.
+    The kink set is sigma1 > sigma1_c, so in eta it lies below eta_c where sigma falls
+    with eta (``salt.direction < 0``) and above it where sigma rises. The sigma1
+    bisection's relative width does not carry over to eta where K eta is small
+    (d eta / eta = d sigma1 / (eta d sigma1/d eta) grows like 1/(K eta)), so the bracket
+    is narrowed in eta itself, starting from the sigma1 result. NaN where the sigma1
+    search found no crossing.
     """
     out = np.full(crit.shape, np.nan)
+    low_kinks = salt.direction < 0          # the low end of [e_lo, e_hi] is the kinking one
     for i in np.flatnonzero(reason == _boundary.FOUND):
         D = float(d_arr[i])
 
         def kinks(eta):
             return _boundary.kinks(D, float(salt.sigma1(eta)), c, J, r)
 
-        # sigma1 falls with eta: e_lo kinks and e_hi does not (the sigma1 search's ends)
+        # brackets a relative 8 rtol either side of sigma1_c, mapped to eta
         w = 8.0 * rtol * abs(crit[i]) + 1e-300
-        lo = float(salt.eta_for_sigma1(crit[i] + w))
-        hi = float(salt.eta_for_sigma1(crit[i] - w))
-        if not (math.isfinite(lo) and e_lo <= lo <= e_hi and kinks(lo)):
+        kink_side = float(salt.eta_for_sigma1(crit[i] + w))
+        other_side = float(salt.eta_for_sigma1(crit[i] - w))
+        lo, hi = (kink_side, other_side) if low_kinks else (other_side, kink_side)
+        if not (math.isfinite(lo) and e_lo <= lo <= e_hi and kinks(lo) == low_kinks):
             lo = e_lo
-        if not (math.isfinite(hi) and lo < hi <= e_hi and not kinks(hi)):
+        if not (math.isfinite(hi) and lo < hi <= e_hi and kinks(hi) != low_kinks):
             hi = e_hi
         for _ in range(2 * _boundary.MAX_BISECTIONS):
             mid = 0.5 * (lo + hi)
             if hi - lo <= rtol * hi or mid == lo or mid == hi:
                 break
-            if kinks(mid):
+            if kinks(mid) == low_kinks:
                 lo = mid
             else:
                 hi = mid
@@ -82,9 +91,52 @@ def _refine_eta(d_arr, c, J, r, salt, crit, reason, e_lo, e_hi, rtol):
     return out
 
 
+def _eta_search_range(salt, eta_range):
+    """The searched concentrations: `eta_range`, or [0, 10] mol/L clipped to the law's
+    validity range (a table's ends, seawater's 40 g/kg)."""
+    if eta_range is None:
+        v_lo, v_hi = salt.eta_valid
+        e_lo, e_hi = max(0.0, v_lo), min(10.0, v_hi)
+    else:
+        e_lo, e_hi = _range("eta_range", eta_range)
+        if e_lo < 0:
+            raise ValueError(f"eta_range must lie in eta >= 0 (mol/L), got {eta_range!r}")
+    # ValueError naming the concentration if the range leaves the law's (unless extrapolate)
+    s_a, s_b = (float(v) for v in salt.sigma1(np.array([e_lo, e_hi])))
+    if s_a == s_b:
+        raise ValueError(f"the salt model maps eta_range [{e_lo:.6g}, {e_hi:.6g}] mol/L to a "
+                         f"single sigma1 (a flat law: {salt!r}): no concentration effect "
+                         "to trace")
+    return e_lo, e_hi, min(s_a, s_b), max(s_a, s_b)
+
+
+def _axis_values(name, value):
+    """A boundary parameter as a float or a 1-D float array (checked like a sweep axis)."""
+    v = check_axis(name, value)
+    return v if np.ndim(v) else float(v)
+
+
+def _one_boundary(d_arr, c, J, r, lo, hi, rtol, variant_code):
+    n = d_arr.size
+    crit, crit_ebm = np.empty(n), np.empty(n)
+    reason, reason_ebm = np.empty(n, np.int8), np.empty(n, np.int8)
+    _boundary.threshold_batch(d_arr, c, J, r, lo, hi, rtol, variant_code,
+                              crit, reason, crit_ebm, reason_ebm)
+    return crit, reason, crit_ebm, reason_ebm
+
+
+def _eta_long_name(directions):
+    if directions == {-1}:
+        return "critical concentration of the kink onset (kink iff eta below)"
+    if directions == {1}:
+        return "critical concentration of the kink onset (kink iff eta above)"
+    return ("critical concentration of the kink onset (kink iff eta below where sigma falls "
+            "with eta, above where it rises: see salt_direction)")
+
+
 def boundary(D, *, along="sigma1", c=0.0, J=0.0, r=1.0, salt=None, sigma1_range=(-1e4, 1e4),
-             eta_range=(0.0, 10.0), rtol=1e-12, ebm_variant=None) -> xr.Dataset:
-    """Critical sigma1 (or eta) of the kink onset for each D.
+             eta_range=None, rtol=1e-12, ebm_variant=None, **salt_parameters) -> xr.Dataset:
+    """Critical sigma1 (or eta) of the kink onset for each D (and c, J, r, salt parameters).
 
     Parameters
     ----------
@@ -92,29 +144,56 @@ def boundary(D, *, along="sigma1", c=0.0, J=0.0, r=1.0, salt=None, sigma1_range=
         Initial curvatures (0 < |D| < 1/r; others give reason ``invalid_point``).
     along : {"sigma1", "eta"}
         Trace the boundary in sigma1, or in salt concentration eta (needs ``salt``).
-    c, J, r : float
-        Model parameters (scalars).
-    salt : SaltModel, optional
-        For ``along="eta"`` (default ``SaltModel()``, illustrative values).
+    c, J, r : float or 1-D array
+        Model parameters (Eq. 9; 1/l^2, 1/l^3, l). Arrays become dimensions of the
+        result; every value must lie in the model's domain (J >= 0, r > 0).
+    salt : SaltLaw, optional
+        For ``along="eta"``: any salt model (``SaltModel``, ``LinearSalt``,
+        ``TableSalt``, ``SeawaterSalt``; default ``SaltModel()``, illustrative values).
     sigma1_range : (float, float)
         Searched sigma1 interval for ``along="sigma1"``.
-    eta_range : (float, float)
-        Searched concentrations (mol/L) for ``along="eta"``; mapped to sigma1 by Eq. 12.
+    eta_range : (float, float), optional
+        Searched concentrations (mol/L) for ``along="eta"``; default [0, 10] clipped to
+        ``salt.eta_valid``. Mapped to sigma1 by the salt law; a range outside the law's
+        validity raises ValueError (unless the model was built with ``extrapolate``).
     rtol : float
         Relative width of the final bisection bracket (default 1e-12, so the boundary is
         good to 1e-10 and better).
     ebm_variant : {"consistent", "published"}, optional
         Eq. 11 with or without the 1/r of Eq. 9's potential (the choices and default of
         ``METHODS["ebm"].options["variant"]``: consistent).
+    **salt_parameters : float or 1-D array
+        For ``along="eta"``: salt-model parameters, each one of
+        ``salt.scalar_parameters()`` (e.g. ``sigma0``, ``gamma_max``, ``K`` of a
+        SaltModel); arrays become dimensions. A = k_B T L_p is kept consistent as by
+        :meth:`SaltLaw.with_parameters`.
 
     Returns
     -------
     xarray.Dataset
-        Over dimension D: ``sigma1_critical`` (kink iff sigma1 > it), ``sigma1_critical_ebm``,
-        ``reason`` and ``reason_ebm`` (int8 flags naming why a value is NaN); with
-        ``along="eta"`` also ``eta_critical`` (kink iff eta < it; bisected in eta itself to
-        ``rtol``, since a relative width in sigma1 is a far wider one in eta where K eta is
-        small) and ``eta_critical_ebm``.
+        Dimensions ``r, J, c, <salt parameters>, D`` (those given as arrays; a scalar D
+        gives no D dimension): ``sigma1_critical`` (kink iff sigma1 > it),
+        ``sigma1_critical_ebm``, ``reason`` and ``reason_ebm`` (int8 flags naming why a
+        value is NaN); with ``along="eta"`` also ``eta_critical`` (kink iff eta below it
+        for a law whose sigma falls with eta, above it for one whose sigma rises: the
+        global attribute ``salt_direction`` is -1 or +1; bisected in eta itself to
+        ``rtol``) and ``eta_critical_ebm``; for a calibrated model (``SaltModel.fit``)
+        also ``eta_critical_stderr``, the calibration's covariance carried to eta_c by
+        implicit differentiation of sigma1(eta_c; theta) = sigma1_c (see
+        :meth:`SaltLaw.eta_for_sigma1_stderr`; sigma1_c does not depend on the salt).
+
+    Raises
+    ------
+    ValueError
+        On an invalid argument (naming it), a salt parameter the model does not have,
+        a flat salt law, or an eta range outside the law's.
+
+    Examples
+    --------
+    >>> import kinkmap
+    >>> b = kinkmap.boundary([0.3, 0.6], c=[0.0, 0.01])
+    >>> b.sigma1_critical.dims
+    ('c', 'D')
     """
     if along not in ("sigma1", "eta"):
         raise ValueError(f"along must be 'sigma1' or 'eta', got along={along!r}")
@@ -127,45 +206,99 @@ def boundary(D, *, along="sigma1", c=0.0, J=0.0, r=1.0, salt=None, sigma1_range=
                          f"{ebm_variant!r}{suggest(ebm_variant, variant.choices)}")
     if not (isinstance(rtol, (int, float)) and 1e-15 <= rtol <= 1e-2):
         raise ValueError(f"rtol must lie in [1e-15, 1e-2], got rtol={rtol!r}")
-    _, c, J, r = validate_model(0.0, c, J, r)
+    rtol = float(rtol)
+    model_values = {k: _axis_values(k, v) for k, v in (("c", c), ("J", J), ("r", r))}
+    for k, v in model_values.items():
+        for x in np.atleast_1d(v):
+            validate_model(0.0, **{"c": 0.0, "J": 0.0, "r": 1.0, k: float(x)})
     d_axis = check_axis("D", D)
-    d_arr = np.atleast_1d(np.asarray(d_axis, dtype=float))
+    d_arr = np.ascontiguousarray(np.atleast_1d(np.asarray(d_axis, dtype=float)))
     if along == "eta":
         if salt is None:
             salt = SaltModel()
-        if not isinstance(salt, SaltModel):
-            raise ValueError(f"salt must be a kinkmap.SaltModel, got {type(salt).__name__}")
-        e_lo, e_hi = _range("eta_range", eta_range)
-        if e_lo < 0:
-            raise ValueError(f"eta_range must lie in eta >= 0 (mol/L), got {eta_range!r}")
-        s_a, s_b = float(salt.sigma1(e_lo)), float(salt.sigma1(e_hi))
-        lo, hi = min(s_a, s_b), max(s_a, s_b)
-        if lo == hi:
-            raise ValueError("the salt model maps eta_range to a single sigma1 "
-                             "(gamma_max or K is 0): no concentration effect to trace")
+        if not isinstance(salt, SaltLaw):
+            raise ValueError("salt must be a kinkmap salt model (a SaltLaw: SaltModel, "
+                             f"LinearSalt, TableSalt, SeawaterSalt), got {type(salt).__name__}")
+        salt_values = {k: _axis_values(k, v) for k, v in salt_parameters.items()}
+        for k, v in salt_values.items():       # every value must make a valid model
+            probe = {n: (w if np.ndim(w) == 0 else w[0]) for n, w in salt_values.items()}
+            for x in np.atleast_1d(v):
+                salt.with_parameters(**{**probe, k: float(x)})
+        scalars = {k: v for k, v in salt_values.items() if np.ndim(v) == 0}
+        if scalars:
+            salt = salt.with_parameters(**scalars)
+        salt_dims = [k for k in DIM_ORDER if k in salt_values and np.ndim(salt_values[k])]
     else:
+        if salt_parameters:
+            name = next(iter(salt_parameters))
+            raise ValueError(f"salt parameter {name!r} given to boundary(along='sigma1'): salt "
+                             "parameters need along='eta' and a salt model"
+                             if name in DIM_ORDER or salt is not None else
+                             f"boundary() got an unexpected keyword argument {name!r}")
+        salt_values, salt_dims = {}, []
         lo, hi = _range("sigma1_range", sigma1_range)
+    outer = [d for d in ("r", "J", "c") if np.ndim(model_values[d])] + salt_dims
+    outer_values = {**model_values, **salt_values}
+    outer_shape = tuple(np.size(outer_values[d]) for d in outer)
     n = d_arr.size
-    crit, crit_ebm = np.empty(n), np.empty(n)
-    reason, reason_ebm = np.empty(n, np.int8), np.empty(n, np.int8)
-    _boundary.threshold_batch(np.ascontiguousarray(d_arr), c, J, r, lo, hi, float(rtol),
-                              ebm.variant_code(ebm_variant), crit, reason, crit_ebm, reason_ebm)
-    dims = ("D",) if np.ndim(d_axis) else ()
-    shape = (lambda a: a) if dims else (lambda a: a[0])
-    data = {name: (dims, shape(values), variables.attrs_for(name)) for name, values in (
-        ("sigma1_critical", crit), ("sigma1_critical_ebm", crit_ebm),
-        ("reason", reason), ("reason_ebm", reason_ebm))}
-    attrs = {"comment": variables.LENGTH_UNIT_NOTE, "kinkmap_version": __version__,
-             "along": along, "c": c, "J": J, "r": r,
-             "rtol": float(rtol), "ebm_variant": ebm_variant,
-             "search_sigma1_low": lo, "search_sigma1_high": hi}
+    names = ["sigma1_critical", "sigma1_critical_ebm", "reason", "reason_ebm"]
     if along == "eta":
-        # sigma1 falls with eta: the reasons read the other way round in eta
-        eta_c = _refine_eta(d_arr, c, J, r, salt, crit, reason, e_lo, e_hi, float(rtol))
-        data["eta_critical"] = (dims, shape(eta_c), variables.attrs_for("eta_critical"))
-        data["eta_critical_ebm"] = (dims, shape(_eta_of(salt, crit_ebm)),
-                                    variables.attrs_for("eta_critical_ebm"))
+        names += ["eta_critical", "eta_critical_ebm"]
+    out = {k: np.empty(outer_shape + (n,), np.int8 if k.startswith("reason") else float)
+           for k in names}
+    stderr = None
+    directions, s_lo, s_hi, e_lo_all, e_hi_all = set(), math.inf, -math.inf, math.inf, -math.inf
+    code = ebm.variant_code(ebm_variant)
+    for idx in itertools.product(*[range(k) for k in outer_shape]):
+        point = {d: float(outer_values[d][i]) for d, i in zip(outer, idx)}
+        p = {k: point.get(k, model_values[k]) for k in ("c", "J", "r")}
+        if along == "eta":
+            model = salt.with_parameters(**{k: point[k] for k in salt_dims}) \
+                if salt_dims else salt
+            e_lo, e_hi, lo, hi = _eta_search_range(model, eta_range)
+            directions.add(model.direction)
+            e_lo_all, e_hi_all = min(e_lo_all, e_lo), max(e_hi_all, e_hi)
+        crit, reason, crit_ebm, reason_ebm = _one_boundary(d_arr, p["c"], p["J"], p["r"],
+                                                           lo, hi, rtol, code)
+        s_lo, s_hi = min(s_lo, lo), max(s_hi, hi)
+        row = {"sigma1_critical": crit, "sigma1_critical_ebm": crit_ebm, "reason": reason,
+               "reason_ebm": reason_ebm}
+        if along == "eta":
+            row["eta_critical"] = _refine_eta(d_arr, p["c"], p["J"], p["r"], model, crit,
+                                              reason, e_lo, e_hi, rtol)
+            row["eta_critical_ebm"] = _eta_of(model, crit_ebm)
+            if model.calibration is not None:      # with_parameters drops a calibration
+                if stderr is None:
+                    stderr = np.full(outer_shape + (n,), np.nan)
+                ok = np.isfinite(crit)
+                if ok.any():
+                    stderr[idx][ok] = model.eta_for_sigma1_stderr(crit[ok])
+        for k, v in row.items():
+            out[k][idx] = v
+    if stderr is not None:
+        out["eta_critical_stderr"] = stderr
+    dims = tuple(outer) + (("D",) if np.ndim(d_axis) else ())
+    shape = (lambda a: a) if np.ndim(d_axis) else (lambda a: a[..., 0])
+    data = {}
+    for k, v in out.items():
+        attrs = variables.attrs_for(k)
+        if k == "eta_critical":
+            attrs["long_name"] = _eta_long_name(directions)
+        data[k] = (dims, shape(v), attrs)
+    attrs = {"comment": variables.LENGTH_UNIT_NOTE, "kinkmap_version": __version__,
+             "along": along,
+             **{k: v for k, v in model_values.items() if np.ndim(v) == 0},
+             "rtol": rtol, "ebm_variant": ebm_variant,
+             "search_sigma1_low": s_lo, "search_sigma1_high": s_hi}
+    if along == "eta":
         attrs.update(salt.attrs())
-        attrs["search_eta_low"], attrs["search_eta_high"] = e_lo, e_hi
-    coords = {"D": (dims, d_axis if dims else float(d_axis), variables.attrs_for("D"))}
+        if salt_dims:
+            attrs["salt_swept_parameters"] = " ".join(salt_dims)
+        if len(directions) == 1:
+            attrs["salt_direction"] = int(next(iter(directions)))
+        attrs["search_eta_low"], attrs["search_eta_high"] = e_lo_all, e_hi_all
+    coords = {"D": (("D",) if np.ndim(d_axis) else (), d_axis if np.ndim(d_axis)
+                    else float(d_axis), variables.attrs_for("D"))}
+    for k in outer:          # scalar c, J, r are global attributes, scalar salt ones salt_*
+        coords[k] = ((k,), outer_values[k], variables.attrs_for(k))
     return xr.Dataset(data, coords=coords, attrs=attrs)

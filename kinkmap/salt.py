@@ -468,6 +468,47 @@ class SaltLaw:
                 out[ok] = np.sqrt(np.einsum("ik,ij,jk->k", grad, cal.covariance, grad))
         return _result(out, scalar)
 
+    # -- variations ----------------------------------------------------------------------
+
+    def with_parameters(self, **params) -> "SaltLaw":
+        """This model with some scalar parameters replaced, A = k_B T L_p kept consistent.
+
+        A model stores both the bending stiffness A and the persistence length L_p, so
+        replacing T, L_p or A alone would contradict the other field: giving A frees
+        L_p (L_p = A / k_B T); otherwise giving T or L_p frees A (A = k_B T L_p). This
+        is the one rule by which sweeps over salt parameters and the boundary of a map
+        slice rebuild a model.
+
+        Parameters
+        ----------
+        **params : float
+            Values of :meth:`scalar_parameters` of this model's type, in their SI units
+            (``salt_units``).
+
+        Returns
+        -------
+        SaltLaw
+            A new model of the same type, without calibration.
+
+        Raises
+        ------
+        ValueError
+            If a name is not a scalar parameter of this model's type, or a value is
+            invalid.
+        """
+        valid = self.scalar_parameters()
+        for name in params:
+            if name not in valid:
+                raise ValueError(f"{name!r} is not a parameter of the {self.law} salt model "
+                                 f"({type(self).__name__}){suggest(name, valid)}; its "
+                                 f"parameters: {', '.join(valid)}")
+        p = dict(params)
+        if "bending_stiffness" in p:
+            p.setdefault("persistence_length", None)
+        elif "temperature" in p or "persistence_length" in p:
+            p["bending_stiffness"] = None
+        return dataclasses.replace(self, **p)
+
     # -- metadata ------------------------------------------------------------------------
 
     @classmethod

@@ -24,7 +24,7 @@ from .boundary import boundary
 from .config import check_number, read_toml, sweep_kwargs, unknown_key
 from .grids import spacing
 from .io import save_map
-from .salt import SaltModel
+from .salt import SaltLaw
 from .seed import seed_figure1_data, seed_figure2_data
 from .solvers import METHODS
 from .sweep import SALT_PARAMETERS, sweep
@@ -200,7 +200,7 @@ def map_boundary(ds: xr.Dataset, *, min_points: int = _BOUNDARY_MIN_POINTS):
     if "eta" not in ds.coords:
         return None
     try:
-        salt = SaltModel.from_attrs(ds.attrs)
+        salt = SaltLaw.from_attrs(ds.attrs)
     except ValueError:
         return None
     replace = {}
@@ -210,16 +210,11 @@ def map_boundary(ds: xr.Dataset, *, min_points: int = _BOUNDARY_MIN_POINTS):
         if name in ds.coords:
             replace[name] = float(ds.coords[name].values)
     if replace:
-        # A = k_B T L_p ties three parameters; free the one kinkmap.sweep frees for its salt
-        # axes, so that the boundary is that of the map's model: giving A frees L_p,
-        # otherwise giving T or L_p frees A
-        if "bending_stiffness" in replace:
-            replace.setdefault("persistence_length", None)
-        elif "temperature" in replace or "persistence_length" in replace:
-            replace["bending_stiffness"] = None
-        salt = dataclasses.replace(salt, **replace)
+        # the rule by which kinkmap.sweep rebuilt the map's model for its salt axes
+        salt = salt.with_parameters(**replace)
     eta = np.asarray(ds["eta"].values, dtype=float)
-    eta_range = (0.0, max(10.0, 10.0 * float(np.max(eta))))
+    v_lo, v_hi = salt.eta_valid          # a table's ends, seawater's 40 g/kg
+    eta_range = (max(0.0, v_lo), min(v_hi, max(10.0, 10.0 * float(np.max(eta)))))
     return boundary(D, along="eta", salt=salt, eta_range=eta_range, ebm_variant=variant,
                     **params)
 

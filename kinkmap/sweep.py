@@ -13,7 +13,6 @@ runs one whole (eager) or hands its blocks to dask (lazy); the checkpointed swee
 
 from __future__ import annotations
 
-import dataclasses
 import itertools
 import warnings
 from collections.abc import Mapping
@@ -27,13 +26,14 @@ from ._version import __version__
 from .checks import suggest
 from .grids import check_axis
 from .model import validate_model
-from .salt import SaltModel
+from .salt import SaltLaw, SaltModel
 from .solvers import COMMON_OUTPUTS, METHODS, get_method
 
 __all__ = ["sweep", "SweepPlan", "DIM_ORDER", "SALT_PARAMETERS"]
 
-SALT_PARAMETERS = ("sigma0", "gamma_max", "temperature", "K", "bending_stiffness",
-                   "persistence_length", "length_unit")
+# every scalar parameter of a salt law (SaltLaw.scalar_parameters() of each model is a subset)
+SALT_PARAMETERS = ("sigma0", "gamma_max", "increment", "temperature", "K", "density",
+                   "molar_mass", "bending_stiffness", "persistence_length", "length_unit")
 MODEL_PARAMETERS = ("D", "sigma1", "c", "J", "r")
 # Outer to inner. Exactly one of sigma1 / eta is given.
 DIM_ORDER = ("r", "J", "c") + SALT_PARAMETERS + ("sigma1", "eta", "D")
@@ -55,19 +55,7 @@ def _available_memory() -> int:
     return 8 << 30
 
 
-def _salt_with(base, params):
-    """``base`` with the salt parameters ``params`` replaced, A = k_B T L_p kept consistent.
-
-    A SaltModel stores both the bending stiffness A and the persistence length L_p, so
-    replacing T, L_p or A alone would contradict the other field. Giving A frees L_p
-    (L_p = A / k_B T); otherwise giving T or L_p frees A (A = k_B T L_p).
-    """
-    p = dict(params)
-    if "bending_stiffness" in p:
-        p.setdefault("persistence_length", None)
-    elif "temperature" in p or "persistence_length" in p:
-        p["bending_stiffness"] = None
-    return dataclasses.replace(base, **p)
+NEGATIVE_SIGMA = ("allow", "error")    # what an eta sweep does where the law gives sigma < 0
 
 
 def _methods(method):
@@ -145,7 +133,7 @@ class SweepPlan:
     """
 
     def __init__(self, *, D, sigma1=None, eta=None, salt=None, c=0.0, J=0.0, r=1.0,
-                 method="exact", outputs=None, **options):
+                 method="exact", outputs=None, negative_sigma="allow", **options):
         for key, why in _RUN_ONLY.items():
             if key in options:
                 raise ValueError(f"a sweep plan takes no {key!r}: {why}")
@@ -161,8 +149,15 @@ class SweepPlan:
                              "(its defaults are illustrative)")
         if salt_axes and eta is None:
             raise ValueError(f"salt parameter(s) {', '.join(salt_axes)} given without eta")
-        if salt is not None and not isinstance(salt, SaltModel):
-            raise ValueError(f"salt must be a kinkmap.SaltModel, got {type(salt).__name__}")
+        if salt is not None and not isinstance(salt, SaltLaw):
+            raise ValueError("salt must be a kinkmap salt model (a SaltLaw: SaltModel, "
+                             f"LinearSalt, TableSalt, SeawaterSalt), got {type(salt).__name__}")
+        if negative_sigma not in NEGATIVE_SIGMA:
+            raise ValueError(f"negative_sigma must be one of {', '.join(NEGATIVE_SIGMA)}, "
+                             f"got {negative_sigma!r}{suggest(str(negative_sigma), NEGATIVE_SIGMA)}")
+        if negative_sigma != "allow" and eta is None:
+            raise ValueError("negative_sigma applies to eta sweeps (a salt model's sigma); "
+                             "this sweep gives sigma1")
         self.salt = salt if salt is not None else (SaltModel() if eta is not None else None)
         self._salt_base = self.salt
         self.methods = _methods(method)
@@ -182,14 +177,19 @@ class SweepPlan:
             probe = {k: (v if np.ndim(v) == 0 else v[0]) for k, v in salt_axes.items()}
             for k, v in salt_axes.items():        # every swept value must make a valid model
                 for x in np.atleast_1d(v):
-                    _salt_with(self.salt, {**probe, k: float(x)})
+                    self.salt.with_parameters(**{**probe, k: float(x)})
             self._salt_scalars = {k: float(v) for k, v in values.items()
                                   if k in SALT_PARAMETERS and np.ndim(v) == 0}
-            self.salt = _salt_with(self.salt, self._salt_scalars)
+            self.salt = self.salt.with_parameters(**self._salt_scalars)
         self.dims = [d for d in DIM_ORDER if d in values and np.ndim(values[d]) == 1]
         self.values = values
         self.shape = tuple(values[d].size for d in self.dims)
         self.size = int(np.prod(self.shape, dtype=np.int64))
+        self.negative_sigma = negative_sigma
+        if "eta" in values:
+            # eta outside a law's range (a table's ends, seawater's 40 g/kg) and, if asked,
+            # sigma < 0 fail here, not inside a lazy compute
+            self._check_salt_axes()
         single = len(self.methods) == 1
         # (method, output, variable name) of every computed variable
         self._triples = [(m, o, variables.variable_name(o, m.name, single))
@@ -389,6 +389,23 @@ class SweepPlan:
         parts.append("method=" + ",".join(m.name for m in self.methods))
         return "sweep(" + ", ".join(parts) + ")"
 
+    def _salt_models(self, values):
+        """(index, model) for every point of the swept salt parameters in ``values``."""
+        salt_dims = [d for d in self.dims if d in SALT_PARAMETERS]
+        for idx in itertools.product(*[range(np.size(values[d])) for d in salt_dims]):
+            # from the model as given, so that e.g. a fixed A stays fixed while T is swept
+            yield idx, self._salt_base.with_parameters(
+                **{**self._salt_scalars,
+                   **{d: float(values[d][i]) for d, i in zip(salt_dims, idx)}})
+
+    def _check_salt_axes(self):
+        eta = np.atleast_1d(np.asarray(self.values["eta"], dtype=float))
+        full = {d: self.values[d] for d in self.dims}
+        for idx, model in self._salt_models(full):
+            model.sigma(eta)          # ValueError naming an eta outside the law's range
+            if self.negative_sigma == "error":
+                model.check_sigma_positive(eta)
+
     def _sigma1_grid(self, values):
         """sigma1 from eta by Eq. 12 over the (salt parameters, eta) part of the grid.
 
@@ -406,11 +423,7 @@ class SweepPlan:
             eta_shape[self.dims.index("eta")] = eta.size
         eta = eta.reshape(eta_shape)
         out = np.empty(shape)
-        for idx in itertools.product(*[range(np.size(values[d])) for d in salt_dims]):
-            # from the model as given, so that e.g. a fixed A stays fixed while T is swept
-            model = _salt_with(self._salt_base, {**self._salt_scalars,
-                                                **{d: float(values[d][i])
-                                                   for d, i in zip(salt_dims, idx)}})
+        for idx, model in self._salt_models(values):
             sel = [slice(None)] * ndim
             for d, i in zip(salt_dims, idx):
                 sel[self.dims.index(d)] = slice(i, i + 1)
@@ -470,9 +483,13 @@ def sweep(*, D, sigma1=None, eta=None, salt=None, c=0.0, J=0.0, r=1.0, method="e
     eta : float or 1-D array, optional
         Salt concentration (mol/L), mapped to sigma1 by ``salt`` (Eq. 12). Exactly one of
         ``sigma1`` and ``eta`` is given.
-    salt : SaltModel, optional
-        The salt model for ``eta`` (default ``SaltModel()``, illustrative values). Its
-        parameters may also be swept: ``sigma0=[...]`` etc. as keywords.
+    salt : SaltLaw, optional
+        The salt model for ``eta``: any :class:`kinkmap.SaltLaw` (``SaltModel``,
+        ``LinearSalt``, ``TableSalt``, ``SeawaterSalt``; default ``SaltModel()``,
+        illustrative values). Its scalar parameters may also be swept: ``sigma0=[...]``
+        etc. as keywords, each one of ``salt.scalar_parameters()`` (others raise). Every
+        eta must lie in the model's range (``salt.eta_valid``): checked here, before any
+        computation.
     c, J, r : float or 1-D array
         Model parameters; swept values outside the domain (J < 0, r <= 0) give
         ``invalid`` points, scalars outside it raise.
@@ -485,6 +502,12 @@ def sweep(*, D, sigma1=None, eta=None, salt=None, c=0.0, J=0.0, r=1.0, method="e
         Variables wanted (default: regime, kink, omega, s_kink, kappa_max, kappa_min, and
         ebm_status for ebm). Only what they need is computed: without omega/period
         no period quadrature, without s_kink no kink arclength.
+    negative_sigma : {"allow", "error"}
+        What an ``eta`` sweep does where the salt law gives sigma < 0 (Eq. 12 with a
+        large positive surface excess): ``"allow"`` (default) computes those points,
+        since Eq. 9 stays defined and only the traction's sign reverses, and counts them
+        in ``sigma_negative_points``; ``"error"`` raises ValueError naming the first
+        such eta.
     chunks : int or dict, optional
         Chunk sizes per dimension: the result is lazy (dask), computed chunk by chunk
         with the kernels run single-threaded inside each dask task.
@@ -493,7 +516,8 @@ def sweep(*, D, sigma1=None, eta=None, salt=None, c=0.0, J=0.0, r=1.0, method="e
     **options
         Method options, as each method declares them in ``METHODS[name].options`` (exact
         ``rtol``; rk4 ``h``, ``s_max``; ebm ``variant``), and swept
-        salt-model parameters (``sigma0``, ``gamma_max``, ``temperature``, ``K``,
+        salt-model parameters (each of ``salt.scalar_parameters()``: ``sigma0``,
+        ``gamma_max``, ``increment``, ``temperature``, ``K``, ``density``, ``molar_mass``,
         ``bending_stiffness``, ``persistence_length``, ``length_unit``). A = k_B T L_p is
         kept consistent: a given A fixes A (L_p follows), otherwise a given T or L_p
         recomputes A from L_p.

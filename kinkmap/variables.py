@@ -168,6 +168,13 @@ COORDINATES = _table(
              "coordinate", symbol=r"$L_p$", text="L_p", description="persistence length"),
     Variable("length_unit", "scene length unit l", "m", "coordinate", symbol="l",
              description="scene length unit"),
+    Variable("increment", "surface tension increment d sigma/d eta (linear salt law)",
+             "N/m per mol/L", "coordinate", symbol=r"$d\sigma/d\eta$", text="dsigma/deta",
+             description="surface tension increment"),
+    Variable("density", "solution density (seawater salt law)", "kg/L", "coordinate",
+             symbol=r"$\rho$", text="rho", description="solution density"),
+    Variable("molar_mass", "molar mass of the salt counted by eta", "g/mol", "coordinate",
+             symbol="M", description="molar mass"),
     Variable("s", "arclength", "l", "coordinate", symbol="s", description="arclength"),
 )
 
@@ -233,11 +240,17 @@ VARIABLES = _table(
              description="critical interfacial factor", nan_reason="see reason",
              by_method={"ebm": {"long_name": "sigma1 where Eq. 11's omega^2 changes sign "
                                              "(EBM)", "nan_reason": "see reason_ebm"}}),
-    Variable("eta_critical", "critical concentration of the kink onset (kink iff eta below)",
+    Variable("eta_critical", "critical concentration of the kink onset (kink iff eta below it "
+             "where sigma falls with eta, above it where sigma rises)",
              "mol/L", "boundary", symbol=r"$\eta$", text="eta",
              description="critical salt concentration", nan_reason="see reason",
              by_method={"ebm": {"long_name": "eta where Eq. 11's omega^2 changes sign (EBM)",
                                 "nan_reason": "see reason_ebm"}}),
+    Variable("eta_critical_stderr", "standard error of eta_critical from the salt model's "
+             "calibration (implicit differentiation, first order)", "mol/L", "boundary",
+             symbol=r"$\delta\eta$", text="stderr(eta)",
+             description="standard error of the critical concentration",
+             nan_reason="see reason; inf where sigma is flat in eta"),
     Variable("reason", "outcome of the exact search", kind="boundary", dtype=np.int8,
              flags=BOUNDARY_REASON_FLAGS,
              by_method={"ebm": {"long_name": "outcome of the EBM search"}}),

@@ -393,6 +393,26 @@ def case_61(tmp, capsys):
     cli(tmp, "plot", p, capsys=capsys)
 
 
+def case_62(tmp, capsys):
+    kinkmap.sweep(D=0.5, eta=[0.0, 0.1], salt=kinkmap.SeawaterSalt(), sigma0=[0.07, 0.08])
+
+
+def case_63(tmp, capsys):
+    kinkmap.sweep(D=0.5, eta=[0.0, 1.0], salt=kinkmap.SeawaterSalt())
+
+
+def case_64(tmp, capsys):
+    kinkmap.sweep(D=0.5, eta=[0.0, 1.0], salt=kinkmap.SaltModel(sigma0=0.01), negative_sigma="error")
+
+
+def case_65(tmp, capsys):
+    kinkmap.boundary(0.5, along="eta", salt=kinkmap.SeawaterSalt(), eta_range=(0.0, 2.0))
+
+
+def case_66(tmp, capsys):
+    kinkmap.boundary(0.5, sigma0=[0.07, 0.08])
+
+
 CASES = {int(name.split("_")[1]): fn for name, fn in globals().items()
          if re.fullmatch(r"case_\d+", name)}
 

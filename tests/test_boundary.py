@@ -278,3 +278,121 @@ def test_bad_input(kwargs, name):
     with pytest.raises(ValueError) as info:
         boundary(**kwargs)
     assert name in str(info.value), str(info.value)
+
+
+# ----------------------------------------------------------------------- salt laws of both signs
+RISING = SaltModel(sigma0=0.008, gamma_max=-1e-6, K=10.0)    # an inorganic salt: sigma rises
+FALLING = SaltModel(sigma0=0.010, gamma_max=1e-6, K=10.0)    # a surfactant: sigma falls
+
+
+@pytest.mark.parametrize("salt", [RISING, FALLING], ids=["rising", "falling"])
+def test_along_eta_both_signs_against_brentq(salt):
+    """eta_c solves sigma1(eta) = sigma1*(D): sigma1* from the energy reference, eta by
+    brentq on the forward law (neither boundary's bisection nor eta_for_sigma1)."""
+    from scipy.optimize import brentq
+
+    D = np.linspace(0.3, 0.8, 6)
+    b = boundary(D, along="eta", c=0.01, salt=salt, eta_range=(0.0, 1.0))
+    assert np.all(b.reason.values == FOUND)
+    for d, e in zip(D, b.eta_critical.values):
+        s_star = threshold_reference(d, 0.01, 0.0, 1.0)
+        ref = brentq(lambda x: salt.sigma1(x) - s_star, 0.0, 1.0, xtol=1e-16, rtol=1e-15)
+        assert e == pytest.approx(ref, rel=1e-8), d
+        below = orbit(d, salt.sigma1(e * (1 - 1e-7)), c=0.01).kink
+        above = orbit(d, salt.sigma1(e * (1 + 1e-7)), c=0.01).kink
+        assert (below, above) == ((False, True) if salt.direction > 0 else (True, False))
+    side = "above" if salt.direction > 0 else "below"
+    assert f"kink iff eta {side}" in b.eta_critical.attrs["long_name"]
+    assert b.attrs["salt_direction"] == salt.direction
+
+
+def test_along_eta_rising_salt_regression_value():
+    """D = 0.5, c = 0.01: the tension-raising salt's eta_c is 0.0498 mol/L (the range's
+    end, 1.0, before the kink side was taken from the law's direction)."""
+    b = boundary(0.5, along="eta", c=0.01, salt=RISING, eta_range=(0.0, 1.0))
+    assert float(b.eta_critical) == pytest.approx(0.04979, rel=1e-3)
+
+
+@pytest.mark.parametrize("salt", [
+    kinkmap.LinearSalt(sigma0=0.008, increment=0.002),
+    kinkmap.TableSalt([0.0, 0.5, 1.0, 2.0], [0.008, 0.0085, 0.0092, 0.0110]),
+], ids=["linear", "table"])
+def test_along_eta_other_laws(salt):
+    from scipy.optimize import brentq
+
+    D = np.array([0.4, 0.6])
+    b = boundary(D, along="eta", c=0.01, salt=salt)
+    lo, hi = b.attrs["search_eta_low"], b.attrs["search_eta_high"]
+    assert (lo, hi) == (max(0.0, salt.eta_valid[0]), min(10.0, salt.eta_valid[1]))
+    for d, e in zip(D, b.eta_critical.values):
+        s_star = threshold_reference(d, 0.01, 0.0, 1.0)
+        ref = brentq(lambda x: salt.sigma1(x) - s_star, lo, hi, xtol=1e-16, rtol=1e-15)
+        assert e == pytest.approx(ref, rel=1e-8)
+
+
+def test_default_eta_range_clipped_to_the_law():
+    sw = kinkmap.SeawaterSalt()
+    b = boundary([0.5], along="eta", c=0.01, salt=sw)
+    assert b.attrs["search_eta_high"] == pytest.approx(sw.eta_valid[1])
+    with pytest.raises(ValueError, match="outside the seawater salt model's range"):
+        boundary([0.5], along="eta", c=0.01, salt=sw, eta_range=(0.0, 2.0))
+
+
+def test_eta_critical_stderr_against_sampling():
+    """Implicit differentiation (boundary) against the spread of eta_c over parameter
+    draws from the fit's covariance, each solved by brentq."""
+    from scipy.optimize import brentq
+
+    truth = FALLING
+    eta = np.geomspace(1e-3, 1.0, 25)
+    rng = np.random.default_rng(7)
+    fitted = SaltModel.fit(eta, truth.sigma(eta) + rng.normal(0.0, 2e-5, eta.size), 2e-5)
+    assert fitted.calibration.identifiable
+    D = np.array([0.3, 0.6])
+    b = boundary(D, along="eta", c=0.01, salt=fitted, eta_range=(0.0, 1.0))
+    se = b.eta_critical_stderr.values
+    assert b.eta_critical_stderr.attrs["units"] == "mol/L" and np.all(se > 0)
+    theta = rng.multivariate_normal([fitted.sigma0, fitted.gamma_max, fitted.K],
+                                    fitted.covariance, size=1500)
+    for j, s_star in enumerate(b.sigma1_critical.values):
+        draws = []
+        for s0, g, k in theta:
+            m = fitted.with_parameters(sigma0=s0, gamma_max=g, K=k)
+            draws.append(brentq(lambda x: m.sigma1(x) - s_star, 0.0, 5.0, xtol=1e-16))
+        assert np.std(draws, ddof=1) == pytest.approx(se[j], rel=0.1), j
+    # no calibration, no stderr
+    assert "eta_critical_stderr" not in boundary(D, along="eta", c=0.01, salt=truth,
+                                                 eta_range=(0.0, 1.0))
+
+
+# ----------------------------------------------------------------------- N-D boundaries
+def test_boundary_over_several_parameters_equals_separate_calls():
+    D = np.array([0.3, 0.6])
+    c = np.array([0.0, 0.01])
+    sigma0 = np.array([0.009, 0.010, 0.011])
+    b = boundary(D, along="eta", c=c, sigma0=sigma0, salt=FALLING, eta_range=(0.0, 1.0))
+    assert b.eta_critical.dims == ("c", "sigma0", "D")
+    assert b.attrs["salt_swept_parameters"] == "sigma0"
+    for i, ci in enumerate(c):
+        for j, s0 in enumerate(sigma0):
+            one = boundary(D, along="eta", c=ci, salt=SaltModel(sigma0=s0, gamma_max=1e-6,
+                                                                 K=10.0), eta_range=(0.0, 1.0))
+            for v in one.data_vars:
+                np.testing.assert_array_equal(b[v].values[i, j], one[v].values, err_msg=v)
+    s = boundary(D, c=c, J=[0.0, 1e-3], r=[0.9, 1.0])
+    assert s.sigma1_critical.dims == ("r", "J", "c", "D")
+    np.testing.assert_array_equal(
+        s.sigma1_critical.values[0, 1, 1], boundary(D, c=0.01, J=1e-3, r=0.9).sigma1_critical)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(along="eta", salt=kinkmap.SeawaterSalt(), sigma0=[0.07, 0.08]), "sigma0"),
+    (dict(along="eta", salt=FALLING, K=[1.0, -1.0]), "K"),
+    (dict(sigma0=[0.07, 0.08]), "along='eta'"),
+    (dict(c=[0.0, np.nan]), "c"),
+    (dict(J=[0.0, -1.0]), "J"),
+    (dict(along="eta", salt=FALLING, gamma_max=[1e-6, 0.0]), "single sigma1"),
+])
+def test_bad_salt_and_model_axes(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        boundary([0.5], **kwargs)

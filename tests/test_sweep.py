@@ -545,3 +545,31 @@ def test_ebm_kink_is_where_eq11_changes_sign():
             assert ds.regime.values[i, j] == (OSC if w2 > 0 else KINK)
             if w2 > 0:
                 assert abs(ds.omega.values[i, j] - math.sqrt(w2)) <= 1e-12 * math.sqrt(w2)
+
+
+# -- salt laws: axes the model has, ranges checked when the sweep is built -------------------
+def test_salt_axis_must_be_a_parameter_of_the_model():
+    from kinkmap import SeawaterSalt
+    with pytest.raises(ValueError, match="'sigma0' is not a parameter of the seawater salt"):
+        sweep(D=[0.3, 0.5], eta=[0.0, 0.1], salt=SeawaterSalt(), sigma0=[0.07, 0.08])
+    ds = sweep(D=[0.3, 0.5], eta=[0.0, 0.1], salt=SeawaterSalt(), density=[1.0, 1.02],
+               outputs=["kink"])
+    assert ds.kink.dims == ("density", "eta", "D")
+
+
+def test_eta_outside_the_law_fails_when_the_sweep_is_built():
+    from kinkmap import SeawaterSalt, TableSalt
+    table = TableSalt([0.0, 0.5, 1.0], [0.0720, 0.0728, 0.0736])
+    for salt, eta in ((SeawaterSalt(), [0.0, 1.0]), (table, [0.5, 2.0])):
+        with pytest.raises(ValueError, match="outside the"):
+            sweep(D=[0.3], eta=eta, salt=salt, chunks={"D": 1})     # lazy: nothing computed
+
+
+def test_negative_sigma_error_names_the_eta():
+    salt = SaltModel(sigma0=0.01)       # gamma_max R T ln(1 + K eta) passes 0.01 N/m
+    eta = np.array([0.0, 1e-3, 1.0])
+    assert sweep(D=[0.3], eta=eta, salt=salt).attrs["sigma_negative_points"] == 1
+    with pytest.raises(ValueError, match=r"sigma < 0 at eta = 1.0 mol/L"):
+        sweep(D=[0.3], eta=eta, salt=salt, negative_sigma="error")
+    with pytest.raises(ValueError, match="negative_sigma must be one of"):
+        sweep(D=[0.3], eta=eta, salt=salt, negative_sigma="warn")
