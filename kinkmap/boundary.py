@@ -28,7 +28,11 @@ from .salt import SaltLaw, SaltModel
 from .solvers import METHODS
 from .sweep import DIM_ORDER
 
-__all__ = ["boundary", "REASON_NAMES"]
+__all__ = ["boundary", "REASON_NAMES", "BOUNDARY_FORMAT", "is_boundary", "open_boundary",
+           "peek_is_boundary"]
+
+BOUNDARY_FORMAT = "kinkmap-boundary"
+"""The ``kinkmap_format`` attribute of a boundary Dataset (a map's is "kinkmap-map")."""
 
 REASON_NAMES = variables.BOUNDARY_REASON_FLAGS.names
 
@@ -286,7 +290,7 @@ def boundary(D, *, along="sigma1", c=0.0, J=0.0, r=1.0, salt=None, sigma1_range=
             attrs["long_name"] = _eta_long_name(directions)
         data[k] = (dims, shape(v), attrs)
     attrs = {"comment": variables.LENGTH_UNIT_NOTE, "kinkmap_version": __version__,
-             "along": along,
+             "kinkmap_format": BOUNDARY_FORMAT, "along": along,
              **{k: v for k, v in model_values.items() if np.ndim(v) == 0},
              "rtol": rtol, "ebm_variant": ebm_variant,
              "search_sigma1_low": s_lo, "search_sigma1_high": s_hi}
@@ -302,3 +306,58 @@ def boundary(D, *, along="sigma1", c=0.0, J=0.0, r=1.0, salt=None, sigma1_range=
     for k in outer:          # scalar c, J, r are global attributes, scalar salt ones salt_*
         coords[k] = ((k,), outer_values[k], variables.attrs_for(k))
     return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+def is_boundary(ds: xr.Dataset) -> bool:
+    """True if `ds` is a result of :func:`boundary` (by its attributes, or, for files
+    written before ``kinkmap_format`` was set on boundaries, by its variables)."""
+    if ds.attrs.get("kinkmap_format") == BOUNDARY_FORMAT:
+        return True
+    return ("kinkmap_format" not in ds.attrs and "sigma1_critical" in ds.data_vars
+            and "reason" in ds.data_vars and ds.attrs.get("along") in ("sigma1", "eta"))
+
+
+def open_boundary(path) -> xr.Dataset:
+    """Read a boundary written by ``kinkmap boundary -o FILE.nc`` (or ``to_netcdf``).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A netCDF file holding a :func:`boundary` result.
+
+    Returns
+    -------
+    xarray.Dataset
+        Loaded into memory, the file closed.
+
+    Raises
+    ------
+    FileNotFoundError
+        If `path` does not exist.
+    ValueError
+        If it cannot be read as netCDF or is not a kinkmap boundary.
+    """
+    import os
+
+    path = os.fspath(path)
+    if not os.path.exists(path):
+        raise FileNotFoundError(f"kinkmap boundary file {path!r} does not exist")
+    try:
+        ds = xr.load_dataset(path, engine="netcdf4")
+    except Exception as exc:
+        raise ValueError(f"{path!r} cannot be read as netCDF: {type(exc).__name__}: "
+                         f"{exc}") from exc
+    if not is_boundary(ds):
+        raise ValueError(f"{path!r} is not a kinkmap boundary (kinkmap_format is "
+                         f"{ds.attrs.get('kinkmap_format')!r}, not {BOUNDARY_FORMAT!r})")
+    return ds
+
+
+def peek_is_boundary(path) -> bool:
+    """True if the file at `path` reads as a kinkmap boundary; False on any failure
+    (then :func:`kinkmap.open_map` gives the reason)."""
+    try:
+        with xr.open_dataset(path, engine="netcdf4") as ds:
+            return is_boundary(ds)
+    except Exception:
+        return False

@@ -17,7 +17,10 @@ Top-level keys are the keyword arguments of :func:`kinkmap.sweep`:
   of variable names), ``chunks`` (an int, or a table of dimension sizes);
 * the methods' options (:data:`OPTION_KEYS`, declared in ``METHODS[name].options``:
   ``rtol`` of exact, ``h`` and ``s_max`` of rk4, ``variant`` of ebm);
-* an optional ``[salt]`` table of :class:`kinkmap.SaltModel` keyword arguments.
+* an optional ``[salt]`` table: ``model = "szyszkowski" | "linear" | "table" |
+  "seawater"`` (default "szyszkowski", Eq. 12) and that model's keyword arguments
+  (:func:`salt_keys`); a table model takes ``eta`` and ``sigma`` lists or ``file``, a
+  CSV path relative to the TOML file.
 
 Unknown keys raise ValueError naming the key and the nearest valid one; types are
 checked here, the values themselves by :func:`kinkmap.sweep`. Nothing here prints.
@@ -36,14 +39,14 @@ from typing import Any
 import numpy as np
 
 from .checks import suggest
-from .salt import SaltModel
+from .salt import LAWS, SaltModel, TableSalt, make_salt
 from .solvers import METHODS
 from .sweep import SALT_PARAMETERS
 
 __all__ = [
     "AXIS_KEYS", "OPTION_KEYS", "SWEEP_KEYS", "SALT_KEYS", "parse_axis", "parse_axis_text",
-    "sweep_kwargs", "load_sweep_config", "salt_model", "read_toml", "check_number",
-    "unknown_key",
+    "sweep_kwargs", "load_sweep_config", "salt_model", "salt_keys", "read_toml",
+    "check_number", "unknown_key",
 ]
 
 AXIS_KEYS = ("D", "sigma1", "eta", "c", "J", "r") + SALT_PARAMETERS
@@ -54,7 +57,20 @@ them."""
 SWEEP_KEYS = AXIS_KEYS + ("method", "outputs", "chunks") + OPTION_KEYS + ("salt",)
 """Every top-level key of a sweep config."""
 SALT_KEYS = tuple(f.name for f in dataclasses.fields(SaltModel))
-"""The keys of a ``[salt]`` table (:class:`kinkmap.SaltModel`'s fields)."""
+"""The keys of a ``[salt]`` table of the default model (:class:`kinkmap.SaltModel`'s
+fields); every model's: :func:`salt_keys`."""
+_TABLE_FILE_KEYS = ("file", "eta_unit", "sigma_unit")
+_SALT_STRINGS = ("source", "file", "eta_unit", "sigma_unit")
+
+
+def salt_keys(model: str) -> tuple[str, ...]:
+    """The keys of a ``[salt]`` table for salt model `model` (a key of ``salt.LAWS``),
+    ``model`` itself included."""
+    cls = LAWS[model]
+    keys = [f.name for f in dataclasses.fields(cls)]
+    if cls is TableSalt:
+        keys = ["eta", "sigma"] + keys + list(_TABLE_FILE_KEYS)
+    return ("model", *keys)
 
 _AXIS_TABLE_KEYS = ("start", "stop", "num", "spacing")
 _SPACINGS = ("linear", "log")
@@ -272,40 +288,72 @@ def _chunks(where: str, value):
                      f"got {value!r}")
 
 
-def salt_model(where: str, table) -> SaltModel:
-    """A :class:`kinkmap.SaltModel` from a ``[salt]`` table (or ``--salt KEY=VALUE`` pairs).
+def salt_model(where: str, table, *, base_dir=None):
+    """A salt model from a ``[salt]`` table (or ``--salt KEY=VALUE`` pairs).
 
     Parameters
     ----------
     where : str
         Prefix for error messages (the file, or the command-line flag).
     table : mapping
-        SaltModel keyword arguments (:data:`SALT_KEYS`), numbers.
+        ``model`` (default "szyszkowski": :class:`kinkmap.SaltModel`; "linear",
+        "table", "seawater") and that model's keyword arguments (:func:`salt_keys`):
+        numbers, except a table's ``eta``/``sigma`` lists, ``extrapolate`` (a bool) and
+        ``source``, ``file``, ``eta_unit``, ``sigma_unit`` (strings).
+    base_dir : path, optional
+        Directory a table model's relative ``file`` is read from (the TOML file's);
+        default the working directory.
 
     Returns
     -------
-    SaltModel
+    kinkmap.SaltLaw
 
     Raises
     ------
     ValueError
-        For a table that is not a mapping, an unknown key (with a suggestion), a value
-        that is not a number, or one the salt model refuses.
+        For a table that is not a mapping, an unknown model or key (with a suggestion),
+        a value of the wrong type, or one the salt model refuses.
     """
     if not isinstance(table, Mapping):
-        raise ValueError(f"{where}: salt must be a table of SaltModel parameters "
-                         f"([salt] with {', '.join(SALT_KEYS)}), got {table!r}")
-    for key, value in table.items():
-        if key not in SALT_KEYS:
-            raise unknown_key(f"{where}: [salt]", "key", key, SALT_KEYS)
-        check_number(where, f"salt.{key}", value)
+        raise ValueError(f"{where}: salt must be a table of salt-model parameters "
+                         f"([salt] with model = {' | '.join(repr(k) for k in LAWS)} and its "
+                         f"keys, e.g. {', '.join(SALT_KEYS)}), got {table!r}")
+    spec = dict(table)
+    model = spec.get("model", SaltModel.law)
+    if model not in LAWS:
+        raise ValueError(f"{where}: [salt]: unknown model {model!r}{suggest(str(model), LAWS)}; "
+                         f"valid models: {', '.join(LAWS)}")
+    valid = salt_keys(model)
+    for key, value in spec.items():
+        if key not in valid:
+            named = f" (model {model!r})" if "model" in spec else ""
+            raise unknown_key(f"{where}: [salt]{named}", "key", key, valid)
+        if key == "model":
+            continue
+        if key in _SALT_STRINGS:
+            if not isinstance(value, str):
+                raise ValueError(f"{where}: salt.{key} must be a string, got {value!r}")
+        elif key == "extrapolate":
+            if not isinstance(value, bool):
+                raise ValueError(f"{where}: salt.extrapolate must be true or false, "
+                                 f"got {value!r}")
+        elif key in ("eta", "sigma", "eta_points", "sigma_points"):
+            if not (isinstance(value, list) and all(_is_number(v) for v in value)):
+                raise ValueError(f"{where}: salt.{key} must be a list of numbers, "
+                                 f"got {value!r}")
+        else:
+            check_number(where, f"salt.{key}", value)
+    if "file" in spec and base_dir is not None:
+        path = Path(spec["file"])
+        spec["file"] = str(path if path.is_absolute() else Path(base_dir) / path)
     try:
-        return SaltModel(**table)
-    except ValueError as exc:
+        return make_salt(spec)
+    except (ValueError, OSError) as exc:
         raise ValueError(f"{where}: [salt]: {exc}") from None
 
 
-def sweep_kwargs(config: Mapping, *, where: str = "config", scale: float = 1.0) -> dict:
+def sweep_kwargs(config: Mapping, *, where: str = "config", scale: float = 1.0,
+                 base_dir=None) -> dict:
     """Keyword arguments for :func:`kinkmap.sweep` from a parsed sweep config.
 
     Parameters
@@ -316,12 +364,14 @@ def sweep_kwargs(config: Mapping, *, where: str = "config", scale: float = 1.0) 
         Prefix for error messages (e.g. the file name).
     scale : float, default 1
         Multiplies the ``num`` of every axis table (see :func:`parse_axis`).
+    base_dir : path, optional
+        Directory relative file names (a table salt model's ``file``) are read from.
 
     Returns
     -------
     dict
         Ready for ``kinkmap.sweep(**kwargs)``: axes as floats or float64 arrays,
-        ``salt`` as a :class:`kinkmap.SaltModel`.
+        ``salt`` as a :class:`kinkmap.SaltLaw`.
 
     Raises
     ------
@@ -341,7 +391,7 @@ def sweep_kwargs(config: Mapping, *, where: str = "config", scale: float = 1.0) 
         elif key == "chunks":
             out[key] = _chunks(where, value)
         elif key == "salt":
-            out[key] = salt_model(where, value)
+            out[key] = salt_model(where, value, base_dir=base_dir)
         elif key in _STRING_OPTIONS:
             if not isinstance(value, str):
                 raise ValueError(f"{where}: {key} must be a string, got {value!r}")
@@ -380,4 +430,5 @@ def load_sweep_config(path, *, scale: float = 1.0) -> dict:
         If it is not valid TOML or holds an unknown key or a bad value; the message
         starts with the path.
     """
-    return sweep_kwargs(read_toml(path), where=str(path), scale=scale)
+    return sweep_kwargs(read_toml(path), where=str(path), scale=scale,
+                        base_dir=Path(path).parent)

@@ -15,9 +15,10 @@ import numpy as np
 import xarray as xr
 
 from .grids import spacing
+from .salt import SaltLaw, SaltModel
 from .variables import label
 
-__all__ = ["describe_map", "format_number", "text_table", "shape_text"]
+__all__ = ["describe_map", "describe_boundary", "salt_lines", "format_number", "text_table", "shape_text"]
 
 
 def format_number(x, digits: int = 6) -> str:
@@ -60,6 +61,56 @@ def shape_text(ds: xr.Dataset) -> str:
     """A map's dimensions and sizes, e.g. ``"sigma1 9 x D 12"`` ("a single point" if none)."""
     dims = [f"{d} {ds.sizes[d]}" for d in ds.dims]
     return " x ".join(dims) if dims else "a single point"
+
+
+def salt_lines(attrs) -> list[str]:
+    """The lines of ``kinkmap info`` on the salt model recorded in `attrs` (none if none).
+
+    Names the law (Eq. 12 and "illustrative parameters" only where kinkmap's defaults
+    are used), its parameters, its units, a fitted model's calibration summary, and the
+    points where sigma < 0.
+    """
+    keys = [k for k in attrs if str(k).startswith("salt_")
+            and not str(k).startswith("salt_fit_")
+            and k not in ("salt_model", "salt_units", "salt_law", "salt_swept_parameters",
+                          "salt_direction")]
+    if not keys:
+        return []
+    g = format_number
+    try:
+        model = SaltLaw.from_attrs(attrs)
+    except ValueError:
+        model = None
+
+    def value(v):
+        v = np.asarray(v)
+        if v.ndim:
+            return f"[{v.size} values]"
+        return str(v.item()) if v.dtype.kind in "US" else g(v)
+
+    params = ", ".join(f"{k[5:]} = {value(attrs[k])}" for k in keys)
+    if model is None:
+        head = "salt model"
+    elif isinstance(model, SaltModel):
+        head = ("salt model (Eq. 12, illustrative parameters)" if model.illustrative
+                else "salt model (Eq. 12, Szyszkowski)")
+    else:
+        head = f"salt model ({model.label()})"
+    lines = [f"{head}: {params}"]
+    if model is not None and model.direction:
+        lines.append("  tension " + ("rises" if model.direction > 0 else "falls")
+                     + " with eta: kinks " + ("above" if model.direction > 0 else "below")
+                     + " a critical concentration")
+    if model is not None and model.calibration is not None:
+        lines.append("  calibration (fitted):")
+        lines += [f"    {line}" for line in model.calibration.summary().splitlines()]
+    if "salt_swept_parameters" in attrs:
+        lines.append(f"  swept: {attrs['salt_swept_parameters']} (see the coordinates)")
+    if "salt_units" in attrs:
+        lines.append(f"  units: {attrs['salt_units']}")
+    if "sigma_negative_points" in attrs:
+        lines.append(f"  points with sigma < 0: {int(attrs['sigma_negative_points']):,}")
+    return lines
 
 
 def describe_map(ds: xr.Dataset, source: str = "") -> list[str]:
@@ -106,15 +157,7 @@ def describe_map(ds: xr.Dataset, source: str = "") -> list[str]:
     options = [f"{k[len('option_'):]} = {a[k]}" for k in a if str(k).startswith("option_")]
     if options:
         lines.append("options: " + ", ".join(options))
-    salt = [k for k in a if str(k).startswith("salt_") and k not in ("salt_model",
-                                                                      "salt_units")]
-    if salt:
-        lines.append("salt model (Eq. 12, illustrative parameters): "
-                     + ", ".join(f"{k[5:]} = {g(a[k])}" for k in salt))
-        if "salt_units" in a:
-            lines.append(f"  units: {a['salt_units']}")
-        if "sigma_negative_points" in a:
-            lines.append(f"  points with sigma < 0: {int(a['sigma_negative_points']):,}")
+    lines += salt_lines(a)
     lines.append("")
     lines.append("regimes and flags (counts of points):")
     for name, var in ds.data_vars.items():
@@ -152,4 +195,69 @@ def describe_map(ds: xr.Dataset, source: str = "") -> list[str]:
     if a.get("history"):
         lines.append("")
         lines.append(f"history: {a['history']}")
+    return lines
+
+
+def describe_boundary(ds: xr.Dataset, source: str = "") -> list[str]:
+    """Lines of text saying what a boundary (from :func:`kinkmap.boundary`) holds.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A boundary, e.g. from :func:`kinkmap.boundary.open_boundary`.
+    source : str, optional
+        Where it came from (the file name), for the first line.
+
+    Returns
+    -------
+    list of str
+        The traced variable and the kink side, dimensions, scalar parameters, the salt
+        model, the search ranges, the reasons' counts and every variable's range.
+    """
+    a = ds.attrs
+    g = format_number
+    along = str(a.get("along", "sigma1"))
+    if along == "eta":
+        side = {1: "eta above eta_critical", -1: "eta below eta_critical"}.get(
+            int(a.get("salt_direction", 0)), "eta on the kinking side (see salt_direction)")
+    else:
+        side = "sigma1 above sigma1_critical"
+    lines = [f"{source or 'boundary'}: kinkmap kink boundary along {along} (written by "
+             f"kinkmap {a.get('kinkmap_version')}): kink iff {side}", ""]
+    lines.append(f"dimensions ({shape_text(ds)}):")
+    rows = []
+    for d in ds.dims:
+        v = np.asarray(ds[d].values, float)
+        rows.append([d, ds.sizes[d], f"{g(v.min())} .. {g(v.max())}", spacing(v),
+                     label(str(d), ds[d].attrs, tex=False)])
+    lines += ["  " + s for s in text_table(rows, ["name", "size", "range", "spacing",
+                                                  "axis"])]
+    scalars = [f"{k} = {g(a[k])}" for k in ("c", "J", "r") if k in a]
+    scalars += [f"{k} = {g(ds[k].values)}" for k in ds.coords if ds[k].ndim == 0]
+    lines += ["", "parameters: " + ", ".join(scalars)]
+    lines.append(f"search: sigma1 {g(a.get('search_sigma1_low'))} .. "
+                 f"{g(a.get('search_sigma1_high'))}"
+                 + (f", eta {g(a.get('search_eta_low'))} .. {g(a.get('search_eta_high'))} "
+                    "mol/L" if along == "eta" else "")
+                 + f"; rtol {g(a.get('rtol'))}, EBM variant {a.get('ebm_variant')}")
+    lines += salt_lines(a)
+    lines += ["", "outcomes (counts of points):"]
+    for name in ("reason", "reason_ebm"):
+        if name not in ds:
+            continue
+        codes = np.asarray(ds[name].values).ravel()
+        meanings = str(ds[name].attrs.get("flag_meanings", "")).split()
+        counts = [f"{m} {int(np.count_nonzero(codes == i)):,}"
+                  for i, m in enumerate(meanings) if np.count_nonzero(codes == i)]
+        lines.append(f"  {name}: " + (", ".join(counts) or "empty"))
+    lines += ["", "variables:"]
+    rows = []
+    for name, var in ds.data_vars.items():
+        if name.startswith("reason"):
+            continue
+        values = np.asarray(var.values, float)
+        finite = values[np.isfinite(values)]
+        rng = f"{g(finite.min())} .. {g(finite.max())}" if finite.size else "no values"
+        rows.append([name, var.attrs.get("units", ""), rng, var.attrs.get("long_name", "")])
+    lines += ["  " + s for s in text_table(rows, ["name", "units", "range", "meaning"])]
     return lines

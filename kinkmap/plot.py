@@ -25,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 import xarray as xr
+import matplotlib
 from matplotlib.colors import BoundaryNorm, ListedColormap, LogNorm, Normalize
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
@@ -273,14 +274,27 @@ def _params_text(values: Mapping, names: Sequence[str]) -> str:
                      if k in values and isinstance(values[k], (int, float, np.number)))
 
 
-def _title_context(da: xr.DataArray, xname, yname) -> str:
-    """A title's second line: the scalar parameters, and a note on the salt model's
-    illustrative defaults when an axis is eta."""
+def _salt_note(attrs: Mapping) -> str:
+    """The salt law a map's eta axis goes through, as a title names it."""
+    from .salt import SaltLaw
+
+    try:
+        model = SaltLaw.from_attrs(attrs)
+    except ValueError:
+        return "salt model Eq. 12, illustrative parameters"
+    if model.illustrative:
+        return "salt model Eq. 12, illustrative parameters"
+    return "salt: " + model.label()
+
+
+def _title_context(da: xr.DataArray, xname, yname, attrs: Mapping | None = None) -> str:
+    """A title's second line: the scalar parameters, and the salt law (noting
+    illustrative defaults) when an axis is eta."""
     scalars = {k: v.values[()] for k, v in da.coords.items() if v.ndim == 0}
     extra = _params_text(scalars, ("c", "J", "r", "sigma1", "eta"))
     text = f"\n{extra}" if extra else ""
     if "eta" in (xname, yname):
-        text += "; salt model Eq. 12, illustrative parameters"
+        text += "; " + _salt_note(attrs if attrs is not None else da.attrs)
     return text
 
 
@@ -459,7 +473,7 @@ def phase_diagram(ds: xr.Dataset, var: str = "regime", *, x: str | None = None,
     _legend(ax, handles, own=own)
     if title is None:
         title = f"{variables.title('regime')}{_method_text(da) if rows is None else ''}"
-        title += _title_context(da, xname, yname)
+        title += _title_context(da, xname, yname, ds.attrs)
     ax.set_title(title, fontsize=11)
     return fig
 
@@ -553,7 +567,7 @@ def map_plot(ds: xr.Dataset, var: str, *, x: str | None = None, y: str | None = 
         base = variables.VARIABLES.get(variables.split_name(da.name)[0])
         if base is None or "method" not in base.attrs:   # ebm_error's title names EBM
             title += _method_text(da)
-        title += _title_context(da, xname, yname)
+        title += _title_context(da, xname, yname, ds.attrs)
     ax.set_title(title, fontsize=11)
     return fig
 
@@ -735,7 +749,9 @@ def boundary_plot(bnd: xr.Dataset, *, ax=None, title: str | None = None) -> Figu
     Parameters
     ----------
     bnd : xarray.Dataset
-        From :func:`kinkmap.boundary` (over a D dimension).
+        From :func:`kinkmap.boundary` (over a D dimension). With one further dimension
+        (e.g. sigma0) one exact curve per value is drawn (at most 8; more are thinned);
+        further dimensions are shown at their first value (named in the title).
 
     Returns
     -------
@@ -744,26 +760,61 @@ def boundary_plot(bnd: xr.Dataset, *, ax=None, title: str | None = None) -> Figu
     if "D" not in bnd.dims:
         raise ValueError("boundary_plot needs a boundary over a D dimension (several D)")
     along = str(bnd.attrs.get("along", "sigma1"))
+    others = [d for d in bnd.dims if d != "D"]
+    fixed = {d: bnd[d].values[0] for d in others[1:]}
+    if fixed:
+        bnd = bnd.isel({d: 0 for d in others[1:]})
     fig, ax = _new_axes(ax, figsize=(7.0, 4.8))
     D = bnd["D"].values
     anything = False
-    for kind, var, label in (("exact", f"{along}_critical", "exact (traced)"),
-                             ("ebm", f"{along}_critical_ebm", r"EBM (Eq. 11: $\omega^2 = 0$)")):
-        if var in bnd and np.any(np.isfinite(bnd[var].values)):
-            ax.plot(D, bnd[var].values, label=label, **BOUNDARY_STYLES[kind])
-            anything = True
+    if others:
+        family = others[0]
+        idx = np.unique(np.linspace(0, bnd.sizes[family] - 1, min(8, bnd.sizes[family]))
+                        .round().astype(int))
+        cmap = matplotlib.colormaps["viridis"]
+        unit = bnd[family].attrs.get("units", "")
+        for j, i in enumerate(idx):
+            one = bnd.isel({family: int(i)})
+            color = cmap(j / max(len(idx) - 1, 1))
+            value = float(one[family].values)
+            # the traced boundary labelled, the EBM's in the same colour, dashed
+            for var, style, lab in (
+                    (f"{along}_critical", {"linewidth": 1.4},
+                     f"{variables.short_label(family)} = {value:.4g} {unit}"),
+                    (f"{along}_critical_ebm", {"linewidth": 0.9, "linestyle":
+                                               BOUNDARY_STYLES["ebm"]["linestyle"]}, None)):
+                y = one[var].values if var in one else None
+                if y is not None and np.any(np.isfinite(y)):
+                    ax.plot(D, y, color=color, label=lab, **style)
+                    anything = True
+        ax.plot([], [], color="0.4", linestyle=BOUNDARY_STYLES["ebm"]["linestyle"],
+                linewidth=0.9, label=r"dashed: EBM (Eq. 11: $\omega^2 = 0$)")
+    else:
+        for kind, var, lab in (("exact", f"{along}_critical", "exact (traced)"),
+                               ("ebm", f"{along}_critical_ebm",
+                                r"EBM (Eq. 11: $\omega^2 = 0$)")):
+            if var in bnd and np.any(np.isfinite(bnd[var].values)):
+                ax.plot(D, bnd[var].values, label=lab, **BOUNDARY_STYLES[kind])
+                anything = True
     if along == "eta":
         ax.set_yscale("log")
     ax.set_xlabel(axis_label("D"))
     ax.set_ylabel(variables.label(f"{along}_critical"))
-    where = "below" if along == "eta" else "above"
+    if along == "eta":
+        where = {1: "above", -1: "below"}.get(int(bnd.attrs.get("salt_direction", -1)),
+                                               "on the kinking side of")
+    else:
+        where = "above"
     if title is None:
-        title = (f"Kink boundary: kink for {variables.short_label(along)} {where} the curve\n"
-                 + ", ".join(f"{k} = {bnd.attrs[k]:.4g}" for k in ("c", "J", "r")
-                             if k in bnd.attrs))
+        params = [f"{k} = {bnd.attrs[k]:.4g}" for k in ("c", "J", "r") if k in bnd.attrs]
+        params += [f"{variables.short_label(k)} = {float(v):.4g}" for k, v in fixed.items()]
+        title = (f"Kink boundary: kink for {variables.short_label(along)} {where} the curve"
+                 + ("\n" + ", ".join(params) if params else ""))
+        if along == "eta" and "salt_law" in bnd.attrs:
+            title += "; " + _salt_note(bnd.attrs)
     ax.set_title(title, fontsize=10)
     if anything:
-        ax.legend(fontsize=9)
+        ax.legend(fontsize=8 if others else 9)
     ax.grid(True, color="0.9", linewidth=0.6)
     return fig
 

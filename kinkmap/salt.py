@@ -468,6 +468,20 @@ class SaltLaw:
                 out[ok] = np.sqrt(np.einsum("ik,ij,jk->k", grad, cal.covariance, grad))
         return _result(out, scalar)
 
+    # -- what a reader is told ----------------------------------------------------------
+
+    @property
+    def illustrative(self) -> bool:
+        """True if the law rests on kinkmap's illustrative defaults rather than on values
+        the user gave or fitted (only :class:`SaltModel`'s gamma_max and K have such
+        defaults)."""
+        return False
+
+    def label(self) -> str:
+        """A short name of the law and its parameters for titles and ``kinkmap info``,
+        e.g. ``"Eq. 12 (Szyszkowski), gamma_max = -4.4e-07 mol/m^2, K = 1.93 L/mol"``."""
+        return self.law
+
     # -- variations ----------------------------------------------------------------------
 
     def with_parameters(self, **params) -> "SaltLaw":
@@ -705,6 +719,17 @@ class SaltModel(SaltLaw):
         }
 
     @property
+    def illustrative(self) -> bool:
+        if self.calibration is not None:
+            return False
+        defaults = {f.name: f.default for f in dataclasses.fields(SaltModel)}
+        return self.gamma_max == defaults["gamma_max"] or self.K == defaults["K"]
+
+    def label(self) -> str:
+        return (f"Eq. 12 (Szyszkowski), sigma0 = {self.sigma0:.4g} N/m, "
+                f"gamma_max = {self.gamma_max:.3g} mol/m^2, K = {self.K:.4g} L/mol")
+
+    @property
     def _rt_gamma(self) -> float:
         """Gamma_max R T, N/m: the isotherm's tension scale (signed)."""
         return self.gamma_max * GAS_CONSTANT * self.temperature
@@ -934,6 +959,10 @@ class LinearSalt(SaltLaw):
     def direction(self) -> int:
         return int(np.sign(self.increment))
 
+    def label(self) -> str:
+        return (f"linear, sigma0 = {self.sigma0:.4g} N/m, "
+                f"d sigma/d eta = {self.increment:.4g} N/m per mol/L")
+
     def _sigma(self, eta):
         return self.sigma0 + self.increment * eta
 
@@ -1082,6 +1111,11 @@ class TableSalt(SaltLaw):
             raise ValueError(f"source must be a string, got {self.source!r}")
         return {"eta_points": tuple(eta.tolist()), "sigma_points": tuple(sigma.tolist()),
                 "extrapolate": _flag("extrapolate", self.extrapolate)}
+
+    def label(self) -> str:
+        src = f", {self.source}" if self.source else ""
+        return (f"measured table of {len(self.eta_points)} points, "
+                f"eta {self.eta_points[0]:.4g}-{self.eta_points[-1]:.4g} mol/L{src}")
 
     @functools.cached_property
     def _pchip(self):
@@ -1308,6 +1342,10 @@ class SeawaterSalt(SaltLaw):
             warnings.warn(msg + "; extrapolating, as asked by extrapolate=True",
                           SaltExtrapolationWarning, stacklevel=4)
         return out
+
+    def label(self) -> str:
+        return (f"seawater (Sharqawy, Lienhard and Zubair 2010), "
+                f"T = {self.temperature:.5g} K")
 
     @property
     def citation(self) -> str:

@@ -135,7 +135,8 @@ def load_scene(path=None, *, scale: float = 1.0) -> Scene:
         if not name or any(ch in name for ch in "/\\") or name.startswith("."):
             raise ValueError(f"{source}: map name {name!r} cannot be a file name")
         maps[name] = sweep_kwargs({**common, **table}, where=f"{source}: [maps.{name}]",
-                                  scale=scale)
+                                  scale=scale,
+                                  base_dir=None if path is None else Path(path).parent)
     return Scene(
         title=str(raw.get("title", "kinkmap scene")),
         maps=maps,

@@ -413,6 +413,22 @@ def case_66(tmp, capsys):
     kinkmap.boundary(0.5, sigma0=[0.07, 0.08])
 
 
+def case_67(tmp, capsys):
+    _sweep_toml(tmp, capsys, "D = [0.2, 0.5]\neta = [0.0, 0.1]\n[salt]\nmodel = \"sea\"\n")
+
+
+def case_68(tmp, capsys):
+    _sweep_toml(tmp, capsys, "D = [0.2, 0.5]\neta = [0.0, 0.1]\n[salt]\nmodel = \"seawater\"\nsigma0 = 0.07\n")
+
+
+def case_69(tmp, capsys):
+    _sweep_toml(tmp, capsys, "D = [0.2, 0.5]\neta = [0.0, 0.1]\n[salt]\nmodel = \"table\"\nfile = \"nacl.csv\"\n")
+
+
+def case_70(tmp, capsys):
+    cli(tmp, "boundary", "--D", "0.5", "--along", "eta", "--salt", "model=linear", capsys=capsys)
+
+
 CASES = {int(name.split("_")[1]): fn for name, fn in globals().items()
          if re.fullmatch(r"case_\d+", name)}
 

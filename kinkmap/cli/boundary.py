@@ -33,8 +33,9 @@ def add_parser(subparsers, common) -> None:
     salt_option(p)
     p.add_argument("--sigma1-range", type=pair, default=(-1e4, 1e4), metavar="LOW,HIGH",
                    help="searched sigma1 interval (default -1e4,1e4)")
-    p.add_argument("--eta-range", type=pair, default=(0.0, 10.0), metavar="LOW,HIGH",
-                   help="searched concentrations in mol/L (default 0,10)")
+    p.add_argument("--eta-range", type=pair, default=None, metavar="LOW,HIGH",
+                   help="searched concentrations in mol/L (default 0,10 clipped to the salt "
+                        "law's validity range)")
     p.add_argument("--rtol", type=number, default=1e-12, help="bisection tolerance")
     variant = METHODS["ebm"].options["variant"]
     p.add_argument("--variant", default=variant.default, choices=variant.choices,
@@ -73,8 +74,13 @@ def execute(args, ui: UI) -> int:
             out.append(row)
         return out
 
-    rule = ("kink iff eta < eta_critical" if args.along == "eta"
-            else "kink iff sigma1 > sigma1_critical")
+    if args.along == "eta":
+        rule = ("kink iff eta > eta_critical (the tension rises with eta)"
+                if kwargs["salt"].direction > 0 else "kink iff eta < eta_critical")
+        if "eta_critical_stderr" in bnd:
+            cols.append("eta_critical_stderr")
+    else:
+        rule = "kink iff sigma1 > sigma1_critical"
     head = (f"kink boundary ({rule}); c = {g(args.c)}, J = {g(args.J)}, r = {g(args.r)}"
             f", EBM variant {args.variant}")
     if args.output:

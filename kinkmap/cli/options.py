@@ -77,14 +77,17 @@ def salt_option(p: argparse.ArgumentParser) -> None:
     :func:`salt_from_pairs`."""
     p.add_argument("--salt", type=key_value, action="append", default=[],
                    metavar="KEY=VALUE",
-                   help="a SaltModel parameter for eta (repeatable): sigma0 (N/m), "
-                        "gamma_max (mol/m^2), temperature (K), K (L/mol), "
-                        "bending_stiffness (J m), persistence_length (m), length_unit (m); "
-                        "the defaults are illustrative")
+                   help="the salt model for eta (repeatable): model=szyszkowski (default, "
+                        "Eq. 12), linear, table or seawater, and its parameters, e.g. "
+                        "sigma0 (N/m), gamma_max (mol/m^2, < 0 raises the tension), "
+                        "temperature (K), K (L/mol), increment (N/m per mol/L), "
+                        "file (a table's CSV), bending_stiffness (J m), "
+                        "persistence_length (m), length_unit (m); Eq. 12's defaults are "
+                        "illustrative")
 
 
 def salt_from_pairs(pairs):
-    """The :class:`kinkmap.SaltModel` of the ``--salt KEY=VALUE`` pairs.
+    """The salt model of the ``--salt KEY=VALUE`` pairs (``model=`` picks the law).
 
     Raises
     ------
@@ -94,10 +97,17 @@ def salt_from_pairs(pairs):
     """
     table = {}
     for key, value in pairs:
-        try:
-            table[key] = float(value)
-        except ValueError:
-            raise ValueError(f"--salt {key}={value}: {value!r} is not a number") from None
+        if key in ("model", "file", "source", "eta_unit", "sigma_unit"):
+            table[key] = value
+        elif key == "extrapolate":
+            if value.lower() not in ("true", "false"):
+                raise ValueError(f"--salt extrapolate={value}: give true or false")
+            table[key] = value.lower() == "true"
+        else:
+            try:
+                table[key] = float(value)
+            except ValueError:
+                raise ValueError(f"--salt {key}={value}: {value!r} is not a number") from None
     return salt_model("--salt", table)
 
 

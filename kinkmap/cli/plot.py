@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..boundary import open_boundary, peek_is_boundary
 from ..describe import format_number
 from ..io import open_map
 from ..scene import map_boundary
@@ -76,7 +77,16 @@ def draw_map(ds, out: Path, ui: UI, *, var=None, x=None, y=None, sel=None, bound
 
 
 def execute(args, ui: UI) -> int:
-    """Draw ``args.map`` into ``args.output`` (default: beside the map)."""
+    """Draw ``args.map`` into ``args.output`` (default: beside the map); a boundary file
+    (``kinkmap boundary -o B.nc``) is drawn against D."""
+    if peek_is_boundary(args.map):
+        from .. import plot  # matplotlib only when drawing
+
+        out = Path(args.output) if args.output else Path(args.map).with_suffix(".png")
+        plot.save_figure(plot.boundary_plot(open_boundary(args.map), title=args.title),
+                         output_path(out), dpi=args.dpi)
+        ui.say(f"wrote {out} (boundary)")
+        return EXIT_OK
     ds = open_map(args.map)
     sel = {}
     for dim, value in args.sel:

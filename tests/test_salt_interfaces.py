@@ -1,0 +1,121 @@
+"""Salt laws where users meet them: TOML [salt] model = ..., --salt model=..., kinkmap
+info and plot titles naming the law, and boundary files read by kinkmap info / plot.
+
+References: the models built directly through their classes (kinkmap.salt), whose
+numbers tests/test_salt.py checks against closed forms and the published correlation.
+"""
+
+import numpy as np
+import pytest
+
+import kinkmap
+from kinkmap import LinearSalt, SaltModel, SeawaterSalt, TableSalt
+from kinkmap.boundary import open_boundary
+from kinkmap.cli import main
+from kinkmap.config import load_sweep_config, salt_model, sweep_kwargs
+
+PNG = b"\x89PNG\r\n\x1a\n"
+
+
+def run(capsys, *argv):
+    status = main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    return status, out, err
+
+
+@pytest.mark.parametrize("table, expected", [
+    ({}, SaltModel()),
+    ({"model": "szyszkowski", "gamma_max": -4.4e-7, "K": 1.93},
+     SaltModel(gamma_max=-4.4e-7, K=1.93)),
+    ({"model": "linear", "increment": 1.6e-3}, LinearSalt(increment=1.6e-3)),
+    ({"model": "seawater", "temperature": 293.15}, SeawaterSalt(temperature=293.15)),
+    ({"model": "table", "eta": [0.0, 0.5, 1.0], "sigma": [0.072, 0.0728, 0.0736],
+      "source": "made up"},
+     TableSalt([0.0, 0.5, 1.0], [0.072, 0.0728, 0.0736], source="made up")),
+])
+def test_salt_table_builds_each_model(table, expected):
+    got = salt_model("cfg.toml", table)
+    assert type(got) is type(expected) and got == expected
+
+
+def test_table_file_is_relative_to_the_toml_file(tmp_path):
+    sub = tmp_path / "scenes"
+    sub.mkdir()
+    (sub / "nacl.csv").write_text("eta,sigma\n0.0,0.0720\n0.5,0.0728\n1.0,0.0736\n")
+    cfg = sub / "t.toml"
+    cfg.write_text('D = [0.3, 0.6]\neta = [0.1, 0.5]\n[salt]\nmodel = "table"\n'
+                   'file = "nacl.csv"\n')
+    kw = load_sweep_config(cfg)          # read from elsewhere: the path is the file's
+    assert isinstance(kw["salt"], TableSalt)
+    assert kw["salt"].eta_points == (0.0, 0.5, 1.0)
+
+
+@pytest.mark.parametrize("table, match", [
+    ({"model": "sea"}, r"unknown model 'sea' \(did you mean 'seawater'\?\)"),
+    ({"model": "seawater", "sigma0": 0.07}, r"\[salt\] \(model 'seawater'\): unknown key "
+                                            "'sigma0'"),
+    ({"model": "linear"}, "needs increment"),
+    ({"model": "table", "eta": [0.0, "a"], "sigma": [1.0, 2.0]}, "list of numbers"),
+    ({"model": "seawater", "extrapolate": 1}, "true or false"),
+    ({"model": "table", "file": "missing.csv"}, "missing.csv"),
+])
+def test_salt_table_errors(table, match):
+    with pytest.raises(ValueError, match=match):
+        salt_model("cfg.toml", table)
+
+
+def test_cli_salt_model_and_boundary_files(tmp_path, capsys):
+    out = tmp_path / "b.nc"
+    status, _, err = run(capsys, "boundary", "--D", "0.3:0.8:6", "--c", 0.01, "--along", "eta",
+                         "--salt", "model=linear", "--salt", "sigma0=0.008", "--salt",
+                         "increment=0.002", "-o", out)
+    assert status == 0, err
+    ref = kinkmap.boundary(np.linspace(0.3, 0.8, 6), along="eta", c=0.01,
+                           salt=LinearSalt(sigma0=0.008, increment=0.002))
+    got = open_boundary(out)
+    np.testing.assert_array_equal(got.eta_critical.values, ref.eta_critical.values)
+    status, text, _ = run(capsys, "info", out)
+    assert status == 0
+    assert "kink iff eta above eta_critical" in text
+    assert "salt model (linear, sigma0 = 0.008 N/m" in text and "illustrative" not in text
+    status, _, err = run(capsys, "plot", out, "-o", tmp_path / "b.png")
+    assert status == 0, err
+    assert (tmp_path / "b.png").read_bytes()[:8] == PNG
+
+
+def test_info_names_the_law_and_a_calibration(tmp_path, capsys):
+    eta = np.geomspace(1e-3, 1.0, 15)
+    fit = SaltModel.fit(eta, SaltModel(sigma0=0.05, gamma_max=2e-6, K=50.0).sigma(eta)
+                        + np.random.default_rng(3).normal(0, 1e-5, eta.size), 1e-5)
+    ds = kinkmap.sweep(D=[0.3, 0.6], eta=[0.01, 0.1], salt=fit, outputs=["regime"])
+    kinkmap.save_map(ds, tmp_path / "f.nc")
+    status, text, _ = run(capsys, "info", tmp_path / "f.nc")
+    assert status == 0
+    assert "salt model (Eq. 12, Szyszkowski)" in text and "illustrative" not in text
+    assert "calibration (fitted):" in text and "gamma_max = " in text and "+-" in text
+    ds = kinkmap.sweep(D=[0.3, 0.6], eta=[0.01, 0.1], salt=SeawaterSalt(), outputs=["regime"])
+    kinkmap.save_map(ds, tmp_path / "s.nc")
+    status, text, _ = run(capsys, "info", tmp_path / "s.nc")
+    assert "salt model (seawater (Sharqawy, Lienhard and Zubair 2010)" in text
+    assert "tension rises with eta: kinks above" in text
+
+
+def test_plot_title_names_the_salt_law():
+    from kinkmap.plot import phase_diagram
+
+    ds = kinkmap.sweep(D=np.linspace(0.2, 0.8, 4), eta=[0.0, 0.1, 0.3], salt=SeawaterSalt())
+    title = phase_diagram(ds).axes[0].get_title()
+    assert "salt: seawater (Sharqawy, Lienhard and Zubair 2010)" in title
+    assert "illustrative" not in title
+    default = kinkmap.sweep(D=np.linspace(0.2, 0.8, 4), eta=[0.0, 0.1], salt=SaltModel())
+    assert "illustrative" in phase_diagram(default).axes[0].get_title()
+
+
+def test_toml_sweep_with_seawater(tmp_path):
+    kw = sweep_kwargs({"D": [0.3, 0.6], "eta": [0.0, 0.3], "c": 0.01,
+                       "salt": {"model": "seawater"}})
+    ds = kinkmap.sweep(**kw)
+    assert ds.attrs["salt_law"] == "seawater"
+    np.testing.assert_array_equal(
+        ds.kink.values, kinkmap.sweep(D=[0.3, 0.6], eta=[0.0, 0.3], c=0.01,
+                                      salt=SeawaterSalt()).kink.values)
