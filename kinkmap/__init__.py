@@ -14,7 +14,9 @@ Public API (everything else is private):
 * :func:`centerline` - the rod's centreline from curvature and torsion (Frenet-Serret);
 * :func:`force`, :func:`potential`, :func:`validate_params` - Eq. 9 and its potential;
 * :data:`METHODS` - the solver registry (each method's options, outputs, behaviour);
-* :mod:`kinkmap.variables` - the variable registry (dtype, CF attributes, labels).
+* :mod:`kinkmap.variables` - the variable registry (dtype, CF attributes, labels);
+* :class:`PhysicalScene` (:mod:`kinkmap.units`) - a scene in nm, mN/m, mmol/L and K,
+  converted to Eq. 9's dimensionless numbers.
 """
 
 from . import variables
@@ -27,12 +29,13 @@ from .salt import (LinearSalt, SaltLaw, SaltModel, SeawaterSalt, TableSalt, make
                    propagate)
 from .solvers import METHODS, OrbitResult, orbit, trajectory
 from .sweep import SweepPlan, sweep
+from .units import PhysicalScene
 
 __all__ = [
     "__version__", "Params", "force", "potential", "kink_limit", "validate_params",
     "METHODS", "OrbitResult", "orbit", "trajectory", "sweep", "SweepPlan", "boundary",
     "SaltLaw", "SaltModel", "LinearSalt", "TableSalt", "SeawaterSalt", "make_salt",
-    "propagate", "variables",
+    "propagate", "PhysicalScene", "variables",
     "save_map", "open_map", "regime_names", "centerline", "CenterlineResult",
     "torsion_from_curvature",
 ]

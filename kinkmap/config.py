@@ -20,7 +20,15 @@ Top-level keys are the keyword arguments of :func:`kinkmap.sweep`:
 * an optional ``[salt]`` table: ``model = "szyszkowski" | "linear" | "table" |
   "seawater"`` (default "szyszkowski", Eq. 12) and that model's keyword arguments
   (:func:`salt_keys`); a table model takes ``eta`` and ``sigma`` lists or ``file``, a
-  CSV path relative to the TOML file.
+  CSV path relative to the TOML file;
+* an optional ``[physical]`` table (:class:`kinkmap.units.PhysicalScene`): ``radius``,
+  ``length_unit``, ``persistence_length`` or ``bending_stiffness``, ``temperature``
+  (numbers in SI units or text with a unit, "1 nm", "25 degC"), and axes in physical
+  units: ``tension`` (with ``tension_unit``, default "N/m") for sigma1,
+  ``concentration`` (``concentration_unit``, default "mol/L") for eta, ``curvature``
+  (``curvature_unit``, default "1/nm") for D. The ``[salt]`` table takes its
+  temperature, A and l from it;
+* ``negative_sigma`` ("allow" or "error", see :func:`kinkmap.sweep`).
 
 Unknown keys raise ValueError naming the key and the nearest valid one; types are
 checked here, the values themselves by :func:`kinkmap.sweep`. Nothing here prints.
@@ -54,7 +62,8 @@ AXIS_KEYS = ("D", "sigma1", "eta", "c", "J", "r") + SALT_PARAMETERS
 OPTION_KEYS = tuple(sorted({k for m in METHODS.values() for k in m.options}))
 """The methods' option names (``METHODS[name].options``), as :func:`kinkmap.sweep` takes
 them."""
-SWEEP_KEYS = AXIS_KEYS + ("method", "outputs", "chunks") + OPTION_KEYS + ("salt",)
+SWEEP_KEYS = AXIS_KEYS + ("method", "outputs", "chunks") + OPTION_KEYS + ("salt", "physical",
+                                                                         "negative_sigma")
 """Every top-level key of a sweep config."""
 SALT_KEYS = tuple(f.name for f in dataclasses.fields(SaltModel))
 """The keys of a ``[salt]`` table of the default model (:class:`kinkmap.SaltModel`'s
@@ -288,7 +297,7 @@ def _chunks(where: str, value):
                      f"got {value!r}")
 
 
-def salt_model(where: str, table, *, base_dir=None):
+def salt_model(where: str, table, *, base_dir=None, mechanics=None):
     """A salt model from a ``[salt]`` table (or ``--salt KEY=VALUE`` pairs).
 
     Parameters
@@ -303,6 +312,9 @@ def salt_model(where: str, table, *, base_dir=None):
     base_dir : path, optional
         Directory a table model's relative ``file`` is read from (the TOML file's);
         default the working directory.
+    mechanics : mapping, optional
+        ``temperature``, ``bending_stiffness``, ``length_unit`` of a physical scene, used
+        where `table` does not set them (and sets no persistence length).
 
     Returns
     -------
@@ -343,6 +355,15 @@ def salt_model(where: str, table, *, base_dir=None):
                                  f"got {value!r}")
         else:
             check_number(where, f"salt.{key}", value)
+    if mechanics:
+        free = [k for k in ("temperature", "bending_stiffness", "persistence_length",
+                            "length_unit") if k in spec]
+        if free and set(free) != {"length_unit"}:
+            raise ValueError(f"{where}: [salt] sets {', '.join(free)}, which [physical] "
+                             "already sets; set them in [physical] only")
+        for k, v in mechanics.items():
+            if k in valid:
+                spec.setdefault(k, v)
     if "file" in spec and base_dir is not None:
         path = Path(spec["file"])
         spec["file"] = str(path if path.is_absolute() else Path(base_dir) / path)
@@ -381,6 +402,13 @@ def sweep_kwargs(config: Mapping, *, where: str = "config", scale: float = 1.0,
     if not isinstance(config, Mapping):
         raise ValueError(f"{where}: a sweep config must be a table of keys, got {config!r}")
     out: dict[str, Any] = {}
+    phys = config.get("physical")
+    if isinstance(phys, Mapping):
+        for axis, target in (("tension", "sigma1"), ("concentration", "eta"),
+                             ("curvature", "D")):
+            if axis in phys and target in config:
+                raise ValueError(f"{where}: give {target} or [physical] {axis}, not both "
+                                 f"({axis} is converted to {target})")
     for key, value in config.items():
         if key not in SWEEP_KEYS:
             raise unknown_key(where, "key", key, SWEEP_KEYS)
@@ -391,19 +419,60 @@ def sweep_kwargs(config: Mapping, *, where: str = "config", scale: float = 1.0,
         elif key == "chunks":
             out[key] = _chunks(where, value)
         elif key == "salt":
-            out[key] = salt_model(where, value, base_dir=base_dir)
+            continue                       # after [physical], which sets its mechanics
+        elif key == "physical":
+            out.update(_physical(where, value, scale=scale))
+        elif key == "negative_sigma":
+            if not isinstance(value, str):
+                raise ValueError(f"{where}: negative_sigma must be a string, got {value!r}")
+            out[key] = value
         elif key in _STRING_OPTIONS:
             if not isinstance(value, str):
                 raise ValueError(f"{where}: {key} must be a string, got {value!r}")
             out[key] = value
         else:
             out[key] = check_number(where, key, value)
+    if "salt" in config:
+        phys = out.get("physical")
+        out["salt"] = salt_model(where, config["salt"], base_dir=base_dir,
+                                 mechanics=None if phys is None else phys.salt_mechanics())
     if "D" not in out:
         raise ValueError(f"{where}: no D axis; a sweep needs D (initial curvatures) and "
                          "sigma1 or eta")
     if "sigma1" not in out and "eta" not in out:
         raise ValueError(f"{where}: give sigma1 (interfacial factor) or eta (salt "
                          "concentration, mol/L, with an optional [salt] table)")
+    return out
+
+
+def _physical(where: str, table, *, scale: float) -> dict:
+    """sweep kwargs from a ``[physical]`` table: ``physical`` and the axes it converts."""
+    from .units import PHYSICAL_KEYS, PhysicalScene
+
+    if not isinstance(table, Mapping):
+        raise ValueError(f"{where}: physical must be a table ([physical] with "
+                         f"{', '.join(PHYSICAL_KEYS)}), got {table!r}")
+    for key in table:
+        if key not in PHYSICAL_KEYS:
+            raise unknown_key(f"{where}: [physical]", "key", key, PHYSICAL_KEYS)
+    scene = PhysicalScene.from_table(table, where=f"{where}: [physical]")
+    out: dict[str, Any] = {"physical": scene}
+    for axis, target, convert, default in (("tension", "sigma1", scene.sigma1, "N/m"),
+                                           ("concentration", "eta", scene.eta, "mol/L"),
+                                           ("curvature", "D", scene.D, "1/nm")):
+        if axis not in table:
+            if f"{axis}_unit" in table:
+                raise ValueError(f"{where}: [physical] has {axis}_unit but no {axis}")
+            continue
+        unit = table.get(f"{axis}_unit", default)
+        if not isinstance(unit, str):
+            raise ValueError(f"{where}: [physical] {axis}_unit must be a string, got {unit!r}")
+        values = parse_axis(axis, table[axis], scale=scale, where=f"{where}: [physical]")
+        try:
+            out[target] = convert([(float(v), unit) for v in np.atleast_1d(values)]) \
+                if np.ndim(values) else convert((float(values), unit))
+        except ValueError as exc:
+            raise ValueError(f"{where}: [physical]: {exc}") from None
     return out
 
 

@@ -18,7 +18,7 @@ from .grids import spacing
 from .salt import SaltLaw, SaltModel
 from .variables import label
 
-__all__ = ["describe_map", "describe_boundary", "salt_lines", "format_number", "text_table", "shape_text"]
+__all__ = ["describe_map", "describe_boundary", "salt_lines", "physical_lines", "format_number", "text_table", "shape_text"]
 
 
 def format_number(x, digits: int = 6) -> str:
@@ -61,6 +61,26 @@ def shape_text(ds: xr.Dataset) -> str:
     """A map's dimensions and sizes, e.g. ``"sigma1 9 x D 12"`` ("a single point" if none)."""
     dims = [f"{d} {ds.sizes[d]}" for d in ds.dims]
     return " x ".join(dims) if dims else "a single point"
+
+
+def physical_lines(attrs) -> list[str]:
+    """The lines of ``kinkmap info`` on a map's physical scene (``physical_*``
+    attributes of :class:`kinkmap.units.PhysicalScene`): its SI values and the
+    dimensionless numbers used."""
+    p = "physical_"
+    if p + "length_unit_m" not in attrs:
+        return []
+    g = format_number
+    nm = 1e9
+    return [
+        f"physical scene: radius {g(attrs[p + 'radius_m'] * nm)} nm, length unit l = "
+        f"{g(attrs[p + 'length_unit_m'] * nm)} nm, persistence length "
+        f"{g(attrs[p + 'persistence_length_m'] * nm)} nm, A = "
+        f"{g(attrs[p + 'bending_stiffness_J_m'])} J m, T = {g(attrs[p + 'temperature_K'])} K",
+        f"  dimensionless: r = {g(attrs[p + 'r'])}, sigma1 = "
+        f"{g(attrs[p + 'sigma1_per_N_per_m'])} x sigma[N/m], D in 1/l, c in 1/l^2, "
+        "J in 1/l^3",
+    ]
 
 
 def salt_lines(attrs) -> list[str]:
@@ -157,6 +177,7 @@ def describe_map(ds: xr.Dataset, source: str = "") -> list[str]:
     options = [f"{k[len('option_'):]} = {a[k]}" for k in a if str(k).startswith("option_")]
     if options:
         lines.append("options: " + ", ".join(options))
+    lines += physical_lines(a)
     lines += salt_lines(a)
     lines.append("")
     lines.append("regimes and flags (counts of points):")
@@ -240,6 +261,7 @@ def describe_boundary(ds: xr.Dataset, source: str = "") -> list[str]:
                  + (f", eta {g(a.get('search_eta_low'))} .. {g(a.get('search_eta_high'))} "
                     "mol/L" if along == "eta" else "")
                  + f"; rtol {g(a.get('rtol'))}, EBM variant {a.get('ebm_variant')}")
+    lines += physical_lines(a)
     lines += salt_lines(a)
     lines += ["", "outcomes (counts of points):"]
     for name in ("reason", "reason_ebm"):

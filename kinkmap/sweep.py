@@ -132,8 +132,9 @@ class SweepPlan:
     array([[False]])
     """
 
-    def __init__(self, *, D, sigma1=None, eta=None, salt=None, c=0.0, J=0.0, r=1.0,
-                 method="exact", outputs=None, negative_sigma="allow", **options):
+    def __init__(self, *, D, sigma1=None, eta=None, salt=None, c=0.0, J=0.0, r=None,
+                 method="exact", outputs=None, negative_sigma="allow", physical=None,
+                 **options):
         for key, why in _RUN_ONLY.items():
             if key in options:
                 raise ValueError(f"a sweep plan takes no {key!r}: {why}")
@@ -158,6 +159,23 @@ class SweepPlan:
         if negative_sigma != "allow" and eta is None:
             raise ValueError("negative_sigma applies to eta sweeps (a salt model's sigma); "
                              "this sweep gives sigma1")
+        if physical is not None:
+            from .units import PhysicalScene
+
+            if not isinstance(physical, PhysicalScene):
+                raise ValueError("physical must be a kinkmap.units.PhysicalScene, got "
+                                 f"{type(physical).__name__}")
+            if r is not None and np.ndim(r) == 0 and not np.isclose(float(r), physical.r,
+                                                                     rtol=1e-12):
+                raise ValueError(f"r = {r!r} disagrees with the physical scene's "
+                                 f"radius / length_unit = {physical.r!r}; give one of them")
+            r = physical.r if r is None else r
+            if salt is not None:
+                physical.check_salt(salt)
+            elif eta is not None:
+                salt = SaltModel(**physical.salt_mechanics())
+        self.physical = physical
+        r = 1.0 if r is None else r
         self.salt = salt if salt is not None else (SaltModel() if eta is not None else None)
         self._salt_base = self.salt
         self.methods = _methods(method)
@@ -248,6 +266,8 @@ class SweepPlan:
         for m in self.methods:
             for k, v in self.options[m.name].items():
                 attrs[f"option_{m.name}_{k}"] = v
+        if self.physical is not None:
+            attrs.update(self.physical.attrs())
         if self.salt is not None:
             attrs.update(self.salt.attrs())
             swept = [d for d in self.dims if d in SALT_PARAMETERS]
@@ -470,7 +490,7 @@ def _pick(block, var):
     return block[var]
 
 
-def sweep(*, D, sigma1=None, eta=None, salt=None, c=0.0, J=0.0, r=1.0, method="exact",
+def sweep(*, D, sigma1=None, eta=None, salt=None, c=0.0, J=0.0, r=None, method="exact",
           outputs=None, chunks=None, progress=None, **options) -> xr.Dataset:
     """Solve Eq. 9 on a grid of parameters.
 
@@ -492,7 +512,8 @@ def sweep(*, D, sigma1=None, eta=None, salt=None, c=0.0, J=0.0, r=1.0, method="e
         computation.
     c, J, r : float or 1-D array
         Model parameters; swept values outside the domain (J < 0, r <= 0) give
-        ``invalid`` points, scalars outside it raise.
+        ``invalid`` points, scalars outside it raise. r defaults to 1 (or to the
+        physical scene's radius / length_unit).
     method : str or list of str
         ``"exact"``, ``"rk4"``, ``"ebm"`` or a list; with a list each variable is
         suffixed by the method's name, and ``omega_rel_error_<m>`` and
@@ -508,6 +529,12 @@ def sweep(*, D, sigma1=None, eta=None, salt=None, c=0.0, J=0.0, r=1.0, method="e
         since Eq. 9 stays defined and only the traction's sign reverses, and counts them
         in ``sigma_negative_points``; ``"error"`` raises ValueError naming the first
         such eta.
+    physical : kinkmap.units.PhysicalScene, optional
+        The physical setting the dimensionless values come from (radius, length unit,
+        A or L_p, temperature): its SI values and the numbers used (``physical_r``,
+        ``physical_sigma1_per_N_per_m``) are stored in the map's attributes; r defaults
+        to its radius / length_unit, and a salt model must share its temperature, A and
+        l (without ``salt``, an eta sweep uses ``SaltModel(**physical.salt_mechanics())``).
     chunks : int or dict, optional
         Chunk sizes per dimension: the result is lazy (dask), computed chunk by chunk
         with the kernels run single-threaded inside each dask task.

@@ -429,6 +429,34 @@ def case_70(tmp, capsys):
     cli(tmp, "boundary", "--D", "0.5", "--along", "eta", "--salt", "model=linear", capsys=capsys)
 
 
+def case_71(tmp, capsys):
+    from kinkmap.units import PhysicalScene
+    PhysicalScene(temperature=25)
+
+
+def case_72(tmp, capsys):
+    from kinkmap.units import PhysicalScene
+    PhysicalScene().sigma1(72)
+
+
+def case_73(tmp, capsys):
+    from kinkmap.units import PhysicalScene
+    PhysicalScene(length_unit=1.0)
+
+
+def case_74(tmp, capsys):
+    from kinkmap.units import PhysicalScene
+    kinkmap.sweep(D=0.5, sigma1=0.1, physical=PhysicalScene(), r=2.0)
+
+
+def case_75(tmp, capsys):
+    _sweep_toml(tmp, capsys, "D = [0.2, 0.5]\nsigma1 = 0.1\n[physical]\nradius = \"1 nn\"\n")
+
+
+def case_76(tmp, capsys):
+    _sweep_toml(tmp, capsys, "D = [0.2, 0.5]\n[physical]\ntension = 72\n")
+
+
 CASES = {int(name.split("_")[1]): fn for name, fn in globals().items()
          if re.fullmatch(r"case_\d+", name)}
 

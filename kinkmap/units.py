@@ -1,0 +1,297 @@
+"""Physical units in, Eq. 9's dimensionless parameters out.
+
+A :class:`PhysicalScene` holds the physical setting of a scene: the rod's radius, the
+length unit l of the dimensionless model (default: the radius, so that r = 1 as in the
+seed), the bending stiffness A (or the persistence length L_p, A = k_B T L_p) and the
+temperature. It converts physical quantities to the numbers Eq. 9 takes (see
+docs/units.md)::
+
+    r = radius / l,   sigma1 = sigma l**3 / A,   D = kappa l,   c = c_phys l**2,
+    J = J_phys l**3,  eta = concentration in mol/L
+
+Quantities are given as SI floats or as text with a unit (``"1 nm"``, ``"72 mN/m"``,
+``"10 mmol/L"``, ``"25 degC"``; :func:`quantity`). Implausible values for DNA in water
+are errors naming the value and the likely slip (a tension of 72 N/m, a temperature of
+25 K, a length unit of 1 m). No units library is used: the handful of units a scene
+needs are a table here, and pint would add a runtime dependency for them.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import numbers
+import re
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from .checks import suggest
+from .salt import BOLTZMANN
+
+__all__ = ["UNITS", "quantity", "PhysicalScene", "PHYSICAL_KEYS", "ATTR_PREFIX"]
+
+ATTR_PREFIX = "physical_"
+
+# unit -> SI factor, per kind of quantity (temperatures are affine: see quantity())
+UNITS: dict[str, dict[str, float]] = {
+    "length": {"m": 1.0, "cm": 1e-2, "mm": 1e-3, "um": 1e-6, "µm": 1e-6, "nm": 1e-9,
+               "pm": 1e-12, "A": 1e-10, "Å": 1e-10, "angstrom": 1e-10},
+    "tension": {"N/m": 1.0, "mN/m": 1e-3, "uN/m": 1e-6, "µN/m": 1e-6, "J/m^2": 1.0,
+                "mJ/m^2": 1e-3, "dyn/cm": 1e-3, "pN/nm": 1e-3},
+    "concentration": {"mol/L": 1.0, "M": 1.0, "mmol/L": 1e-3, "mM": 1e-3, "umol/L": 1e-6,
+                      "uM": 1e-6, "µM": 1e-6, "nmol/L": 1e-9, "nM": 1e-9,
+                      "mol/m^3": 1e-3},
+    "temperature": {"K": 1.0, "degC": 1.0, "°C": 1.0, "C": 1.0},
+    "stiffness": {"J m": 1.0, "J*m": 1.0, "N m^2": 1.0, "pN nm^2": 1e-30,
+                  "kT nm": math.nan},   # kT nm: needs the temperature (PhysicalScene)
+    "curvature": {"1/m": 1.0, "1/nm": 1e9, "1/um": 1e6},
+    "inverse_area": {"1/m^2": 1.0, "1/nm^2": 1e18},
+    "inverse_volume": {"1/m^3": 1.0, "1/nm^3": 1e27},
+}
+_SI = {"length": "m", "tension": "N/m", "concentration": "mol/L", "temperature": "K",
+       "stiffness": "J m", "curvature": "1/m", "inverse_area": "1/m^2",
+       "inverse_volume": "1/m^3"}
+_CELSIUS = ("degC", "°C", "C")
+_NUMBER = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$")
+
+# plausible ranges for DNA in water (SI), and the slip a value outside them suggests
+_PLAUSIBLE = {
+    "radius": ((1e-10, 1e-7), "m", "B-DNA's radius is 1 nm: give '1 nm' or 1e-9"),
+    "length_unit": ((1e-11, 1e-6), "m", "the model's length unit is of the rod's radius "
+                    "(B-DNA: 1 nm); give '1 nm' or 1e-9"),
+    "persistence_length": ((1e-10, 1e-5), "m", "dsDNA's is about 50 nm: give '50 nm' or "
+                           "5e-08"),
+    "bending_stiffness": ((1e-31, 1e-25), "J m", "dsDNA's A = k_B T L_p is about 2e-28 J m"),
+    "temperature": ((250.0, 400.0), "K", "liquid water is 273-373 K; for degrees Celsius "
+                    "write e.g. '25 degC'"),
+    "tension": ((-1.0, 1.0), "N/m", "water against air is 0.072 N/m; for mN/m write e.g. "
+                "'72 mN/m'"),
+    "concentration": ((0.0, 30.0), "mol/L", "saturated NaCl is 6.1 mol/L; for mmol/L write "
+                      "e.g. '10 mmol/L'"),
+}
+
+
+def quantity(value: Any, kind: str, name: str) -> float:
+    """A physical quantity in SI units (K for temperatures, mol/L for concentrations).
+
+    Parameters
+    ----------
+    value : float, str or (float, str)
+        A number already in the SI unit of `kind` (see ``_SI``), or a number with a unit
+        of :data:`UNITS` ``[kind]``: ``"1 nm"``, ``"72 mN/m"``, ``(25, "degC")``.
+    kind : str
+        A key of :data:`UNITS`.
+    name : str
+        The parameter's name, for messages.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    ValueError
+        If the value is not a finite number, or its unit is unknown (with a
+        suggestion and the units allowed).
+    """
+    units = UNITS[kind]
+    if isinstance(value, (tuple, list)) and len(value) == 2 and isinstance(value[1], str):
+        number, unit = value
+    elif isinstance(value, str):
+        m = _NUMBER.match(value)
+        if not m:
+            raise ValueError(f"{name} = {value!r}: expected a number and a unit, e.g. "
+                             f"'1 {next(iter(units))}'")
+        number, unit = float(m.group(1)), m.group(2) or _SI[kind]
+    else:
+        number, unit = value, _SI[kind]
+    if isinstance(number, bool) or not isinstance(number, numbers.Real) \
+            or not math.isfinite(float(number)):
+        raise ValueError(f"{name} must be a finite number (with a unit), got {value!r}")
+    if unit not in units:
+        raise ValueError(f"{name} = {value!r}: unknown unit {unit!r} for a {kind}"
+                         f"{suggest(unit, units)}; units: {', '.join(units)}")
+    if kind == "temperature" and unit in _CELSIUS:
+        return float(number) + 273.15
+    return float(number) * units[unit]
+
+
+def _plausible(name: str, value: float, given: Any) -> float:
+    (lo, hi), unit, hint = _PLAUSIBLE[name]
+    if not lo <= value <= hi:
+        shown = f"{given!r} ({value:.6g} {unit})" if isinstance(given, str) else \
+            f"{value:.6g} {unit}"
+        raise ValueError(f"{name} = {shown} is implausible for DNA in water (expected "
+                         f"{lo:g} to {hi:g} {unit}): {hint}")
+    return value
+
+
+@dataclasses.dataclass(frozen=True)
+class PhysicalScene:
+    """The physical setting of a scene, and its conversion to Eq. 9's numbers.
+
+    Parameters
+    ----------
+    radius : float or str, default "1 nm"
+        Rod (cross-section) radius; m, or text with a unit.
+    length_unit : float or str, optional
+        Length unit l of the dimensionless model; default the radius (r = 1).
+    persistence_length : float or str, optional
+        L_p (m, or text); default 50 nm when `bending_stiffness` is not given either.
+    bending_stiffness : float or str, optional
+        A (J m, or text such as "2.06e-28 J m" or "50 kT nm"); default k_B T L_p.
+        Giving both needs A = k_B T L_p (to 1e-9 relative).
+    temperature : float or str, default 298.15
+        K, or text ("25 degC").
+
+    Raises
+    ------
+    ValueError
+        For an unknown unit, a value that is not a finite number, an implausible value
+        for DNA in water (naming the likely slip), or A and L_p that disagree.
+
+    Examples
+    --------
+    >>> ps = PhysicalScene(radius="1 nm", persistence_length="50 nm", temperature=298.15)
+    >>> round(ps.sigma1("1 N/m"), 3), ps.r
+    (4.859, 1.0)
+    """
+
+    radius: Any = "1 nm"
+    length_unit: Any = None
+    persistence_length: Any = None
+    bending_stiffness: Any = None
+    temperature: Any = 298.15
+
+    def __post_init__(self) -> None:
+        t = _plausible("temperature", quantity(self.temperature, "temperature", "temperature"),
+                       self.temperature)
+        radius = _plausible("radius", quantity(self.radius, "length", "radius"), self.radius)
+        unit = radius if self.length_unit is None else _plausible(
+            "length_unit", quantity(self.length_unit, "length", "length_unit"),
+            self.length_unit)
+        kT = BOLTZMANN * t
+        lp = None if self.persistence_length is None else _plausible(
+            "persistence_length", quantity(self.persistence_length, "length",
+                                           "persistence_length"), self.persistence_length)
+        a = None
+        if self.bending_stiffness is not None:
+            given = self.bending_stiffness
+            if isinstance(given, str) and given.strip().endswith("kT nm"):
+                a = quantity(given.replace("kT nm", "nm"), "length", "bending_stiffness") * kT
+            else:
+                a = quantity(given, "stiffness", "bending_stiffness")
+            a = _plausible("bending_stiffness", a, given)
+        if a is None:
+            lp = 50e-9 if lp is None else lp
+            a = kT * lp
+        elif lp is None:
+            lp = a / kT
+        elif not math.isclose(a, kT * lp, rel_tol=1e-9):
+            raise ValueError(f"bending_stiffness = {a:.6g} J m disagrees with k_B T L_p = "
+                             f"{kT * lp:.6g} J m; give one of them")
+        for field, v in (("radius", radius), ("length_unit", unit),
+                         ("persistence_length", lp), ("bending_stiffness", a),
+                         ("temperature", t)):
+            object.__setattr__(self, field, v)   # frozen: store SI values
+
+    # -- the dimensionless numbers ----------------------------------------------------
+
+    @property
+    def r(self) -> float:
+        """Cross-section radius in l (Eq. 9's r)."""
+        return self.radius / self.length_unit
+
+    @property
+    def sigma1_per_tension(self) -> float:
+        """``l**3 / A``: sigma1 per N/m of tension (m^2/N)."""
+        return self.length_unit ** 3 / self.bending_stiffness
+
+    def _each(self, values, kind, name, check=None):
+        if isinstance(values, (str, numbers.Real)) or (
+                isinstance(values, tuple) and len(values) == 2 and isinstance(values[1], str)):
+            v = quantity(values, kind, name)
+            return v if check is None else _plausible(check, v, values)
+        items = list(values)
+        out = np.array([quantity(v, kind, name) for v in items], dtype=float)
+        if check is not None:
+            for v, g in zip(out, items):
+                _plausible(check, float(v), g)
+        return out
+
+    def sigma1(self, tension):
+        """Eq. 9's sigma1 = sigma l**3 / A of a tension (N/m, or text; a list or array of
+        them gives an array). Tensions beyond 1 N/m are refused (no liquid has one)."""
+        return self._scaled(self._each(tension, "tension", "tension", "tension"),
+                            self.sigma1_per_tension)
+
+    def tension(self, sigma1):
+        """The tension (N/m) of a sigma1: the inverse of :meth:`sigma1`."""
+        return np.asarray(sigma1, dtype=float) / self.sigma1_per_tension \
+            if np.ndim(sigma1) else float(sigma1) / self.sigma1_per_tension
+
+    def eta(self, concentration):
+        """A concentration in mol/L (from mol/L, mmol/L, ... text), checked >= 0 and
+        below 30 mol/L."""
+        return self._each(concentration, "concentration", "concentration", "concentration")
+
+    def D(self, curvature):
+        """Eq. 9's D = kappa l of a curvature (1/m, or text such as "0.5 1/nm")."""
+        return self._scaled(self._each(curvature, "curvature", "curvature"), self.length_unit)
+
+    def c(self, value):
+        """Eq. 9's c (1/l^2) of c in 1/m^2 (or text "0.01 1/nm^2")."""
+        return self._scaled(self._each(value, "inverse_area", "c"), self.length_unit ** 2)
+
+    def J(self, value):
+        """Eq. 9's J (1/l^3) of J in 1/m^3 (or text "0.001 1/nm^3")."""
+        return self._scaled(self._each(value, "inverse_volume", "J"), self.length_unit ** 3)
+
+    @staticmethod
+    def _scaled(values, factor):
+        return values * factor if isinstance(values, np.ndarray) else float(values) * factor
+
+    def salt_mechanics(self) -> dict[str, float]:
+        """The mechanics keywords of a salt model consistent with this scene
+        (``temperature``, ``bending_stiffness``, ``length_unit``)."""
+        return {"temperature": self.temperature, "bending_stiffness": self.bending_stiffness,
+                "length_unit": self.length_unit}
+
+    def check_salt(self, salt) -> None:
+        """Raise ValueError unless `salt`'s temperature, A and l are this scene's."""
+        for key, mine in self.salt_mechanics().items():
+            theirs = getattr(salt, key)
+            if not math.isclose(theirs, mine, rel_tol=1e-9):
+                raise ValueError(f"the salt model's {key} = {theirs:.6g} differs from the "
+                                 f"physical scene's {mine:.6g}; build the salt model with "
+                                 "physical.salt_mechanics() (the [salt] table takes them "
+                                 "from [physical] when it does not set them)")
+
+    def attrs(self) -> dict[str, float]:
+        """The scene as map attributes, prefixed ``physical_`` (SI values, and r and
+        sigma1 per N/m: the dimensionless numbers used)."""
+        return {ATTR_PREFIX + "radius_m": self.radius,
+                ATTR_PREFIX + "length_unit_m": self.length_unit,
+                ATTR_PREFIX + "persistence_length_m": self.persistence_length,
+                ATTR_PREFIX + "bending_stiffness_J_m": self.bending_stiffness,
+                ATTR_PREFIX + "temperature_K": self.temperature,
+                ATTR_PREFIX + "r": self.r,
+                ATTR_PREFIX + "sigma1_per_N_per_m": self.sigma1_per_tension}
+
+    @classmethod
+    def from_table(cls, table: Mapping, where: str = "[physical]") -> "PhysicalScene":
+        """A scene from a TOML ``[physical]`` table's setting keys (:data:`SETTING_KEYS`)."""
+        kwargs = {k: table[k] for k in SETTING_KEYS if k in table}
+        try:
+            return cls(**kwargs)
+        except ValueError as exc:
+            raise ValueError(f"{where}: {exc}") from None
+
+
+SETTING_KEYS = tuple(f.name for f in dataclasses.fields(PhysicalScene))
+"""Keys of a ``[physical]`` table that set the scene."""
+PHYSICAL_KEYS = SETTING_KEYS + ("tension", "tension_unit", "concentration",
+                                "concentration_unit", "curvature", "curvature_unit")
+"""Every key of a ``[physical]`` table: the setting, and axes given in physical units."""
