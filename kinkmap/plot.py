@@ -294,7 +294,9 @@ def _title_context(da: xr.DataArray, xname, yname, attrs: Mapping | None = None)
     extra = _params_text(scalars, ("c", "J", "r", "sigma1", "eta"))
     text = f"\n{extra}" if extra else ""
     if "eta" in (xname, yname):
-        text += "; " + _salt_note(attrs if attrs is not None else da.attrs)
+        note = _salt_note(attrs if attrs is not None else da.attrs)
+        # a named law gets a line of its own; the default's note stays where it was
+        text += ("; " if note.startswith("salt model Eq. 12, illustrative") else "\n") + note
     return text
 
 
@@ -811,7 +813,7 @@ def boundary_plot(bnd: xr.Dataset, *, ax=None, title: str | None = None) -> Figu
         title = (f"Kink boundary: kink for {variables.short_label(along)} {where} the curve"
                  + ("\n" + ", ".join(params) if params else ""))
         if along == "eta" and "salt_law" in bnd.attrs:
-            title += "; " + _salt_note(bnd.attrs)
+            title += "\n" + _salt_note(bnd.attrs)
     ax.set_title(title, fontsize=10)
     if anything:
         ax.legend(fontsize=8 if others else 9)

@@ -479,7 +479,7 @@ class SaltLaw:
 
     def label(self) -> str:
         """A short name of the law and its parameters for titles and ``kinkmap info``,
-        e.g. ``"Eq. 12 (Szyszkowski), gamma_max = -4.4e-07 mol/m^2, K = 1.93 L/mol"``."""
+        e.g. ``"Eq. 12, sigma0 = 72 mN/m, gamma_max = -4.4e-07 mol/m^2, K = 1.93 L/mol"``."""
         return self.law
 
     # -- variations ----------------------------------------------------------------------
@@ -726,7 +726,7 @@ class SaltModel(SaltLaw):
         return self.gamma_max == defaults["gamma_max"] or self.K == defaults["K"]
 
     def label(self) -> str:
-        return (f"Eq. 12 (Szyszkowski), sigma0 = {self.sigma0:.4g} N/m, "
+        return (f"Eq. 12, sigma0 = {self.sigma0 * 1e3:.4g} mN/m, "
                 f"gamma_max = {self.gamma_max:.3g} mol/m^2, K = {self.K:.4g} L/mol")
 
     @property

@@ -23,16 +23,19 @@ import xarray as xr
 from .boundary import boundary
 from .config import check_number, read_toml, sweep_kwargs, unknown_key
 from .grids import spacing
-from .io import save_map
+from .io import replace_atomically, save_map
 from .salt import SaltLaw
 from .seed import seed_figure1_data, seed_figure2_data
 from .solvers import METHODS
 from .sweep import SALT_PARAMETERS, sweep
 
 __all__ = ["SCENE_KEYS", "FIGURE1_KEYS", "FIGURE2_KEYS", "Scene", "load_scene",
-           "default_scene_path", "map_boundary", "render_scene"]
+           "default_scene_path", "SHIPPED_SCENES", "map_boundary", "render_scene"]
 
-SCENE_KEYS = ("title", "common", "maps", "figure1", "figure2")
+SHIPPED_SCENES = {"default": "default_scene.toml", "salts": "salt_scenes.toml"}
+"""Scenes shipped in ``kinkmap/data``, by the name ``kinkmap run --scene NAME`` takes."""
+
+SCENE_KEYS = ("title", "common", "maps", "figure1", "figure2", "boundaries")
 """The top-level keys of a scene file."""
 _FIGURE_MODEL_KEYS = ("D", "sigma1", "c", "J", "r")
 FIGURE1_KEYS = _FIGURE_MODEL_KEYS + ("periods", "num", "h")
@@ -59,6 +62,8 @@ class Scene:
         :func:`kinkmap.seed.seed_figure2_data`.
     source : str
         Where the scene was read from.
+    boundaries : bool
+        Also write each map's traced boundary (``boundary_NAME.nc`` and ``.png``).
     """
 
     title: str
@@ -66,6 +71,7 @@ class Scene:
     figure1: dict
     figure2: dict
     source: str
+    boundaries: bool = False
 
 
 def default_scene_path():
@@ -99,7 +105,9 @@ def load_scene(path=None, *, scale: float = 1.0) -> Scene:
     Parameters
     ----------
     path : str or os.PathLike, optional
-        A scene TOML file; see ``kinkmap/data/default_scene.toml`` for the layout.
+        A scene TOML file (see ``kinkmap/data/default_scene.toml`` for the layout), or
+        the name of a shipped scene (:data:`SHIPPED_SCENES`: "default", "salts") when
+        no such file exists.
     scale : float, default 1
         Multiplies the ``num`` of every map axis table (e.g. 0.1 for a quick look).
 
@@ -114,9 +122,13 @@ def load_scene(path=None, *, scale: float = 1.0) -> Scene:
     ValueError
         For invalid TOML, unknown keys (with a suggestion) or bad values.
     """
-    if path is None:
-        source = "default scene (kinkmap/data/default_scene.toml)"
-        raw = tomllib.loads(default_scene_path().read_text(encoding="utf-8"))
+    if path is None or (str(path) in SHIPPED_SCENES and not Path(path).exists()):
+        key = "default" if path is None else str(path)
+        name = SHIPPED_SCENES[key]
+        source = f"{key} scene (kinkmap/data/{name})"
+        raw = tomllib.loads(resources.files("kinkmap").joinpath("data", name)
+                            .read_text(encoding="utf-8"))
+        path = None
     else:
         source = str(path)
         raw = read_toml(path)
@@ -143,7 +155,14 @@ def load_scene(path=None, *, scale: float = 1.0) -> Scene:
         figure1=_figure(f"{source}: [figure1]", raw.get("figure1", {}), FIGURE1_KEYS, common),
         figure2=_figure(f"{source}: [figure2]", raw.get("figure2", {}), FIGURE2_KEYS, common),
         source=source,
+        boundaries=_flag(source, "boundaries", raw.get("boundaries", False)),
     )
+
+
+def _flag(where, key, value) -> bool:
+    if not isinstance(value, bool):
+        raise ValueError(f"{where}: {key} must be true or false, got {value!r}")
+    return value
 
 
 # -- boundaries that match a map ----------------------------------------------------------
@@ -275,6 +294,12 @@ def render_scene(scene: Scene, out_dir, *, figures: bool = False, m: float | Non
         done(path)
         bnd = map_boundary(ds)
         draw(plot.phase_diagram(ds, boundary=bnd), f"phase_{name}.png")
+        if scene.boundaries and bnd is not None:
+            path = out / f"boundary_{name}.nc"
+            replace_atomically(path, lambda tmp, b=bnd: b.to_netcdf(tmp, engine="netcdf4"))
+            done(path)
+            if "D" in bnd.dims:
+                draw(plot.boundary_plot(bnd), f"boundary_{name}.png")
         if plot.has_variable(ds, "s_kink"):
             draw(plot.map_plot(ds, "s_kink", boundary=bnd), f"s_kink_{name}.png")
         if plot.has_variable(ds, "ebm_error"):

@@ -119,3 +119,27 @@ def test_toml_sweep_with_seawater(tmp_path):
     np.testing.assert_array_equal(
         ds.kink.values, kinkmap.sweep(D=[0.3, 0.6], eta=[0.0, 0.3], c=0.01,
                                       salt=SeawaterSalt()).kink.values)
+
+
+def test_salt_scenes_render_both_directions(tmp_path):
+    """The shipped salt scenes: sea salt kinks above eta_c, the surfactant below it,
+    each with its map, phase diagram and boundary files."""
+    from kinkmap.boundary import open_boundary
+    from kinkmap.scene import load_scene, render_scene
+
+    sc = load_scene("salts", scale=0.1)
+    assert sc.boundaries and set(sc.maps) == {"seawater_eta_D", "surfactant_eta_D"}
+    names = {p.name for p in render_scene(sc, tmp_path)}
+    for m in sc.maps:
+        assert {f"{m}.nc", f"phase_{m}.png", f"boundary_{m}.nc", f"boundary_{m}.png"} <= names
+    sea = open_boundary(tmp_path / "boundary_seawater_eta_D.nc")
+    surf = open_boundary(tmp_path / "boundary_surfactant_eta_D.nc")
+    assert sea.attrs["salt_direction"] == 1 and surf.attrs["salt_direction"] == -1
+    ds = kinkmap.open_map(tmp_path / "seawater_eta_D.nc")
+    assert ds.attrs["physical_sigma1_per_N_per_m"] == pytest.approx(4.85861, rel=1e-5)
+    # each column switches at most once, in the direction the law says
+    for name, kinks_high in (("seawater_eta_D", True), ("surfactant_eta_D", False)):
+        k = kinkmap.open_map(tmp_path / f"{name}.nc").kink_exact.values    # (eta, D)
+        steps = np.diff(k.astype(int), axis=0)
+        assert np.all(np.abs(steps).sum(axis=0) <= 1)
+        assert np.all(steps >= 0) if kinks_high else np.all(steps <= 0)
