@@ -26,7 +26,7 @@ from .grids import check_axis
 from .model import validate_model
 from .salt import SaltLaw, SaltModel
 from .solvers import METHODS
-from .sweep import DIM_ORDER
+from .sweep import DIM_ORDER, SALT_PARAMETERS
 
 __all__ = ["boundary", "REASON_NAMES", "BOUNDARY_FORMAT", "is_boundary", "open_boundary",
            "peek_is_boundary"]
@@ -235,10 +235,13 @@ def boundary(D, *, along="sigma1", c=0.0, J=0.0, r=1.0, salt=None, sigma1_range=
     else:
         if salt_parameters:
             name = next(iter(salt_parameters))
-            raise ValueError(f"salt parameter {name!r} given to boundary(along='sigma1'): salt "
-                             "parameters need along='eta' and a salt model"
-                             if name in DIM_ORDER or salt is not None else
-                             f"boundary() got an unexpected keyword argument {name!r}")
+            if name in SALT_PARAMETERS:
+                raise ValueError(f"salt parameter {name!r} given to boundary(along='sigma1'): "
+                                 "salt parameters need along='eta' and a salt model")
+            valid = ("c", "J", "r") + SALT_PARAMETERS
+            raise ValueError(f"unknown parameter {name!r}{suggest(name, valid)}; boundary takes "
+                             "c, J, r and, with along='eta', the salt model's parameters "
+                             f"({', '.join(SALT_PARAMETERS)})")
         salt_values, salt_dims = {}, []
         lo, hi = _range("sigma1_range", sigma1_range)
     outer = [d for d in ("r", "J", "c") if np.ndim(model_values[d])] + salt_dims

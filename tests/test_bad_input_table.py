@@ -457,6 +457,14 @@ def case_76(tmp, capsys):
     _sweep_toml(tmp, capsys, "D = [0.2, 0.5]\n[physical]\ntension = 72\n")
 
 
+def case_77(tmp, capsys):
+    cli(tmp, "boundary", "--D", "0.5", "--over", "c=0,0.01", capsys=capsys)
+
+
+def case_78(tmp, capsys):
+    kinkmap.boundary(0.5, cc=[0.0, 0.01])
+
+
 CASES = {int(name.split("_")[1]): fn for name, fn in globals().items()
          if re.fullmatch(r"case_\d+", name)}
 

@@ -143,3 +143,24 @@ def test_salt_scenes_render_both_directions(tmp_path):
         steps = np.diff(k.astype(int), axis=0)
         assert np.all(np.abs(steps).sum(axis=0) <= 1)
         assert np.all(steps >= 0) if kinks_high else np.all(steps <= 0)
+
+
+def test_cli_boundary_over_a_salt_parameter(tmp_path, capsys):
+    out = tmp_path / "o.nc"
+    status, _, err = run(capsys, "boundary", "--D", "0.3,0.6", "--c", 0.01, "--along", "eta",
+                         "--salt", "sigma0=0.01", "--salt", "K=10", "--salt", "gamma_max=1e-6",
+                         "--over", "sigma0=0.009,0.01,0.011", "--eta-range", "0,1", "-o", out,
+                         "--plot", tmp_path / "o.png")
+    assert status == 0, err
+    from kinkmap.boundary import open_boundary
+    b = open_boundary(out)
+    ref = kinkmap.boundary([0.3, 0.6], along="eta", c=0.01, eta_range=(0.0, 1.0),
+                           salt=SaltModel(sigma0=0.01, K=10.0, gamma_max=1e-6),
+                           sigma0=[0.009, 0.01, 0.011])
+    np.testing.assert_array_equal(b.eta_critical.values, ref.eta_critical.values)
+    assert b.eta_critical.dims == ("sigma0", "D")
+    assert (tmp_path / "o.png").read_bytes()[:8] == PNG
+    status, _, err = run(capsys, "boundary", "--D", "0.5", "--over", "c=0,0.01")
+    assert status == 2 and "write it with -o FILE.nc" in err
+    status, _, err = run(capsys, "boundary", "--D", "0.5", "--over", "cc=0,0.01", "-o", out)
+    assert status == 2 and "unknown parameter 'cc' (did you mean 'c'?)" in err

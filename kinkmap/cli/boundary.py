@@ -11,7 +11,8 @@ from ..describe import text_table
 from ..io import replace_atomically
 from ..solvers import METHODS
 from . import EXIT_OK, UI, output_path
-from .options import model_options, number, option_help, pair, salt_from_pairs, salt_option
+from .options import (key_value, model_options, number, option_help, pair, salt_from_pairs,
+                      salt_option)
 
 __all__ = ["add_parser", "execute"]
 
@@ -23,7 +24,9 @@ def add_parser(subparsers, common) -> None:
         description="For each D the critical sigma1 above which the orbit kinks (exact "
                     "classifier, bisection), beside the EBM's prediction (where Eq. 11's "
                     "omega^2 changes sign); with --along eta the critical salt "
-                    "concentration (kinks below it).")
+                    "concentration (kinks below it where the tension falls with eta, above "
+                    "it where it rises). --over NAME=AXIS traces it over c, J, r or a salt "
+                    "parameter too (an N-D boundary, written with -o FILE.nc).")
     p.add_argument("--D", default="0.05:0.95:19", metavar="AXIS",
                    help="initial curvatures: a number, a list a,b,c, or start:stop:num[:log] "
                         "(default 0.05:0.95:19)")
@@ -43,6 +46,10 @@ def add_parser(subparsers, common) -> None:
     p.add_argument("-o", "--output", metavar="FILE",
                    help="write a .nc (netCDF) or .csv file instead of printing the table")
     p.add_argument("--plot", metavar="FIG.png", help="draw the boundary against D")
+    p.add_argument("--over", type=key_value, action="append", default=[], metavar="NAME=AXIS",
+                   help="also trace over c, J, r or a salt parameter (e.g. sigma0=0.06,0.072 "
+                        "or c=-0.5:0.5:11; repeatable); the boundary is then N-D and needs "
+                        "-o FILE.nc")
     p.set_defaults(func=execute)
 
 
@@ -58,7 +65,23 @@ def execute(args, ui: UI) -> int:
         if args.salt:
             raise ValueError("--salt needs --along eta")
         kwargs["sigma1_range"] = args.sigma1_range
+    for name, text in args.over:
+        kwargs[name] = parse_axis_text(name, text)
     bnd = boundary(D, **kwargs)
+    if args.over:
+        if not (args.output and output_path(args.output).suffix.lower() == ".nc"):
+            raise ValueError("--over gives an N-D boundary: write it with -o FILE.nc "
+                             "(then kinkmap info / kinkmap plot FILE.nc)")
+        out = output_path(args.output)
+        replace_atomically(out, lambda tmp: bnd.to_netcdf(tmp, engine="netcdf4",
+                                                          format="NETCDF4"))
+        ui.say(f"wrote {out}: kink boundary over {' x '.join(bnd.sigma1_critical.dims)}")
+        if args.plot and "D" in bnd.dims:
+            from .. import plot  # matplotlib only when drawing
+
+            plot.save_figure(plot.boundary_plot(bnd), output_path(args.plot))
+            ui.say(f"wrote {args.plot}")
+        return EXIT_OK
     if bnd["sigma1_critical"].ndim == 0:
         bnd = bnd.expand_dims("D")
     cols = ["D", "sigma1_critical", "sigma1_critical_ebm"]

@@ -57,8 +57,8 @@ def execute(args, ui: UI) -> int:
     if args.eta is not None:
         salt = salt_from_pairs(args.salt)
         sigma1 = float(salt.sigma1(args.eta))
-        ui.out(f"eta = {g(args.eta)} mol/L -> sigma1 = {g(sigma1, 8)} (salt model Eq. 12, "
-               "illustrative parameters)")
+        law = "Eq. 12, illustrative parameters" if salt.illustrative else salt.label()
+        ui.out(f"eta = {g(args.eta)} mol/L -> sigma1 = {g(sigma1, 8)} (salt model {law})")
     elif args.salt:
         raise ValueError("--salt needs --eta (the salt model maps eta to sigma1)")
     rows = []
