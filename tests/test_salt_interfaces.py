@@ -164,3 +164,12 @@ def test_cli_boundary_over_a_salt_parameter(tmp_path, capsys):
     assert status == 2 and "write it with -o FILE.nc" in err
     status, _, err = run(capsys, "boundary", "--D", "0.5", "--over", "cc=0,0.01", "-o", out)
     assert status == 2 and "unknown parameter 'cc' (did you mean 'c'?)" in err
+
+
+def test_toml_negative_sigma():
+    kw = sweep_kwargs({"D": [0.3], "eta": [0.0, 1.0], "negative_sigma": "error",
+                       "salt": {"sigma0": 0.01}})
+    with pytest.raises(ValueError, match="sigma < 0 at eta = 1.0 mol/L"):
+        kinkmap.sweep(**kw)
+    with pytest.raises(ValueError, match="negative_sigma must be a string"):
+        sweep_kwargs({"D": [0.3], "eta": [0.0], "negative_sigma": True})
