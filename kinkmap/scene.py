@@ -23,16 +23,19 @@ import xarray as xr
 from .boundary import boundary
 from .config import check_number, read_toml, sweep_kwargs, unknown_key
 from .grids import spacing
-from .io import save_map
-from .salt import SaltModel
+from .io import replace_atomically, save_map
+from .salt import SaltLaw
 from .seed import seed_figure1_data, seed_figure2_data
 from .solvers import METHODS
 from .sweep import SALT_PARAMETERS, sweep
 
 __all__ = ["SCENE_KEYS", "FIGURE1_KEYS", "FIGURE2_KEYS", "Scene", "load_scene",
-           "default_scene_path", "map_boundary", "render_scene"]
+           "default_scene_path", "SHIPPED_SCENES", "map_boundary", "render_scene"]
 
-SCENE_KEYS = ("title", "common", "maps", "figure1", "figure2")
+SHIPPED_SCENES = {"default": "default_scene.toml", "salts": "salt_scenes.toml"}
+"""Scenes shipped in ``kinkmap/data``, by the name ``kinkmap run --scene NAME`` takes."""
+
+SCENE_KEYS = ("title", "common", "maps", "figure1", "figure2", "boundaries")
 """The top-level keys of a scene file."""
 _FIGURE_MODEL_KEYS = ("D", "sigma1", "c", "J", "r")
 FIGURE1_KEYS = _FIGURE_MODEL_KEYS + ("periods", "num", "h")
@@ -59,6 +62,8 @@ class Scene:
         :func:`kinkmap.seed.seed_figure2_data`.
     source : str
         Where the scene was read from.
+    boundaries : bool
+        Also write each map's traced boundary (``boundary_NAME.nc`` and ``.png``).
     """
 
     title: str
@@ -66,6 +71,7 @@ class Scene:
     figure1: dict
     figure2: dict
     source: str
+    boundaries: bool = False
 
 
 def default_scene_path():
@@ -99,7 +105,9 @@ def load_scene(path=None, *, scale: float = 1.0) -> Scene:
     Parameters
     ----------
     path : str or os.PathLike, optional
-        A scene TOML file; see ``kinkmap/data/default_scene.toml`` for the layout.
+        A scene TOML file (see ``kinkmap/data/default_scene.toml`` for the layout), or
+        the name of a shipped scene (:data:`SHIPPED_SCENES`: "default", "salts") when
+        no such file exists.
     scale : float, default 1
         Multiplies the ``num`` of every map axis table (e.g. 0.1 for a quick look).
 
@@ -114,9 +122,13 @@ def load_scene(path=None, *, scale: float = 1.0) -> Scene:
     ValueError
         For invalid TOML, unknown keys (with a suggestion) or bad values.
     """
-    if path is None:
-        source = "default scene (kinkmap/data/default_scene.toml)"
-        raw = tomllib.loads(default_scene_path().read_text(encoding="utf-8"))
+    if path is None or (str(path) in SHIPPED_SCENES and not Path(path).exists()):
+        key = "default" if path is None else str(path)
+        name = SHIPPED_SCENES[key]
+        source = f"{key} scene (kinkmap/data/{name})"
+        raw = tomllib.loads(resources.files("kinkmap").joinpath("data", name)
+                            .read_text(encoding="utf-8"))
+        path = None
     else:
         source = str(path)
         raw = read_toml(path)
@@ -135,14 +147,22 @@ def load_scene(path=None, *, scale: float = 1.0) -> Scene:
         if not name or any(ch in name for ch in "/\\") or name.startswith("."):
             raise ValueError(f"{source}: map name {name!r} cannot be a file name")
         maps[name] = sweep_kwargs({**common, **table}, where=f"{source}: [maps.{name}]",
-                                  scale=scale)
+                                  scale=scale,
+                                  base_dir=None if path is None else Path(path).parent)
     return Scene(
         title=str(raw.get("title", "kinkmap scene")),
         maps=maps,
         figure1=_figure(f"{source}: [figure1]", raw.get("figure1", {}), FIGURE1_KEYS, common),
         figure2=_figure(f"{source}: [figure2]", raw.get("figure2", {}), FIGURE2_KEYS, common),
         source=source,
+        boundaries=_flag(source, "boundaries", raw.get("boundaries", False)),
     )
+
+
+def _flag(where, key, value) -> bool:
+    if not isinstance(value, bool):
+        raise ValueError(f"{where}: {key} must be true or false, got {value!r}")
+    return value
 
 
 # -- boundaries that match a map ----------------------------------------------------------
@@ -200,7 +220,7 @@ def map_boundary(ds: xr.Dataset, *, min_points: int = _BOUNDARY_MIN_POINTS):
     if "eta" not in ds.coords:
         return None
     try:
-        salt = SaltModel.from_attrs(ds.attrs)
+        salt = SaltLaw.from_attrs(ds.attrs)
     except ValueError:
         return None
     replace = {}
@@ -210,16 +230,11 @@ def map_boundary(ds: xr.Dataset, *, min_points: int = _BOUNDARY_MIN_POINTS):
         if name in ds.coords:
             replace[name] = float(ds.coords[name].values)
     if replace:
-        # A = k_B T L_p ties three parameters; free the one kinkmap.sweep frees for its salt
-        # axes, so that the boundary is that of the map's model: giving A frees L_p,
-        # otherwise giving T or L_p frees A
-        if "bending_stiffness" in replace:
-            replace.setdefault("persistence_length", None)
-        elif "temperature" in replace or "persistence_length" in replace:
-            replace["bending_stiffness"] = None
-        salt = dataclasses.replace(salt, **replace)
+        # the rule by which kinkmap.sweep rebuilt the map's model for its salt axes
+        salt = salt.with_parameters(**replace)
     eta = np.asarray(ds["eta"].values, dtype=float)
-    eta_range = (0.0, max(10.0, 10.0 * float(np.max(eta))))
+    v_lo, v_hi = salt.eta_valid          # a table's ends, seawater's 40 g/kg
+    eta_range = (max(0.0, v_lo), min(v_hi, max(10.0, 10.0 * float(np.max(eta)))))
     return boundary(D, along="eta", salt=salt, eta_range=eta_range, ebm_variant=variant,
                     **params)
 
@@ -279,6 +294,12 @@ def render_scene(scene: Scene, out_dir, *, figures: bool = False, m: float | Non
         done(path)
         bnd = map_boundary(ds)
         draw(plot.phase_diagram(ds, boundary=bnd), f"phase_{name}.png")
+        if scene.boundaries and bnd is not None:
+            path = out / f"boundary_{name}.nc"
+            replace_atomically(path, lambda tmp, b=bnd: b.to_netcdf(tmp, engine="netcdf4"))
+            done(path)
+            if "D" in bnd.dims:
+                draw(plot.boundary_plot(bnd), f"boundary_{name}.png")
         if plot.has_variable(ds, "s_kink"):
             draw(plot.map_plot(ds, "s_kink", boundary=bnd), f"s_kink_{name}.png")
         if plot.has_variable(ds, "ebm_error"):

@@ -393,6 +393,78 @@ def case_61(tmp, capsys):
     cli(tmp, "plot", p, capsys=capsys)
 
 
+def case_62(tmp, capsys):
+    kinkmap.sweep(D=0.5, eta=[0.0, 0.1], salt=kinkmap.SeawaterSalt(), sigma0=[0.07, 0.08])
+
+
+def case_63(tmp, capsys):
+    kinkmap.sweep(D=0.5, eta=[0.0, 1.0], salt=kinkmap.SeawaterSalt())
+
+
+def case_64(tmp, capsys):
+    kinkmap.sweep(D=0.5, eta=[0.0, 1.0], salt=kinkmap.SaltModel(sigma0=0.01), negative_sigma="error")
+
+
+def case_65(tmp, capsys):
+    kinkmap.boundary(0.5, along="eta", salt=kinkmap.SeawaterSalt(), eta_range=(0.0, 2.0))
+
+
+def case_66(tmp, capsys):
+    kinkmap.boundary(0.5, sigma0=[0.07, 0.08])
+
+
+def case_67(tmp, capsys):
+    _sweep_toml(tmp, capsys, "D = [0.2, 0.5]\neta = [0.0, 0.1]\n[salt]\nmodel = \"sea\"\n")
+
+
+def case_68(tmp, capsys):
+    _sweep_toml(tmp, capsys, "D = [0.2, 0.5]\neta = [0.0, 0.1]\n[salt]\nmodel = \"seawater\"\nsigma0 = 0.07\n")
+
+
+def case_69(tmp, capsys):
+    _sweep_toml(tmp, capsys, "D = [0.2, 0.5]\neta = [0.0, 0.1]\n[salt]\nmodel = \"table\"\nfile = \"nacl.csv\"\n")
+
+
+def case_70(tmp, capsys):
+    cli(tmp, "boundary", "--D", "0.5", "--along", "eta", "--salt", "model=linear", capsys=capsys)
+
+
+def case_71(tmp, capsys):
+    from kinkmap.units import PhysicalScene
+    PhysicalScene(temperature=25)
+
+
+def case_72(tmp, capsys):
+    from kinkmap.units import PhysicalScene
+    PhysicalScene().sigma1(72)
+
+
+def case_73(tmp, capsys):
+    from kinkmap.units import PhysicalScene
+    PhysicalScene(length_unit=1.0)
+
+
+def case_74(tmp, capsys):
+    from kinkmap.units import PhysicalScene
+    kinkmap.sweep(D=0.5, sigma1=0.1, physical=PhysicalScene(), r=2.0)
+
+
+def case_75(tmp, capsys):
+    _sweep_toml(tmp, capsys, "D = [0.2, 0.5]\nsigma1 = 0.1\n[physical]\nradius = \"1 nn\"\n")
+
+
+def case_76(tmp, capsys):
+    _sweep_toml(tmp, capsys, "D = [0.2, 0.5]\n[physical]\ntension = 72\n")
+
+
+def case_77(tmp, capsys):
+    cli(tmp, "boundary", "--D", "0.5", "--over", "c=0,0.01", capsys=capsys)
+
+
+def case_78(tmp, capsys):
+    kinkmap.boundary(0.5, cc=[0.0, 0.01])
+
+
 CASES = {int(name.split("_")[1]): fn for name, fn in globals().items()
          if re.fullmatch(r"case_\d+", name)}
 
