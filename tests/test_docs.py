@@ -241,15 +241,33 @@ def test_readme_findings_are_what_the_recorded_maps_show():
         assert computed == quoted, f"the recorded map gives {computed!r}, not {quoted!r}"
         assert quoted in text, f"the README no longer says {quoted!r}"
 
-    # the concentration effect: kink below eta_c, and the eta_c quoted
-    eta = kinkmap.open_map(ROOT / "results" / "eta_D.nc")
-    kink = eta.kink_exact.values                      # (eta, D), eta increasing
-    assert np.all(np.diff(kink.astype(np.int8), axis=0) <= 0)   # never kinks again above
-    salt = kinkmap.SaltModel.from_attrs(eta.attrs)
-    b = kinkmap.boundary([0.3, 0.6], along="eta", c=float(eta.c), J=float(eta.J),
-                         r=float(eta.r), salt=salt, eta_range=(0.0, 1.0))
-    for value in b.eta_critical.values:
-        assert f"{value:.2g} mol/L" in found, value
+    # the direction of the concentration effect, from the two salt scenes' maps
+    for name, rises in (("seawater_eta_D", True), ("surfactant_eta_D", False)):
+        scene = kinkmap.open_map(ROOT / "results" / f"{name}.nc")
+        kink = scene.kink_exact.transpose("eta", "D").values.astype(np.int8)
+        assert np.all(np.diff(kink, axis=0) >= 0) if rises else \
+            np.all(np.diff(kink, axis=0) <= 0), name
+        assert kink.any() and not kink.all(), name
+        assert f"results/phase_{name}.png" in found
+    assert "*below* a critical concentration" in text and "*above* one" in text
+
+    # realistic DNA against the boundary at c = 0.01
+    from scipy.optimize import brentq
+    ps = kinkmap.PhysicalScene(radius="1 nm", persistence_length="50 nm", temperature=298.15)
+    D = np.linspace(0.01, 0.99, 99)
+    top = float(kinkmap.boundary(D, c=0.01).sigma1_critical.max())
+    water = ps.sigma1("72 mN/m")
+    c_star = [brentq(lambda c: float(kinkmap.boundary(d, c=c).sigma1_critical)
+                     - ps.sigma1("71.97 mN/m"), -10, 0.01, xtol=1e-4) for d in (0.1, 0.9)]
+    claims = {
+        f"sigma1 = {ps.sigma1(1.0):.3g} sigma[N/m]": "sigma1 = 4.86 sigma[N/m]",
+        f"sigma1 = {water:.2f}, {water / top:.1f} times": "sigma1 = 0.35, 7.3 times",
+        f"below about {ps.tension(top) * 1e3:.0f} mN/m": "below about 10 mN/m",
+        f"c between {c_star[0]:.1f} and {c_star[1]:.1f}": "c between -1.1 and -3.1",
+    }
+    for computed, quoted in claims.items():
+        assert computed == quoted, f"the engine gives {computed!r}, not {quoted!r}"
+        assert quoted in text, f"the README no longer says {quoted!r}"
 
 
 def _anchors(path):
