@@ -27,6 +27,7 @@ from .model import validate_model
 from .salt import SaltLaw, SaltModel
 from .solvers import METHODS
 from .sweep import DIM_ORDER, SALT_PARAMETERS
+from .units import PhysicalScene
 
 __all__ = ["boundary", "REASON_NAMES", "BOUNDARY_FORMAT", "is_boundary", "open_boundary",
            "peek_is_boundary"]
@@ -138,8 +139,9 @@ def _eta_long_name(directions):
             "with eta, above where it rises: see salt_direction)")
 
 
-def boundary(D, *, along="sigma1", c=0.0, J=0.0, r=1.0, salt=None, sigma1_range=(-1e4, 1e4),
-             eta_range=None, rtol=1e-12, ebm_variant=None, **salt_parameters) -> xr.Dataset:
+def boundary(D, *, along="sigma1", c=0.0, J=0.0, r=None, salt=None, sigma1_range=(-1e4, 1e4),
+             eta_range=None, rtol=1e-12, ebm_variant=None, physical=None,
+             **salt_parameters) -> xr.Dataset:
     """Critical sigma1 (or eta) of the kink onset for each D (and c, J, r, salt parameters).
 
     Parameters
@@ -150,7 +152,8 @@ def boundary(D, *, along="sigma1", c=0.0, J=0.0, r=1.0, salt=None, sigma1_range=
         Trace the boundary in sigma1, or in salt concentration eta (needs ``salt``).
     c, J, r : float or 1-D array
         Model parameters (Eq. 9; 1/l^2, 1/l^3, l). Arrays become dimensions of the
-        result; every value must lie in the model's domain (J >= 0, r > 0).
+        result; every value must lie in the model's domain (J >= 0, r > 0). r defaults
+        to 1, or to the physical scene's radius / length_unit.
     salt : SaltLaw, optional
         For ``along="eta"``: any salt model (``SaltModel``, ``LinearSalt``,
         ``TableSalt``, ``SeawaterSalt``; default ``SaltModel()``, illustrative values).
@@ -166,6 +169,11 @@ def boundary(D, *, along="sigma1", c=0.0, J=0.0, r=1.0, salt=None, sigma1_range=
     ebm_variant : {"consistent", "published"}, optional
         Eq. 11 with or without the 1/r of Eq. 9's potential (the choices and default of
         ``METHODS["ebm"].options["variant"]``: consistent).
+    physical : kinkmap.PhysicalScene, optional
+        The physical setting (radius, length unit, A or L_p, temperature), as for
+        :func:`kinkmap.sweep`: it fixes r, the salt's mechanics must agree with it (or,
+        without ``salt``, ``along="eta"`` uses ``SaltModel(**physical.salt_mechanics())``),
+        and its values are stored in the ``physical_*`` attributes.
     **salt_parameters : float or 1-D array
         For ``along="eta"``: salt-model parameters, each one of
         ``salt.scalar_parameters()`` (e.g. ``sigma0``, ``gamma_max``, ``K`` of a
@@ -211,6 +219,10 @@ def boundary(D, *, along="sigma1", c=0.0, J=0.0, r=1.0, salt=None, sigma1_range=
     if not (isinstance(rtol, (int, float)) and 1e-15 <= rtol <= 1e-2):
         raise ValueError(f"rtol must lie in [1e-15, 1e-2], got rtol={rtol!r}")
     rtol = float(rtol)
+    PhysicalScene.check_type(physical)
+    if physical is not None:
+        r, salt = physical.resolve(r, salt, need_salt=along == "eta")
+    r = 1.0 if r is None else r
     model_values = {k: _axis_values(k, v) for k, v in (("c", c), ("J", J), ("r", r))}
     for k, v in model_values.items():
         for x in np.atleast_1d(v):
@@ -304,6 +316,8 @@ def boundary(D, *, along="sigma1", c=0.0, J=0.0, r=1.0, salt=None, sigma1_range=
         if len(directions) == 1:
             attrs["salt_direction"] = int(next(iter(directions)))
         attrs["search_eta_low"], attrs["search_eta_high"] = e_lo_all, e_hi_all
+    if physical is not None:
+        attrs.update(physical.attrs())
     coords = {"D": (("D",) if np.ndim(d_axis) else (), d_axis if np.ndim(d_axis)
                     else float(d_axis), variables.attrs_for("D"))}
     for k in outer:          # scalar c, J, r are global attributes, scalar salt ones salt_*

@@ -375,15 +375,41 @@ class OrbitResult:
         return self.regime == "kink"
 
 
-def orbit(D, sigma1, *, c=0.0, J=0.0, r=1.0, method="exact", **options) -> OrbitResult:
+def _point_sigma1(sigma1, eta, salt):
+    """sigma1 of one point: given, or from a concentration by a salt law (Eq. 12)."""
+    if (sigma1 is None) == (eta is None):
+        raise ValueError("give sigma1 (the interfacial factor) or eta (a concentration, "
+                         "mol/L, with salt=...), exactly one of them")
+    if eta is None:
+        if salt is not None:
+            raise ValueError("salt is used only with eta; with sigma1 given, drop salt")
+        return sigma1
+    from .salt import SaltLaw
+
+    if not isinstance(salt, SaltLaw):
+        raise ValueError("eta needs a salt model: pass salt=kinkmap.SaltModel(...) (or "
+                         f"another SaltLaw), got salt={salt!r}")
+    if isinstance(eta, (bool, np.bool_)) or np.ndim(eta) != 0:
+        raise ValueError(f"eta must be one number (mol/L) here, got eta={eta!r}")
+    return float(salt.sigma1(eta))
+
+
+def orbit(D, sigma1=None, *, eta=None, salt=None, c=0.0, J=0.0, r=1.0, method="exact",
+          **options) -> OrbitResult:
     """Solve Eq. 9 at one parameter point.
 
     Parameters
     ----------
     D : float
         Initial curvature kappa(0), 0 < |D| < 1/r (1/l).
-    sigma1 : float
+    sigma1 : float, optional
         Interfacial factor sigma/A (Eq. 8-9), 1/l^3.
+    eta : float, optional
+        Instead of sigma1: a salt concentration (mol/L), mapped to sigma1 by ``salt``
+        (any salt law: ``SaltModel`` for Eq. 12, ``LinearSalt``, ``TableSalt``,
+        ``SeawaterSalt``). Exactly one of sigma1 and eta is given.
+    salt : SaltLaw, optional
+        The salt model for ``eta``.
     c, J, r : float
         Integration constants (J >= 0) and cross-section radius (r > 0).
     method : {"exact", "rk4", "ebm"}
@@ -401,7 +427,7 @@ def orbit(D, sigma1, *, c=0.0, J=0.0, r=1.0, method="exact", **options) -> Orbit
     >>> res.regime, round(res.omega, 6)
     ('oscillation', 0.468139)
     """
-    p = validate_params(D, sigma1, c, J, r)
+    p = validate_params(D, _point_sigma1(sigma1, eta, salt), c, J, r)
     m = get_method(method)
     opts = m.check_options(options)
     arr = [np.array([v], dtype=float) for v in (p.D, p.sigma1, p.c, p.J, p.r)]
@@ -414,13 +440,13 @@ def orbit(D, sigma1, *, c=0.0, J=0.0, r=1.0, method="exact", **options) -> Orbit
         method=m.name, options=opts, **m.orbit_extras(res))
 
 
-def trajectory(D, sigma1, *, c=0.0, J=0.0, r=1.0, method="exact", s=None, s_max=None,
-               num=1001, **options) -> xr.Dataset:
+def trajectory(D, sigma1=None, *, eta=None, salt=None, c=0.0, J=0.0, r=1.0, method="exact",
+               s=None, s_max=None, num=1001, **options) -> xr.Dataset:
     """kappa(s) and kappa'(s) of Eq. 9 sampled on a grid of arclength.
 
     Parameters
     ----------
-    D, sigma1, c, J, r : float
+    D, sigma1, eta, salt, c, J, r : float
         As for :func:`orbit`.
     method : {"exact", "rk4", "ebm"}
         exact: inversion of the energy quadrature s(kappa) (spectral accuracy);
@@ -438,7 +464,7 @@ def trajectory(D, sigma1, *, c=0.0, J=0.0, r=1.0, method="exact", s=None, s_max=
         ``kappa`` and ``dkappa`` over dimension ``s``; NaN past a kink; attrs carry the
         regime, the kink arclength, the method and the parameters.
     """
-    p = validate_params(D, sigma1, c, J, r)
+    p = validate_params(D, _point_sigma1(sigma1, eta, salt), c, J, r)
     m = get_method(method)
     opts = m.check_options(options)
     ref = orbit(p.D, p.sigma1, c=p.c, J=p.J, r=p.r, method=reference_method().name)

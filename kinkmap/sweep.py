@@ -28,6 +28,7 @@ from .grids import check_axis
 from .model import validate_model
 from .salt import SaltLaw, SaltModel
 from .solvers import COMMON_OUTPUTS, METHODS, get_method
+from .units import PhysicalScene
 
 __all__ = ["sweep", "SweepPlan", "DIM_ORDER", "SALT_PARAMETERS"]
 
@@ -159,21 +160,9 @@ class SweepPlan:
         if negative_sigma != "allow" and eta is None:
             raise ValueError("negative_sigma applies to eta sweeps (a salt model's sigma); "
                              "this sweep gives sigma1")
+        PhysicalScene.check_type(physical)
         if physical is not None:
-            from .units import PhysicalScene
-
-            if not isinstance(physical, PhysicalScene):
-                raise ValueError("physical must be a kinkmap.units.PhysicalScene, got "
-                                 f"{type(physical).__name__}")
-            if r is not None and np.ndim(r) == 0 and not np.isclose(float(r), physical.r,
-                                                                     rtol=1e-12):
-                raise ValueError(f"r = {r!r} disagrees with the physical scene's "
-                                 f"radius / length_unit = {physical.r!r}; give one of them")
-            r = physical.r if r is None else r
-            if salt is not None:
-                physical.check_salt(salt)
-            elif eta is not None:
-                salt = SaltModel(**physical.salt_mechanics())
+            r, salt = physical.resolve(r, salt, need_salt=eta is not None)
         self.physical = physical
         r = 1.0 if r is None else r
         self.salt = salt if salt is not None else (SaltModel() if eta is not None else None)

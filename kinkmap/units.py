@@ -269,6 +269,49 @@ class PhysicalScene:
                                  "physical.salt_mechanics() (the [salt] table takes them "
                                  "from [physical] when it does not set them)")
 
+    def resolve(self, r, salt, *, need_salt: bool):
+        """The radius and salt model a computation in this scene uses.
+
+        Parameters
+        ----------
+        r : float, array or None
+            The r the user gave (``None``: the scene's ``radius / length_unit``); a scalar
+            must agree with the scene's.
+        salt : SaltLaw or None
+            The user's salt model, checked against the scene's mechanics; ``None`` with
+            ``need_salt`` gives ``SaltModel(**self.salt_mechanics())``.
+        need_salt : bool
+            Whether the computation maps concentrations (an eta axis or boundary).
+
+        Returns
+        -------
+        (r, salt)
+
+        Raises
+        ------
+        ValueError
+            If r or the salt's temperature, A or l disagree with the scene.
+        """
+        if r is not None and np.ndim(r) == 0 and not math.isclose(float(r), self.r,
+                                                                  rel_tol=1e-12):
+            raise ValueError(f"r = {r!r} disagrees with the physical scene's "
+                             f"radius / length_unit = {self.r!r}; give one of them")
+        r = self.r if r is None else r
+        if salt is not None:
+            self.check_salt(salt)
+        elif need_salt:
+            from .salt import SaltModel
+
+            salt = SaltModel(**self.salt_mechanics())
+        return r, salt
+
+    @staticmethod
+    def check_type(physical) -> None:
+        """ValueError naming the type unless `physical` is a PhysicalScene or None."""
+        if physical is not None and not isinstance(physical, PhysicalScene):
+            raise ValueError("physical must be a kinkmap.units.PhysicalScene, got "
+                             f"{type(physical).__name__}")
+
     def attrs(self) -> dict[str, float]:
         """The scene as map attributes, prefixed ``physical_`` (SI values, and r and
         sigma1 per N/m: the dimensionless numbers used)."""

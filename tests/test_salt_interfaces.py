@@ -173,3 +173,49 @@ def test_toml_negative_sigma():
         kinkmap.sweep(**kw)
     with pytest.raises(ValueError, match="negative_sigma must be a string"):
         sweep_kwargs({"D": [0.3], "eta": [0.0], "negative_sigma": True})
+
+
+# -- orbit / trajectory take a concentration, boundary takes a physical scene ---------------
+
+def test_orbit_and_trajectory_take_eta_with_a_salt_law():
+    sea = kinkmap.SeawaterSalt()
+    sigma1 = float(sea.sigma1(0.3))
+    by_eta = kinkmap.orbit(0.5, eta=0.3, salt=sea, c=-1.15)
+    by_sigma1 = kinkmap.orbit(0.5, sigma1, c=-1.15)
+    assert repr(by_eta) == repr(by_sigma1)       # every field, NaNs included
+    a = kinkmap.trajectory(0.5, eta=0.3, salt=sea, c=-1.15, num=51)
+    b = kinkmap.trajectory(0.5, sigma1, c=-1.15, num=51)
+    assert a.kappa.values.tobytes() == b.kappa.values.tobytes()
+    assert a.attrs["sigma1"] == sigma1
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(), "give sigma1 .* or eta"),
+    (dict(sigma1=0.1, eta=0.1, salt=kinkmap.SaltModel()), "exactly one of them"),
+    (dict(eta=0.1), "eta needs a salt model"),
+    (dict(eta=0.1, salt="seawater"), "eta needs a salt model"),
+    (dict(sigma1=0.1, salt=kinkmap.SaltModel()), "salt is used only with eta"),
+    (dict(eta=[0.1, 0.2], salt=kinkmap.SaltModel()), "eta must be one number"),
+    (dict(eta=2.0, salt=kinkmap.SeawaterSalt()), "outside the seawater salt model's range"),
+])
+def test_orbit_refuses_a_muddled_concentration(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        kinkmap.orbit(0.5, **kwargs)
+
+
+def test_boundary_in_a_physical_scene():
+    ps = kinkmap.PhysicalScene(radius="1 nm", length_unit="0.5 nm", persistence_length="50 nm")
+    plain = kinkmap.boundary([0.5, 1.0], c=-1.0, r=ps.r)
+    phys = kinkmap.boundary([0.5, 1.0], c=-1.0, physical=ps)
+    assert ps.r == pytest.approx(2.0)
+    np.testing.assert_array_equal(phys.sigma1_critical.values, plain.sigma1_critical.values)
+    assert phys.attrs["physical_r"] == ps.r and phys.attrs["r"] == ps.r
+    # along eta without a salt: the scene's mechanics; a salt of other mechanics is refused
+    eta = kinkmap.boundary([0.5], along="eta", c=-1.0, physical=ps, eta_range=(0.0, 1.0))
+    assert eta.attrs["salt_length_unit"] == ps.length_unit
+    with pytest.raises(ValueError, match="differs from the physical scene"):
+        kinkmap.boundary([0.5], along="eta", physical=ps, salt=kinkmap.SaltModel())
+    with pytest.raises(ValueError, match="disagrees with the physical scene's"):
+        kinkmap.boundary([0.5], physical=ps, r=1.0)
+    with pytest.raises(ValueError, match="physical must be a kinkmap.units.PhysicalScene"):
+        kinkmap.boundary([0.5], physical={"radius": 1e-9})
