@@ -1,4 +1,4 @@
-"""Reading and writing kinkmap maps: xarray Datasets in netCDF4 files.
+"""Reading and writing kinkmap maps: xarray Datasets in netCDF4 files or zarr stores.
 
 A kinkmap map is an :class:`xarray.Dataset` with this schema (format version 1):
 
@@ -20,7 +20,16 @@ directory, fsync, :func:`os.replace`) and streams dask-backed data chunk by chun
 :func:`open_map` checks the file and the schema and returns a loaded Dataset with the
 file closed.
 
-In the file, bool variables are stored as int8 with the attribute ``dtype = "bool"``
+A path ending in ``.zarr`` (or an existing zarr directory) is a zarr (format 3) store
+holding the same Dataset: every array compressed (zstd) and checksummed (the ``crc32c``
+codec, checked on every read: a flipped byte is an error, not another map), every chunk
+written even when it equals the fill value, and the group attribute
+``kinkmap_complete = true`` written last. A store without it (a sweep still running, or
+killed) or with a chunk missing is refused by :func:`open_map`, so a partial store never
+opens as a map. Sweep stores (:mod:`kinkmap.checkpoint`) also hold ``kinkmap_done``, one
+int8 flag per chunk, and a ``kinkmap_sweep`` attribute; :func:`open_map` drops both.
+
+In a netCDF file, bool variables are stored as int8 with the attribute ``dtype = "bool"``
 (xarray's convention, decoded back to bool by xarray); int8 flag and bool variables are
 written without ``_FillValue`` so that every code survives unmasked. Float variables
 keep xarray's default ``_FillValue = NaN``.
@@ -32,7 +41,7 @@ import contextlib
 import functools
 import os
 import secrets
-from collections.abc import Callable, Hashable
+from collections.abc import Callable, Hashable, Mapping
 from typing import Any
 
 import dask
@@ -43,7 +52,9 @@ from dask.callbacks import Callback
 
 from . import variables
 
-__all__ = ["FORMAT_NAME", "FORMAT_VERSION", "save_map", "open_map", "regime_names"]
+__all__ = ["FORMAT_NAME", "FORMAT_VERSION", "save_map", "open_map", "regime_names",
+           "is_zarr_path", "zarr_encoding", "ZARR_COMPLETE", "ZARR_DONE", "ZARR_SWEEP",
+           "mark_complete", "replace_directory"]
 
 FORMAT_NAME = "kinkmap-map"
 FORMAT_VERSION = 1
@@ -53,6 +64,12 @@ _COMPRESSION = {"zlib": True, "complevel": 1}
 # netCDF classic ("CDF\x01", "CDF\x02", "CDF\x05") and HDF5 (netCDF4) signatures.
 _CDF_SIGNATURE = b"CDF"
 _HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"
+
+ZARR_COMPLETE = "kinkmap_complete"    # group attribute, True once every chunk is written
+ZARR_DONE = "kinkmap_done"            # sweep stores: int8 per chunk, 1 once it is written
+ZARR_SWEEP = "kinkmap_sweep"          # sweep stores: fingerprint and layout (a dict)
+_ZARR_SUFFIX = ".zarr"
+_ZSTD_LEVEL = 3
 
 
 # -- schema -----------------------------------------------------------------------------
@@ -130,7 +147,12 @@ def _flag_problems(name: Hashable, var: xr.DataArray, values: np.ndarray,
 
 def save_map(ds: xr.Dataset, path: str | os.PathLike, *, compute: bool = True,
              progress: Callable[[float], Any] | None = None):
-    """Write a kinkmap map to a netCDF4 file, atomically.
+    """Write a kinkmap map to a netCDF4 file or a zarr store, atomically.
+
+    A `path` ending in ``.zarr`` is written as a zarr store (see the module docstring),
+    to a temporary directory beside it that is then renamed onto `path` (an existing
+    kinkmap store there is replaced; any other directory is refused). Every other path
+    is a netCDF4 file, as follows.
 
     The map goes to a temporary file ``.{name}.tmp-{pid}-{random}`` in the directory of
     `path`, is fsynced and then moved onto `path` with :func:`os.replace`. On any error
@@ -196,7 +218,10 @@ class _Opaque:
 
 def _save_atomic(box: _Opaque, path: str, progress: Callable[[float], Any] | None) -> None:
     """Write ``box.ds`` to a temporary file next to `path`, then replace `path`."""
-    replace_atomically(path, lambda tmp: _write(box.ds, tmp, progress))
+    if is_zarr_path(path):
+        replace_directory(path, lambda tmp: _write_zarr(box.ds, tmp, progress))
+    else:
+        replace_atomically(path, lambda tmp: _write(box.ds, tmp, progress))
 
 
 def replace_atomically(path: str | os.PathLike, write: Callable[[str], Any]) -> None:
@@ -288,6 +313,185 @@ def _fsync_directory(directory: str) -> None:
         os.close(fd)
 
 
+# -- zarr stores --------------------------------------------------------------------------
+
+def is_zarr_path(path: str | os.PathLike) -> bool:
+    """Whether `path` names a zarr store: it ends in ``.zarr`` or is a directory holding
+    a ``zarr.json`` (zarr format 3) or ``.zgroup`` (format 2)."""
+    path = os.fspath(path)
+    if path.rstrip("/\\").lower().endswith(_ZARR_SUFFIX):
+        return True
+    return os.path.isdir(path) and (os.path.exists(os.path.join(path, "zarr.json"))
+                                    or os.path.exists(os.path.join(path, ".zgroup")))
+
+
+def zarr_encoding(ds: xr.Dataset, chunks: Mapping[Hashable, int] | None = None) -> dict:
+    """The zarr encoding of a map's variables: zstd then a crc32c checksum per chunk.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        The map (or its lazy template).
+    chunks : mapping, optional
+        Chunk size per dimension of the data variables (default: the dask chunks of
+        each variable, else the whole array).
+
+    Returns
+    -------
+    dict
+        ``{name: encoding}`` for :meth:`xarray.Dataset.to_zarr`; int8 and bool variables
+        get ``fill_value = None`` (zarr's 0, never read as missing: every chunk is
+        written and checked by :func:`open_map`).
+    """
+    from zarr.codecs import Crc32cCodec, ZstdCodec
+
+    encoding = {}
+    for name, var in ds.variables.items():
+        enc: dict[str, Any] = {"compressors": [ZstdCodec(level=_ZSTD_LEVEL), Crc32cCodec()]}
+        if name in ds.data_vars:
+            if chunks is not None:
+                enc["chunks"] = tuple(min(int(chunks.get(d, n)), n) or 1
+                                      for d, n in zip(var.dims, var.shape))
+            elif var.chunks is not None:
+                enc["chunks"] = tuple(c[0] if c else 1 for c in var.chunks)
+            if var.dtype == np.int8 or var.dtype == bool:
+                enc["_FillValue"] = None
+        encoding[name] = enc
+    return encoding
+
+
+def _write_zarr(ds: xr.Dataset, target: str, progress: Callable[[float], Any] | None) -> None:
+    """``ds.to_zarr(target)`` with the map encoding, then the complete mark."""
+    ds = ds.copy(deep=False)
+    for var in ds.variables.values():
+        var.encoding = {}
+    ds.attrs = {k: v for k, v in ds.attrs.items() if k not in (ZARR_COMPLETE, ZARR_SWEEP)}
+    report = progress if progress is not None else (lambda fraction: None)
+    report(0.0)
+    to_zarr = functools.partial(ds.to_zarr, target, mode="w-", zarr_format=3,
+                                consolidated=False, write_empty_chunks=True,
+                                encoding=zarr_encoding(ds))
+    if all(var.chunks is None for var in ds.variables.values()):
+        to_zarr()
+    elif _distributed_active():
+        to_zarr(compute=False).compute()
+    else:
+        with dask.config.set(scheduler="threads"), _Progress(report):
+            to_zarr(compute=False).compute()
+    mark_complete(target)
+    report(1.0)
+
+
+def mark_complete(store: str | os.PathLike) -> None:
+    """Set the group attribute ``kinkmap_complete = true`` of the zarr store; call only
+    once every chunk is written. (Metadata is not consolidated: zarr format 3 does not
+    specify it, and a store is opened once per map.)"""
+    import zarr
+
+    group = zarr.open_group(os.fspath(store), mode="r+")
+    group.attrs[ZARR_COMPLETE] = True
+
+
+def _fsync_tree(root: str) -> None:
+    for directory, _, files in os.walk(root):
+        for name in files:
+            with open(os.path.join(directory, name), "r+b") as f:
+                os.fsync(f.fileno())
+        _fsync_directory(directory)
+
+
+def replace_directory(path: str | os.PathLike, write: Callable[[str], Any]) -> None:
+    """:func:`replace_atomically` for a directory (a zarr store).
+
+    ``write(tmp)`` fills a temporary directory ``.{name}.tmp-{pid}-{hex}`` beside `path`;
+    its files are fsynced and it is renamed onto `path`. An existing kinkmap zarr store at
+    `path` is first renamed aside and deleted after: `path` holds the old store, nothing
+    for an instant, or the complete new one, never a partial one. On any failure the
+    temporary directory is removed.
+
+    Raises
+    ------
+    ValueError
+        If `path` exists and is not a zarr store (a file, or a directory without
+        ``zarr.json``): it is never deleted.
+    """
+    import shutil
+
+    path = os.fspath(path)
+    if os.path.lexists(path) and not (os.path.isdir(path) and
+                                      os.path.exists(os.path.join(path, "zarr.json"))):
+        raise ValueError(f"{path!r} exists and is not a zarr store; not replacing it "
+                         "(delete it or choose another name)")
+    directory, name = os.path.split(path)
+    token = f"{os.getpid()}-{secrets.token_hex(6)}"
+    tmp = os.path.join(directory, f".{name}.tmp-{token}")
+    old = os.path.join(directory, f".{name}.old-{token}")
+    try:
+        write(tmp)
+        _fsync_tree(tmp)
+        if os.path.exists(path):
+            os.rename(path, old)
+        os.rename(tmp, path)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        if os.path.exists(old) and not os.path.exists(path):
+            os.rename(old, path)
+        raise
+    _fsync_directory(directory or ".")
+    shutil.rmtree(old, ignore_errors=True)
+
+
+def _open_zarr(path: str, chunks) -> xr.Dataset:
+    """The Dataset of the complete kinkmap zarr store `path`, unchecked schema."""
+    import zarr
+
+    if not os.path.exists(path):
+        raise FileNotFoundError(f"kinkmap map store {path!r} does not exist")
+    if not os.path.isdir(path):
+        raise ValueError(f"{path!r} is not a zarr store (a .zarr map is a directory)")
+    try:
+        group = zarr.open_group(path, mode="r")
+        attrs = dict(group.attrs)
+        arrays = dict(group.arrays())
+    except Exception as exc:
+        raise ValueError(f"{path!r} cannot be read as a zarr store, it is truncated or "
+                         f"corrupt: {type(exc).__name__}: {exc}") from exc
+    if attrs.get("kinkmap_format") != FORMAT_NAME:
+        raise ValueError(f"{path!r}: not a kinkmap map: global attribute kinkmap_format is "
+                         f"{attrs.get('kinkmap_format')!r}, expected {FORMAT_NAME!r}")
+    if attrs.get(ZARR_COMPLETE) is not True:
+        done = arrays.get(ZARR_DONE)
+        how = ""
+        if done is not None:
+            with contextlib.suppress(Exception):
+                how = f" ({int(np.count_nonzero(done[...]))} of {done.size} chunks done)"
+        raise ValueError(f"{path!r} is a partial store{how}, not a complete map: a sweep "
+                         "into it is running or was stopped; run the same kinkmap sweep "
+                         "command again to finish it")
+    missing = [f"{name} ({arr.nchunks_initialized} of {arr.nchunks} chunks)"
+               for name, arr in arrays.items()
+               if name != ZARR_DONE and arr.nchunks_initialized != arr.nchunks]
+    if missing:
+        raise ValueError(f"{path!r}: chunks missing from the store, it is truncated or was "
+                         f"edited: {', '.join(missing)}")
+    try:
+        ds = xr.open_zarr(path, chunks=chunks, consolidated=False, zarr_format=3,
+                          mask_and_scale=True, decode_times=False)
+    except Exception as exc:
+        raise ValueError(f"{path!r} cannot be read as a zarr map, it is truncated or "
+                         f"corrupt: {type(exc).__name__}: {exc}") from exc
+    ds = ds.drop_vars([ZARR_DONE], errors="ignore")
+    ds.attrs = {k: v for k, v in ds.attrs.items() if k not in (ZARR_COMPLETE, ZARR_SWEEP)}
+    for name, var in ds.data_vars.items():
+        # zarr attributes are JSON: flag codes come back as a list of ints
+        typed = _typed(name)
+        got = var.attrs.get("flag_values")
+        if typed is not None and typed.flags is not None and isinstance(got, list) \
+                and all(isinstance(x, int) and -128 <= x < 128 for x in got):
+            var.attrs["flag_values"] = np.asarray(got, dtype=np.int8)
+    return ds
+
+
 # -- reading ----------------------------------------------------------------------------
 
 def _unknown_codes(ds: xr.Dataset) -> list[str]:
@@ -311,7 +515,9 @@ def open_map(path: str | os.PathLike, *, chunks=None) -> xr.Dataset:
     Parameters
     ----------
     path : str or os.PathLike
-        The netCDF4 file.
+        The netCDF4 file, or a zarr store (a path ending in ``.zarr``, or a directory
+        holding ``zarr.json``): refused unless complete, every chunk present and its
+        crc32c checksum right.
     chunks : optional
         None (default): load everything and close the file, so that it can be
         overwritten or deleted at once on any OS. Otherwise passed to
@@ -331,16 +537,20 @@ def open_map(path: str | os.PathLike, *, chunks=None) -> xr.Dataset:
         If `path` does not exist.
     ValueError
         If `path` is not a file, not a netCDF/HDF5 file, truncated or corrupt, not a
-        kinkmap map, of a newer format version, or violates the schema; the message
-        names the path and the problem.
+        kinkmap map, of a newer format version, or violates the schema; a zarr store
+        that is partial (a sweep running or stopped), lacks chunks or fails a checksum;
+        the message names the path and the problem.
     """
     path = os.fspath(path)
-    _check_file(path)
-    try:
-        ds = xr.open_dataset(path, engine=_ENGINE, chunks=chunks)
-    except Exception as exc:
-        raise ValueError(f"{path!r} cannot be read as netCDF, the file is truncated or "
-                         f"corrupt: {type(exc).__name__}: {exc}") from exc
+    if is_zarr_path(path):
+        ds = _open_zarr(path, chunks)
+    else:
+        _check_file(path)
+        try:
+            ds = xr.open_dataset(path, engine=_ENGINE, chunks=chunks)
+        except Exception as exc:
+            raise ValueError(f"{path!r} cannot be read as netCDF, the file is truncated or "
+                             f"corrupt: {type(exc).__name__}: {exc}") from exc
     try:
         problems = _schema_problems(ds, reading=True)
         if problems:

@@ -489,7 +489,7 @@ def test_no_command_unknown_command_version_help(capsys):
     assert_usage_error(status, err, "invalid choice: 'frobnicate'")
     status, out, _ = run(capsys, "--version")
     assert status == 0 and out.strip() == f"kinkmap {kinkmap.__version__}"
-    for cmd in ("run", "reproduce", "sweep", "plot", "info", "orbit", "boundary"):
+    for cmd in ("run", "reproduce", "sweep", "plot", "info", "orbit", "boundary", "convert"):
         status, out, _ = run(capsys, cmd, "--help")
         assert status == 0 and f"usage: kinkmap {cmd}" in out
 

@@ -6,7 +6,8 @@ notes to stderr. Bad input (a missing file, a bad config, an invalid parameter) 
 one-line ``kinkmap: error: ...`` on stderr and exit status 2, without a traceback unless
 ``--debug``; Ctrl-C gives status 130.
 
-Each command (:data:`COMMANDS`: run, reproduce, sweep, plot, info, orbit, boundary;
+Each command (:data:`COMMANDS`: run, reproduce, sweep, plot, info, orbit, boundary,
+convert;
 ``kinkmap CMD --help``) is a module of this package that defines its parser
 (``add_parser(subparsers, common)``) next to its code (``execute(args, ui)``). This
 module holds what they share: the exit codes, :class:`UI` (where a command speaks),
@@ -37,7 +38,7 @@ EXIT_OK = 0
 EXIT_USAGE = 2          # bad input of any kind
 EXIT_INTERRUPTED = 130  # 128 + SIGINT
 
-COMMANDS = ("run", "reproduce", "sweep", "plot", "info", "orbit", "boundary")
+COMMANDS = ("run", "reproduce", "sweep", "plot", "info", "orbit", "boundary", "convert")
 """The commands, in the order ``kinkmap --help`` lists them; each is a module here."""
 
 

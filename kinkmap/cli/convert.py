@@ -1,0 +1,41 @@
+"""``kinkmap convert A B``: a map from one format into the other (netCDF <-> zarr)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..describe import shape_text
+from ..io import is_zarr_path, open_map, save_map
+from . import EXIT_OK, UI
+
+__all__ = ["add_parser", "execute"]
+
+
+def add_parser(subparsers, common) -> None:
+    """Add ``convert`` to the ``kinkmap`` subcommands."""
+    p = subparsers.add_parser(
+        "convert", parents=[common], help="copy a map between netCDF (.nc) and zarr (.zarr)",
+        description="Read a map (checked as 'kinkmap info' checks it: schema, flags, "
+                    "checksums; a partial zarr store is refused) and write it in the format "
+                    "its destination names: a path ending in .zarr is a zarr store, any "
+                    "other a netCDF4 file. Values are copied bit for bit; the destination "
+                    "is written atomically and an existing one replaced.")
+    p.add_argument("source", metavar="A", help="the map to read (MAP.nc or MAP.zarr)")
+    p.add_argument("destination", metavar="B", help="the map to write (MAP.zarr or MAP.nc)")
+    p.set_defaults(func=execute)
+
+
+def execute(args, ui: UI) -> int:
+    """Copy ``args.source`` into ``args.destination``."""
+    src, dst = Path(args.source), Path(args.destination)
+    if src.resolve() == dst.resolve():
+        raise ValueError(f"A and B are the same path {str(src)!r}; give another destination")
+    ds = open_map(src, chunks={})          # lazy: streamed chunk by chunk
+    try:
+        dst.parent.mkdir(parents=True, exist_ok=True)
+        save_map(ds, dst)
+    finally:
+        ds.close()
+    kind = "zarr store" if is_zarr_path(dst) else "netCDF file"
+    ui.say(f"wrote {dst} ({kind}): {shape_text(open_map(dst))}")
+    return EXIT_OK
