@@ -1,33 +1,37 @@
-"""Checkpointed sweeps: a grid computed chunk by chunk into a map file, resumable.
+"""Checkpointed sweeps: a grid computed chunk by chunk into a zarr store, resumable.
 
 :func:`sweep_to_file` runs :func:`kinkmap.sweep` on a grid split into rectangular
-chunks along its outer dimensions and keeps every finished chunk on disk, in a
-checkpoint directory next to the output::
+chunks along its outer dimensions and writes every finished chunk into a zarr store
+(:mod:`kinkmap.io`'s map format: zstd, a crc32c checksum per chunk) whose chunks are the
+sweep's. For a netCDF output the store is the checkpoint, beside the output::
 
     MAP.nc.partial/
-        lock               held (flock) by the one process writing MAP.nc
-        manifest.json      fingerprint of the sweep, the chunk layout
-        chunk-000000.npz   one file per finished chunk, written atomically
-        ...
+        lock           held (flock) by the one process writing MAP.nc
+        store.zarr/    the map's arrays, the done flags, the sweep record
 
-Killed at any moment (SIGINT, SIGTERM, SIGKILL, power loss after the fsync), the
-same call run again verifies the chunk files on disk, computes only the missing or
-unreadable ones, writes the map with :func:`kinkmap.save_map` (atomic: the output
-path never holds a partial file) and removes the checkpoint directory. Every point
-is computed by the same kernels as an eager :func:`kinkmap.sweep`, whose per-point
-results do not depend on the other points of the batch, so the map's values are
-bitwise those of an uninterrupted eager sweep.
+and the netCDF file is written from it at the end; for a ``.zarr`` output the store
+*is* the output, and ``MAP.zarr.partial/`` holds only the lock. In the store, the
+group attribute ``kinkmap_sweep`` records the sweep's fingerprint and chunk layout, and
+the array ``kinkmap_done`` one int8 flag per chunk, set to 1 only after that chunk's
+data is written: a chunk whose flag is 0 is computed again, whatever its data. The store
+is created whole (in a temporary directory, then renamed), so it exists complete or not
+at all. With ``scheduler=`` the chunks are computed and written by the workers of a dask
+cluster (:mod:`kinkmap.cluster`), each into its own region, with the same flags.
+
+Killed at any moment (SIGINT, SIGTERM, SIGKILL, power loss), the same call run again
+reads the done flags, verifies those chunks (present, checksum right), computes only the
+others, writes the netCDF map with :func:`kinkmap.save_map` (atomic: the output path
+never holds a partial file) and removes the checkpoint directory; a ``.zarr`` output
+gets the attribute ``kinkmap_complete`` last, without which :func:`kinkmap.open_map`
+refuses it. Every point is computed by the same kernels as an eager
+:func:`kinkmap.sweep`, whose per-point results do not depend on the other points of the
+batch, so the map's values are bitwise those of an uninterrupted eager sweep.
 
 A checkpoint is tied to its sweep by a fingerprint: sha256 of a canonical JSON of the
 coordinate values (the bytes of every float64), methods, method options (defaults
 filled in), outputs, salt model and the kinkmap, numba and numpy versions. A
 checkpoint with another fingerprint is refused (:class:`CheckpointError`), never mixed
 in; ``fresh=True`` (the CLI's ``--fresh``) discards it.
-
-Chunk files are ``.npz`` written to a temporary name, fsynced and moved into place
-with :func:`os.replace`, so a kill mid-write leaves no corrupt chunk, only a temporary
-file that the next run deletes. The zip CRC of every member is checked when a chunk
-is read.
 """
 
 from __future__ import annotations
@@ -53,7 +57,8 @@ from typing import Any
 import numpy as np
 
 from ._version import __version__
-from .io import replace_atomically
+from .io import (ZARR_COMPLETE, ZARR_DONE, ZARR_SWEEP, is_zarr_path, mark_complete,
+                 zarr_encoding)
 from .sweep import SweepPlan
 
 try:                                    # POSIX advisory locks; absent on Windows
@@ -61,19 +66,18 @@ try:                                    # POSIX advisory locks; absent on Window
 except ImportError:                     # pragma: no cover - exercised by monkeypatching
     fcntl = None
 
-__all__ = ["sweep_to_file", "checkpoint_dir", "CheckpointError", "CheckpointWarning",
+__all__ = ["sweep_to_file", "checkpoint_dir", "store_path", "CheckpointError", "CheckpointWarning",
            "SweepInterrupted", "DEFAULT_CHUNK_POINTS", "CHECKPOINT_FORMAT"]
 
 CHECKPOINT_FORMAT = 1
 SUFFIX = ".partial"
-MANIFEST = "manifest.json"
+STORE = "store.zarr"
 LOCK = "lock"
 DEFAULT_CHUNK_POINTS = 1 << 20          # about 1.4 s of the exact method on two cores
 # A costlier method (Method.cost_per_point, relative to exact) gets a default chunk
 # smaller in proportion, so that Ctrl-C (handled between kernel calls) and checkpoints
 # stay a few seconds apart.
 MIN_DEFAULT_CHUNK_POINTS = 1 << 12
-_META = "__meta__"
 _RETRIES = 3                            # assembly attempts when a chunk file goes bad
 
 
@@ -269,43 +273,106 @@ class _Layout:
         return int(np.prod(self.block_shape(index), dtype=np.int64))
 
 
-# -- files -------------------------------------------------------------------------------
+# -- the store ---------------------------------------------------------------------------
 
-def _atomic_write(target: pathlib.Path, write: Callable[[Any], None]) -> None:
-    """``write(file)`` into a temporary file that replaces target whole (io's mechanism)."""
-    def write_tmp(tmp):
-        with open(tmp, "wb") as fh:
-            write(fh)
-    replace_atomically(target, write_tmp)
-
-
-def _chunk_path(partial: pathlib.Path, index: int) -> pathlib.Path:
-    return partial / f"chunk-{index:06d}.npz"
+def store_path(path) -> pathlib.Path:
+    """The zarr store a sweep into output `path` writes its chunks to: `path` itself for
+    a ``.zarr`` output, ``path + ".partial/store.zarr"`` for a netCDF one."""
+    path = pathlib.Path(os.path.abspath(os.fspath(path)))
+    return path if is_zarr_path(path) else checkpoint_dir(path) / STORE
 
 
-def _write_chunk(partial, index, data, fingerprint, variables):
-    meta = json.dumps({"fingerprint": fingerprint, "index": index})
-    arrays = {v: np.asarray(data[v], order="C") for v in variables}   # keeps 0-d arrays 0-d
-
-    def write(fh):
-        np.savez(fh, **arrays, **{_META: np.array(meta)})
-    _atomic_write(_chunk_path(partial, index), write)
+def _zarr():
+    import zarr
+    return zarr
 
 
-def _check_chunk(fname, index, fingerprint, variables, shape):
-    """None if the chunk file is complete and belongs here, else the reason it is not."""
+def _open_arrays(store, variables, mode="r"):
+    """{name: zarr.Array} of the data variables and the done flags of `store`."""
+    zarr = _zarr()
+    # a chunk equal to the fill value is data too: written, so that a missing one shows
+    return {v: zarr.open_array(os.fspath(store), path=v, mode=mode)
+            .with_config({"write_empty_chunks": True}) for v in [*variables, ZARR_DONE]}
+
+
+def _read_sweep_attrs(store: pathlib.Path):
+    """The ``kinkmap_sweep`` record of the store (None: no store, or not yet created)."""
+    if not (store / "zarr.json").exists():
+        return None
     try:
-        with open(fname, "rb") as fh, np.load(fh, allow_pickle=False) as z:
-            files = set(z.files)
-            if files != set(variables) | {_META}:
-                return f"holds {sorted(files)}, expected {sorted(set(variables) | {_META})}"
-            meta = json.loads(str(z[_META][()]))
-            if meta.get("fingerprint") != fingerprint or meta.get("index") != index:
-                return "belongs to another checkpoint or chunk"
-            for v, dtype in variables.items():
-                a = z[v]                   # reads the member: zipfile checks its CRC
-                if a.shape != shape or a.dtype != dtype:
-                    return f"{v} has shape {a.shape} {a.dtype}, expected {shape} {dtype}"
+        attrs = dict(_zarr().open_group(os.fspath(store), mode="r").attrs)
+    except Exception as exc:               # noqa: BLE001 - any failure: unreadable
+        raise CheckpointError(
+            f"the checkpoint store {str(store)!r} is unreadable ({type(exc).__name__}: "
+            f"{exc}); discard the checkpoint: delete the directory or run again with "
+            "fresh=True (kinkmap sweep --fresh)") from exc
+    record = attrs.get(ZARR_SWEEP)
+    if record is None:
+        return None
+    if not isinstance(record, dict) or "fingerprint" not in record:
+        raise CheckpointError(
+            f"the checkpoint store {str(store)!r} has an unreadable {ZARR_SWEEP} record "
+            f"({record!r:.80}); discard the checkpoint: delete the directory or run again "
+            "with fresh=True (kinkmap sweep --fresh)")
+    record = dict(record)
+    record["complete"] = attrs.get(ZARR_COMPLETE) is True
+    return record
+
+
+def _create_store(store: pathlib.Path, template, plan, layout, record):
+    """A new store at `store`: coordinates, empty data arrays chunked as `layout`, the
+    done flags (all 0) and the sweep record, created in a temporary directory and
+    renamed into place, so that a store either exists whole or not at all."""
+    zarr = _zarr()
+    from zarr.codecs import Crc32cCodec
+
+    tmp = store.with_name(f".{store.name}.tmp-{os.getpid()}-{secrets.token_hex(6)}")
+    try:
+        chunks = dict(zip(plan.dims, layout.chunk))
+        lazy = template.chunk(chunks) if chunks else template
+        lazy.to_zarr(os.fspath(tmp), mode="w-", compute=False, zarr_format=3,
+                     consolidated=False, write_empty_chunks=True,
+                     encoding=zarr_encoding(lazy, chunks))
+        group = zarr.open_group(os.fspath(tmp), mode="r+")
+        group.create_array(ZARR_DONE, shape=(layout.n,), chunks=(1,), dtype="int8",
+                           fill_value=0, compressors=[Crc32cCodec()],
+                           dimension_names=["kinkmap_chunk"])
+        group.attrs[ZARR_SWEEP] = record
+        os.rename(tmp, store)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+
+
+def _chunk_key_exists(arr, coords) -> bool:
+    from zarr.core.sync import sync
+    key = arr.metadata.encode_chunk_key(coords)
+    return sync(arr.store_path.store.exists(f"{arr.path}/{key}"))
+
+
+def _write_chunk(arrays, layout, index, data, variables):
+    """The block's values into its region of every variable, then its done flag: a
+    chunk is marked done only once all its data is in the store."""
+    sl = layout.slices(index)
+    for v in variables:
+        arrays[v][sl] = np.asarray(data[v])
+    arrays[ZARR_DONE][index] = 1
+
+
+def _check_chunk(arrays, layout, index, dtypes):
+    """None if chunk `index` of every variable is in the store, decodes (its crc32c
+    checksum checked) and has the right shape and dtype, else the reason it is not."""
+    sl = layout.slices(index)
+    coords = tuple(int(p) for p in np.unravel_index(index, layout.grid)) if layout.grid else ()
+    shape = layout.block_shape(index)
+    try:
+        for v, dtype in dtypes.items():
+            arr = arrays[v]
+            if not _chunk_key_exists(arr, coords):
+                return f"{v} has no chunk {coords} in the store"
+            a = np.asarray(arr[sl])
+            if a.shape != shape or a.dtype != dtype:
+                return f"{v} has shape {a.shape} {a.dtype}, expected {shape} {dtype}"
     except Exception as exc:             # noqa: BLE001 - any failure means "recompute"
         return f"{type(exc).__name__}: {exc}"
     return None
@@ -318,17 +385,10 @@ class _ChunkGone(Exception):
         self.reason = reason
 
 
-# np.load parses each member's header with ast.literal_eval, which CPython 3.11 can
-# fail spuriously when threads run it at once ("AST constructor recursion depth
-# mismatch", python/cpython#106905); the final write's dask threads read one at a time.
-_READ_LOCK = threading.Lock()
-
-
-def _load_var(fname, index, var, shape, dtype):
-    """One variable of one chunk (a dask task of the final write)."""
+def _load_var(store, index, var, sl, shape, dtype):
+    """One variable of one chunk, read from the store (a dask task of the final write)."""
     try:
-        with _READ_LOCK, open(fname, "rb") as fh, np.load(fh, allow_pickle=False) as z:
-            a = z[var]
+        a = np.asarray(_zarr().open_array(os.fspath(store), path=var, mode="r")[sl])
     except Exception as exc:             # noqa: BLE001
         raise _ChunkGone(index, f"{type(exc).__name__}: {exc}") from exc
     if a.shape != shape or a.dtype != dtype:
@@ -487,22 +547,6 @@ def _stale_output_temps(path: pathlib.Path):
     return out
 
 
-def _read_manifest(partial: pathlib.Path):
-    mpath = partial / MANIFEST
-    if not mpath.exists():
-        return None
-    try:
-        manifest = json.loads(mpath.read_text())
-        if not isinstance(manifest, dict) or "fingerprint" not in manifest:
-            raise ValueError("no fingerprint")
-    except (OSError, ValueError) as exc:
-        raise CheckpointError(
-            f"the checkpoint manifest {str(mpath)!r} is unreadable ({exc}); discard the "
-            f"checkpoint: delete {str(partial)!r} or run again with fresh=True "
-            "(kinkmap sweep --fresh)") from exc
-    return manifest
-
-
 def _mismatch_message(partial, manifest, parts, summary):
     old_parts = manifest.get("parts", {})
     old_summary = manifest.get("summary", {})
@@ -516,7 +560,7 @@ def _mismatch_message(partial, manifest, parts, summary):
             else:
                 diffs.append(f"{key} (checkpoint: {old_summary.get(key, '?')}, "
                              f"now: {summary.get(key, '?')})")
-    what = "; ".join(diffs) if diffs else "unknown differences (manifest format)"
+    what = "; ".join(diffs) if diffs else "unknown differences (record format)"
     return (f"the checkpoint {str(partial)!r} belongs to a different config, not mixing it "
             f"in: {what}. Run the original config again to finish it, or discard it: "
             f"delete the directory or run again with fresh=True (kinkmap sweep --fresh)")
@@ -526,7 +570,7 @@ def _check_output_path(path: pathlib.Path):
     parent = path.parent
     if not parent.is_dir():
         raise ValueError(f"the output directory {str(parent)!r} does not exist")
-    if path.is_dir():
+    if path.is_dir() and not is_zarr_path(path):
         raise ValueError(f"the output path {str(path)!r} is a directory, not a file")
     if path.name.endswith(SUFFIX):
         raise ValueError(f"the output path {str(path)!r} ends in {SUFFIX!r}, the suffix of "
@@ -535,13 +579,15 @@ def _check_output_path(path: pathlib.Path):
 
 def sweep_to_file(sweep_kwargs: dict, path, *, chunk_points: int | None = None,
                   progress: Callable[[int, int, str], Any] | None = None, quiet: bool = False,
-                  fresh: bool = False) -> pathlib.Path:
+                  fresh: bool = False, scheduler: str | None = None) -> pathlib.Path:
     """Run ``kinkmap.sweep(**sweep_kwargs)`` into the map file `path`, checkpointed.
 
-    Finished chunks are kept in ``path + ".partial/"``; a later call with the same
-    `sweep_kwargs` and `path` resumes, computing only the chunks missing or unreadable
-    there. The map is written atomically with :func:`kinkmap.save_map` and the
-    checkpoint directory removed. The values are bitwise those of the eager
+    Finished chunks are kept in a zarr store (:func:`store_path`: ``path +
+    ".partial/store.zarr"``, or `path` itself when it ends in ``.zarr``); a later call
+    with the same `sweep_kwargs` and `path` resumes, computing only the chunks not done
+    or unreadable there. A netCDF map is written atomically with
+    :func:`kinkmap.save_map` and the checkpoint directory removed; a zarr map is marked
+    complete. The values are bitwise those of the eager
     ``kinkmap.sweep(**sweep_kwargs)``; variables, coordinates and attributes are the
     same (the ``history`` attribute carries the time of writing).
 
@@ -555,8 +601,10 @@ def sweep_to_file(sweep_kwargs: dict, path, *, chunk_points: int | None = None,
         sizes, as for :func:`kinkmap.sweep`) sets the checkpoint's chunk sizes instead
         of `chunk_points`; it is not part of the fingerprint.
     path : str or os.PathLike
-        The output netCDF file. Its directory must exist; an existing file is replaced
-        when the sweep completes.
+        The output: a netCDF file, or a zarr store if it ends in ``.zarr``. Its
+        directory must exist. An existing netCDF file is replaced when the sweep
+        completes; an existing zarr store is resumed if it is this sweep's, refused if
+        it is another's (``fresh=True`` replaces it).
     chunk_points : int, optional
         Points per chunk (>= 1) when a checkpoint is started: C-order slabs, whole inner
         dimensions (D innermost). Default :data:`DEFAULT_CHUNK_POINTS`, less for a
@@ -572,6 +620,12 @@ def sweep_to_file(sweep_kwargs: dict, path, *, chunk_points: int | None = None,
         (an unreadable chunk recomputed, a stale lock or temporary file removed).
     fresh : bool, default False
         Discard an existing checkpoint for `path` (of any config) and start over.
+    scheduler : str, optional
+        Compute the chunks on a dask cluster instead of in this process: the address of
+        a running ``dask scheduler`` (``"tcp://host:8786"``; its workers must reach the
+        store's path), or ``"local:N"`` to start a :class:`distributed.LocalCluster` of
+        N single-threaded worker processes for this call. A lost worker costs only the
+        chunks it was computing, which dask runs again elsewhere.
 
     Returns
     -------
@@ -604,6 +658,9 @@ def sweep_to_file(sweep_kwargs: dict, path, *, chunk_points: int | None = None,
         raise ValueError(f"chunk_points must be an int >= 1 or None, got {chunk_points!r}")
     if not isinstance(path, (str, os.PathLike)):
         raise ValueError(f"path must be a str or os.PathLike, got {type(path).__name__}")
+    if scheduler is not None:
+        from .cluster import check_scheduler
+        check_scheduler(scheduler)
     path = pathlib.Path(os.path.abspath(os.fspath(path)))
     _check_output_path(path)
     plan, template, chunks = _plan(sweep_kwargs)   # user errors raise here, before any write
@@ -628,7 +685,7 @@ def sweep_to_file(sweep_kwargs: dict, path, *, chunk_points: int | None = None,
         lock.acquire()
         try:
             _run(plan, template, parts, fingerprint, path, partial, layout_request, fresh,
-                 report, warn, lock, state)
+                 report, warn, lock, state, sweep_kwargs, scheduler)
         finally:
             lock.release()
     except KeyboardInterrupt as exc:
@@ -676,38 +733,52 @@ def _restore_sigterm(installed):
 
 
 def _run(plan, template, parts, fingerprint, path, partial, layout_request, fresh, report,
-         warn, lock, state):
+         warn, lock, state, sweep_kwargs, scheduler):
     total = plan.size
+    store = store_path(path)
+    to_zarr = store == path
     if fresh:
-        for p in partial.iterdir():
-            if p.name != LOCK:
-                if p.is_dir():
-                    shutil.rmtree(p)
-                else:
-                    p.unlink()
-    for p in partial.glob(".*.tmp-*"):     # killed mid-write: never a finished chunk
-        with contextlib.suppress(FileNotFoundError):
-            p.unlink()
+        if to_zarr:
+            if store.exists():
+                _remove_store(store)
+        else:
+            for p in partial.iterdir():
+                if p.name != LOCK:
+                    if p.is_dir():
+                        shutil.rmtree(p)
+                    else:
+                        p.unlink()
+    for p in [*partial.glob(".*.tmp-*"), *store.parent.glob(f".{store.name}.tmp-*")]:
+        if p.parent == partial or _temp_of_dead(p, f".{store.name}.tmp-"):
+            shutil.rmtree(p, ignore_errors=True) if p.is_dir() else p.unlink(missing_ok=True)
     for p in _stale_output_temps(path):
         with contextlib.suppress(FileNotFoundError):
-            p.unlink()
+            shutil.rmtree(p) if p.is_dir() else p.unlink()
             warn(f"removed {str(p)!r}, a temporary map file left by a killed process")
 
     dtypes = plan.dtypes()
     variables = {v: dtype.str for v, dtype in dtypes.items()}
-
-    manifest = _read_manifest(partial)
     summary = _summary(plan)
-    if manifest is not None and manifest.get("fingerprint") != fingerprint:
-        raise CheckpointError(_mismatch_message(partial, manifest, parts, summary))
-    if manifest is None:
+    if to_zarr and store.exists() and not (store / "zarr.json").exists():
+        raise CheckpointError(f"the output {str(store)!r} exists and is not a zarr store; "
+                              "not touching it (delete it or choose another name)")
+    record = _read_sweep_attrs(store)
+    if record is None and to_zarr and store.exists():
+        raise CheckpointError(
+            f"the output {str(store)!r} is a zarr store not written by a kinkmap sweep "
+            "(no kinkmap_sweep record); delete it or run again with fresh=True "
+            "(kinkmap sweep --fresh) to replace it")
+    if record is not None and record.get("fingerprint") != fingerprint:
+        raise CheckpointError(_mismatch_message(store if to_zarr else partial, record,
+                                                parts, summary))
+    if record is None:
         if isinstance(layout_request, dict):
             chunk = [min(layout_request.get(d, n), n) for d, n in zip(plan.dims, plan.shape)]
         else:
             cp = layout_request if layout_request is not None else _default_chunk_points(plan)
             chunk = _chunk_shape(plan.shape, int(cp))
         layout = _Layout(plan.shape, chunk)
-        manifest = {
+        record = {
             "kinkmap_checkpoint": CHECKPOINT_FORMAT, "output": path.name,
             "fingerprint": fingerprint, "parts": parts, "summary": summary,
             "dims": list(plan.dims), "shape": list(layout.shape),
@@ -715,85 +786,94 @@ def _run(plan, template, parts, fingerprint, path, partial, layout_request, fres
             "variables": variables,
             "created": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
         }
-        _atomic_write(partial / MANIFEST, lambda fh: fh.write(
-            json.dumps(manifest, indent=1, sort_keys=True).encode()))
+        _create_store(store, template, plan, layout, record)
         resumed = False
     else:
-        if manifest.get("shape") != list(plan.shape) or manifest.get("variables") != variables:
+        if record.get("shape") != list(plan.shape) or record.get("variables") != variables:
             raise CheckpointError(
-                f"the checkpoint manifest {str(partial / MANIFEST)!r} does not match its "
-                "fingerprint (shape or variables differ); discard it: delete the directory "
-                "or run again with fresh=True (kinkmap sweep --fresh)")
-        chunk = manifest.get("chunk_shape")
+                f"the checkpoint store {str(store)!r} does not match its fingerprint (shape "
+                "or variables differ); discard it: delete the directory or run again with "
+                "fresh=True (kinkmap sweep --fresh)")
+        chunk = record.get("chunk_shape")
         if not (isinstance(chunk, list) and len(chunk) == len(plan.shape)
                 and all(isinstance(c, int) and c >= 1 for c in chunk)):
             raise CheckpointError(
-                f"the checkpoint manifest {str(partial / MANIFEST)!r} has a bad chunk_shape "
-                f"{chunk!r}; discard it: delete the directory or run again with fresh=True "
+                f"the checkpoint store {str(store)!r} has a bad chunk_shape {chunk!r}; "
+                "discard it: delete the directory or run again with fresh=True "
                 "(kinkmap sweep --fresh)")
         layout = _Layout(plan.shape, chunk)
         resumed = True
     state["n"] = layout.n
+    try:
+        arrays = _open_arrays(store, variables, mode="r+")
+        if arrays[ZARR_DONE].shape != (layout.n,):
+            raise ValueError(f"{ZARR_DONE} has shape {arrays[ZARR_DONE].shape}, expected "
+                             f"({layout.n},)")
+        flags = np.asarray(arrays[ZARR_DONE][...])
+    except Exception as exc:              # noqa: BLE001 - a hand-edited or truncated store
+        raise CheckpointError(
+            f"the checkpoint store {str(store)!r} is damaged ({type(exc).__name__}: {exc}); "
+            "discard it: delete the directory or run again with fresh=True "
+            "(kinkmap sweep --fresh)") from exc
 
     done = set()
     if resumed:
-        for index in range(layout.n):
-            fname = _chunk_path(partial, index)
-            if not fname.exists():
-                continue
-            reason = _check_chunk(fname, index, fingerprint, dtypes, layout.block_shape(index))
+        for index in np.flatnonzero(flags).tolist():
+            reason = _check_chunk(arrays, layout, index, dtypes)
             if reason is None:
                 done.add(index)
             else:
-                fname.unlink()
-                warn(f"chunk file {str(fname)!r} is unreadable ({reason}); recomputing it")
+                arrays[ZARR_DONE][index] = 0
+                warn(f"chunk {index} of {str(store)!r} is unreadable ({reason}); "
+                     "recomputing it")
     state["done"] = len(done)
     done_points = sum(layout.points(i) for i in done)
     if resumed:
-        report(done_points, total, f"resuming from {partial}: {len(done)} of {layout.n} "
-                                   "chunks already done")
+        report(done_points, total, f"resuming from {store if to_zarr else partial}: "
+                                   f"{len(done)} of {layout.n} chunks already done")
     else:
         report(0, total, f"starting {layout.n} chunks of up to "
                          f"{int(np.prod(layout.chunk, dtype=np.int64))} points")
 
-    nmethods = len(plan.methods)
-    for attempt in range(_RETRIES):
-        for index in range(layout.n):
-            if index in done:
-                continue
-            sl = layout.slices(index)
-            block = {d: np.asarray(plan.values[d])[s] for d, s in zip(plan.dims, sl)}
-            npts = layout.points(index)
-            names = [m.name for m in plan.methods]
+    counter = {"points": done_points}
 
-            def inner(stop, n, method, _base=done_points, _npts=npts, _index=index):
-                frac = (names.index(method) + stop / max(n, 1)) / nmethods
-                report(_base + int(_npts * frac), total, f"chunk {_index}: {method}")
-            data = plan.compute_block(block, parallel=True, progress=inner)
-            _write_chunk(partial, index, data, fingerprint, list(variables))
-            done.add(index)
-            done_points += npts
-            state["done"] = len(done)
-            report(done_points, total,
-                   f"computed chunk {index} ({len(done)}/{layout.n} chunks done)")
+    def finished(index):
+        done.add(index)
+        counter["points"] += layout.points(index)
+        state["done"] = len(done)
+        report(counter["points"], total,
+               f"computed chunk {index} ({len(done)}/{layout.n} chunks done)")
+
+    for attempt in range(_RETRIES):
+        todo = [i for i in range(layout.n) if i not in done]
+        if scheduler is not None and todo:
+            _run_on_cluster(scheduler, sweep_kwargs, fingerprint, store, layout, todo,
+                            variables, finished)
+        else:
+            for index in todo:
+                _compute_chunk(plan, arrays, layout, index, variables, report,
+                               counter["points"], total)
+                finished(index)
+        if to_zarr:
+            mark_complete(store)
+            break
         try:
-            _save(template, plan, layout, partial, dtypes, path, total, report)
+            _save(template, plan, layout, store, dtypes, path, total, report)
             break
         except _ChunkGone as gone:
             if attempt == _RETRIES - 1:
                 raise CheckpointError(
-                    f"chunk {gone.index} of {str(partial)!r} keeps becoming unreadable "
+                    f"chunk {gone.index} of {str(store)!r} keeps becoming unreadable "
                     f"({gone.reason}); check the disk") from None
-            with contextlib.suppress(FileNotFoundError):
-                _chunk_path(partial, gone.index).unlink()
+            arrays[ZARR_DONE][gone.index] = 0
             warn(f"chunk {gone.index} became unreadable while writing the map "
                  f"({gone.reason}); recomputing it")
             done.discard(gone.index)
-            done_points -= layout.points(gone.index)
+            counter["points"] -= layout.points(gone.index)
             state["done"] = len(done)
     state["written"] = True
     report(total, total, f"wrote {path}")
-    # the map is in place: the checkpoint is no longer needed
+    # the map is in place: the checkpoint (for a .zarr output: only the lock) goes
     for p in partial.iterdir():
         if p.name != LOCK:
             with contextlib.suppress(FileNotFoundError):
@@ -803,8 +883,72 @@ def _run(plan, template, parts, fingerprint, path, partial, layout_request, fres
         partial.rmdir()
 
 
-def _save(template, plan, layout, partial, dtypes, path, total, report):
-    """The map from the chunk files, streamed by dask into :func:`kinkmap.save_map`."""
+def _compute_chunk(plan, arrays, layout, index, variables, report, base, total):
+    """Compute chunk `index` in this process (numba's threads) and write it."""
+    sl = layout.slices(index)
+    block = {d: np.asarray(plan.values[d])[s] for d, s in zip(plan.dims, sl)}
+    npts = layout.points(index)
+    names = [m.name for m in plan.methods]
+    nmethods = len(names)
+
+    def inner(stop, n, method):
+        frac = (names.index(method) + stop / max(n, 1)) / nmethods
+        report(base + int(npts * frac), total, f"chunk {index}: {method}")
+    data = plan.compute_block(block, parallel=True, progress=inner)
+    _write_chunk(arrays, layout, index, data, variables)
+
+
+def _run_on_cluster(scheduler, sweep_kwargs, fingerprint, store, layout, todo, variables,
+                    finished):
+    """Chunks `todo` computed and written by the workers of `scheduler`, one task each;
+    ``finished(index)`` as each completes. A task lost with its worker is run again by
+    dask elsewhere; the done flags make a chunk written twice harmless (same values)."""
+    from distributed import as_completed
+
+    from .cluster import connect
+
+    kwargs = {k: v for k, v in sweep_kwargs.items() if k != "chunks"}
+    with connect(scheduler) as client:
+        token = secrets.token_hex(4)
+        futures = client.map(
+            _chunk_task, todo, key=[f"kinkmap-chunk-{i}-{token}" for i in todo],
+            store=str(store), kwargs=kwargs, fingerprint=fingerprint, shape=layout.shape,
+            chunk=layout.chunk, variables=variables, pure=False)
+        try:
+            for future in as_completed(futures):
+                finished(future.result())
+        finally:
+            client.cancel(futures)
+
+
+_WORKER_PLANS: dict[str, SweepPlan] = {}
+
+
+def _chunk_task(index, *, store, kwargs, fingerprint, shape, chunk, variables):
+    """On a worker: compute chunk `index` of the sweep and write it into the store."""
+    plan = _WORKER_PLANS.get(fingerprint)
+    if plan is None:                     # one plan per sweep and worker process
+        plan = _WORKER_PLANS[fingerprint] = SweepPlan.from_kwargs(kwargs)
+    layout = _Layout(shape, chunk)
+    arrays = _open_arrays(store, variables, mode="r+")
+    _compute_chunk(plan, arrays, layout, index, variables, lambda *a: None, 0, 1)
+    return index
+
+
+def _remove_store(store: pathlib.Path):
+    """Delete a zarr store, refusing anything that is not one."""
+    if not (store / "zarr.json").exists():
+        raise CheckpointError(f"{str(store)!r} is not a zarr store; not deleting it")
+    shutil.rmtree(store)
+
+
+def _temp_of_dead(p: pathlib.Path, prefix: str) -> bool:
+    pid = p.name[len(prefix):].split("-", 1)[0]
+    return pid.isdigit() and int(pid) != os.getpid() and not _pid_alive(int(pid))
+
+
+def _save(template, plan, layout, store, dtypes, path, total, report):
+    """The map from the store, streamed by dask into :func:`kinkmap.save_map`."""
     import dask
     import dask.array as da
     import xarray as xr
@@ -817,7 +961,7 @@ def _save(template, plan, layout, partial, dtypes, path, total, report):
         for index in range(layout.n):
             shape = layout.block_shape(index)
             task = dask.delayed(_load_var, pure=True)(
-                str(_chunk_path(partial, index)), index, v, shape, dtype,
+                str(store), index, v, layout.slices(index), shape, dtype,
                 dask_key_name=f"kinkmap-chunk-{v}-{index}-{secrets.token_hex(4)}")
             pos = np.unravel_index(index, layout.grid) if layout.grid else ()
             blocks[pos] = da.from_delayed(task, shape=shape, dtype=dtype)

@@ -86,8 +86,24 @@ class Recorder:
         return self.messages[0][2]
 
 
-def chunk_files(partial):
-    return sorted(p.name for p in partial.glob("chunk-*.npz"))
+def sweep_record(out):
+    """The store's kinkmap_sweep record (the fingerprint and layout), or None."""
+    return ck._read_sweep_attrs(ck.store_path(out))
+
+
+def done_chunks(out):
+    """The chunks whose done flag is set in the checkpoint store (not verified)."""
+    import zarr
+    flags = zarr.open_array(ck.store_path(out), path="kinkmap_done", mode="r")[...]
+    return np.flatnonzero(flags).tolist()
+
+
+def chunk_file(out, var, index):
+    """The file holding chunk `index` of variable `var` in the checkpoint store."""
+    record = sweep_record(out)
+    grid = ck._Layout(record["shape"], record["chunk_shape"]).grid
+    coords = np.unravel_index(index, grid) if grid else ()
+    return ck.store_path(out).joinpath(var, "c", *map(str, coords))
 
 
 def interrupted(kwargs, path, after, **kw):
@@ -203,9 +219,10 @@ def test_interrupt_then_resume_computes_only_missing(tmp_path):
     assert "3 of 10 chunks are saved" in str(exc)
     assert not out.exists()
     partial = checkpoint_dir(out)
-    assert chunk_files(partial) == [f"chunk-{i:06d}.npz" for i in range(3)]
-    manifest = json.loads((partial / "manifest.json").read_text())
-    assert manifest["chunks"] == 10 and manifest["total_points"] == 41 * 10
+    # (the .npz chunk files and manifest of old are now the store's done flags and record)
+    assert done_chunks(out) == [0, 1, 2]
+    record = sweep_record(out)
+    assert record["chunks"] == 10 and record["total_points"] == 41 * 10
     rec = Recorder()
     sweep_to_file(GRID, out, chunk_points=50, progress=rec)
     assert rec.first().endswith("3 of 10 chunks already done")
@@ -278,14 +295,15 @@ def test_existing_map_is_replaced_only_when_complete(tmp_path):
 def test_damaged_chunks_are_recomputed(tmp_path):
     out = tmp_path / "map.nc"
     interrupted(GRID, out, after=4, chunk_points=50)
-    partial = checkpoint_dir(out)
-    c0, c1, c2, c5 = (partial / f"chunk-{i:06d}.npz" for i in (0, 1, 2, 5))
+    # damage in the zarr store (was: in the .npz chunk files)
+    c0, c1, c2, c3 = (chunk_file(out, "omega", i) for i in (0, 1, 2, 3))
     good0 = c0.read_bytes()
     c0.write_bytes(good0[: len(good0) // 2])                 # truncated
     c1.write_bytes(os.urandom(len(good0)))                   # garbage
-    c2.write_bytes(good0)                                    # chunk 0's data under 2's name
-    c5.write_bytes(b"")                                      # empty, never finished
-    (partial / ".chunk-000006.npz.tmp-1-abc").write_bytes(b"half")   # killed mid-write
+    chunk_file(out, "regime", 2).write_bytes(b"")            # empty
+    import zarr                                              # flagged done, no data written:
+    zarr.open_array(ck.store_path(out), path="kinkmap_done", mode="r+")[5] = 1
+    (c3.parent / "3.0123abcd.partial").write_bytes(b"half")  # a killed write's temp file
     rec = Recorder()
     with pytest.warns(CheckpointWarning, match="unreadable") as record:
         sweep_to_file(GRID, out, progress=rec)
@@ -299,7 +317,7 @@ def test_damaged_chunks_are_recomputed(tmp_path):
 def test_quiet_suppresses_repair_warnings(tmp_path):
     out = tmp_path / "map.nc"
     interrupted(GRID, out, after=2, chunk_points=50)
-    (checkpoint_dir(out) / "chunk-000000.npz").write_bytes(b"PK\x03\x04 not a zip")
+    chunk_file(out, "regime", 0).write_bytes(b"PK\x03\x04 not a chunk")
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         sweep_to_file(GRID, out, quiet=True)
@@ -312,12 +330,12 @@ def test_chunk_damaged_during_the_final_write_is_recomputed(tmp_path, monkeypatc
     real = ck._load_var
     hits = []
 
-    def flaky(fname, index, var, shape, dtype):
+    def flaky(store, index, var, sl, shape, dtype):
         if index == 4 and not hits:
             hits.append(index)
-            with open(fname, "wb") as fh:               # the disk ate it
+            with open(chunk_file(out, var, index), "wb") as fh:   # the disk ate it
                 fh.write(b"x")
-        return real(fname, index, var, shape, dtype)
+        return real(store, index, var, sl, shape, dtype)
     monkeypatch.setattr(ck, "_load_var", flaky)
     rec = Recorder()
     with pytest.warns(CheckpointWarning, match="chunk 4 became unreadable"):
@@ -340,10 +358,11 @@ def test_stale_temporary_map_of_a_dead_process_is_removed(tmp_path):
 
 
 def test_unreadable_manifest_is_refused_until_fresh(tmp_path):
+    """The store's metadata (where the manifest was) hand-edited into garbage."""
     out = tmp_path / "map.nc"
     interrupted(GRID, out, after=2, chunk_points=50)
-    (checkpoint_dir(out) / "manifest.json").write_text("{not json")
-    with pytest.raises(CheckpointError, match="manifest .* is unreadable.*fresh=True"):
+    (ck.store_path(out) / "zarr.json").write_text("{not json")
+    with pytest.raises(CheckpointError, match="store .* is unreadable.*fresh=True"):
         sweep_to_file(GRID, out)
     rec = Recorder()
     sweep_to_file(GRID, out, fresh=True, progress=rec, chunk_points=50)
@@ -370,7 +389,7 @@ def test_checkpoint_of_another_config_is_refused(tmp_path, change):
     out = tmp_path / "map.nc"
     interrupted(GRID, out, after=2, chunk_points=50)
     partial = checkpoint_dir(out)
-    before = {p.name: p.read_bytes() for p in partial.iterdir() if p.name != "lock"}
+    before = {p: p.read_bytes() for p in partial.rglob("*") if p.is_file() and p.name != "lock"}
     delta, part = CHANGES[change]
     kwargs = {k: v for k, v in {**GRID, **delta}.items() if v is not None}
     with pytest.raises(CheckpointError) as info:
@@ -379,7 +398,7 @@ def test_checkpoint_of_another_config_is_refused(tmp_path, change):
     assert "belongs to a different config" in msg and part in msg
     assert "fresh=True" in msg and "delete the directory" in msg
     assert isinstance(info.value, ValueError)
-    after = {p.name: p.read_bytes() for p in partial.iterdir() if p.name != "lock"}
+    after = {p: p.read_bytes() for p in partial.rglob("*") if p.is_file() and p.name != "lock"}
     assert after == before                                  # nothing touched
     assert not out.exists()
     rec = Recorder()
@@ -622,13 +641,11 @@ def api_sweeper(out, pause=None, kwargs=KILL_KWARGS):
 
 def valid_chunks(out):
     """Chunk files on disk that a resume will accept."""
-    partial = checkpoint_dir(out)
-    manifest = json.loads((partial / "manifest.json").read_text())
-    lay = ck._Layout(manifest["shape"], manifest["chunk_shape"])
-    dtypes = {v: np.dtype(s) for v, s in manifest["variables"].items()}
-    return [i for i in range(lay.n) if (ck._chunk_path(partial, i)).exists() and
-            ck._check_chunk(ck._chunk_path(partial, i), i, manifest["fingerprint"], dtypes,
-                            lay.block_shape(i)) is None]
+    record = sweep_record(out)
+    lay = ck._Layout(record["shape"], record["chunk_shape"])
+    dtypes = {v: np.dtype(s) for v, s in record["variables"].items()}
+    arrays = ck._open_arrays(ck.store_path(out), dtypes)
+    return [i for i in done_chunks(out) if ck._check_chunk(arrays, lay, i, dtypes) is None]
 
 
 def resume_count(sweeper):
@@ -711,7 +728,7 @@ def test_sigkill_at_random_times_then_resume(tmp_path, kill_reference):
     rng = random.Random(20240611)
     kills = 0
     for _ in range(3):
-        before = valid_chunks(out) if (checkpoint_dir(out) / "manifest.json").exists() else []
+        before = valid_chunks(out) if sweep_record(out) is not None else []
         s = api_sweeper(out)
         s.wait_for(r"^(starting|resuming)")               # imported and running
         time.sleep(rng.uniform(0.0, 1.5))
@@ -804,7 +821,7 @@ def test_cli_sigkill_and_sigint_then_resume(tmp_path, kill_reference):
     time.sleep(0.5)
     deadline = time.monotonic() + 120
     partial = checkpoint_dir(out)
-    while not list(partial.glob("chunk-*.npz")):
+    while not (sweep_record(out) and done_chunks(out)):
         assert s.proc.poll() is None, s.finish() and s.stderr
         assert time.monotonic() < deadline
         time.sleep(0.05)

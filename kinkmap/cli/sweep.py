@@ -1,4 +1,5 @@
-"""``kinkmap sweep``: a sweep from a TOML config into a netCDF map, checkpointed by chunks.
+"""``kinkmap sweep``: a sweep from a TOML config into a map (netCDF or zarr), checkpointed by
+chunks, on this machine or on a dask cluster (``--scheduler``).
 
 The config's schema is :mod:`kinkmap.config`'s; ``kinkmap sweep --example`` prints
 ``kinkmap/data/example_sweep.toml``. With :mod:`kinkmap.checkpoint` available the map is
@@ -17,7 +18,7 @@ import numpy as np
 
 from ..config import AXIS_KEYS, load_sweep_config
 from ..describe import shape_text
-from ..io import open_map, save_map
+from ..io import is_zarr_path, open_map, save_map
 from . import EXIT_OK, UI, axes_text, output_path
 from .options import SCALE_HELP, number, positive_int
 from .plot import draw_map
@@ -36,18 +37,24 @@ def add_parser(subparsers, common) -> None:
                     "is a number, a list, or {start, stop, num, spacing = \"linear\" | "
                     "\"log\"}. 'kinkmap sweep --example' prints a commented config.")
     p.add_argument("config", nargs="?", metavar="CONFIG.toml", help="the sweep config")
-    p.add_argument("-o", "--output", metavar="MAP.nc",
-                   help="the map file (default: CONFIG's name with .nc, in the current "
-                        "directory)")
+    p.add_argument("-o", "--output", metavar="MAP.nc|MAP.zarr",
+                   help="the map: a netCDF file, or a zarr store if the name ends in .zarr "
+                        "(default: CONFIG's name with .nc, in the current directory)")
     p.add_argument("--example", action="store_true",
                    help="print an example config and exit")
     p.add_argument("--scale", type=number, default=1.0, metavar="F", help=SCALE_HELP)
     p.add_argument("--chunk-points", type=positive_int, default=None, metavar="N",
                    help="points per checkpointed chunk; finished chunks are kept in "
-                        "MAP.nc.partial/ and an interrupted sweep resumes when the same "
-                        "command is run again")
+                        "MAP.nc.partial/ (in the store itself for MAP.zarr) and an "
+                        "interrupted sweep resumes when the same command is run again")
     p.add_argument("--fresh", action="store_true",
-                   help="discard an existing checkpoint of MAP.nc and start over")
+                   help="discard an existing checkpoint of MAP.nc (or the store MAP.zarr) "
+                        "and start over")
+    p.add_argument("--scheduler", metavar="ADDRESS|local:N", default=None,
+                   help="compute the chunks on a dask cluster: the address of a running "
+                        "'dask scheduler' (tcp://host:8786; its workers must see the "
+                        "output's directory), or local:N to start N worker processes here "
+                        "(docs/cluster.md)")
     p.add_argument("--plot", metavar="FIG.png", help="also draw the map's phase diagram")
     p.set_defaults(func=execute)
 
@@ -91,7 +98,9 @@ def execute(args, ui: UI) -> int:
                                                 else outputs):
         kwargs["outputs"] = ["regime"] + ([outputs] if isinstance(outputs, str) else outputs)
         ui.note("added 'regime' to outputs: every map file holds it")
-    out = output_path(args.output or Path(args.config).with_suffix(".nc").name)
+    name = args.output or Path(args.config).with_suffix(".nc").name
+    out = Path(name) if is_zarr_path(name) else output_path(name)  # a store is a directory
+    out.parent.mkdir(parents=True, exist_ok=True)
     total = _grid_size(kwargs)
     ui.say(f"kinkmap sweep: {args.config}: {axes_text(kwargs) or 'one point'} "
            f"({total:,} points), method {', '.join(_methods(kwargs))} -> {out}")
@@ -111,11 +120,12 @@ def execute(args, ui: UI) -> int:
                 bar(done, total, what, *rest)
 
             sweep_to_file(dict(kwargs), out, chunk_points=args.chunk_points,
-                          progress=progress, quiet=ui.quiet, fresh=args.fresh)
+                          progress=progress, quiet=ui.quiet, fresh=args.fresh,
+                          scheduler=args.scheduler)
         else:
-            if args.chunk_points is not None or args.fresh:
+            if args.chunk_points is not None or args.fresh or args.scheduler:
                 ui.note("checkpointing is not available in this version; --chunk-points "
-                        "and --fresh are ignored")
+                        "--fresh and --scheduler are ignored")
             ds = sweep(**kwargs, progress=bar)
             lazy = any(v.chunks is not None for v in ds.data_vars.values())
             save_map(ds, out, progress=(lambda f: bar(f * total, total, "write"))

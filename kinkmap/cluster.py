@@ -1,0 +1,74 @@
+"""Dask clusters for checkpointed sweeps: the ``scheduler=`` of
+:func:`kinkmap.checkpoint.sweep_to_file` (the CLI's ``kinkmap sweep --scheduler``).
+
+A scheduler is named by the address of a running ``dask scheduler``
+(``"tcp://10.0.0.5:8786"``, ``"10.0.0.5:8786"``) or by ``"local:N"``: a
+:class:`distributed.LocalCluster` of N worker processes of one thread each, started for
+one sweep and closed after it. Each worker runs numba's parallel kernels on the cores
+it sees; the chunks, their store and their done flags are :mod:`kinkmap.checkpoint`'s.
+docs/cluster.md says how to start a cluster by hand or with dask-jobqueue.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import re
+
+__all__ = ["check_scheduler", "connect", "LOCAL_PREFIX"]
+
+LOCAL_PREFIX = "local:"
+_ADDRESS = re.compile(r"^([a-z][a-z0-9+.-]*://)?[^\s:/]+(:\d+)?/?$|^[a-z][a-z0-9+.-]*://\S+$")
+
+
+def check_scheduler(scheduler) -> str | int:
+    """Validate a scheduler name: the worker count of ``"local:N"``, else the address.
+
+    Raises
+    ------
+    ValueError
+        If `scheduler` is not a str, ``"local:N"`` with N not an int >= 1, or not an
+        address (``host:port`` or ``protocol://host:port``).
+    """
+    if not isinstance(scheduler, str):
+        raise ValueError(f"scheduler must be a str (an address such as 'tcp://host:8786', "
+                         f"or 'local:N'), got {type(scheduler).__name__}")
+    if scheduler.startswith(LOCAL_PREFIX):
+        n = scheduler[len(LOCAL_PREFIX):]
+        if not n.isdigit() or int(n) < 1:
+            raise ValueError(f"scheduler {scheduler!r}: 'local:N' needs N, the number of "
+                             "worker processes, an int >= 1 (e.g. 'local:2')")
+        return int(n)
+    if not _ADDRESS.match(scheduler):
+        raise ValueError(f"scheduler {scheduler!r} is not a dask scheduler address "
+                         "('tcp://host:8786', 'host:8786') nor 'local:N'")
+    return scheduler
+
+
+@contextlib.contextmanager
+def connect(scheduler: str, *, timeout: float = 30.0):
+    """A :class:`distributed.Client` of `scheduler` (see :func:`check_scheduler`),
+    closed on exit together with the LocalCluster it started, if any.
+
+    Raises
+    ------
+    OSError
+        If no scheduler answers at the address within `timeout` seconds.
+    """
+    from distributed import Client, LocalCluster
+
+    target = check_scheduler(scheduler)
+    with contextlib.ExitStack() as stack:
+        if isinstance(target, int):
+            cluster = stack.enter_context(LocalCluster(
+                n_workers=target, threads_per_worker=1, processes=True,
+                dashboard_address=None, silence_logs=logging.ERROR))
+            client = stack.enter_context(Client(cluster))
+        else:
+            try:
+                client = stack.enter_context(Client(target, timeout=timeout))
+            except (OSError, TimeoutError) as exc:
+                raise OSError(f"no dask scheduler answered at {target!r} within "
+                              f"{timeout:g} s ({type(exc).__name__}: {exc}); start one "
+                              "with 'dask scheduler' (docs/cluster.md)") from exc
+        yield client

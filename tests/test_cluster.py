@@ -1,0 +1,238 @@
+"""Sweeps on a dask cluster into zarr stores (sweep_to_file(scheduler=...), kinkmap sweep
+--scheduler), and the zarr output of the checkpointed sweep.
+
+Every test ends in a complete map equal bit for bit to the eager ``kinkmap.sweep``, or in
+a one-line refusal, never in a partial store that opens as a map:
+
+* ``local:2`` (a LocalCluster of two worker processes) and ``local:1`` give the eager map,
+  as a ``.zarr`` store and as a ``.nc`` file;
+* a worker process killed (SIGKILL) mid-run costs its chunks only: dask runs them on the
+  other worker, and the map is the eager one;
+* a client process killed with SIGKILL at random moments leaves a store that open_map
+  refuses as partial; rerunning the same command finishes it;
+* a second client on a store being written is refused by the lock; a store of another
+  config is refused naming what differs; chunks truncated or deleted by hand are
+  recomputed; a hand-edited sweep record is refused.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import os
+import random
+import re
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+import kinkmap
+from kinkmap import checkpoint as ck
+from kinkmap.checkpoint import CheckpointError, CheckpointWarning, sweep_to_file
+
+from test_checkpoint import (KILL_CHUNK, KILL_CHUNKS, KILL_KWARGS, Recorder, Sweeper,
+                             _toml_list, assert_matches_eager, assert_same_map,
+                             done_chunks, chunk_file, interrupted, sweep_record)
+
+distributed = pytest.importorskip("distributed")
+
+GRID = dict(D=np.linspace(-0.95, 0.95, 41), sigma1=np.linspace(-0.5, 0.5, 10), c=0.2,
+            method=["exact", "ebm"])
+
+
+@pytest.fixture(scope="module")
+def kill_reference():
+    return kinkmap.sweep(**KILL_KWARGS)
+
+
+# -- zarr output, this process -----------------------------------------------------------
+
+def test_zarr_output_interrupted_resumed_equals_eager(tmp_path):
+    out = tmp_path / "map.zarr"
+    interrupted(GRID, out, after=3, chunk_points=50)
+    with pytest.raises(ValueError, match=r"partial store \(3 of 10 chunks done\)"):
+        kinkmap.open_map(out)
+    rec = Recorder()
+    sweep_to_file(GRID, out, progress=rec)
+    assert rec.first().endswith("3 of 10 chunks already done")
+    assert len(rec.computed) == 7
+    assert_matches_eager(out, GRID)
+    assert sorted(os.listdir(tmp_path)) == ["map.zarr"]        # the lock directory went
+    rec = Recorder()
+    sweep_to_file(GRID, out, progress=rec)                     # complete: nothing to do
+    assert rec.computed == []
+    assert_matches_eager(out, GRID)
+
+
+def test_zarr_store_of_another_config_is_refused(tmp_path):
+    out = tmp_path / "map.zarr"
+    sweep_to_file(GRID, out, chunk_points=100)
+    other = dict(GRID, c=0.25)
+    with pytest.raises(CheckpointError, match="belongs to a different config.*coordinate c"):
+        sweep_to_file(other, out)
+    assert_matches_eager(out, GRID)                            # untouched
+    sweep_to_file(other, out, fresh=True)
+    assert_matches_eager(out, other)
+
+
+def test_foreign_directories_are_never_overwritten(tmp_path):
+    out = tmp_path / "data.zarr"
+    out.mkdir()
+    (out / "notes.txt").write_text("keep")
+    for fresh in (False, True):
+        with pytest.raises(CheckpointError, match="not a zarr store"):
+            sweep_to_file(GRID, out, fresh=fresh)
+    assert (out / "notes.txt").read_text() == "keep"
+    plain = tmp_path / "plain.zarr"
+    kinkmap.save_map(kinkmap.sweep(**GRID), plain)             # a map, but not a sweep's
+    with pytest.raises(CheckpointError, match="not written by a kinkmap sweep"):
+        sweep_to_file(GRID, plain)
+
+
+def test_hand_edited_zarr_store(tmp_path):
+    out = tmp_path / "map.zarr"
+    interrupted(GRID, out, after=4, chunk_points=50)
+    chunk_file(out, "omega_exact", 1).write_bytes(b"\x00" * 7)          # truncated
+    chunk_file(out, "regime_ebm", 2).unlink()                           # deleted
+    rec = Recorder()
+    with pytest.warns(CheckpointWarning, match="unreadable"):
+        sweep_to_file(GRID, out, progress=rec)
+    assert sorted(int(m.split()[2]) for m in rec.computed) == [1, 2] + list(range(4, 10))
+    assert_matches_eager(out, GRID)
+    # the sweep record edited by hand: its fingerprint no longer matches
+    meta = out / "zarr.json"
+    doc = json.loads(meta.read_text())
+    doc["attributes"]["kinkmap_sweep"]["fingerprint"] = "0" * 64
+    meta.write_text(json.dumps(doc))
+    with pytest.raises(CheckpointError, match="belongs to a different config"):
+        sweep_to_file(GRID, out)
+    doc["attributes"]["kinkmap_sweep"] = "garbage"
+    meta.write_text(json.dumps(doc))
+    with pytest.raises(CheckpointError, match="unreadable kinkmap_sweep record"):
+        sweep_to_file(GRID, out)
+
+
+def test_bad_scheduler_names(tmp_path):
+    for bad, match in [("local:0", "an int >= 1"), ("local:x", "an int >= 1"),
+                       (3, "must be a str"), ("not an address", "not a dask scheduler")]:
+        with pytest.raises(ValueError, match=match):
+            sweep_to_file(GRID, tmp_path / "m.zarr", scheduler=bad)
+    assert os.listdir(tmp_path) == []
+
+
+# -- on a LocalCluster ---------------------------------------------------------------------
+
+@pytest.mark.slow
+def test_local_cluster_equals_eager(tmp_path):
+    rec = Recorder()
+    sweep_to_file(GRID, tmp_path / "m.zarr", chunk_points=100, scheduler="local:2",
+                  progress=rec)
+    assert sorted(int(m.split()[2]) for m in rec.computed) == [0, 1, 2, 3, 4]
+    assert_matches_eager(tmp_path / "m.zarr", GRID)
+    sweep_to_file(GRID, tmp_path / "m.nc", chunk_points=100, scheduler="local:1")
+    assert_matches_eager(tmp_path / "m.nc", GRID)
+    assert sorted(os.listdir(tmp_path)) == ["m.nc", "m.zarr"]
+
+
+@pytest.mark.slow
+def test_worker_killed_mid_run_costs_only_its_chunks(tmp_path, kill_reference):
+    out = tmp_path / "map.zarr"
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None, silence_logs=logging.CRITICAL) \
+            as cluster, distributed.Client(cluster) as client:
+        pids = list(client.run(os.getpid).values())
+        assert len(pids) == 2
+        killed = []
+
+        def kill_one():
+            if not killed:
+                killed.append(pids[0])
+                os.kill(pids[0], signal.SIGKILL)
+        rec = Recorder(stop_at=r"^computed chunk \d+ \(1/", action=kill_one)
+        sweep_to_file(KILL_KWARGS, out, chunk_points=KILL_CHUNK,
+                      scheduler=cluster.scheduler_address, progress=rec)
+        assert killed
+    chunks = [int(m.split()[2]) for m in rec.computed]
+    assert sorted(chunks) == list(range(KILL_CHUNKS))           # each reported once
+    assert_same_map(kinkmap.open_map(out), kill_reference)
+
+
+CLUSTER_SCRIPT = r"""
+import json, os, re, sys, time
+from kinkmap.checkpoint import sweep_to_file, SweepInterrupted
+if __name__ == "__main__":
+    cfg = json.loads(sys.argv[1])
+    pause = os.environ.get("KINKMAP_TEST_PAUSE")
+    def progress(done, total, message):
+        print(message, flush=True)
+        if pause and re.search(pause, message):
+            print("PAUSED", flush=True)
+            time.sleep(120)
+    sweep_to_file(cfg["kwargs"], cfg["out"], chunk_points=cfg["chunk_points"],
+                  progress=progress, scheduler=cfg["scheduler"])
+    print("DONE", flush=True)
+"""
+
+
+def cluster_sweeper(out, scheduler="local:2", pause=None):
+    cfg = json.dumps({"kwargs": KILL_KWARGS, "out": str(out), "chunk_points": KILL_CHUNK,
+                      "scheduler": scheduler})
+    return Sweeper([sys.executable, "-c", CLUSTER_SCRIPT, cfg], pause=pause)
+
+
+@pytest.mark.slow
+def test_second_client_on_the_store_is_refused(tmp_path, kill_reference):
+    out = tmp_path / "map.zarr"
+    s = cluster_sweeper(out, pause=r"^computed chunk \d+ \(2/")
+    s.wait_for("^PAUSED", timeout=300)
+    with pytest.raises(CheckpointError, match=f"another sweep is writing .*process {s.proc.pid}"):
+        sweep_to_file(KILL_KWARGS, out, chunk_points=KILL_CHUNK, scheduler="local:1")
+    with pytest.raises(ValueError, match="partial store"):
+        kinkmap.open_map(out)
+    assert s.kill() == -signal.SIGKILL
+    sweep_to_file(KILL_KWARGS, out)                     # finished here, without a cluster
+    assert_same_map(kinkmap.open_map(out), kill_reference)
+
+
+@pytest.mark.slow
+def test_cli_client_killed_at_random_moments_then_rerun(tmp_path, kill_reference):
+    cfg = tmp_path / "cfg.toml"
+    cfg.write_text(
+        f"D = {_toml_list(KILL_KWARGS['D'])}\n"
+        f"sigma1 = {_toml_list(KILL_KWARGS['sigma1'])}\n"
+        f"c = {KILL_KWARGS['c']!r}\nmethod = 'rk4'\nh = {KILL_KWARGS['h']!r}\n"
+        f"chunks = {{ sigma1 = {KILL_CHUNK // 250} }}\n")
+    out = tmp_path / "map.zarr"
+    argv = [sys.executable, "-m", "kinkmap", "sweep", str(cfg), "-o", str(out),
+            "--scheduler", "local:2"]
+    rng = random.Random(20261215)
+    kills = 0
+    for _ in range(3):
+        s = Sweeper(argv, cwd=tmp_path)
+        time.sleep(rng.uniform(2.0, 12.0))
+        if s.proc.poll() is not None:
+            break
+        s.kill()
+        kills += 1
+        try:                                    # never a partial store that opens
+            ds = kinkmap.open_map(out)
+        except (ValueError, FileNotFoundError) as exc:
+            assert re.search("partial store|does not exist", str(exc)), exc
+        else:
+            assert_same_map(ds, kill_reference)
+    s = Sweeper(argv, cwd=tmp_path)
+    assert s.finish() == 0, s.stderr
+    assert_same_map(kinkmap.open_map(out), kill_reference)
+    assert sorted(os.listdir(tmp_path)) == ["cfg.toml", "map.zarr"]
+    assert kills >= 1
+    # and a store of another config: a one-line refusal naming what differs
+    cfg.write_text(cfg.read_text().replace(f"c = {KILL_KWARGS['c']!r}", "c = 0.31"))
+    s = Sweeper(argv, cwd=tmp_path)
+    assert s.finish() == 2
+    err = [ln for ln in s.stderr.splitlines() if ln.strip()]
+    assert len(err) == 1 and "belongs to a different config" in err[0] \
+        and "coordinate c" in err[0], s.stderr
