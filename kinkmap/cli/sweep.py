@@ -119,12 +119,12 @@ def execute(args, ui: UI) -> int:
                     ui.note(what)
                 bar(done, total, what, *rest)
 
+            cluster = {"scheduler": args.scheduler} if args.scheduler else {}
             sweep_to_file(dict(kwargs), out, chunk_points=args.chunk_points,
-                          progress=progress, quiet=ui.quiet, fresh=args.fresh,
-                          scheduler=args.scheduler)
+                          progress=progress, quiet=ui.quiet, fresh=args.fresh, **cluster)
         else:
             if args.chunk_points is not None or args.fresh or args.scheduler:
-                ui.note("checkpointing is not available in this version; --chunk-points "
+                ui.note("checkpointing is not available in this version; --chunk-points, "
                         "--fresh and --scheduler are ignored")
             ds = sweep(**kwargs, progress=bar)
             lazy = any(v.chunks is not None for v in ds.data_vars.values())
