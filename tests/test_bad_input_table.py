@@ -13,6 +13,7 @@ table from).
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import re
@@ -215,7 +216,8 @@ def case_27(tmp, capsys):
 
 def case_28(tmp, capsys):
     out = interrupted_checkpoint(tmp)
-    (checkpoint_dir(out) / "manifest.json").write_text("{ damaged")
+    # the checkpoint's metadata (a zarr store since issue 12; was manifest.json)
+    (checkpoint_dir(out) / "store.zarr" / "zarr.json").write_text("{ damaged")
     sweep_to_file(GOOD, out)
 
 
@@ -391,6 +393,33 @@ def case_61(tmp, capsys):
     p = Path(tmp) / "notes.nc"
     p.write_text("not a map\n")
     cli(tmp, "plot", p, capsys=capsys)
+
+
+def case_62(tmp, capsys):
+    out = Path(tmp) / "half.zarr"
+    with contextlib.suppress(KeyboardInterrupt):
+        sweep_to_file(GOOD, out, chunk_points=27, progress=_stop_after_first_chunk)
+    kinkmap.open_map(out)
+
+
+def case_63(tmp, capsys):
+    out = Path(tmp) / "m.zarr"
+    kinkmap.save_map(kinkmap.sweep(**GOOD), out)
+    chunk = next(p for p in (out / "regime" / "c").rglob("*") if p.is_file())
+    data = bytearray(chunk.read_bytes())
+    data[-1] ^= 0x01                              # in the crc32c checksum itself
+    chunk.write_bytes(bytes(data))
+    kinkmap.open_map(out)
+
+
+def case_64(tmp, capsys):
+    cli(tmp, "sweep", toml(tmp, "D = [0.2, 0.5]\nsigma1 = 0.1\n"), "-o",
+        Path(tmp) / "m.zarr", "--scheduler", "local:0", capsys=capsys)
+
+
+def _stop_after_first_chunk(done, total, message):
+    if message.startswith("computed chunk"):
+        raise KeyboardInterrupt
 
 
 CASES = {int(name.split("_")[1]): fn for name, fn in globals().items()
