@@ -211,7 +211,7 @@ def main(argv=None) -> int:
                      f"{workers} | {r['file_bytes'] / 2 ** 20:.1f} |")
     ck = results["checkpoint-nc"]
     if "checkpoint_store_bytes" in ck:
-        lines += ["", f"Checkpoint store (zarr, zstd) when complete: "
+        lines += ["", f"Checkpoint store (zarr, blosc-zstd) when complete: "
                       f"{ck['checkpoint_store_bytes'] / 2 ** 20:.1f} MB; final netCDF file "
                       f"{ck['file_bytes'] / 2 ** 20:.1f} MB "
                       f"(ratio {ck['checkpoint_store_bytes'] / ck['file_bytes']:.2f})."]

@@ -2,7 +2,7 @@
 
 :func:`sweep_to_file` runs :func:`kinkmap.sweep` on a grid split into rectangular
 chunks along its outer dimensions and writes every finished chunk into a zarr store
-(:mod:`kinkmap.io`'s map format: zstd, a crc32c checksum per chunk) whose chunks are the
+(:mod:`kinkmap.io`'s map format: blosc-zstd, a crc32c checksum per chunk) whose chunks are the
 sweep's. For a netCDF output the store is the checkpoint, beside the output::
 
     MAP.nc.partial/

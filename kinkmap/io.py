@@ -21,7 +21,8 @@ directory, fsync, :func:`os.replace`) and streams dask-backed data chunk by chun
 file closed.
 
 A path ending in ``.zarr`` (or an existing zarr directory) is a zarr (format 3) store
-holding the same Dataset: every array compressed (zstd) and checksummed (the ``crc32c``
+holding the same Dataset: every array compressed (blosc: bit shuffle, zstd) and
+checksummed (the ``crc32c``
 codec, checked on every read: a flipped byte is an error, not another map), every chunk
 written even when it equals the fill value, and the group attribute
 ``kinkmap_complete = true`` written last. A store without it (a sweep still running, or
@@ -69,7 +70,7 @@ ZARR_COMPLETE = "kinkmap_complete"    # group attribute, True once every chunk i
 ZARR_DONE = "kinkmap_done"            # sweep stores: int8 per chunk, 1 once it is written
 ZARR_SWEEP = "kinkmap_sweep"          # sweep stores: fingerprint and layout (a dict)
 _ZARR_SUFFIX = ".zarr"
-_ZSTD_LEVEL = 3
+_ZSTD_LEVEL = 5              # blosc's zstd after bit shuffling: smaller than the netCDF
 
 
 # -- schema -----------------------------------------------------------------------------
@@ -326,7 +327,8 @@ def is_zarr_path(path: str | os.PathLike) -> bool:
 
 
 def zarr_encoding(ds: xr.Dataset, chunks: Mapping[Hashable, int] | None = None) -> dict:
-    """The zarr encoding of a map's variables: zstd then a crc32c checksum per chunk.
+    """The zarr encoding of a map's variables: blosc (bit shuffle, zstd), then a crc32c
+    checksum per chunk.
 
     Parameters
     ----------
@@ -343,11 +345,12 @@ def zarr_encoding(ds: xr.Dataset, chunks: Mapping[Hashable, int] | None = None) 
         get ``fill_value = None`` (zarr's 0, never read as missing: every chunk is
         written and checked by :func:`open_map`).
     """
-    from zarr.codecs import Crc32cCodec, ZstdCodec
+    from zarr.codecs import BloscCodec, Crc32cCodec
 
     encoding = {}
     for name, var in ds.variables.items():
-        enc: dict[str, Any] = {"compressors": [ZstdCodec(level=_ZSTD_LEVEL), Crc32cCodec()]}
+        enc: dict[str, Any] = {"compressors": [
+            BloscCodec(cname="zstd", clevel=_ZSTD_LEVEL, shuffle="bitshuffle"), Crc32cCodec()]}
         if name in ds.data_vars:
             if chunks is not None:
                 enc["chunks"] = tuple(min(int(chunks.get(d, n)), n) or 1

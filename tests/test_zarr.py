@@ -65,7 +65,7 @@ def test_every_array_is_compressed_and_checksummed(tmp_path):
     save_map(make_map(ebm=True), tmp_path / "m.zarr")
     for meta in (tmp_path / "m.zarr").glob("*/zarr.json"):
         codecs = [c["name"] for c in json.loads(meta.read_text())["codecs"]]
-        assert codecs == ["bytes", "zstd", "crc32c"], (meta, codecs)
+        assert codecs == ["bytes", "blosc", "crc32c"], (meta, codecs)
 
 
 def test_dask_backed_map_streams_into_a_store(tmp_path):
