@@ -116,6 +116,20 @@ def test_hand_edited_zarr_store(tmp_path):
         sweep_to_file(GRID, out)
 
 
+def test_truncated_store_is_refused_until_fresh(tmp_path):
+    out = tmp_path / "map.zarr"
+    interrupted(GRID, out, after=2, chunk_points=50)
+    import shutil
+    shutil.rmtree(out / "kinkmap_done")                  # an array of the store gone
+    with pytest.raises(CheckpointError, match=r"store .* is damaged .*fresh=True") as info:
+        sweep_to_file(GRID, out)
+    assert "\n" not in str(info.value)
+    with pytest.raises(ValueError, match="partial store"):
+        kinkmap.open_map(out)
+    sweep_to_file(GRID, out, fresh=True)
+    assert_matches_eager(out, GRID)
+
+
 def test_bad_scheduler_names(tmp_path):
     for bad, match in [("local:0", "an int >= 1"), ("local:x", "an int >= 1"),
                        (3, "must be a str"), ("not an address", "not a dask scheduler")]:
