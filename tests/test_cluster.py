@@ -23,7 +23,6 @@ import os
 import random
 import re
 import signal
-import subprocess
 import sys
 import time
 
@@ -31,12 +30,11 @@ import numpy as np
 import pytest
 
 import kinkmap
-from kinkmap import checkpoint as ck
 from kinkmap.checkpoint import CheckpointError, CheckpointWarning, sweep_to_file
 
 from test_checkpoint import (KILL_CHUNK, KILL_CHUNKS, KILL_KWARGS, Recorder, Sweeper,
-                             _toml_list, assert_matches_eager, assert_same_map,
-                             done_chunks, chunk_file, interrupted, sweep_record)
+                             _toml_list, assert_matches_eager, assert_same_map, chunk_file,
+                             interrupted)
 
 distributed = pytest.importorskip("distributed")
 

@@ -11,7 +11,6 @@ either way bit for bit.
 
 import json
 import os
-import pathlib
 
 import numpy as np
 import pytest
