@@ -687,7 +687,11 @@ def sweep_to_file(sweep_kwargs: dict, path, *, chunk_points: int | None = None,
             _run(plan, template, parts, fingerprint, path, partial, layout_request, fresh,
                  report, warn, lock, state, sweep_kwargs, scheduler)
         finally:
-            lock.release()
+            # a .zarr output's checkpoint is the store itself: its lock directory goes
+            lock.release(remove_file=is_zarr_path(path))
+            if is_zarr_path(path):
+                with contextlib.suppress(OSError):
+                    partial.rmdir()
     except KeyboardInterrupt as exc:
         name = getattr(exc, "signal_name", "SIGINT")
         if state.get("written"):
@@ -697,8 +701,9 @@ def sweep_to_file(sweep_kwargs: dict, path, *, chunk_points: int | None = None,
                 "behind; run the same command again (it computes nothing) or delete it",
                 path=path, partial=partial, chunks_done=state["done"],
                 chunks_total=state["n"], signal_name=name) from None
-        if partial.exists():
-            how = (f"{state['done']} of {state['n']} chunks are saved in {str(partial)!r}; run "
+        saved = store_path(path) if is_zarr_path(path) else partial
+        if saved.exists():
+            how = (f"{state['done']} of {state['n']} chunks are saved in {str(saved)!r}; run "
                    "the same command again to resume (only the missing chunks are computed)")
         else:
             how = "nothing was saved yet; run the same command again to start over"

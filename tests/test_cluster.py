@@ -51,7 +51,9 @@ def kill_reference():
 
 def test_zarr_output_interrupted_resumed_equals_eager(tmp_path):
     out = tmp_path / "map.zarr"
-    interrupted(GRID, out, after=3, chunk_points=50)
+    exc = interrupted(GRID, out, after=3, chunk_points=50)
+    assert f"3 of 10 chunks are saved in {str(out)!r}" in str(exc)
+    assert sorted(os.listdir(tmp_path)) == ["map.zarr"]
     with pytest.raises(ValueError, match=r"partial store \(3 of 10 chunks done\)"):
         kinkmap.open_map(out)
     rec = Recorder()
@@ -73,6 +75,7 @@ def test_zarr_store_of_another_config_is_refused(tmp_path):
     with pytest.raises(CheckpointError, match="belongs to a different config.*coordinate c"):
         sweep_to_file(other, out)
     assert_matches_eager(out, GRID)                            # untouched
+    assert sorted(os.listdir(tmp_path)) == ["map.zarr"]        # no lock left behind
     sweep_to_file(other, out, fresh=True)
     assert_matches_eager(out, other)
 
