@@ -70,7 +70,7 @@ ZARR_COMPLETE = "kinkmap_complete"    # group attribute, True once every chunk i
 ZARR_DONE = "kinkmap_done"            # sweep stores: int8 per chunk, 1 once it is written
 ZARR_SWEEP = "kinkmap_sweep"          # sweep stores: fingerprint and layout (a dict)
 _ZARR_SUFFIX = ".zarr"
-_ZSTD_LEVEL = 5              # blosc's zstd after bit shuffling: smaller than the netCDF
+_ZSTD_LEVEL = 5              # blosc's zstd after bit shuffling: about the netCDF file's size
 
 
 # -- schema -----------------------------------------------------------------------------
