@@ -13,6 +13,7 @@ table from).
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import re
@@ -215,7 +216,8 @@ def case_27(tmp, capsys):
 
 def case_28(tmp, capsys):
     out = interrupted_checkpoint(tmp)
-    (checkpoint_dir(out) / "manifest.json").write_text("{ damaged")
+    # the checkpoint's metadata (a zarr store since issue 12; was manifest.json)
+    (checkpoint_dir(out) / "store.zarr" / "zarr.json").write_text("{ damaged")
     sweep_to_file(GOOD, out)
 
 
@@ -463,6 +465,46 @@ def case_77(tmp, capsys):
 
 def case_78(tmp, capsys):
     kinkmap.boundary(0.5, cc=[0.0, 0.01])
+
+
+def case_79(tmp, capsys):
+    out = Path(tmp) / "half.zarr"
+    with contextlib.suppress(KeyboardInterrupt):
+        sweep_to_file(GOOD, out, chunk_points=27, progress=_stop_after_first_chunk)
+    kinkmap.open_map(out)
+
+
+def case_80(tmp, capsys):
+    out = Path(tmp) / "m.zarr"
+    kinkmap.save_map(kinkmap.sweep(**GOOD), out)
+    chunk = next(p for p in (out / "regime" / "c").rglob("*") if p.is_file())
+    data = bytearray(chunk.read_bytes())
+    data[-1] ^= 0x01                              # in the crc32c checksum itself
+    chunk.write_bytes(bytes(data))
+    kinkmap.open_map(out)
+
+
+def case_81(tmp, capsys):
+    cli(tmp, "sweep", toml(tmp, "D = [0.2, 0.5]\nsigma1 = 0.1\n"), "-o",
+        Path(tmp) / "m.zarr", "--scheduler", "local:0", capsys=capsys)
+
+
+def case_82(tmp, capsys):
+    kinkmap.orbit(0.5, eta=0.1)
+
+
+def case_83(tmp, capsys):
+    kinkmap.orbit(0.5, 0.1, eta=0.1, salt=kinkmap.SaltModel())
+
+
+def case_84(tmp, capsys):
+    from kinkmap.units import PhysicalScene
+    kinkmap.boundary(0.5, physical=PhysicalScene(), r=2.0)
+
+
+def _stop_after_first_chunk(done, total, message):
+    if message.startswith("computed chunk"):
+        raise KeyboardInterrupt
 
 
 CASES = {int(name.split("_")[1]): fn for name, fn in globals().items()
