@@ -214,47 +214,92 @@ class Exact(Method):
 
 
 _RK4_MAX_STEPS = 1e9        # s_max / h per point at most (a bound on the work)
-# 2**20 exact points take about as long as 2**18 rk4 points at rk4's default steps per
-# point (s_max/h = 40 000); rk4's work grows in proportion to its steps.
-_RK4_COST_AT_DEFAULTS = 4.0
+# 2**20 exact points take about as long as 2**18 fixed-step rk4 points at h = 0.05 (s_max/h =
+# 40 000); the fixed mode's work grows in proportion to its steps.
+_RK4_COST_AT_H = 4.0
+_RK4_H_REF = 0.05
+# The controlled mode at rtol 1e-10 takes about 3x exact's time per point on the benchmark
+# grid (benchmarks/rk4_study.py); its steps grow as rtol^(-1/5).
+_RK4_COST_AT_RTOL = 3.0
+_RK4_RTOL_REF = 1e-10
+_RK4_H_MIN = 1e-6
 
 
 class RK4(Method):
-    """Fixed-step classical Runge-Kutta on Eq. 9, followed until it kinks or closes."""
+    """Classical Runge-Kutta on Eq. 9, followed until it kinks or closes.
+
+    Two modes. ``h > 0``: the seed's fixed step h in arclength on (kappa, kappa'). ``h = 0``
+    (default): steps controlled by step doubling to the relative tolerance ``rtol``, in the
+    variables r kappa = sin(theta), sqrt(1 - r^2 kappa^2) = cos(theta) and the Sundman time
+    ds = cos(theta) dtau, in which the traction's square-root cusp at the kink limit is
+    smooth (see ``kinkmap._kernels._rk4``).
+    """
 
     name = "rk4"
-    description = "fixed-step Runge-Kutta"
+    description = "Runge-Kutta: error-controlled (rtol), or fixed step h"
     options = _options(
-        Option("h", 0.05, "step in arclength", bounds=(1e-6, 10.0), flag="--h", units="l"),
+        Option("h", 0.0, "fixed step in arclength (the seed's method); 0: steps "
+               "controlled to rtol", bounds=(0.0, 10.0), flag="--h", units="l"),
+        Option("rtol", 1e-10, "relative tolerance per step of the controlled mode (h = 0); "
+               "ignored with a fixed step", bounds=(1e-14, 1e-2), flag="--rtol"),
         # the orbit is followed until it kinks, closes or has run this far
         Option("s_max", 2000.0, "arclength budget per point", bounds=(1e-6, 1e8),
                flag="--s-max", units="l"))
 
+    @staticmethod
+    def fixed_step(options) -> bool:
+        """Whether (checked) ``options`` select the fixed-step mode (h > 0)."""
+        return options["h"] > 0.0
+
+    def check_options(self, options):
+        """As :meth:`Method.check_options`; with a fixed step (h > 0) ``rtol`` is dropped
+        from the result (it does not apply), so the options are the seed mode's own."""
+        merged = super().check_options(options)
+        if self.fixed_step(merged):
+            del merged["rtol"]
+        return merged
+
     def _check_together(self, options):
-        steps = options["s_max"] / options["h"]
-        if steps > _RK4_MAX_STEPS:
-            raise ValueError(f"rk4: s_max/h = {steps:.3g} steps per point exceeds the bound "
-                             "1e9; raise h or lower s_max")
+        h = options["h"]
+        if 0.0 < h < _RK4_H_MIN:
+            raise ValueError(f"rk4 option h must be 0 (controlled steps) or lie in "
+                             f"[{_RK4_H_MIN:g}, 10], got h={h!r}")
+        if self.fixed_step(options):
+            steps = options["s_max"] / h
+            if steps > _RK4_MAX_STEPS:
+                raise ValueError(f"rk4: s_max/h = {steps:.3g} steps per point exceeds the "
+                                 "bound 1e9; raise h or lower s_max")
 
     def cost_per_point(self, options):
-        steps = max(options["s_max"] / options["h"], 1.0)
-        at_defaults = self.options["s_max"].default / self.options["h"].default
-        return _RK4_COST_AT_DEFAULTS * steps / at_defaults
+        if self.fixed_step(options):
+            steps = max(options["s_max"] / options["h"], 1.0)
+            return _RK4_COST_AT_H * steps / (self.options["s_max"].default / _RK4_H_REF)
+        return _RK4_COST_AT_RTOL * (options["rtol"] / _RK4_RTOL_REF) ** -0.2
 
     def compute(self, D, sigma1, c, J, r, outputs, options, parallel=True):
         n = _size(D, sigma1, c, J, r)
         regime = np.empty(n, np.int8)
         omega, s_kink, kmin, kmax = (np.empty(n) for _ in range(4))
-        kernel = _rk4.rk4_batch if _threads(parallel, n) else _rk4.rk4_batch_serial
-        kernel(D, sigma1, c, J, r, options["h"], options["s_max"],
-                       regime, omega, s_kink, kmin, kmax)
+        threads = _threads(parallel, n)
+        if self.fixed_step(options):
+            kernel = _rk4.rk4_batch if threads else _rk4.rk4_batch_serial
+            kernel(D, sigma1, c, J, r, options["h"], options["s_max"],
+                   regime, omega, s_kink, kmin, kmax)
+        else:
+            kernel = _rk4.rk4c_batch if threads else _rk4.rk4c_batch_serial
+            kernel(D, sigma1, c, J, r, options["rtol"], options["s_max"],
+                   regime, omega, s_kink, kmin, kmax, np.empty(n))
         return self._finish(regime, omega, s_kink, kmin, kmax, outputs)
 
     def trajectory(self, p, options, s, ref):
         kappa = np.full(s.size, np.nan)
         dkappa = np.full(s.size, np.nan)
-        s_kink = _rk4.rk4_trajectory(p.D, p.sigma1, p.c, p.J, p.r, options["h"], s, kappa,
-                                     dkappa)
+        if self.fixed_step(options):
+            s_kink = _rk4.rk4_trajectory(p.D, p.sigma1, p.c, p.J, p.r, options["h"], s, kappa,
+                                         dkappa)
+        else:
+            s_kink = _rk4.rk4c_trajectory(p.D, p.sigma1, p.c, p.J, p.r, options["rtol"], s,
+                                          kappa, dkappa)
         if math.isfinite(s_kink):
             regime = "kink"
         else:
@@ -389,7 +434,7 @@ def orbit(D, sigma1, *, c=0.0, J=0.0, r=1.0, method="exact", **options) -> Orbit
     method : {"exact", "rk4", "ebm"}
     **options
         Options of the method, declared in ``METHODS[method].options`` (exact ``rtol``;
-        rk4 ``h``, ``s_max``; ebm ``variant``); defaults fill the others.
+        rk4 ``h`` (fixed step) or ``rtol`` (controlled, the default), ``s_max``; ebm ``variant``); defaults fill the others.
 
     Returns
     -------
@@ -424,7 +469,7 @@ def trajectory(D, sigma1, *, c=0.0, J=0.0, r=1.0, method="exact", s=None, s_max=
         As for :func:`orbit`.
     method : {"exact", "rk4", "ebm"}
         exact: inversion of the energy quadrature s(kappa) (spectral accuracy);
-        rk4: RK4 with cubic Hermite output between steps; ebm: D cos(omega s), Eq. 11.
+        rk4: RK4 with cubic Hermite output between steps (in tau for the controlled mode); ebm: D cos(omega s), Eq. 11.
     s : array_like, optional
         Sorted arclengths >= 0. Default: ``num`` points on [0, s_max].
     s_max : float, optional

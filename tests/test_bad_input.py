@@ -84,7 +84,7 @@ def test_unknown_method_lists_valid_names():
 
 
 @pytest.mark.parametrize("method,option", [
-    ("exact", "h"), ("exact", "tol"), ("rk4", "rtol"), ("rk4", "step"), ("ebm", "h"),
+    ("exact", "h"), ("exact", "tol"), ("rk4", "tol"), ("rk4", "step"), ("ebm", "h"),
     ("ebm", "rtol"), ("ebm", "variants"),
 ])
 def test_unknown_option_for_each_method(method, option):
@@ -96,7 +96,7 @@ def test_unknown_option_for_each_method(method, option):
 
 
 @pytest.mark.parametrize("method,option,value", [
-    ("rk4", "h", 0.0), ("rk4", "h", -0.01), ("rk4", "h", math.nan), ("rk4", "h", math.inf),
+    ("rk4", "h", 1e-7), ("rk4", "h", -0.01), ("rk4", "h", math.nan), ("rk4", "h", math.inf),
     ("rk4", "h", "fast"), ("rk4", "s_max", 0.0), ("rk4", "s_max", -5.0), ("rk4", "s_max", math.nan),
     ("exact", "rtol", 0.0), ("exact", "rtol", -1e-10), ("exact", "rtol", 1.0), ("exact", "rtol", 0.5),
     ("exact", "rtol", 1e-17), ("exact", "rtol", math.nan), ("exact", "rtol", "tight"),

@@ -398,7 +398,7 @@ def test_orbit_options_salt_and_kink(tmp_path, capsys):
     (["--D", 0.5, "--sigma1", 0.1, "--method", "rk5"], ["unknown method 'rk5'",
                                                         "did you mean 'rk4'"]),
     (["--D", 0.5, "--sigma1", 0.1, "--rtol", 1e-8, "--method", "ebm"],
-     ["--rtol is an option of method 'exact'"]),
+     ["--rtol is an option of methods 'exact', 'rk4'"]),
     (["--D", 0.5, "--sigma1", 0.1, "--method", "rk4", "--h", 100],
      ["rk4 option h must lie in"]),
     (["--D", 0.5, "--eta", 0.1, "--salt", "gama_max=1e-6"],

@@ -146,7 +146,8 @@ def test_option_declarations():
     assert METHODS["ebm"].options["variant"].choices == ("consistent", "published")
     assert METHODS["ebm"].options["variant"].default == "consistent"
     assert METHODS["rk4"].options["s_max"].default == 2000.0
-    assert METHODS["rk4"].options["h"].default == 0.05
+    assert METHODS["rk4"].options["h"].default == 0.0          # 0: the controlled mode
+    assert METHODS["rk4"].options["rtol"].default == 1e-10
     assert METHODS["exact"].options["rtol"].default == 1e-12
     flags = {k: o.flag for m in METHODS.values() for k, o in m.options.items()}
     assert flags == {"rtol": "--rtol", "h": "--h", "s_max": "--s-max", "variant": "--variant"}
@@ -160,7 +161,7 @@ def test_option_declarations():
 @pytest.mark.parametrize("method, key, value, match", [
     ("exact", "rtol", 1e-16, r"exact option rtol must lie in \[1e-15, 0.01\], got rtol=1e-16"),
     ("exact", "rtol", "tight", "exact option rtol must be a number, got 'tight'"),
-    ("rk4", "h", 11.0, r"rk4 option h must lie in \[1e-06, 10\], got h=11.0"),
+    ("rk4", "h", 11.0, r"rk4 option h must lie in \[0, 10\], got h=11.0"),
     ("rk4", "s_max", float("nan"), r"rk4 option s_max must lie in \[1e-06, 1e\+08\]"),
     ("ebm", "variant", "publshed", r"ebm option variant must be one of \['consistent', "
                                    r"'published'\], got variant='publshed' \(did you mean "
@@ -193,7 +194,8 @@ def test_boundary_takes_the_ebm_variants():
 def test_cost_hint_is_relative_to_exact():
     assert METHODS["exact"].cost_per_point(METHODS["exact"].defaults) == 1.0
     rk4 = METHODS["rk4"]
-    assert rk4.cost_per_point(rk4.defaults) == 4.0          # 2**20 exact ~ 2**18 rk4 points
+    assert rk4.cost_per_point({"h": 0.05, "s_max": 2000.0}) == 4.0   # 2**20 exact ~ 2**18 rk4
+    assert rk4.cost_per_point(rk4.defaults) == 3.0          # controlled, rtol 1e-10
     assert rk4.cost_per_point({"h": 0.005, "s_max": 2000.0}) == pytest.approx(40.0)
 
 

@@ -1,7 +1,10 @@
-"""RK4: convergence order fitted from several step sizes, energy drift, regimes.
+"""RK4, both modes: convergence orders fitted from several step sizes or tolerances,
+energy drift, regimes, the kink limit.
 
-References are the Duffing closed forms, mpmath quadrature and scipy's DOP853, never
-RK4 or the exact method itself.
+The fixed-step mode (``h > 0``, the seed's method) is fitted against h; the controlled mode
+(``h = 0``, the default: step doubling in the Sundman time) against rtol and against its
+number of steps. References are the Duffing closed forms, mpmath quadrature and scipy's
+DOP853, never RK4 or the exact method itself.
 """
 
 import math
@@ -10,6 +13,9 @@ import numpy as np
 import pytest
 
 import kinkmap
+from scipy.stats import linregress
+
+from kinkmap._kernels import _rk4
 from _helpers import (
     assert_close, dop853_reference, dop853_trajectory, duffing, duffing_kappa, mp_reference, rel_err,
 )
@@ -159,13 +165,166 @@ def test_rk4_regime_unresolved_within_budget():
     assert ok.regime == "oscillation"
 
 
-def test_rk4_agrees_with_dop853_on_regime_and_values_at_default_h():
+def test_rk4_agrees_with_dop853_on_regime_and_values_at_h_0_05():
     for p in [(0.5, 0.05, 0.01, 0.0, 1.0), (0.7, -0.05, 0.3, 0.0, 1.0), (0.3, 0.04, 0.0, 0.0, 1.0),
               (0.2, -0.01, -0.05, 0.003, 1.5)]:
         ref = dop853_reference(*p)
-        res = kinkmap.orbit(p[0], p[1], c=p[2], J=p[3], r=p[4], method="rk4")
+        res = kinkmap.orbit(p[0], p[1], c=p[2], J=p[3], r=p[4], method="rk4", h=0.05)
         assert res.regime == ref["regime"], p
         if ref["regime"] == "oscillation":
             assert_close(res.period, ref["period"], rtol=1e-5, what="rk4 period at h=0.05")
         else:
             assert_close(res.s_kink, ref["s_kink"], rtol=1e-4, what="rk4 s_kink at h=0.05")
+
+
+# ------------------------------------------------------------------ the controlled mode
+RTOLS = np.array([1e-7, 1e-8, 1e-9, 1e-10, 1e-11])
+
+
+def fitted_slope(x, errs):
+    """Least-squares slope of log(err) against log(x) (scipy.stats.linregress)."""
+    errs = np.asarray(errs, dtype=float)
+    assert np.all(errs > 0) and np.all(np.isfinite(errs)), errs
+    return float(linregress(np.log(x), np.log(errs)).slope)
+
+
+def controlled(p, rtol):
+    """(regime, period, s_kink, double steps) of the controlled kernel at one point."""
+    arr = [np.array([v]) for v in p]
+    reg = np.empty(1, np.int8)
+    om, sk, kmin, kmax, steps = (np.empty(1) for _ in range(5))
+    _rk4.rk4c_batch_serial(*arr, rtol, 2000.0, reg, om, sk, kmin, kmax, steps)
+    return int(reg[0]), 2 * math.pi / om[0], sk[0], steps[0]
+
+
+def test_controlled_is_the_default_and_h_selects_the_seeds_fixed_step():
+    rk4 = kinkmap.METHODS["rk4"]
+    assert rk4.defaults["h"] == 0.0 and rk4.defaults["rtol"] == 1e-10
+    D, sigma1, c = 0.8, 1e-5, 0.01                     # the seed's Figure 1
+    ref = float(mp_reference(D, sigma1, c)["period"])
+    default = kinkmap.orbit(D, sigma1, c=c, method="rk4")
+    fixed = kinkmap.orbit(D, sigma1, c=c, method="rk4", h=0.05)
+    assert default.options == {"h": 0.0, "rtol": 1e-10, "s_max": 2000.0}
+    assert rel_err(default.period, ref) < 1e-10
+    assert 1e-9 < rel_err(fixed.period, ref) < 1e-6        # h^4: the seed's accuracy
+    # with a fixed step rtol is ignored (a shared --rtol of exact and rk4 keeps h's meaning)
+    assert kinkmap.orbit(D, sigma1, c=c, method="rk4", h=0.05, rtol=1e-6).period == fixed.period
+    # the options a result carries select the same mode again
+    again = kinkmap.orbit(D, sigma1, c=c, method="rk4", **default.options)
+    assert again.period == default.period and again.options == default.options
+    with pytest.raises(ValueError, match=r"h must be 0 \(controlled steps\) or lie in"):
+        kinkmap.orbit(D, sigma1, c=c, method="rk4", h=1e-7)
+
+
+@pytest.mark.parametrize("p", ORDER_CASES)
+def test_controlled_period_error_is_proportional_to_rtol(p):
+    """Tolerance proportionality: the global error ~ rtol (slope 1 in log-log), the error
+    ~ N^-q in the number N of double steps with q about 5 (each step carries RK4's local
+    error O(h^5), and the Richardson combination of the doubled step is continued)."""
+    D, sigma1, c, J, r = p
+    ref = float(mp_reference(*p)["period"])
+    errs, steps = [], []
+    for rtol in RTOLS:
+        code, T, _, n = controlled(p, rtol)
+        assert code == 0
+        errs.append(rel_err(T, ref))
+        steps.append(n)
+    slope = fitted_slope(RTOLS, errs)
+    assert 0.7 <= slope <= 1.3, (slope, errs)
+    q = -fitted_slope(steps, errs)
+    assert 4.0 <= q <= 6.0, (q, errs, steps)
+    assert errs[3] < 1e-9          # rtol 1e-10, the default
+
+
+KINK_CASES = [(0.5, 0.05, 0.01, 0.0, 1.0), (0.9, 0.05, 0.01, 0.0, 1.0),
+              (0.3, 0.01, 0.1, 0.01, 2.0), (-0.6, 0.08, 0.01, 0.0, 1.0)]
+
+
+@pytest.mark.parametrize("p", KINK_CASES)
+def test_controlled_kink_arclength_converges_at_full_order(p):
+    """In the Sundman variables the traction's cusp at r|kappa| = 1 is smooth: s_kink keeps
+    the order the fixed step loses there (1-1.5, test_rk4_kink_arclength_converges)."""
+    D, sigma1, c, J, r = p
+    ref = float(mp_reference(*p)["s_kink"])
+    errs, steps = [], []
+    for rtol in RTOLS:
+        code, _, sk, n = controlled(p, rtol)
+        assert code == 1
+        errs.append(rel_err(sk, ref))
+        steps.append(n)
+    assert 0.8 <= fitted_slope(RTOLS, errs) <= 1.3, errs
+    q = -fitted_slope(steps, errs)
+    assert q >= 4.0, (q, errs, steps)
+    res = kinkmap.orbit(D, sigma1, c=c, J=J, r=r, method="rk4")
+    assert res.regime == "kink" and rel_err(res.s_kink, ref) < 1e-9
+    assert (res.kappa_max if D > 0 else -res.kappa_min) == 1.0 / r
+    s = np.linspace(0.0, 1.2 * ref, 121)
+    ds = kinkmap.trajectory(D, sigma1, c=c, J=J, r=r, method="rk4", s=s)
+    assert ds.attrs["regime"] == "kink" and rel_err(ds.attrs["s_kink"], ref) < 1e-9
+    k = ds["kappa"].values
+    assert np.all(np.isnan(k[s > ref * (1 + 1e-9)])) and np.all(np.isfinite(k[s < ref]))
+    assert np.all(np.abs(k[np.isfinite(k)]) <= 1.0 / r)
+
+
+@pytest.mark.parametrize("p", [
+    (1 - 1e-3, 1e-5, 0.01, 0.0, 1.0),        # D next to the kink limit, oscillation
+    (1 - 1e-6, 1e-5, 0.01, 0.0, 1.0),
+    (1 - 1e-3, 0.05, 0.01, 0.0, 1.0),        # ... and a kink
+    ((1 - 1e-3) / 2, 0.01, 0.01, 0.0, 2.0),
+    (1e-3, 0.01, -0.05, 0.0, 1.0),           # small curvature
+    (1e-3, 1e-5, 0.01, 0.0, 1.0),
+    (0.3, 1e-3, -0.05, 8e-5, 1.0),           # kappa_min ~ 1e-3 at the J wall
+    (0.02, 0.01, 0.05, 0.01, 1.0),           # start next to the wall
+    (0.8, 0.08, 0.05, 0.01, 1.0),
+    (1.5, 0.05, 0.01, 0.0, 0.5),
+    (0.5, -1.0, 0.01, 0.0, 1.0),
+    (0.9, 0.1, -1.0, 0.0, 1.0),
+])
+def test_controlled_default_on_hard_cases(p):
+    """The named hard cases that are not within 1e-6 of a degeneracy (benchmarks/hard_cases.py):
+    the right regime and a relative error <= 1e-8, against mpmath."""
+    D, sigma1, c, J, r = p
+    ref = mp_reference(*p)
+    res = kinkmap.orbit(D, sigma1, c=c, J=J, r=r, method="rk4")
+    assert res.regime == ref["regime"], (p, res)
+    if res.regime == "oscillation":
+        assert rel_err(res.period, float(ref["period"])) <= 1e-8, p
+        assert_close([res.kappa_min, res.kappa_max],
+                     [float(ref["kappa_min"]), float(ref["kappa_max"])], rtol=1e-8, atol=1e-12,
+                     what="turning points")
+    else:
+        assert rel_err(res.s_kink, float(ref["s_kink"])) <= 1e-8, p
+
+
+def test_controlled_trajectory_matches_closed_form():
+    D, c = 0.8, 0.01
+    T = duffing(D, c)["period"]
+    s = np.linspace(0.0, 3 * T, 401)
+    k, p = duffing_kappa(s, D, c)
+    errs = []
+    for rtol in (1e-8, 1e-10):
+        ds = kinkmap.trajectory(D, 0.0, c=c, method="rk4", rtol=rtol, s=s)
+        errs.append(max(np.max(np.abs(ds["kappa"].values - k)),
+                        np.max(np.abs(ds["dkappa"].values - p))))
+    assert errs[1] < 1e-8 and errs[1] < errs[0] / 20, errs
+
+
+def test_controlled_serial_and_parallel_kernels_agree_bitwise():
+    rng = np.random.default_rng(13)
+    n = 3000
+    D = rng.uniform(-0.95, 0.95, n)
+    sigma1 = rng.uniform(-0.05, 0.1, n)
+    c = rng.uniform(-0.2, 0.2, n)
+    outs = []
+    for kernel in (_rk4.rk4c_batch, _rk4.rk4c_batch_serial):
+        reg = np.empty(n, np.int8)
+        arrs = [np.empty(n) for _ in range(5)]
+        kernel(D, sigma1, c, np.zeros(1), np.ones(1), 1e-9, 2000.0, reg, *arrs)
+        outs.append(np.concatenate([reg.astype(float)] + arrs))
+    assert outs[0].tobytes() == outs[1].tobytes()
+
+
+def test_controlled_unresolved_only_past_the_budget():
+    res = kinkmap.orbit(0.8, 1e-5, c=0.01, method="rk4", s_max=6.0)    # half period ~ 6.7
+    assert res.regime == "unresolved" and math.isnan(res.period)
+    assert kinkmap.orbit(0.8, 1e-5, c=0.01, method="rk4", s_max=7.0).regime == "oscillation"

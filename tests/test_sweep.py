@@ -466,7 +466,7 @@ def test_sigma_negative_points_zero_and_scalar_eta():
     (dict(D=D_AX, sigma1=0.01, sigma0=[0.01, 0.02]), "sigma0"),
     (dict(D=D_AX, eta=1e-3, salt=SaltModel(), temperature=[300.0, -1.0]), "temperature"),
     (dict(D=D_AX, sigma1=0.01, rtl=1e-9), "rtl"),
-    (dict(D=D_AX, sigma1=0.01, method="rk4", rtol=1e-9), "rtol"),
+    (dict(D=D_AX, sigma1=0.01, method="rk4", rtol=0.5), "rtol"),
     (dict(D=D_AX, sigma1=0.01, rtol=1.0), "rtol"),
     (dict(D=D_AX, sigma1=0.01, method="euler"), "euler"),
     (dict(D=D_AX, sigma1=0.01, method=[]), "method"),

@@ -24,7 +24,7 @@ from numba import njit
 from .._codes import EQUILIBRIUM, INVALID, KINK, OSCILLATION, UNRESOLVED
 from ._batch import batch_functions, block_span, params_at
 from ._classify import in_domain, is_equilibrium
-from ._model import EPS, JIT, force, root_one_minus_sq
+from ._model import EPS, JIT, TWO_PI, force, root_one_minus_sq
 
 MAX_HALVINGS = 50
 
@@ -236,4 +236,282 @@ def rk4_trajectory(D, sigma1, c, J, r, h, s_out, kappa_out, dkappa_out):
         k, p, acc = kn, pn, an
         if hl < h:
             hl = min(2.0 * hl, h)
+    return np.nan
+
+
+# ------------------------------------------------------------------ the controlled mode
+# Eq. 9 in the variables x = r kappa = sin(theta), y = sqrt(1 - r^2 kappa^2) = cos(theta),
+# p = kappa' and the Sundman time tau with ds = y dtau. In them the traction term is
+# y (2 pi sigma1/(r k))(1 - 1/y) = -2 pi sigma1 x/(1 + y), smooth at the kink limit y = 0,
+# and the limit is reached at a simple zero of y(tau) (dy/dtau = -r p x): the square-root
+# cusp of F at r|kappa| = 1 is gone, so s_kink keeps RK4's order. Away from the limit
+# y = 1 + O(kappa^2) and the system is Eq. 9 in arclength to leading order.
+SAFETY = 0.9                    # step-size controller: h_new = h SAFETY err^(-1/5),
+GROW_MAX = 5.0                  # within [1/SHRINK_MAX, GROW_MAX] times h
+SHRINK_MAX = 5.0
+MAX_STEPS = 2_000_000           # accepted plus rejected double steps per point at most
+TINY = 1e-300                   # floor of an error scale (a component exactly zero)
+EXTRAPOLATE = True              # continue from the Richardson-extrapolated double step
+
+
+@njit(**JIT)
+def _sundman_rhs(x, y, p, sigma1, c, J, r):
+    """d/dtau of (x, y, p, s); the third is -y f(kappa), the traction in its smooth form."""
+    k = x / r
+    f0 = -c * k + 0.5 * k * k * k
+    if J != 0.0:
+        f0 -= J * J / (k * k * k)
+    return r * p * y, -r * p * x, -y * f0 + TWO_PI * sigma1 * x / (1.0 + y), y
+
+
+@njit(**JIT)
+def _sundman_step(x, y, p, s, dx, dy, dp, ds, h, sigma1, c, J, r):
+    """One classical RK4 step of length h in tau from (x, y, p, s), slope (dx, ..., ds)."""
+    h2 = 0.5 * h
+    ax, ay, ap, a_s = _sundman_rhs(x + h2 * dx, y + h2 * dy, p + h2 * dp, sigma1, c, J, r)
+    bx, by, bp, b_s = _sundman_rhs(x + h2 * ax, y + h2 * ay, p + h2 * ap, sigma1, c, J, r)
+    cx, cy, cp, c_s = _sundman_rhs(x + h * bx, y + h * by, p + h * bp, sigma1, c, J, r)
+    h6 = h / 6.0
+    return (x + h6 * (dx + 2.0 * ax + 2.0 * bx + cx), y + h6 * (dy + 2.0 * ay + 2.0 * by + cy),
+            p + h6 * (dp + 2.0 * ap + 2.0 * bp + cp), s + h6 * (ds + 2.0 * a_s + 2.0 * b_s + c_s))
+
+
+@njit(**JIT)
+def _component_error(u, v, full, rtol):
+    """|v - full| / 15 against rtol max(|u|, |v|): the step-doubling estimate of v's error."""
+    return abs(v - full) / (15.0 * rtol * max(abs(u), abs(v), TINY))
+
+
+@njit(**JIT)
+def _event(f0, f1, d0, d1, h):
+    """Fraction of the step where the Hermite cubic of f crosses zero, or 2 if f keeps its
+    sign (f0 > 0 >= f1 or f0 < 0 <= f1 is a crossing)."""
+    if (f0 > 0.0 and f1 <= 0.0) or (f0 < 0.0 and f1 >= 0.0):
+        return _turning_fraction(f0, f1, d0, d1, h)
+    return 2.0
+
+
+@njit(**JIT)
+def _initial_step(D, acc, rtol):
+    """A first double step in tau: rtol^(1/5) of the time to move |D| at the start's
+    acceleration ``acc`` (the controller corrects it within a few steps)."""
+    scale = math.sqrt(abs(D) / abs(acc)) if acc != 0.0 else 1.0
+    return min(max(rtol ** 0.2, 1e-3) * scale, 1.0)
+
+
+@njit(**JIT)
+def _sundman_double(x, y, p, s, dx, dy, dp, ds, H, rtol, sigma1, c, J, r, half_out):
+    """A double step H by step doubling: returns (error norm, x, y, p, s at the end);
+    ``half_out`` receives the state at H/2. NaN error if a state is not finite or, for
+    J > 0, crosses the wall x = 0."""
+    fx, fy, fp, fs = _sundman_step(x, y, p, s, dx, dy, dp, ds, H, sigma1, c, J, r)
+    h = 0.5 * H
+    mx, my, mp, ms = _sundman_step(x, y, p, s, dx, dy, dp, ds, h, sigma1, c, J, r)
+    half_out[0], half_out[1], half_out[2], half_out[3] = mx, my, mp, ms
+    ex, ey, ep, es = _sundman_rhs(mx, my, mp, sigma1, c, J, r)
+    vx, vy, vp, vs = _sundman_step(mx, my, mp, ms, ex, ey, ep, es, h, sigma1, c, J, r)
+    if not (math.isfinite(vx) and math.isfinite(vy) and math.isfinite(vp) and math.isfinite(vs)
+            and math.isfinite(mx) and math.isfinite(fx)):
+        return np.nan, vx, vy, vp, vs
+    if J != 0.0 and not ((mx > 0.0) == (x > 0.0) and (vx > 0.0) == (x > 0.0)):
+        return np.nan, vx, vy, vp, vs
+    err = max(_component_error(x, vx, fx, rtol), _component_error(y, vy, fy, rtol),
+              _component_error(p, vp, fp, rtol), _component_error(s, vs, fs, rtol))
+    if EXTRAPOLATE:
+        vx += (vx - fx) / 15.0
+        vy += (vy - fy) / 15.0
+        vp += (vp - fp) / 15.0
+        vs += (vs - fs) / 15.0
+    return err, vx, vy, vp, vs
+
+
+@njit(**JIT)
+def _kappa_at(x0, x1, y0, y1, dx0, dx1, dy0, dy1, h, t, r):
+    """kappa at fraction t of a step from the Hermite cubics of x = r kappa and y: from x
+    where |x| <= |y|, else from y as sqrt(1 - y^2) (next to the limit x is flat in tau and
+    its cubic loses the digits that y keeps)."""
+    x = hermite(x0, x1, dx0, dx1, h, t)
+    y = hermite(y0, y1, dy0, dy1, h, t)
+    if abs(x) <= abs(y):
+        return x / r
+    ya = min(abs(y), 1.0)
+    return math.copysign(math.sqrt((1.0 - ya) * (1.0 + ya)), x) / r
+
+
+@njit(**JIT)
+def rk4c_point(D, sigma1, c, J, r, rtol, s_max, out, stats):
+    """Controlled RK4 outputs for one point; ``out`` = (period, s_kink, kappa_min,
+    kappa_max), ``stats`` = (accepted, rejected) double steps.
+
+    Returns the regime code (oscillation, kink, equilibrium or unresolved).
+    """
+    out[0] = np.nan
+    out[1] = np.nan
+    out[2] = D
+    out[3] = D
+    stats[0] = 0.0
+    stats[1] = 0.0
+    if is_equilibrium(D, sigma1, c, J, r):
+        return EQUILIBRIUM
+    half = np.empty(4)
+    x, y, p, s = r * D, root_one_minus_sq(r * D), 0.0, 0.0
+    dx, dy, dp, ds = _sundman_rhs(x, y, p, sigma1, c, J, r)
+    H = _initial_step(D, dp, rtol)
+    for _ in range(MAX_STEPS):
+        if s >= s_max:
+            return UNRESOLVED
+        err, vx, vy, vp, vs = _sundman_double(x, y, p, s, dx, dy, dp, ds, H, rtol,
+                                              sigma1, c, J, r, half)
+        if not err <= 1.0:
+            stats[1] += 1.0
+            H *= max(1.0 / SHRINK_MAX, SAFETY * err ** -0.2) if err > 1.0 else 1.0 / SHRINK_MAX
+            if not H > 0.0:
+                return UNRESOLVED
+            continue
+        stats[0] += 1.0
+        mx, my, mp, ms = half[0], half[1], half[2], half[3]
+        ex, ey, ep, es = _sundman_rhs(mx, my, mp, sigma1, c, J, r)
+        wx, wy, wp, ws = _sundman_rhs(vx, vy, vp, sigma1, c, J, r)
+        h = 0.5 * H
+        # the first event (turning point p = 0, kink limit y = 0) in either half step, on
+        # the cubic Hermite interpolants in tau
+        for j in range(2):
+            if j == 0:
+                a = (x, y, p, s, dx, dy, dp, ds)
+                b = (mx, my, mp, ms, ex, ey, ep, es)
+            else:
+                a = (mx, my, mp, ms, ex, ey, ep, es)
+                b = (vx, vy, vp, vs, wx, wy, wp, ws)
+            t_turn = _event(a[2], b[2], a[6], b[6], h)
+            t_kink = _event(a[1], b[1], a[5], b[5], h) if a[1] > 0.0 else 2.0
+            t = min(t_turn, t_kink)
+            if t <= 1.0:
+                s_at = hermite(a[3], b[3], a[7], b[7], h, t)
+                k_at = _kappa_at(a[0], b[0], a[1], b[1], a[4], b[4], a[5], b[5], h, t, r)
+                if t_turn <= t_kink:
+                    out[0] = 2.0 * s_at
+                    out[2] = min(D, k_at)
+                    out[3] = max(D, k_at)
+                    return OSCILLATION
+                out[1] = s_at
+                if k_at > 0.0:
+                    out[3] = 1.0 / r
+                else:
+                    out[2] = -1.0 / r
+                return KINK
+        x, y, p, s, dx, dy, dp, ds = vx, vy, vp, vs, wx, wy, wp, ws
+        H *= min(GROW_MAX, SAFETY * err ** -0.2) if err > 0.0 else GROW_MAX
+    return UNRESOLVED
+
+
+@njit(**JIT)
+def _rk4c_block(b, D, sigma1, c, J, r, rtol, s_max, regime, omega, s_kink, kappa_min,
+                kappa_max, steps):
+    """The points of block b (see ``_batch``); steps: double steps tried per point."""
+    out = np.empty(4)
+    stats = np.empty(2)
+    start, stop = block_span(b, regime.size)
+    for i in range(start, stop):
+        Di, s1i, ci, Ji, ri = params_at(i, D, sigma1, c, J, r)
+        if not in_domain(Di, s1i, ci, Ji, ri):
+            regime[i] = INVALID
+            omega[i] = np.nan
+            s_kink[i] = np.nan
+            kappa_min[i] = np.nan
+            kappa_max[i] = np.nan
+            steps[i] = 0.0
+            continue
+        code = rk4c_point(Di, s1i, ci, Ji, ri, rtol, s_max, out, stats)
+        regime[i] = code
+        omega[i] = 2.0 * math.pi / out[0]
+        s_kink[i] = out[1]
+        resolved = code != UNRESOLVED
+        kappa_min[i] = out[2] if resolved else np.nan
+        kappa_max[i] = out[3] if resolved else np.nan
+        steps[i] = stats[0] + stats[1]
+
+
+rk4c_batch, rk4c_batch_serial = batch_functions(
+    _rk4c_block, "rk4c_batch",
+    """Controlled RK4 (step doubling in the Sundman time) over flat parameter arrays.
+
+    D, sigma1, c, J, r: float64 arrays (length n, or 1 for a constant); rtol the
+    relative tolerance per step and s_max the arclength budget. Written, length n each:
+    regime (int8 codes of ``_codes``), omega, s_kink, kappa_min, kappa_max (NaN where
+    unresolved), steps (double steps tried, accepted or not: the work).
+    """)
+
+
+@njit(**JIT)
+def _sample_fraction(s0, s1, d0, d1, h, target, t_hi):
+    """Fraction t in [0, t_hi] where the Hermite cubic of s(tau) equals target, by
+    bisection (s increases on [0, t_hi]: up to the kink limit, where ds/dtau = 0)."""
+    lo, hi = 0.0, t_hi
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        if hermite(s0, s1, d0, d1, h, mid) < target:
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
+@njit(**JIT)
+def rk4c_trajectory(D, sigma1, c, J, r, rtol, s_out, kappa_out, dkappa_out):
+    """kappa(s), kappa'(s) at sorted s_out >= 0 by the controlled RK4 (Sundman time).
+
+    Between steps the state is the cubic Hermite interpolant in tau; a sample's tau is
+    the root of the (increasing) interpolant of s. Samples past the kink limit are NaN.
+    Returns the kink arclength (NaN if none within s_out[-1]).
+    """
+    n = s_out.size
+    for i in range(n):
+        kappa_out[i] = np.nan
+        dkappa_out[i] = np.nan
+    half = np.empty(4)
+    x, y, p, s = r * D, root_one_minus_sq(r * D), 0.0, 0.0
+    i = 0
+    while i < n and s_out[i] == 0.0:
+        kappa_out[i] = D
+        dkappa_out[i] = 0.0
+        i += 1
+    if is_equilibrium(D, sigma1, c, J, r):
+        for j in range(i, n):
+            kappa_out[j] = D
+            dkappa_out[j] = 0.0
+        return np.nan
+    dx, dy, dp, ds = _sundman_rhs(x, y, p, sigma1, c, J, r)
+    H = _initial_step(D, dp, rtol)
+    for _ in range(MAX_STEPS):
+        if i >= n:
+            return np.nan
+        err, vx, vy, vp, vs = _sundman_double(x, y, p, s, dx, dy, dp, ds, H, rtol,
+                                              sigma1, c, J, r, half)
+        if not err <= 1.0:
+            H *= max(1.0 / SHRINK_MAX, SAFETY * err ** -0.2) if err > 1.0 else 1.0 / SHRINK_MAX
+            if not H > 0.0:
+                return np.nan           # the rest stays NaN
+            continue
+        mx, my, mp, ms = half[0], half[1], half[2], half[3]
+        ex, ey, ep, es = _sundman_rhs(mx, my, mp, sigma1, c, J, r)
+        wx, wy, wp, ws = _sundman_rhs(vx, vy, vp, sigma1, c, J, r)
+        h = 0.5 * H
+        for j in range(2):
+            if j == 0:
+                a = (x, y, p, s, dx, dy, dp, ds)
+                b = (mx, my, mp, ms, ex, ey, ep, es)
+            else:
+                a = (mx, my, mp, ms, ex, ey, ep, es)
+                b = (vx, vy, vp, vs, wx, wy, wp, ws)
+            t_kink = _event(a[1], b[1], a[5], b[5], h) if a[1] > 0.0 else 2.0
+            s_end = b[3] if t_kink > 1.0 else hermite(a[3], b[3], a[7], b[7], h, t_kink)
+            while i < n and s_out[i] <= s_end:
+                t = _sample_fraction(a[3], b[3], a[7], b[7], h, s_out[i], min(t_kink, 1.0))
+                kappa_out[i] = _kappa_at(a[0], b[0], a[1], b[1], a[4], b[4], a[5], b[5], h, t, r)
+                dkappa_out[i] = hermite(a[2], b[2], a[6], b[6], h, t)
+                i += 1
+            if t_kink <= 1.0:
+                return s_end
+        x, y, p, s, dx, dy, dp, ds = vx, vy, vp, vs, wx, wy, wp, ws
+        H *= min(GROW_MAX, SAFETY * err ** -0.2) if err > 0.0 else GROW_MAX
     return np.nan
