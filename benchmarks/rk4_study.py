@@ -95,6 +95,42 @@ def grid_study(P, ref, fixed, controlled, repeats, log):
     return rows
 
 
+def conditioning(P, ref, res, rtol, log):
+    """Where the default misses the target: the condition number of the value (omega or
+    s_kink) with respect to D, |d ln value / d ln D| by central differences of the exact
+    method (rtol 1e-13, D (1 +- 1e-6)), and the error over it (a backward error in D)."""
+    valid = ref["regime"] != C.INVALID
+    err = np.full(P["D"].size, np.nan)
+    for key, code in (("omega", C.OSC), ("s_kink", C.KINK)):
+        both = valid & ref["trusted"] & (ref["regime"] == code) & (res["regime"] == code)
+        err[both] = C.rel_error(res[key][both], ref[key][both])
+    idx = np.flatnonzero(err > TARGET)
+    out = []
+    if idx.size == 0:
+        return out
+    d = 1e-6
+    vals = []
+    for sgn in (1, -1):
+        Q = {k: P[k][idx].copy() for k in ("D", "sigma1", "c", "J", "r")}
+        Q["D"] = Q["D"] * (1 + sgn * d)
+        vals.append(C.run_method("exact", *_flat(Q), {"rtol": REF_RTOL}))
+    for j, i in enumerate(idx):
+        key = "omega" if ref["regime"][i] == C.OSC else "s_kink"
+        v0 = ref[key][i]
+        dv = (vals[0][key][j] - vals[1][key][j]) / (2 * d * v0)
+        cond = abs(dv)
+        out.append({"index": int(i), "subset": str(P["subset"][i]), "family": str(P["family"][i]),
+                    "D": float(P["D"][i]), "sigma1": float(P["sigma1"][i]), "c": float(P["c"][i]),
+                    "J": float(P["J"][i]), "r": float(P["r"][i]), "value": key,
+                    "rel_error": float(err[i]), "condition_D": cond,
+                    "error_over_condition": float(err[i] / cond) if cond > 0 else math.inf})
+    worst = max(o["error_over_condition"] for o in out)
+    log(f"  rtol {rtol:g}: {len(out)} points above {TARGET:g}; condition numbers "
+        f"{min(o['condition_D'] for o in out):.3g}..{max(o['condition_D'] for o in out):.3g}, "
+        f"error / condition at most {worst:.2e}")
+    return out
+
+
 def fit(x, y):
     x, y = np.asarray(x, float), np.asarray(y, float)
     ok = np.isfinite(y) & (y > 0)
@@ -155,7 +191,7 @@ def hard_case_study(quick, controlled_default, log):
     return out
 
 
-def write_md(path, info, rows, ords, hard):
+def write_md(path, info, rows, ords, hard, missed, ratios, default_rtol):
     L = ["# RK4: the fixed step and the controlled mode against the exact method", "",
          C.machine_md(info), "",
          f"Reference: the exact method at rtol {REF_RTOL:g}, values only where its own error "
@@ -180,6 +216,20 @@ def write_md(path, info, rows, ords, hard):
           "| fit | slope | r | points |", "|---|---:|---:|---:|"]
     for k, v in ords.items():
         L.append(f"| {k} | {v['slope']:.2f} | {v['r']:.4f} | {v['points']} |")
+    L += ["", f"## Where the default (rtol {default_rtol:g}) misses {TARGET:g} on the grid", "",
+          f"{len(missed)} points. Condition number = |d ln value / d ln D| (exact method, "
+          "central differences); error / condition = the relative change of D that would "
+          "explain the error (a backward error).", ""]
+    if missed:
+        L += ["| subset | family | D | sigma1 | value | rel. error | condition | error / "
+              "condition |", "|---|---|---:|---:|---|---:|---:|---:|"]
+        for o in sorted(missed, key=lambda o: -o["rel_error"]):
+            L.append(f"| {o['subset']} | {o['family']} | {o['D']:.6g} | {o['sigma1']:.6g} | "
+                     f"{o['value']} | {o['rel_error']:.2e} | {o['condition_D']:.3g} | "
+                     f"{o['error_over_condition']:.2e} |")
+    L += ["", "Time per point, same run: " + "; ".join(
+        f"{k} {v:.2f}" for k, v in ratios.items() if k != "load_average_1min")
+        + f" (load {ratios['load_average_1min']:.1f}).", ""]
     L += ["", "## Named hard cases (benchmarks/hard_cases.py)", "",
           "Relative error of omega (oscillation) or s_kink (kink) against the exact method "
           f"at rtol {REF_RTOL:g}; cases within 1e-6 of a degeneracy are marked (the target "
@@ -213,17 +263,31 @@ def main(argv=None):
         <= C.REF_TRUST
     rows = grid_study(P, ref, fixed, controlled, 3 if args.quick else 5, log)
     ords = orders(rows)
+    import kinkmap
+    default_rtol = kinkmap.METHODS["rk4"].defaults["rtol"]
+    res_default = C.run_method("rk4", *_flat(P), {})
+    missed = conditioning(P, ref, res_default, default_rtol, log)
+    t_exact, _ = C.time_warm(lambda: C.run_method("exact", *_flat(P), {}), repeats=3,
+                             min_repeats=2, budget=10.0)
+    t_rk4, _ = C.time_warm(lambda: C.run_method("rk4", *_flat(P), {}), repeats=3,
+                           min_repeats=2, budget=10.0)
+    t_fix, _ = C.time_warm(lambda: C.run_method("rk4", *_flat(P), {"h": 0.05}), repeats=3,
+                           min_repeats=2, budget=10.0)
+    ratios = {"rk4 default / exact default (time per point)": t_rk4.median / t_exact.median,
+              "rk4 default / rk4 h=0.05 (time per point)": t_rk4.median / t_fix.median,
+              "load_average_1min": os.getloadavg()[0]}
+    log(f"  time ratios: {ratios}")
     for k, v in ords.items():
         log(f"  order {k}: {v['slope']:.2f} (r {v['r']:.4f})")
     log("hard cases")
-    import kinkmap
-    hard = hard_case_study(args.quick, kinkmap.METHODS["rk4"].defaults["rtol"], log)
+    hard = hard_case_study(args.quick, default_rtol, log)
     info["load_average_at_end"] = list(os.getloadavg())
     C.write_json(out / "rk4_study.json", {"machine": info, "quick": args.quick,
                                           "reference_rtol": REF_RTOL, "grid": rows,
                                           "orders": ords, "hard_cases": hard,
+                                          "default_misses": missed, "time_ratios": ratios,
                                           "elapsed_s": time.perf_counter() - t_start})
-    write_md(out / "rk4_study.md", info, rows, ords, hard)
+    write_md(out / "rk4_study.md", info, rows, ords, hard, missed, ratios, default_rtol)
     log(f"wrote {out / 'rk4_study.md'}")
 
 

@@ -218,10 +218,10 @@ _RK4_MAX_STEPS = 1e9        # s_max / h per point at most (a bound on the work)
 # 40 000); the fixed mode's work grows in proportion to its steps.
 _RK4_COST_AT_H = 4.0
 _RK4_H_REF = 0.05
-# The controlled mode at rtol 1e-10 takes about 3x exact's time per point on the benchmark
+# The controlled mode at rtol 1e-9 takes about 3x exact's time per point on the benchmark
 # grid (benchmarks/rk4_study.py); its steps grow as rtol^(-1/5).
 _RK4_COST_AT_RTOL = 3.0
-_RK4_RTOL_REF = 1e-10
+_RK4_RTOL_REF = 1e-9
 _RK4_H_MIN = 1e-6
 
 
@@ -240,7 +240,7 @@ class RK4(Method):
     options = _options(
         Option("h", 0.0, "fixed step in arclength (the seed's method); 0: steps "
                "controlled to rtol", bounds=(0.0, 10.0), flag="--h", units="l"),
-        Option("rtol", 1e-10, "relative tolerance per step of the controlled mode (h = 0); "
+        Option("rtol", 1e-9, "relative tolerance per step of the controlled mode (h = 0); "
                "ignored with a fixed step", bounds=(1e-14, 1e-2), flag="--rtol"),
         # the orbit is followed until it kinks, closes or has run this far
         Option("s_max", 2000.0, "arclength budget per point", bounds=(1e-6, 1e8),

@@ -147,7 +147,7 @@ def test_option_declarations():
     assert METHODS["ebm"].options["variant"].default == "consistent"
     assert METHODS["rk4"].options["s_max"].default == 2000.0
     assert METHODS["rk4"].options["h"].default == 0.0          # 0: the controlled mode
-    assert METHODS["rk4"].options["rtol"].default == 1e-10
+    assert METHODS["rk4"].options["rtol"].default == 1e-9
     assert METHODS["exact"].options["rtol"].default == 1e-12
     flags = {k: o.flag for m in METHODS.values() for k, o in m.options.items()}
     assert flags == {"rtol": "--rtol", "h": "--h", "s_max": "--s-max", "variant": "--variant"}
@@ -195,7 +195,7 @@ def test_cost_hint_is_relative_to_exact():
     assert METHODS["exact"].cost_per_point(METHODS["exact"].defaults) == 1.0
     rk4 = METHODS["rk4"]
     assert rk4.cost_per_point({"h": 0.05, "s_max": 2000.0}) == 4.0   # 2**20 exact ~ 2**18 rk4
-    assert rk4.cost_per_point(rk4.defaults) == 3.0          # controlled, rtol 1e-10
+    assert rk4.cost_per_point(rk4.defaults) == 3.0          # controlled, rtol 1e-9
     assert rk4.cost_per_point({"h": 0.005, "s_max": 2000.0}) == pytest.approx(40.0)
 
 

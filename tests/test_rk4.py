@@ -178,7 +178,7 @@ def test_rk4_agrees_with_dop853_on_regime_and_values_at_h_0_05():
 
 
 # ------------------------------------------------------------------ the controlled mode
-RTOLS = np.array([1e-7, 1e-8, 1e-9, 1e-10, 1e-11])
+RTOLS = np.array([1e-6, 1e-7, 1e-8, 1e-9, 1e-10])   # 1e-11 reaches rounding (~1e-15)
 
 
 def fitted_slope(x, errs):
@@ -199,12 +199,12 @@ def controlled(p, rtol):
 
 def test_controlled_is_the_default_and_h_selects_the_seeds_fixed_step():
     rk4 = kinkmap.METHODS["rk4"]
-    assert rk4.defaults["h"] == 0.0 and rk4.defaults["rtol"] == 1e-10
+    assert rk4.defaults["h"] == 0.0 and rk4.defaults["rtol"] == 1e-9
     D, sigma1, c = 0.8, 1e-5, 0.01                     # the seed's Figure 1
     ref = float(mp_reference(D, sigma1, c)["period"])
     default = kinkmap.orbit(D, sigma1, c=c, method="rk4")
     fixed = kinkmap.orbit(D, sigma1, c=c, method="rk4", h=0.05)
-    assert default.options == {"h": 0.0, "rtol": 1e-10, "s_max": 2000.0}
+    assert default.options == {"h": 0.0, "rtol": 1e-9, "s_max": 2000.0}
     assert rel_err(default.period, ref) < 1e-10
     assert 1e-9 < rel_err(fixed.period, ref) < 1e-6        # h^4: the seed's accuracy
     # with a fixed step rtol is ignored (a shared --rtol of exact and rk4 keeps h's meaning)
@@ -233,7 +233,7 @@ def test_controlled_period_error_is_proportional_to_rtol(p):
     assert 0.7 <= slope <= 1.3, (slope, errs)
     q = -fitted_slope(steps, errs)
     assert 4.0 <= q <= 6.0, (q, errs, steps)
-    assert errs[3] < 1e-9          # rtol 1e-10, the default
+    assert errs[3] < 1e-9          # rtol 1e-9, the default
 
 
 KINK_CASES = [(0.5, 0.05, 0.01, 0.0, 1.0), (0.9, 0.05, 0.01, 0.0, 1.0),

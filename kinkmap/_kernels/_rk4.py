@@ -251,6 +251,7 @@ GROW_MAX = 5.0                  # within [1/SHRINK_MAX, GROW_MAX] times h
 SHRINK_MAX = 5.0
 MAX_STEPS = 2_000_000           # accepted plus rejected double steps per point at most
 TINY = 1e-300                   # floor of an error scale (a component exactly zero)
+MOTION_FLOOR = 0.01
 EXTRAPOLATE = True              # continue from the Richardson-extrapolated double step
 
 
@@ -278,8 +279,11 @@ def _sundman_step(x, y, p, s, dx, dy, dp, ds, h, sigma1, c, J, r):
 
 @njit(**JIT)
 def _component_error(u, v, full, rtol):
-    """|v - full| / 15 against rtol max(|u|, |v|): the step-doubling estimate of v's error."""
-    return abs(v - full) / (15.0 * rtol * max(abs(u), abs(v), TINY))
+    """|v - full| / 15, the step-doubling estimate of v's error, against rtol times the
+    component's change over the step |v - u|, but no less than ``MOTION_FLOOR`` times its
+    size max(|u|, |v|)."""
+    scale = max(abs(v - u), MOTION_FLOOR * max(abs(u), abs(v)), TINY)
+    return abs(v - full) / (15.0 * rtol * scale)
 
 
 @njit(**JIT)
