@@ -33,7 +33,8 @@ REGIMES = ("oscillation", "kink", "equilibrium", "separatrix", "unresolved", "in
 METHODS = (
     ("exact", "kinkmap", {}, "exact (rtol=1e-12, default)"),
     ("exact", "kinkmap", {"rtol": 1e-8}, "exact rtol=1e-8"),
-    ("rk4", "kinkmap", {}, "rk4 (h=0.05, default)"),
+    ("rk4", "kinkmap", {}, "rk4 controlled (rtol=1e-9, default)"),
+    ("rk4", "kinkmap", {"h": 0.05}, "rk4 h=0.05 (the seed's fixed step)"),
     ("rk4", "kinkmap", {"h": 0.005}, "rk4 h=0.005"),
     ("ebm", "kinkmap", {"variant": "consistent"}, "ebm consistent (default)"),
     ("ebm", "kinkmap", {"variant": "published"}, "ebm published"),
@@ -209,7 +210,8 @@ def main(argv=None):
     info = C.machine_info()
     todo = cases(args.quick)
     methods = METHODS if not args.quick else tuple(m for m in METHODS if m[3] in (
-        "exact (rtol=1e-12, default)", "rk4 (h=0.05, default)", "ebm consistent (default)",
+        "exact (rtol=1e-12, default)", "rk4 controlled (rtol=1e-9, default)",
+        "rk4 h=0.05 (the seed's fixed step)", "ebm consistent (default)",
         "scipy DOP853 rtol=1e-10"))
     log(f"{len(todo)} cases x {len(methods)} methods")
     worker = Worker()

@@ -162,7 +162,7 @@ def main(argv=None):
     cases = [("exact", "default outputs", {}, None),
              ("exact", "kink only", {"outputs": ["kink"]}, None),
              ("ebm", "regime, omega", {"outputs": ["regime", "omega"]}, None),
-             ("rk4", "default outputs (h=0.05)", {}, 1e4 if quick else 1e5)]
+             ("rk4", "default outputs (h=0.05)", {"h": 0.05}, 1e4 if quick else 1e5)]
     log(f"grid-size scaling at {numba.get_num_threads()} threads:")
     for size in sizes:
         D, S = grid(size)

@@ -120,7 +120,7 @@ def case_6(tmp, capsys):
 
 
 def case_7(tmp, capsys):
-    kinkmap.orbit(0.5, 0.1, method="rk4", h=0.0)
+    kinkmap.orbit(0.5, 0.1, method="rk4", h=1e-7)
 
 
 def case_8(tmp, capsys):

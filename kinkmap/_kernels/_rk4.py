@@ -251,7 +251,7 @@ GROW_MAX = 5.0                  # within [1/SHRINK_MAX, GROW_MAX] times h
 SHRINK_MAX = 5.0
 MAX_STEPS = 2_000_000           # accepted plus rejected double steps per point at most
 TINY = 1e-300                   # floor of an error scale (a component exactly zero)
-MOTION_FLOOR = 0.01
+MOTION_FLOOR = 0.1
 EXTRAPOLATE = True              # continue from the Richardson-extrapolated double step
 
 
