@@ -350,7 +350,7 @@ def test_multi_method_variables_and_differences():
     assert not any(n.endswith("_error_exact") or n == "kink_mismatch_exact" for n in names)
     # per-method variables are the single-method sweeps, bit for bit
     for m in ("exact", "rk4", "ebm"):
-        one = sweep(**grid, method=m)
+        one = sweep(**grid, method=m, **({"h": 0.05} if "h" in kinkmap.METHODS[m].options else {}))
         for v in DEFAULT_VARS:
             assert data_equal(ds[f"{v}_{m}"].values, one[v].values), (m, v)
     ex = ds.omega_exact.values
