@@ -218,9 +218,9 @@ _RK4_MAX_STEPS = 1e9        # s_max / h per point at most (a bound on the work)
 # 40 000); the fixed mode's work grows in proportion to its steps.
 _RK4_COST_AT_H = 4.0
 _RK4_H_REF = 0.05
-# The controlled mode at rtol 1e-9 takes about 3x exact's time per point on the benchmark
+# The controlled mode at rtol 1e-9 takes about 5x exact's time per point on the benchmark
 # grid (benchmarks/rk4_study.py); its steps grow as rtol^(-1/5).
-_RK4_COST_AT_RTOL = 3.0
+_RK4_COST_AT_RTOL = 5.0
 _RK4_RTOL_REF = 1e-9
 _RK4_H_MIN = 1e-6
 

@@ -195,7 +195,7 @@ def test_cost_hint_is_relative_to_exact():
     assert METHODS["exact"].cost_per_point(METHODS["exact"].defaults) == 1.0
     rk4 = METHODS["rk4"]
     assert rk4.cost_per_point({"h": 0.05, "s_max": 2000.0}) == 4.0   # 2**20 exact ~ 2**18 rk4
-    assert rk4.cost_per_point(rk4.defaults) == 3.0          # controlled, rtol 1e-9
+    assert rk4.cost_per_point(rk4.defaults) == 5.0          # controlled, rtol 1e-9
     assert rk4.cost_per_point({"h": 0.005, "s_max": 2000.0}) == pytest.approx(40.0)
 
 

@@ -1,4 +1,7 @@
-"""Classical fixed-step fourth-order Runge-Kutta for Eq. 9 on (kappa, kappa').
+"""Classical fourth-order Runge-Kutta for Eq. 9: the seed's fixed step, and a controlled mode.
+
+Fixed step (``rk4_point``, ``rk4_batch``, ``rk4_trajectory``): RK4 on (kappa, kappa') with
+step h in arclength.
 
 * The traction term is evaluated only where r|kappa| < 1 (no square root of a
   negative number): a step whose stages would leave the domain is retried at half
@@ -14,6 +17,16 @@
   started at rest the period is twice the arclength to the first turning point.
 * Orbits that neither turn nor kink within the arclength budget s_max are
   ``unresolved``; the loop count is bounded by s_max / h plus the halvings.
+
+Controlled (``rk4c_point``, ``rk4c_batch``, ``rk4c_trajectory``): the same RK4 stages on
+(x, y, p, s) = (r kappa, sqrt(1 - r^2 kappa^2), kappa', s) in the Sundman time tau,
+ds = y dtau, where the kink limit is a simple zero of y and every right-hand side is smooth
+(see the section below). Steps by step doubling: one step of 2h against two of h, the
+estimate |two - one| / 15 of each component held below rtol times its change over the
+step (at least MOTION_FLOOR of its size), the Richardson value two + (two - one) / 15
+continued. Turning points (p = 0) and the kink (y = 0) are located on cubic Hermite
+interpolants in tau of each half step. The global error is proportional to rtol; per
+double step it is O(h^5) (tests/test_rk4.py fits both).
 """
 
 import math
