@@ -129,12 +129,12 @@ def method_options(p: argparse.ArgumentParser) -> None:
     default applies); read back by :func:`method_option_values`."""
     for flag, owners in method_flags().items():
         option = owners[0][1]
-        who = ", ".join(name for name, _ in owners)
-        text = option_help(option) if len(owners) == 1 else option.help
+        # a flag several methods declare (--rtol) says what it means to each
+        text = "; ".join(f"{name}: {option_help(o)}" for name, o in owners)
         kwargs = {"choices": option.choices} if option.choices is not None else \
             {"type": number}
         p.add_argument(flag, dest=_dest(flag), default=None, metavar=option.name.upper()
-                       if option.choices is None else None, help=f"{who}: {text}", **kwargs)
+                       if option.choices is None else None, help=text, **kwargs)
 
 
 def method_option_values(args, names) -> dict[str, dict]:
