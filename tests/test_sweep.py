@@ -350,7 +350,7 @@ def test_multi_method_variables_and_differences():
     assert not any(n.endswith("_error_exact") or n == "kink_mismatch_exact" for n in names)
     # per-method variables are the single-method sweeps, bit for bit
     for m in ("exact", "rk4", "ebm"):
-        one = sweep(**grid, method=m)
+        one = sweep(**grid, method=m, **({"h": 0.05} if "h" in kinkmap.METHODS[m].options else {}))
         for v in DEFAULT_VARS:
             assert data_equal(ds[f"{v}_{m}"].values, one[v].values), (m, v)
     ex = ds.omega_exact.values
@@ -466,7 +466,7 @@ def test_sigma_negative_points_zero_and_scalar_eta():
     (dict(D=D_AX, sigma1=0.01, sigma0=[0.01, 0.02]), "sigma0"),
     (dict(D=D_AX, eta=1e-3, salt=SaltModel(), temperature=[300.0, -1.0]), "temperature"),
     (dict(D=D_AX, sigma1=0.01, rtl=1e-9), "rtl"),
-    (dict(D=D_AX, sigma1=0.01, method="rk4", rtol=1e-9), "rtol"),
+    (dict(D=D_AX, sigma1=0.01, method="rk4", rtol=0.5), "rtol"),
     (dict(D=D_AX, sigma1=0.01, rtol=1.0), "rtol"),
     (dict(D=D_AX, sigma1=0.01, method="euler"), "euler"),
     (dict(D=D_AX, sigma1=0.01, method=[]), "method"),
