@@ -2,10 +2,11 @@
 
     python benchmarks/kernels_ab.py REV [--methods exact,rk4,ebm] [--parallel]
                                         [--repeats N] [--threads T] [--quick]
+                                        [--rtol RTOL]
 
 REV's ``kinkmap/_kernels`` and ``_codes.py`` are exported (``git archive``) into a
 temporary package and imported beside the working tree's; both run each method's batch
-kernel (exact: period and s_kink at rtol 1e-12; rk4: h 0.05, s_max 2000; ebm: the
+kernel (exact: period and s_kink at rtol 1e-12, or ``--rtol``; rk4: h 0.05, s_max 2000; ebm: the
 consistent variant with its status) on the benchmark grid (``_common.benchmark_points``),
 per family and per subset, alternately in one process. By default the serial drivers
 (``*_batch_serial``) run; ``--parallel`` times the threaded ones (``*_batch``) on T threads
@@ -71,8 +72,12 @@ def main(argv=None) -> int:
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--quick", action="store_true", help="the small benchmark grid")
+    ap.add_argument("--rtol", type=float, default=None,
+                    help="the exact method's rtol (default 1e-12)")
     args = ap.parse_args(argv)
     methods = [m.strip() for m in args.methods.split(",") if m.strip()]
+    if args.rtol is not None and not (0.0 < args.rtol < 1.0):
+        ap.error(f"--rtol must be in (0, 1), got {args.rtol!r}")
     unknown = [m for m in methods if m not in KERNELS]
     if unknown or not methods:
         ap.error(f"--methods must be a comma-separated subset of {', '.join(KERNELS)}, "
@@ -100,6 +105,8 @@ def main(argv=None) -> int:
               f"thread(s), {args.repeats} repeats: working tree vs {args.rev}")
         for method in methods:
             module, driver, options, dtypes = KERNELS[method]
+            if method == "exact" and args.rtol is not None:
+                options = (args.rtol,) + options[1:]
             driver = driver if args.parallel else driver + "_serial"
             new = getattr(importlib.import_module(f"kinkmap._kernels.{module}"), driver)
             old = getattr(importlib.import_module(f"{name}._kernels.{module}"), driver)
@@ -114,7 +121,7 @@ def main(argv=None) -> int:
 
             for kernel in (old, new):          # compile outside the timings
                 run(kernel, everything)
-            print(f"\n{method}: {driver}")
+            print(f"\n{method}: {driver}, options {options}")
             print(f"{'points':28s} {'n':>7s} {args.rev[:10]:>12s} {'new':>12s} {'new/old':>8s}")
             for label, sel in groups:
                 t_old, t_new = [], []

@@ -6,8 +6,8 @@ arclengths are then integrals of dk / sqrt(2 (F(D) - F(k))), whose inverse-squar
 endpoint singularities are removed by substitutions:
 
 * oscillation between k1 and k2: k = k1 + (k2-k1) sin^2(theta/2), giving a smooth,
-  even, periodic integrand in theta (the midpoint rule is spectrally accurate; it is
-  refined by tripling, which reuses every node);
+  even, periodic integrand in theta (the trapezoidal rule is spectrally accurate; it is
+  refined by doubling, which reuses every node);
 * kink path: split into segments whose substitutions remove its endpoint
   singularities and resolve its slow parts (kink_segments). By default k = cos(phi)/r
   with phi = phi_D (1 - t^2), which removes both the turning point at D and the
@@ -34,13 +34,13 @@ from ._classify import (
     ROOT_B_PHI, brent, classify, critical_points, in_domain, saddle,
 )
 from ._model import (
-    EPS, JIT, energy_bracket, energy_bracket_cusp, energy_bracket_scale, energy_gap,
+    EPS, JIT, energy_bracket, energy_bracket_cusp, energy_bracket_scale, energy_gap, force,
     root_one_minus_sq,
 )
 from ._quadrature import GL_LEVELS, GL_NODES, GL_OFFSETS, GL_WEIGHTS
 
-MIDPOINT_START = 10          # nodes of the first midpoint rule; tripled up to the cap
-MIDPOINT_LEVELS = 8          # 10 * 3**7 = 21870 nodes at most
+TRAPEZOID_START = 4          # intervals of the first trapezoidal rule; doubled up to the cap
+TRAPEZOID_LEVELS = 13        # 4 * 2**12 = 16384 intervals at most
 LOOSEST_AGREEMENT = 1e-8     # two quadrature levels never count as converged further apart
 NOISE_FLOOR = 1e-8           # level differences this small that grow again are rounding noise
 
@@ -86,54 +86,76 @@ def _well_integrand(sin2, cos2, a, sa, k1, k2, sigma1, c, J, r):
     return math.sqrt(far / den)
 
 
-def _midpoint_fractions(levels):
-    """Node positions x in (0, 1) of the nested midpoint rules, level by level:
-    level 0 has MIDPOINT_START nodes (j + 1/2)/N; level L > 0 adds (j + 1/6)/n, (j + 5/6)/n
-    with n = MIDPOINT_START * 3**(L-1), which with the earlier levels is the 3n-node rule."""
+def _trapezoid_fractions(levels):
+    """Node positions x in [0, 1] of the nested trapezoidal rules, level by level:
+    level 0 is the TRAPEZOID_START-interval rule x = j/N, j = 0..N (the ends first);
+    level L > 0 adds the midpoints (j + 1/2)/n, n = TRAPEZOID_START * 2**(L-1), which with
+    the earlier levels is the 2n-interval rule."""
     parts, offsets = [], [0]
     for level in range(levels):
         if level == 0:
-            x = (np.arange(MIDPOINT_START) + 0.5) / MIDPOINT_START
+            inner = np.arange(1, TRAPEZOID_START) / TRAPEZOID_START
+            x = np.concatenate(([0.0, 1.0], inner))
         else:
-            n = MIDPOINT_START * 3 ** (level - 1)
-            j = np.arange(n)
-            x = np.concatenate(((j + 1.0 / 6.0) / n, (j + 5.0 / 6.0) / n))
+            n = TRAPEZOID_START * 2 ** (level - 1)
+            x = (np.arange(n) + 0.5) / n
         parts.append(x)
         offsets.append(offsets[-1] + x.size)
     return np.concatenate(parts), np.array(offsets, dtype=np.int64)
 
 
 # Trigonometry of the first levels' nodes, tabulated once (levels beyond compute it).
-TABLE_LEVELS = 5
-_X, NODE_OFFSETS = _midpoint_fractions(TABLE_LEVELS)
+TABLE_LEVELS = 6
+_X, NODE_OFFSETS = _trapezoid_fractions(TABLE_LEVELS)
 CROSS_COS = np.cos(0.5 * np.pi * _X)          # crossing: theta = (pi/2) x
 WELL_SIN2 = np.sin(0.5 * np.pi * _X) ** 2     # well: theta = pi x, sin^2(theta/2)
 WELL_COS2 = np.cos(0.5 * np.pi * _X) ** 2
 
 
 @njit(**JIT)
-def _level_sum(kind, level, a, sa, k1, k2, sigma1, c, J, r):
-    """Sum of the integrand over the nodes that level ``level`` adds (see _midpoint_fractions).
+def _node_value(kind, j, a, sa, k1, k2, sigma1, c, J, r):
+    """The integrand at the tabulated node j (see _level_sum)."""
+    if kind == 0:
+        return _crossing_integrand(CROSS_COS[j], a, sa, sigma1, c, r)
+    return _well_integrand(WELL_SIN2[j], WELL_COS2[j], a, sa, k1, k2, sigma1, c, J, r)
 
-    kind 0: crossing orbit on theta in [0, pi/2]; kind 1: between k1 and k2, theta in [0, pi].
+
+@njit(**JIT)
+def _level_sum(kind, level, a, sa, k1, k2, sigma1, c, J, r):
+    """Weighted sum of the integrand over the nodes that level ``level`` adds (see
+    _trapezoid_fractions); the ends of level 0 count half.
+
+    kind 0: crossing orbit on theta in [0, pi/2]; kind 1: between k1 and k2, theta in
+    [0, pi]. There the end at the far turning point e (B(e) = 0) is the limit
+    sqrt((k2 - k1) / (2 |f(e)|)) of the integrand, whose formula is 0/0 at e.
     """
+    if level == 0:
+        total = 0.0
+        for j in range(2, NODE_OFFSETS[1]):
+            total += _node_value(kind, j, a, sa, k1, k2, sigma1, c, J, r)
+        if kind == 0:
+            ends = _node_value(0, 0, a, sa, k1, k2, sigma1, c, J, r) \
+                + _node_value(0, 1, a, sa, k1, k2, sigma1, c, J, r)
+        else:
+            e = k1 if a == k2 else k2
+            fe = force(e, root_one_minus_sq(r * e), sigma1, c, J, r)
+            far_end = math.sqrt((k2 - k1) / max(2.0 * abs(fe), 1e-300))
+            near_end = _node_value(1, 1 if a == k2 else 0, a, sa, k1, k2, sigma1, c, J, r)
+            ends = far_end + near_end
+        return total + 0.5 * ends
     total = 0.0
     if level < TABLE_LEVELS:
         for j in range(NODE_OFFSETS[level], NODE_OFFSETS[level + 1]):
-            if kind == 0:
-                total += _crossing_integrand(CROSS_COS[j], a, sa, sigma1, c, r)
-            else:
-                total += _well_integrand(WELL_SIN2[j], WELL_COS2[j], a, sa, k1, k2, sigma1, c, J, r)
+            total += _node_value(kind, j, a, sa, k1, k2, sigma1, c, J, r)
         return total
-    n = MIDPOINT_START * 3 ** (level - 1)
+    n = TRAPEZOID_START * 2 ** (level - 1)
     for j in range(n):
-        for shift in (1.0 / 6.0, 5.0 / 6.0):
-            phi = 0.5 * math.pi * (j + shift) / n        # as in the tables
-            if kind == 0:
-                total += _crossing_integrand(math.cos(phi), a, sa, sigma1, c, r)
-            else:
-                total += _well_integrand(math.sin(phi) ** 2, math.cos(phi) ** 2,
-                                         a, sa, k1, k2, sigma1, c, J, r)
+        phi = 0.5 * math.pi * (j + 0.5) / n        # as in the tables
+        if kind == 0:
+            total += _crossing_integrand(math.cos(phi), a, sa, sigma1, c, r)
+        else:
+            total += _well_integrand(math.sin(phi) ** 2, math.cos(phi) ** 2,
+                                     a, sa, k1, k2, sigma1, c, J, r)
     return total
 
 
@@ -141,27 +163,31 @@ def _level_sum(kind, level, a, sa, k1, k2, sigma1, c, J, r):
 def period(a, k1, k2, crossing, sigma1, c, J, r, rtol):
     """Period of kappa(s) and an estimate of its relative error.
 
-    Midpoint rule in theta, tripled (nodes reused). The error of the finer level is
-    estimated as diff * q: diff the relative change between the last two levels and
-    q = diff / (previous diff), capped at 1, the observed contraction (convergence that
-    is geometric or faster goes on at least at that rate). A single agreement is not
-    trusted: next to the cusp of F at r|k| = 1 (r|D| near 1, or a turning point near
-    it for sigma1 < 0) two under-resolved levels agree to 1e-7 while both are off by
-    1e-10..1e-7, where a rule that trusted one agreement (error = diff^2) would claim 1e-14.
+    Trapezoidal rule in theta (the integrand is smooth, even and periodic, so the rule
+    converges geometrically), doubled (nodes reused): the accepted level costs twice the
+    coarser one, where tripling a midpoint rule costs three times. The error of the
+    finer level is estimated as diff * q: diff the relative change between the last two
+    levels and q = diff / (previous diff), capped at 1, the observed contraction (for a
+    geometric rate each doubling contracts the error by the square of the previous
+    contraction, so the estimate is conservative). A single agreement is not trusted:
+    next to the cusp of F at r|k| = 1 (r|D| near 1, or a turning point near it for
+    sigma1 < 0) two under-resolved levels agree to 1e-7 while both are off by
+    1e-10..1e-7, where a rule that trusted one agreement (error = diff^2) would claim
+    1e-14.
     """
     sa = root_one_minus_sq(r * a)
     if crossing:
         kind, width, factor = 0, 0.5 * math.pi, 4.0
     else:
         kind, width, factor = 1, math.pi, 2.0
-    n = MIDPOINT_START
+    n = TRAPEZOID_START
     total = _level_sum(kind, 0, a, sa, k1, k2, sigma1, c, J, r)
     prev = factor * width * total / n
     err = np.inf
     prev_diff = 0.0
-    for level in range(1, MIDPOINT_LEVELS):
+    for level in range(1, TRAPEZOID_LEVELS):
         total += _level_sum(kind, level, a, sa, k1, k2, sigma1, c, J, r)
-        n *= 3
+        n *= 2
         cur = factor * width * total / n
         diff = abs(cur - prev) / abs(cur)
         prev = cur
