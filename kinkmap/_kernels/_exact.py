@@ -56,6 +56,9 @@ PATH_SINH_DOWN = 3           # v: k = z - w sinh(v), z a saddle of F
 PATH_SINH_UP = 4             # v: k = z + w sinh(v)
 PATH_END = 5                 # phi: k = cos(phi) / r
 SADDLE_NEAR = 1.0 / 16.0     # a saddle this close (relative to the orbit) gets its own map
+# Below this agreement the 8- and 16-node rules of a PHI kink path seldom agree (6 % of
+# the paths of the c = 0.01 map at rtol 1e-10, 3 % at 1e-12), so they start at 16 nodes.
+PHI_FIRST_ACCEPT = 1e-6
 
 
 @njit(**JIT)
@@ -503,13 +506,15 @@ def _gl_converged(kind, hi, a, sa, p0, p1, sigma1, c, J, r, accept):
     until two agree to ``accept``; returns (value, |last difference| relative).
 
     The PHI and T2 integrands are even in t, so their half rule on [0, 1] is the whole
-    rule on [-1, 1] halved; the others use the whole rule mapped onto [0, hi].
+    rule on [-1, 1] halved; the others use the whole rule mapped onto [0, hi]. A PHI
+    path starts at 16 nodes when ``accept`` is below PHI_FIRST_ACCEPT (see there).
     """
     prev = np.nan
     diff = np.inf
     half = 0.5 * hi
     even = kind == PATH_T2
-    for lev in range(GL_LEVELS.size):
+    first = 1 if kind == PATH_PHI and accept < PHI_FIRST_ACCEPT else 0
+    for lev in range(first, GL_LEVELS.size):
         total = 0.0
         if kind == PATH_PHI:     # the common kink path: called directly, for speed
             for j in range(GL_OFFSETS[lev], GL_OFFSETS[lev + 1]):
@@ -525,7 +530,7 @@ def _gl_converged(kind, hi, a, sa, p0, p1, sigma1, c, J, r, accept):
                 total += GL_WEIGHTS[j] * half * (
                     path_integrand(kind, half * (1.0 + x), a, sa, p0, p1, sigma1, c, J, r)
                     + path_integrand(kind, half * (1.0 - x), a, sa, p0, p1, sigma1, c, J, r))
-        if lev > 0:
+        if lev > first:
             diff = abs(total - prev) / abs(total)
             if diff <= accept:
                 return total, diff
