@@ -582,6 +582,25 @@ def _agreement_error(diff, accept):
 
 
 @njit(**JIT)
+def _far_saddle_noise(a, k1, k2, sigma1, c, J, r, ncrit, z1, z2, T):
+    """Relative error of the period T of the one-well orbit [k1, k2] from rounding near a
+    maximum z of F beyond its far turning point (sigma1 > 0), 0 if there is none.
+
+    The quadrature converges, but F(D) - F(k) near z, a small difference of O(1) terms
+    (next to the kink boundary), moves the far turning point and the slow passage next
+    to z; each half period moves by about that relative rounding / lambda, as in
+    _segmented_period, which takes over when z is closer still.
+    """
+    z, lam = saddle(sigma1, c, J, r, ncrit, z1, z2)
+    if not z == z:
+        return 0.0
+    far = k1 if a == k2 else k2
+    if (far == k2 and z < k2) or (far == k1 and z > k1):
+        return 0.0
+    return 2.0 * _saddle_noise(far, z, a, sigma1, c, J, r) / (lam * T)
+
+
+@njit(**JIT)
 def exact_point(D, sigma1, c, J, r, rtol, want_period, want_skink, ncrit, z1, z2, out):
     """All outputs for one point; ``out`` = (period, s_kink, kappa_min, kappa_max, rel_err).
 
@@ -600,6 +619,9 @@ def exact_point(D, sigma1, c, J, r, rtol, want_period, want_skink, ncrit, z1, z2
                                            ncrit, z1, z2)
         if not out[0] == out[0]:             # no saddle or cusp nearby
             out[0], out[4] = period(a, k1, k_hi, crossing, sigma1, c, J, r, rtol)
+            if not crossing:
+                out[4] += _far_saddle_noise(a, k1, k_hi, sigma1, c, J, r, ncrit, z1, z2,
+                                            out[0])
     elif regime == KINK and want_skink:
         out[1], out[4] = kink_arclength(a, sigma1, c, J, r, rtol, ncrit, z1, z2)
     elif regime == SEPARATRIX:
