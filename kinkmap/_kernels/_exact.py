@@ -582,22 +582,21 @@ def _agreement_error(diff, accept):
 
 
 @njit(**JIT)
-def _far_saddle_noise(a, k1, k2, sigma1, c, J, r, ncrit, z1, z2, T):
+def _turning_saddle_noise(a, k1, k2, sigma1, c, J, r, ncrit, z1, z2, T):
     """Relative error of the period T of the one-well orbit [k1, k2] from rounding near a
-    maximum z of F beyond its far turning point (sigma1 > 0), 0 if there is none.
+    maximum z of F beyond one of its turning points (sigma1 > 0), 0 if there is none.
 
-    The quadrature converges, but F(D) - F(k) near z, a small difference of O(1) terms
-    (next to the kink boundary), moves the far turning point and the slow passage next
-    to z; each half period moves by about that relative rounding / lambda, as in
-    _segmented_period, which takes over when z is closer still.
+    The quadrature converges, but next to the kink boundary B near z (at D, or
+    F(D) - F(z) at the far turning point) is a small difference of O(1) terms; its
+    rounding moves that turning point and the slow passage next to z, each half period
+    by about that relative rounding / lambda, as in _segmented_period, which takes over
+    when z is closer still.
     """
     z, lam = saddle(sigma1, c, J, r, ncrit, z1, z2)
-    if not z == z:
+    if not z == z or k1 < z < k2:
         return 0.0
-    far = k1 if a == k2 else k2
-    if (far == k2 and z < k2) or (far == k1 and z > k1):
-        return 0.0
-    return 2.0 * _saddle_noise(far, z, a, sigma1, c, J, r) / (lam * T)
+    end = k2 if z >= k2 else k1                  # the turning point next to z
+    return 2.0 * _saddle_noise(end, z, a, sigma1, c, J, r) / (lam * T)
 
 
 @njit(**JIT)
@@ -620,7 +619,7 @@ def exact_point(D, sigma1, c, J, r, rtol, want_period, want_skink, ncrit, z1, z2
         if not out[0] == out[0]:             # no saddle or cusp nearby
             out[0], out[4] = period(a, k1, k_hi, crossing, sigma1, c, J, r, rtol)
             if not crossing:
-                out[4] += _far_saddle_noise(a, k1, k_hi, sigma1, c, J, r, ncrit, z1, z2,
+                out[4] += _turning_saddle_noise(a, k1, k_hi, sigma1, c, J, r, ncrit, z1, z2,
                                             out[0])
     elif regime == KINK and want_skink:
         out[1], out[4] = kink_arclength(a, sigma1, c, J, r, rtol, ncrit, z1, z2)
