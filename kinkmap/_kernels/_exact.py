@@ -39,8 +39,8 @@ from ._model import (
 )
 from ._quadrature import GL_LEVELS, GL_NODES, GL_OFFSETS, GL_WEIGHTS
 
-TRAPEZOID_START = 4          # intervals of the first trapezoidal rule; doubled up to the cap
-TRAPEZOID_LEVELS = 13        # 4 * 2**12 = 16384 intervals at most
+TRAPEZOID_START = 8          # intervals of the first trapezoidal rule; doubled up to the cap
+TRAPEZOID_LEVELS = 12        # 8 * 2**11 = 16384 intervals at most
 LOOSEST_AGREEMENT = 1e-8     # two quadrature levels never count as converged further apart
 NOISE_FLOOR = 1e-8           # level differences this small that grow again are rounding noise
 
