@@ -88,6 +88,11 @@ def test_the_docs_have_examples():
 @pytest.mark.parametrize("path", WITH_PYTHON, ids=_name)
 def test_python_examples_run(path, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
+    # the examples read the recorded maps as a user in the repository would, from
+    # results/; they run in a scratch directory that links those maps, read-only use
+    (tmp_path / "results").mkdir()
+    for recorded in (ROOT / "results").glob("*.nc"):
+        (tmp_path / "results" / recorded.name).symlink_to(recorded)
     namespace = {"__name__": f"docs_{path.stem}"}
     runner = doctest.DocTestRunner(
         optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
