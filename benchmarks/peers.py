@@ -66,6 +66,7 @@ import numpy as np   # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import _common as C            # noqa: E402
+import _figures as F           # noqa: E402
 import reference_sample as RS  # noqa: E402
 
 GAP = C.KINK_EVENT_GAP          # the kink event fires at r|kappa| = 1 - GAP
@@ -640,62 +641,6 @@ def equal_error(rows):
 
 
 # ------------------------------------------------------------------ figure
-def _place_labels(ax, items, lines, fontsize=7):
-    """Annotate (x, y, text, colour) items so that no label overlaps another label, a
-    marker or a drawn line where a free place exists: each label takes the first offset
-    of a ring around its point whose box is free."""
-    fig = ax.figure
-    fig.canvas.draw()
-    rend = fig.canvas.get_renderer()
-    taken = []
-    for x, y, _, _ in items:                       # the markers
-        px, py = ax.transData.transform((x, y))
-        taken.append((px - 4, py - 4, px + 4, py + 4))
-    for xs, ys in lines:                           # the lines, sampled in display space
-        P = ax.transData.transform(np.column_stack([xs, ys]))
-        for a, b in zip(P[:-1], P[1:]):
-            for t in np.linspace(0, 1, 40):
-                px, py = a + t * (b - a)
-                taken.append((px - 1.5, py - 1.5, px + 1.5, py + 1.5))
-    ring = [(5, 3), (5, -11), (-5, 3), (-5, -11), (0, 7), (0, -15), (9, -4), (-9, -4)]
-    offsets = ring + [(2 * dx, 2 * dy) for dx, dy in ring] + [(3 * dx, 3 * dy) for dx, dy in ring]
-    ax_box = ax.get_window_extent()
-
-    def overlaps(box):
-        return any(box[0] < b[2] and b[0] < box[2] and box[1] < b[3] and b[1] < box[3]
-                   for b in taken)
-    for x, y, text, color in items:
-        chosen = None
-        for dx, dy in offsets:
-            ha = "left" if dx > 0 else ("right" if dx < 0 else "center")
-            far = abs(dx) > 9 or abs(dy) > 15        # a leader line past the first ring
-            t = ax.annotate(text, (x, y), xytext=(dx, dy), textcoords="offset points",
-                            fontsize=fontsize, color=color, ha=ha, va="bottom",
-                            arrowprops=dict(arrowstyle="-", lw=0.4, color=color,
-                                            shrinkA=0, shrinkB=3) if far else None)
-            bb = t.get_window_extent(rend)
-            box = (bb.x0 - 1, bb.y0 - 1, bb.x1 + 1, bb.y1 + 1)
-            inside = (box[0] >= ax_box.x0 and box[2] <= ax_box.x1 and box[1] >= ax_box.y0
-                      and box[3] <= ax_box.y1)
-            if inside and not overlaps(box):
-                chosen = box
-                break
-            t.remove()
-        if chosen is None:           # crowded: the first place that misses the labels
-            for dx, dy in offsets:
-                ha = "left" if dx > 0 else ("right" if dx < 0 else "center")
-                t = ax.annotate(text, (x, y), xytext=(dx, dy), textcoords="offset points",
-                                fontsize=fontsize, color=color, ha=ha, va="bottom")
-                bb = t.get_window_extent(rend)
-                chosen = (bb.x0, bb.y0, bb.x1, bb.y1)
-                labels = [b for b in taken if (b[2] - b[0]) > 8]
-                if not any(chosen[0] < b[2] and b[0] < chosen[2] and chosen[1] < b[3]
-                           and b[1] < chosen[3] for b in labels):
-                    break
-                t.remove()
-        taken.append(chosen)
-
-
 def figure_families(rows):
     """The lines of the figure: every method, but for diffrax only the faster batching
     (vmap or lax.map, at the main rtol) of each mode."""
@@ -710,16 +655,6 @@ def figure_families(rows):
         else:
             keep += dx
     return [f for f in fams if not f.startswith("diffrax") or f in keep]
-
-
-def _front(pts):
-    pts = sorted(set(pts))
-    front, best = [], math.inf
-    for x, y in pts:
-        if y < best:
-            front.append((x, y))
-            best = y
-    return front
 
 
 def plot(lad, path, info, s):
@@ -765,7 +700,7 @@ def plot(lad, path, info, s):
         xmax = ax.get_xlim()[1]
         for pts, lab, col, ls in ((all_pts, "Pareto front, all methods", "k", ":"),
                                   (peer_pts, "Pareto front of the peers", "0.45", "-.")):
-            fr = _front(pts)
+            fr = F.pareto_front(pts)
             if fr:
                 fx, fy = zip(*(fr + [(xmax, fr[-1][1])]))
                 ax.step(fx, fy, where="post", color=col, ls=ls, lw=1.0, alpha=0.8, label=lab)
@@ -788,7 +723,7 @@ def plot(lad, path, info, s):
     nrows = math.ceil(len(h) / 3)
     fig.tight_layout(rect=(0, 0.035 * nrows + 0.02, 1, 1))
     for ax, (items, lines) in drawn.items():
-        _place_labels(ax, items, lines)
+        F.place_labels(ax, items, lines)
     fig.savefig(path, dpi=130)
     plt.close(fig)
 

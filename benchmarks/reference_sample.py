@@ -9,7 +9,8 @@ every separatrix-band point. Each point is computed by ``_mpref.reference`` at
 ``DPS`` = 60 digits (next to a saddle F(D) - F(k) cancels ~15 of them; at 30 a kink
 1e-6 past the boundary was 1.2e-11 off), and a seeded ``CHECK_FRACTION`` of them plus
 every point of the 1 +- 1e-4 bands again at ``CHECK_DPS`` = 90 digits, which bounds
-the reference's own error.
+the reference's own error. ``--quick``: the quick grid, one point in each of 3 x 3
+blocks per rectangle, one per band (a smoke run of a few minutes).
 
 Writes to results/ (results/quick/ with --quick):
 
@@ -74,9 +75,9 @@ def select(P, quick=False):
     (a subset of them) recomputed at CHECK_DPS. Deterministic (seeded)."""
     rng = np.random.default_rng(SEED)
     kinds = np.array([C.subset_kind(s) for s in P["subset"]])
-    blocks = 4 if quick else RECT_BLOCKS
+    blocks = 3 if quick else RECT_BLOCKS
     per_block = 1 if quick else RECT_PER_BLOCK
-    n_band = 3 if quick else BAND_POINTS
+    n_band = 1 if quick else BAND_POINTS
     picks = []
     for fam in dict.fromkeys(P["family"]):          # the families in grid order
         infam = P["family"] == fam
@@ -95,7 +96,7 @@ def select(P, quick=False):
             if label.startswith("kink boundary"):
                 picks += list(rng.choice(cand, min(n_band, cand.size), replace=False))
             elif label.startswith("separatrix"):
-                picks += list(cand)
+                picks += list(cand[:1] if quick else cand)
     picks = np.array(sorted(set(int(i) for i in picks)))
     hard = np.isin(P["subset"][picks], ["kink boundary 1-0.0001", "kink boundary 1+0.0001",
                                         "separatrix 1-0.0001", "separatrix 1+0.0001"])
@@ -283,6 +284,8 @@ def stats(ref, res, trusted, mask):
             err[kink] = ek
         ok = np.isfinite(err)
         out["n_error_above_estimate"] = int(np.sum(ok & (err > res["rel_error"])))
+        out["n_error_above_estimate_and_1e-13"] = int(np.sum(ok & (err > res["rel_error"])
+                                                          & (err > 1e-13)))
         with np.errstate(divide="ignore", invalid="ignore"):
             ratio = err[ok] / res["rel_error"][ok]
         out["max_error_over_estimate"] = float(np.max(ratio)) if ratio.size else math.nan
@@ -451,8 +454,8 @@ def markdown(s) -> str:
           "Relative errors of omega (points both call an oscillation) and s_kink (both call "
           "a kink). *kink wrong*: points whose kink flag differs from the reference's; "
           "*regime*: points whose regime differs; *unres.*: `unresolved`. For exact, "
-          "*err > est.*: points whose error exceeds the method's own `rel_error` estimate "
-          "(and the largest error / estimate).", ""]
+          "*err > est.*: points whose error exceeds the method's own `rel_error` estimate, "
+          "/ those of them with an error above 1e-13 (and the largest error / estimate).", ""]
     methods = list(dict.fromkeys(r["method"] for r in s["errors"]))
     for m in methods:
         rows = [r for r in s["errors"] if r["method"] == m]
@@ -466,7 +469,8 @@ def markdown(s) -> str:
                      f"{fmt(r['max_omega'])} | {r['n_s_kink']} | {fmt(r['median_s_kink'])} | "
                      f"{fmt(r['max_s_kink'])} | {r['kink_flag_wrong']} | "
                      f"{r['regime_mismatch']} | {r['unresolved']} |"
-                     + (f" {r['n_error_above_estimate']} ({fmt(r['max_error_over_estimate'])}) |"
+                     + (f" {r['n_error_above_estimate']} / "
+                        f"{r['n_error_above_estimate_and_1e-13']} ({fmt(r['max_error_over_estimate'])}) |"
                         if est else ""))
         L.append("")
     L.append(f"Elapsed {s['elapsed_s']:.0f} s (mpmath this run {s['mp_seconds_this_run']:.0f} s).")
