@@ -610,11 +610,14 @@ def equal_error(rows):
     ex = next((r for r in rows if r["mode"] == "exact" and r["rtol"] == MAIN_RTOL), None)
     if ex is None:
         return []
+    def paired(r):          # the median over rounds of peer / exact, same round
+        return statistics.median(a / b for a, b in zip(r["samples"], ex["samples"]))
     L = ["### At equal or better error", "",
          f"kinkmap exact at rtol {MAIN_RTOL:g}: omega error median {RS.fmt(ex['median_omega'])}, "
          f"max {RS.fmt(ex['max_omega'])}, {_us(ex['seconds_per_point'])} us per point. Per "
          "peer, its cheapest setting of the ladder whose error is no worse (or, if none is, its "
-         "most accurate one and by how much it falls short):", "",
+         "most accurate one and by how much it falls short); *x exact's time* is the median over "
+         "rounds of the paired ratio peer / exact:", "",
          "| peer | mode | for the median error | for the max error |", "|---|---|---|---|"]
     for fam in dict.fromkeys(r["family"] for r in rows if r["mode"] != "exact"):
         sel = [r for r in rows if r["family"] == fam]
@@ -625,7 +628,7 @@ def equal_error(rows):
             if good:
                 b = min(good, key=lambda r: r["seconds_per_point"])
                 cells.append(f"rtol {b['rtol']:g}: {_us(b['seconds_per_point'])} us, "
-                             f"{b['seconds_per_point'] / ex['seconds_per_point']:.3g}x exact's time")
+                             f"{paired(b):.3g}x exact's time")
             else:
                 fin = [r for r in sel if np.isfinite(r[key])]
                 if not fin:
@@ -634,7 +637,7 @@ def equal_error(rows):
                 b = min(fin, key=lambda r: r[key])
                 cells.append(f"not reached: best {RS.fmt(b[key])} at rtol {b['rtol']:g} "
                              f"({b[key] / ex[key]:.3g}x exact's error), {_us(b['seconds_per_point'])} "
-                             f"us, {b['seconds_per_point'] / ex['seconds_per_point']:.3g}x exact's time")
+                             f"us, {paired(b):.3g}x exact's time")
         L.append(f"| {sel[0]['peer']} | {sel[0]['mode']} | {cells[0]} | {cells[1]} |")
     L.append("")
     return L

@@ -443,7 +443,8 @@ def markdown(s) -> str:
          f"value errors only where mpmath's quadrature estimate is <= {s['quad_trust']:g} "
          f"({s['n_untrusted']} points above it). mpmath median "
          f"{s['mp_seconds_per_point_median']:.2f} s per point, "
-         f"{s['mp_seconds_total_cached'] / 3600:.2f} CPU-h in the cache.", "",
+         f"{s['mp_seconds_total_cached'] / 3600:.2f} worker-hours in the cache (wall time of "
+         f"each point in its niced worker, summed).", "",
          f"**The reference's own error**: {sc['n']} points (every point of the 1 +- 1e-4 "
          f"bands and a random {CHECK_FRACTION:.0%} of the rest) again at dps {sc['dps'][1]}: "
          f"regime disagreements {sc['regime_disagreements']}, relative difference of omega / "
