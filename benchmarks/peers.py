@@ -118,7 +118,7 @@ def scipy_peers(pts, rtols):
             for rt in rtols]
 
 
-def cyrk_numba_peers(pts, T2, rtols, log):
+def cyrk_numba_peers(pts, T2, rtols):
     """CyRK's two Numba entry points over [0, T2] per point, from an njit loop."""
     import numba as nb
     from CyRK import nb_diffeq_addr, nbsolve2_ivp, nbsolve_ivp
@@ -240,7 +240,7 @@ def cyrk_pysolve_peers(pts, rtols):
             for rt in rtols]
 
 
-def diffrax_peers(pts, T2, rtols, log, with_known=True):
+def diffrax_peers(pts, T2, rtols, with_known=True):
     """diffrax Dopri8, jit over the batch (vmap, lax.map); events and known half period."""
     import diffrax
     import jax
@@ -388,7 +388,7 @@ def main(argv=None):
         summary = json.loads((out / "peers.json").read_text())
         if "oscillation ladder" in summary["results"]:
             plot(summary["results"]["oscillation ladder"], out / "peers_work_precision.png",
-                 summary["machine"], summary)
+                 summary["machine"])
         (out / "peers.md").write_text(markdown(summary))
         return 0
     rounds = args.rounds or (3 if args.quick else 7)
@@ -433,10 +433,10 @@ def main(argv=None):
         s = sets[setname]
         pts, T2 = s["pts"], s["T2"]
         peers = exact_peer(pts, exact_rtols) + scipy_peers(pts, rtols)
-        for label, fn in (("CyRK (Numba)", lambda: cyrk_numba_peers(pts, T2, rtols, log)
+        for label, fn in (("CyRK (Numba)", lambda: cyrk_numba_peers(pts, T2, rtols)
                            if with_known else []),
                           ("CyRK pysolve_ivp", lambda: cyrk_pysolve_peers(pts, rtols)),
-                          ("diffrax", lambda: diffrax_peers(pts, T2, rtols, log, with_known))):
+                          ("diffrax", lambda: diffrax_peers(pts, T2, rtols, with_known))):
             try:
                 peers += fn()
             except ImportError as exc:
@@ -500,7 +500,7 @@ def main(argv=None):
                "elapsed_s": time.perf_counter() - t_start}
     C.write_json(out / "peers.json", summary)
     if "oscillation ladder" in results:
-        plot(results["oscillation ladder"], out / "peers_work_precision.png", info, summary)
+        plot(results["oscillation ladder"], out / "peers_work_precision.png", info)
     (out / "peers.md").write_text(markdown(summary))
     log(f"wrote {out / 'peers.md'}, peers.json, peers_work_precision.png "
         f"({time.perf_counter() - t_start:.0f} s)")
@@ -660,7 +660,7 @@ def figure_families(rows):
     return [f for f in fams if not f.startswith("diffrax") or f in keep]
 
 
-def plot(lad, path, info, s):
+def plot(lad, path, info):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
