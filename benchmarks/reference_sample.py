@@ -58,7 +58,8 @@ CODE = {name: k for k, name in enumerate(REGIMES)}
 METHODS = (
     ("exact", {"rtol": 1e-10}, "exact rtol=1e-10"),
     ("exact", {"rtol": 1e-12}, "exact rtol=1e-12 (default)"),
-    ("rk4", {}, "rk4 h=0.05 (default)"),
+    ("rk4", {}, "rk4 controlled, rtol=1e-9 (default)"),
+    ("rk4", {"h": 0.05}, "rk4 h=0.05 (the seed's fixed step)"),
     ("ebm", {"variant": "consistent"}, "ebm consistent (default)"),
     ("ebm", {"variant": "published"}, "ebm published"),
 )
