@@ -14,6 +14,7 @@ runs one whole (eager) or hands its blocks to dask (lazy); the checkpointed swee
 from __future__ import annotations
 
 import itertools
+import os
 import warnings
 from collections.abc import Mapping
 from datetime import datetime, timezone
@@ -249,7 +250,7 @@ class SweepPlan:
             "kinkmap_version": __version__,
             "methods": " ".join(m.name for m in self.methods),
             "dims_order": " ".join(self.dims),
-            "history": f"{datetime.now(timezone.utc).isoformat(timespec='seconds')} "
+            "history": f"{history_time()} "
                        f"kinkmap {__version__}: {self._describe_call()}",
         }
         for m in self.methods:
@@ -477,6 +478,24 @@ def _block_kernel(*pieces, plan):
 
 def _pick(block, var):
     return block[var]
+
+
+def history_time() -> str:
+    """The time stamp of a result's ``history`` attribute (UTC, ISO 8601, seconds).
+
+    ``SOURCE_DATE_EPOCH`` (integer seconds since 1970, the reproducible-builds
+    convention) replaces the clock, so that recomputing a map gives the same bytes.
+    """
+    epoch = os.environ.get("SOURCE_DATE_EPOCH", "").strip()
+    if epoch:
+        try:
+            stamp = datetime.fromtimestamp(int(epoch), timezone.utc)
+        except (ValueError, OverflowError, OSError):
+            raise ValueError(f"SOURCE_DATE_EPOCH must be an integer number of seconds since "
+                             f"1970-01-01, got {epoch!r}") from None
+    else:
+        stamp = datetime.now(timezone.utc)
+    return stamp.isoformat(timespec="seconds")
 
 
 def sweep(*, D, sigma1=None, eta=None, salt=None, c=0.0, J=0.0, r=None, method="exact",

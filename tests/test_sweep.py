@@ -573,3 +573,18 @@ def test_negative_sigma_error_names_the_eta():
         sweep(D=[0.3], eta=eta, salt=salt, negative_sigma="error")
     with pytest.raises(ValueError, match="negative_sigma must be one of"):
         sweep(D=[0.3], eta=eta, salt=salt, negative_sigma="warn")
+
+
+def test_source_date_epoch_makes_recomputed_maps_byte_identical(tmp_path, monkeypatch):
+    """The history attribute takes SOURCE_DATE_EPOCH for its time stamp, so a map
+    recomputed in a checkout is the same file (reproducible-builds convention)."""
+    monkeypatch.setenv("SOURCE_DATE_EPOCH", "1765800000")
+    grid = dict(D=np.linspace(0.1, 0.9, 5), sigma1=np.geomspace(1e-3, 0.1, 4), c=0.01)
+    a, b = tmp_path / "a.nc", tmp_path / "b.nc"
+    kinkmap.save_map(kinkmap.sweep(**grid), a)
+    kinkmap.save_map(kinkmap.sweep(**grid), b)
+    assert a.read_bytes() == b.read_bytes()
+    assert kinkmap.open_map(a).attrs["history"].startswith("2025-12-15T12:00:00+00:00 ")
+    monkeypatch.setenv("SOURCE_DATE_EPOCH", "yesterday")
+    with pytest.raises(ValueError, match="SOURCE_DATE_EPOCH must be an integer"):
+        kinkmap.sweep(**grid)
