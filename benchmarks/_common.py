@@ -187,6 +187,37 @@ def run_method(name, D, sigma1, c, J, r, options=None, outputs=None, parallel=Tr
     return m.compute(*arrs, outputs=outs, options=opts, parallel=parallel)
 
 
+class ChildProcess:
+    """A worker process fed through a pipe, which can be killed and started afresh.
+
+    ``target(conn)`` runs in the child: it reads tasks from ``conn`` until it gets None.
+    A caller whose task hangs or crashes the child calls :meth:`restart`; :meth:`close`
+    asks the child to stop and kills it if it does not.
+    """
+
+    def __init__(self, target, ctx):
+        self.target, self.ctx = target, ctx
+        self._start()
+
+    def _start(self):
+        self.parent, child = self.ctx.Pipe()
+        self.proc = self.ctx.Process(target=self.target, args=(child,), daemon=True)
+        self.proc.start()
+
+    def restart(self):
+        self.proc.kill()
+        self.proc.join(5)
+        self._start()
+
+    def close(self):
+        try:
+            self.parent.send(None)
+            self.proc.join(10)
+        finally:
+            if self.proc.is_alive():
+                self.proc.kill()
+
+
 def rel_error(x, ref):
     with np.errstate(divide="ignore", invalid="ignore"):
         return np.abs(np.asarray(x, float) - ref) / np.abs(ref)

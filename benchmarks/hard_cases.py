@@ -77,15 +77,9 @@ def _worker(conn):
             conn.send(("error", f"{type(exc).__name__}: {exc}", time.perf_counter() - t0))
 
 
-class Worker:
+class Worker(C.ChildProcess):
     def __init__(self):
-        self.ctx = mp_.get_context("spawn")     # never fork a process that ran OpenMP
-        self._start()
-
-    def _start(self):
-        self.parent, child = self.ctx.Pipe()
-        self.proc = self.ctx.Process(target=_worker, args=(child,), daemon=True)
-        self.proc.start()
+        super().__init__(_worker, mp_.get_context("spawn"))   # never fork after OpenMP ran
 
     def run(self, kind, name, p, opts, timeout):
         self.parent.send((kind, name, p, opts))
@@ -93,23 +87,10 @@ class Worker:
             try:
                 return self.parent.recv()
             except EOFError:
-                self._restart()
+                self.restart()
                 return ("error", "worker died", math.nan)
-        self._restart()
+        self.restart()
         return ("hang", f"no answer within {timeout:g} s (process killed)", timeout)
-
-    def _restart(self):
-        self.proc.kill()
-        self.proc.join(5)
-        self._start()
-
-    def close(self):
-        try:
-            self.parent.send(None)
-            self.proc.join(10)
-        finally:
-            if self.proc.is_alive():
-                self.proc.kill()
 
 
 # ------------------------------------------------------------------ the cases

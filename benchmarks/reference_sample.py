@@ -151,18 +151,12 @@ def _worker(conn):
             conn.send(("error", f"{type(exc).__name__}: {exc}", time.perf_counter() - t0))
 
 
-class Worker:
+class Worker(C.ChildProcess):
     """One mpmath worker process; a point that runs past its limit kills and restarts it."""
 
     def __init__(self, ctx):
-        self.ctx = ctx
         self.task = None
-        self._start()
-
-    def _start(self):
-        self.parent, child = self.ctx.Pipe()
-        self.proc = self.ctx.Process(target=_worker, args=(child,), daemon=True)
-        self.proc.start()
+        super().__init__(_worker, ctx)
 
     def submit(self, task):
         self.task = task
@@ -178,27 +172,14 @@ class Worker:
                 msg = self.parent.recv()
             except EOFError:
                 msg = ("error", "worker died", time.monotonic() - self.t0)
-                self._restart()
+                self.restart()
         elif time.monotonic() - self.t0 > TIMEOUT:
             msg = ("hang", f"no answer within {TIMEOUT:g} s (process killed)", TIMEOUT)
-            self._restart()
+            self.restart()
         else:
             return None
         task, self.task = self.task, None
         return task, msg
-
-    def _restart(self):
-        self.proc.kill()
-        self.proc.join(5)
-        self._start()
-
-    def close(self):
-        try:
-            self.parent.send(None)
-            self.proc.join(10)
-        finally:
-            if self.proc.is_alive():
-                self.proc.kill()
 
 
 def compute(tasks, cache_path, jobs, log):
