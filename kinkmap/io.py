@@ -40,8 +40,11 @@ from __future__ import annotations
 
 import contextlib
 import functools
+import hashlib
+import json
 import os
 import secrets
+import struct
 from collections.abc import Callable, Hashable, Mapping
 from typing import Any
 
@@ -55,7 +58,8 @@ from . import variables
 
 __all__ = ["FORMAT_NAME", "FORMAT_VERSION", "save_map", "open_map", "regime_names",
            "is_zarr_path", "zarr_encoding", "ZARR_COMPLETE", "ZARR_DONE", "ZARR_SWEEP",
-           "mark_complete", "replace_directory"]
+           "mark_complete", "replace_directory", "OutputExistsError", "JOB_ATTR", "job_key",
+           "file_job", "check_replace"]
 
 FORMAT_NAME = "kinkmap-map"
 FORMAT_VERSION = 1
@@ -145,6 +149,148 @@ def _flag_problems(name: Hashable, var: xr.DataArray, values: np.ndarray,
 
 
 # -- writing ----------------------------------------------------------------------------
+
+# -- never replacing what the user has --------------------------------------------------
+
+JOB_ATTR = "kinkmap_job"
+"""The attribute (netCDF/zarr global attribute, PNG text chunk) holding an output's job key."""
+
+_PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+
+
+class OutputExistsError(ValueError):
+    """An output path already holds a file that this job did not write.
+
+    Raised before any work starts; the message says what is there and how to replace it.
+    """
+
+
+def job_key(kind: str, identity: Any) -> str:
+    """The key of one job: ``"kind:hex"``, a digest of its JSON-able `identity`.
+
+    Two calls with equal identities (the inputs that decide the output's content) get the
+    same key, so a job may replace the output it wrote before and nothing else.
+
+    Examples
+    --------
+    >>> job_key("sweep", {"D": [0.1, 0.2]}) == job_key("sweep", {"D": [0.1, 0.2]})
+    True
+    >>> job_key("sweep", {"D": [0.1]})[:6]
+    'sweep:'
+    """
+    text = json.dumps(identity, sort_keys=True, default=repr, separators=(",", ":"))
+    return f"{kind}:{hashlib.sha256(text.encode()).hexdigest()[:20]}"
+
+
+def _png_text(path: str, keyword: str) -> str | None:
+    """The tEXt chunk `keyword` of the PNG file `path` (None if absent or not a PNG)."""
+    with open(path, "rb") as fh:
+        if fh.read(8) != _PNG_SIGNATURE:
+            return None
+        for _ in range(10_000):  # a bound: real PNGs have a few dozen chunks
+            head = fh.read(8)
+            if len(head) < 8:
+                return None
+            length, kind = struct.unpack(">I4s", head)
+            if kind == b"IEND" or length > 1 << 26:
+                return None
+            if kind != b"tEXt":
+                fh.seek(length + 4, os.SEEK_CUR)
+                continue
+            key, _, value = fh.read(length).partition(b"\0")
+            fh.seek(4, os.SEEK_CUR)
+            if key.decode("latin-1") == keyword:
+                return value.decode("latin-1")
+    return None
+
+
+def file_job(path: str | os.PathLike) -> str | None:
+    """The job key of the kinkmap output at `path`, or None.
+
+    Read from a netCDF file's or zarr store's global attribute :data:`JOB_ATTR` or a PNG
+    file's text chunk of that name; None for anything else (another program's file, a
+    CSV, a damaged file), which only ``overwrite=True`` may replace.
+    """
+    path = os.fspath(path)
+    try:
+        if os.path.isdir(path):
+            meta = os.path.join(path, "zarr.json")
+            if not os.path.isfile(meta):
+                return None
+            with open(meta, encoding="utf-8") as fh:
+                value = json.load(fh).get("attributes", {}).get(JOB_ATTR)
+        else:
+            with open(path, "rb") as fh:
+                head = fh.read(8)
+            if head == _PNG_SIGNATURE:
+                return _png_text(path, JOB_ATTR)
+            if not (head.startswith(_CDF_SIGNATURE) or head == _HDF5_SIGNATURE):
+                return None
+            import netCDF4
+
+            with netCDF4.Dataset(path) as nc:
+                value = getattr(nc, JOB_ATTR, None)
+    except (OSError, ValueError, RuntimeError):  # unreadable: treat as not ours
+        return None
+    return value if isinstance(value, str) else None
+
+
+def _what_is_there(path: str) -> str:
+    """A short description of what is at `path`, for the refusal message."""
+    if os.path.isdir(path):
+        if os.path.isfile(os.path.join(path, "zarr.json")):
+            return "a zarr store"
+        return "a directory"
+    size = os.path.getsize(path)
+    kind = "a kinkmap output" if file_job(path) else "a file"
+    if size == 1:
+        return f"{kind} of 1 byte"
+    return f"{kind} of {size:,} bytes"
+
+
+def check_replace(path: str | os.PathLike, *, overwrite: bool = False,
+                  job: str | None = None, parameter: str = "path",
+                  how: str = "overwrite=True") -> None:
+    """Refuse to replace an existing output unless asked to or it is this job's own.
+
+    Call it before any work starts. Nothing happens if `path` does not exist, if
+    `overwrite` is true, or if the output there carries the same job key `job` (see
+    :func:`job_key` and :func:`file_job`): a job may replace what it wrote before, e.g.
+    ``kinkmap run`` its own ``results/``.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The output the caller is about to write.
+    overwrite : bool, default False
+        Replace whatever is there.
+    job : str, optional
+        The key of the job about to write `path`.
+    parameter : str, default "path"
+        How the caller names `path` in the message (``"-o"``, ``"path"``).
+    how : str, default "overwrite=True"
+        How the user asks for the replacement (the CLI passes ``"--force"``).
+
+    Raises
+    ------
+    OutputExistsError
+        If `path` exists and none of the above holds; the message names the path, what
+        is there and `how`.
+    TypeError
+        If `overwrite` is not a bool.
+    """
+    if not isinstance(overwrite, (bool, np.bool_)):
+        raise TypeError(f"overwrite must be True or False, got {overwrite!r}")
+    path = os.fspath(path)
+    if overwrite or not os.path.lexists(path):
+        return
+    if job is not None and file_job(path) == job:
+        return
+    raise OutputExistsError(
+        f"{parameter} {path}: {_what_is_there(path)} is already there and this job did "
+        f"not write it; pass {how} to replace it, or choose another name")
+
+
 
 def save_map(ds: xr.Dataset, path: str | os.PathLike, *, compute: bool = True,
              progress: Callable[[float], Any] | None = None):

@@ -121,6 +121,9 @@ def _common_options() -> argparse.ArgumentParser:
                         help="show the full traceback on errors")
     common.add_argument("-q", "--quiet", action="store_true", default=default,
                         help="no progress bar, no status lines (results still print)")
+    common.add_argument("--force", action="store_true", default=False,
+                        help="replace output files that are already there (without it, a "
+                             "command replaces only files it wrote itself for the same job)")
     return common
 
 
