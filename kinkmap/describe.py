@@ -108,11 +108,19 @@ def salt_lines(attrs) -> list[str]:
             return f"[{v.size} values]"
         return str(v.item()) if v.dtype.kind in "US" else g(v)
 
-    params = ", ".join(f"{k[5:]} = {value(attrs[k])}" for k in keys)
+    # a swept parameter's attribute is the law's unused base value: show it as swept
+    swept = str(attrs.get("salt_swept_parameters", "")).split()
+    params = ", ".join(f"{k[5:]} = " + ("swept" if k[5:] in swept else value(attrs[k]))
+                       for k in keys)
     if model is None:
         head = "salt model"
     elif isinstance(model, SaltModel):
-        head = ("salt model (Eq. 12, illustrative parameters)" if model.illustrative
+        # illustrative: a default gamma_max or K that the sweep did not replace
+        defaults = SaltModel()
+        illustrative = model.calibration is None and any(
+            getattr(model, name) == getattr(defaults, name) and name not in swept
+            for name in ("gamma_max", "K"))
+        head = ("salt model (Eq. 12, illustrative parameters)" if illustrative
                 else "salt model (Eq. 12, Szyszkowski)")
     else:
         head = f"salt model ({model.label()})"

@@ -26,7 +26,7 @@ from .checks import suggest
 from .model import validate_params
 
 __all__ = ["METHODS", "Method", "Option", "OrbitResult", "orbit", "trajectory", "get_method",
-           "COMMON_OUTPUTS", "DEFAULT_OUTPUTS"]
+           "COMMON_OUTPUTS", "DEFAULT_OUTPUTS", "kernels_cached"]
 
 COMMON_OUTPUTS = ("regime", "kink", "omega", "period", "s_kink", "kappa_max", "kappa_min")
 """Outputs every method gives (names of :data:`kinkmap.variables.VARIABLES`)."""
@@ -539,3 +539,12 @@ def trajectory(D, sigma1=None, *, eta=None, salt=None, c=0.0, J=0.0, r=1.0, meth
                "sigma1": p.sigma1, "c": p.c, "J": p.J, "r": p.r,
                **{f"option_{k}": v for k, v in opts.items()}})
     return ds
+
+
+def kernels_cached() -> bool:
+    """Whether the methods' Numba kernels load from the on-disk cache (True) or must be
+    compiled first (False: the first run on a machine, or after an edit of a kernel's
+    module; up to a minute). The CLI says so only when it is False."""
+    from ._kernels import cache_is_warm
+
+    return cache_is_warm()

@@ -9,6 +9,7 @@ import time
 from pathlib import Path
 
 from ..scene import load_scene, render_scene
+from ..solvers import kernels_cached
 from . import EXIT_OK, UI, axes_text
 from .options import SCALE_HELP, number
 from .progress import ProgressBar
@@ -48,8 +49,9 @@ def render(args, ui: UI, *, figures: bool) -> int:
         raise ValueError(f"--out {out}: exists and is not a directory")
     sizes = ", ".join(f"{name} ({axes_text(kw)})" for name, kw in sc.maps.items())
     ui.say(f"kinkmap {args.command}: {sc.source}: {sizes} -> {out}/")
-    ui.say("  (the first run on a machine compiles the Numba kernels, up to a minute; "
-           "they are cached on disk)")
+    if not kernels_cached():  # said only when it is true: a warm run loads them in 1 s
+        ui.say("  (the Numba kernels are not in the on-disk cache yet: compiling them "
+               "first, up to a minute; later runs load them)")
     t0 = time.perf_counter()
     bar = ProgressBar(enabled=None if not ui.quiet else False)
     try:
