@@ -68,7 +68,7 @@ from .solvers import METHODS, orbit, reference_method
 __all__ = [
     "REGIME_COLORS", "regime_colormap", "axis_label", "has_variable", "get_variable",
     "variable_names", "select_2d", "phase_diagram", "map_plot", "facet_figure",
-    "seed_figure1", "seed_figure2", "orbit_figure", "orbit_samples", "boundary_plot",
+    "check_facet", "seed_figure1", "seed_figure2", "orbit_figure", "orbit_samples", "boundary_plot",
     "save_figure", "MAX_FACETS", "MIN_SAMPLES_PER_PERIOD", "ORBIT_SAMPLES_PER_PERIOD",
     "ORBIT_MAX_SAMPLES",
 ]
@@ -1103,6 +1103,32 @@ def _map_title(da: xr.DataArray) -> str:
     return title
 
 
+def check_facet(ds: xr.Dataset, facet, *, max_panels: int = MAX_FACETS) -> int:
+    """Check that `facet` can be spread over the panels of one figure; returns its size.
+
+    Raises
+    ------
+    ValueError
+        If `facet` is not a dimension of `ds` or has more than `max_panels` values (the
+        message says the limit and how to pick one slice instead).
+    TypeError
+        If `facet` is not a str.
+    """
+    if not isinstance(max_panels, (int, np.integer)) or isinstance(max_panels, bool) \
+            or max_panels < 1:
+        raise ValueError(f"max_panels must be an int >= 1, got {max_panels!r}")
+    facet = _check_dim(ds, facet, "facet")
+    n = ds.sizes[facet]
+    if n > max_panels:
+        grid = np.asarray(ds[facet].values, float)
+        raise ValueError(f"facet {facet} has {n} values, more than the {max_panels} "
+                         f"panels one figure draws; choose one slice with --sel "
+                         f"{facet}=VALUE (sel=), e.g. {facet}={grid[0]:.6g}, or thin the "
+                         f"map first (ds.isel({facet}=slice(None, None, "
+                         f"{math.ceil(n / max_panels)})))")
+    return n
+
+
 def facet_figure(ds: xr.Dataset, var: str = "regime", *, facet: str, x: str | None = None,
                  y: str | None = None, sel: Mapping | None = None, boundary=None,
                  log: bool | None = None, title: str | None = None, cmap: str | None = None,
@@ -1145,17 +1171,7 @@ def facet_figure(ds: xr.Dataset, var: str = "regime", *, facet: str, x: str | No
         If `facet` is not a dimension, is x or y or selected, has more than
         `max_panels` values, or dimensions are left over.
     """
-    if not isinstance(max_panels, (int, np.integer)) or max_panels < 1:
-        raise ValueError(f"max_panels must be an int >= 1, got {max_panels!r}")
-    facet = _check_dim(ds, facet, "facet")
-    n = ds.sizes[facet]
-    if n > max_panels:
-        grid = np.asarray(ds[facet].values, float)
-        raise ValueError(f"facet {facet} has {n} values, more than the {max_panels} "
-                         f"panels one figure draws; choose one slice with --sel "
-                         f"{facet}=VALUE (sel=), e.g. {facet}={grid[0]:.6g}, or thin the "
-                         f"map first (ds.isel({facet}=slice(None, None, "
-                         f"{math.ceil(n / max_panels)})))")
+    n = check_facet(ds, facet, max_panels=max_panels)
     if sel is not None:
         ds, picked = select_2d(ds, x=x, y=y, sel=sel, facet=facet)
         if picked:
@@ -1190,8 +1206,10 @@ def facet_figure(ds: xr.Dataset, var: str = "regime", *, facet: str, x: str | No
         totals = counts if totals is None else (
             totals + counts if cats is not None else
             {k: totals.get(k, 0) + v for k, v in counts.items()})
-        _dress(ax, frame, xlabel=i // ncols == nrows - 1 or i + ncols >= n,
-               ylabel=i % ncols == 0)
+        bottom = i + ncols >= n            # no panel below it
+        _dress(ax, frame, xlabel=bottom, ylabel=i % ncols == 0)
+        if bottom:
+            ax.xaxis.set_tick_params(labelbottom=True)
         pda = get_variable(panel, var)
         for h in _overlay_boundary(ax, _panel_boundary(boundary, panel, facet), frame, pda):
             handles_by_label.setdefault(h.get_label(), h)

@@ -1,6 +1,9 @@
 """``kinkmap plot``: a phase diagram or any variable of a saved map.
 
-:func:`draw_map` is shared with ``kinkmap sweep --plot``.
+:func:`draw_map` is shared with ``kinkmap sweep --plot``. A map with more dimensions than
+the plot is sliced (``--sel DIM=VALUE``, or each further dimension's first value, which a
+note and the title name) or spread over panels (``--facet DIM``). A selection outside the
+grid is refused; between grid points the nearest grid value is used and named.
 """
 
 from __future__ import annotations
@@ -38,8 +41,12 @@ def add_parser(subparsers, common) -> None:
                    help="dimension up (default sigma1 or eta)")
     p.add_argument("--sel", type=key_value, action="append", default=[],
                    metavar="DIM=VALUE",
-                   help="the value of a further dimension (nearest grid value; repeatable; "
+                   help="the value of a further dimension (repeatable; inside its grid, "
+                        "the nearest grid value between grid points, named in the title; "
                         "default: its first value)")
+    p.add_argument("--facet", default=None, metavar="DIM",
+                   help="one panel per value of DIM in one figure, on a shared colour "
+                        "scale (at most 16 values)")
     p.add_argument("--no-boundary", action="store_true",
                    help="do not trace and overlay the kink boundaries")
     scale = p.add_mutually_exclusive_group()
@@ -53,25 +60,34 @@ def add_parser(subparsers, common) -> None:
 
 
 def draw_map(ds, out: Path, ui: UI, *, var=None, x=None, y=None, sel=None, boundary=True,
-             log=None, title=None, dpi=150) -> None:
+             log=None, title=None, dpi=150, facet=None) -> None:
     """Draw variable `var` of map `ds` (default: the phase diagram) into `out`.
 
     A 2-D slice is chosen first (further dimensions at `sel`, or at their first value,
-    which a note names); with `boundary` the traced kink boundaries are overlaid.
+    which a note and the title name), or a 3-D one with `facet` (one panel per value);
+    with `boundary` the traced kink boundaries are overlaid (each panel its own).
     """
     from .. import plot  # matplotlib only when drawing
 
-    ds2, picked = plot.select_2d(ds, x=x, y=y, sel=sel)
+    if facet is not None:
+        plot.check_facet(ds, facet)       # refuse a bad facet before any slicing
+    ds2, picked = plot.select_2d(ds, x=x, y=y, sel=sel, facet=facet)
     for dim, value in picked.items():
         ui.note(f"showing {dim} = {format_number(value)} (the first of {ds.sizes[dim]} "
-                f"values); choose another with --sel {dim}=VALUE")
+                f"values); choose another with --sel {dim}=VALUE, or draw them all with "
+                f"--facet {dim}")
     name = var or "regime"
     da = plot.get_variable(ds2, name)
-    bnd = map_boundary(ds2) if boundary else None
-    if is_regime(da):
-        fig = plot.phase_diagram(ds2, name, x=x, y=y, boundary=bnd, title=title)
+    if facet is not None:
+        fig = plot.facet_figure(ds2, name, facet=facet, x=x, y=y,
+                                boundary=map_boundary if boundary else None, log=log,
+                                title=title)
     else:
-        fig = plot.map_plot(ds2, name, x=x, y=y, boundary=bnd, log=log, title=title)
+        bnd = map_boundary(ds2) if boundary else None
+        if is_regime(da):
+            fig = plot.phase_diagram(ds2, name, x=x, y=y, boundary=bnd, title=title)
+        else:
+            fig = plot.map_plot(ds2, name, x=x, y=y, boundary=bnd, log=log, title=title)
     plot.save_figure(fig, output_path(out), dpi=dpi)
     ui.say(f"wrote {out} ({da.name})")
 
@@ -82,6 +98,13 @@ def execute(args, ui: UI) -> int:
     if peek_is_boundary(args.map):
         from .. import plot  # matplotlib only when drawing
 
+        unused = [flag for flag, given in (
+            ("--var", args.var), ("--x", args.x), ("--y", args.y), ("--sel", args.sel),
+            ("--facet", args.facet), ("--log/--linear", args.log is not None)) if given]
+        if unused:
+            raise ValueError(f"{args.map} is a boundary file, drawn against D as it is; "
+                             f"{', '.join(unused)} apply to maps only")
+
         out = Path(args.output) if args.output else Path(args.map).with_suffix(".png")
         plot.save_figure(plot.boundary_plot(open_boundary(args.map), title=args.title),
                          output_path(out), dpi=args.dpi)
@@ -90,6 +113,9 @@ def execute(args, ui: UI) -> int:
     ds = open_map(args.map)
     sel = {}
     for dim, value in args.sel:
+        if dim in sel:
+            raise ValueError(f"--sel {dim} is given twice ({dim}={sel[dim]:g} and "
+                             f"{dim}={value}); give each dimension once")
         try:
             sel[dim] = float(value)
         except ValueError:
@@ -100,5 +126,6 @@ def execute(args, ui: UI) -> int:
         stem = Path(args.map).stem + (f"_{args.var}" if args.var else "")
         out = Path(args.map).with_name(stem + ".png")
     draw_map(ds, out, ui, var=args.var, x=args.x, y=args.y, sel=sel,
-             boundary=not args.no_boundary, log=args.log, title=args.title, dpi=args.dpi)
+             boundary=not args.no_boundary, log=args.log, title=args.title, dpi=args.dpi,
+             facet=args.facet)
     return EXIT_OK
