@@ -854,8 +854,8 @@ def _draw_numeric(ax, frame: _Frame, values, scale: _Scale):
     for kind in ("nonpositive", "+inf", "-inf"):
         mask = masks.get(kind)
         if mask is not None and mask.any():
-            # one colour: every value it holds (-inf, <= 0 or +inf) maps to it
-            layer = _cells(ax, frame, np.ma.masked_where(~mask, np.where(mask, values, 0.0)),
+            # one colour for its cells (a placeholder value: pcolormesh hides infinities)
+            layer = _cells(ax, frame, np.ma.masked_where(~mask, np.full(values.shape, 0.5)),
                            cmap=ListedColormap([scale.specials[kind]]),
                            norm=Normalize(0.0, 1.0))
             layer.set_label(kind)
@@ -915,12 +915,12 @@ def _strict_slice(ds, x, y, sel, facet=None):
     """`ds` reduced by `sel` (the API's rule: every further dimension must be selected)."""
     if sel is None:
         return ds
-    ds, picked = select_2d(ds, x=x, y=y, sel=sel, facet=facet)
+    out, picked = select_2d(ds, x=x, y=y, sel=sel, facet=facet)
     if picked:
         raise ValueError(
             "sel= must name every dimension besides the plot's: also "
             + ", ".join(f"{d} {_grid_range(ds, d)}" for d in picked))
-    return ds
+    return out
 
 
 def phase_diagram(ds: xr.Dataset, var: str = "regime", *, x: str | None = None,
@@ -1173,11 +1173,12 @@ def facet_figure(ds: xr.Dataset, var: str = "regime", *, facet: str, x: str | No
     """
     n = check_facet(ds, facet, max_panels=max_panels)
     if sel is not None:
+        whole = ds
         ds, picked = select_2d(ds, x=x, y=y, sel=sel, facet=facet)
         if picked:
             raise ValueError(
                 "sel= must name every dimension besides the plot's and the facet's: also "
-                + ", ".join(f"{d} {_grid_range(ds, d)}" for d in picked))
+                + ", ".join(f"{d} {_grid_range(whole, d)}" for d in picked))
     elif facet in (x, y):
         raise ValueError(f"facet {facet!r} is also the plot's "
                          f"{'x' if facet == x else 'y'} dimension; facet over another one")
@@ -1216,7 +1217,7 @@ def facet_figure(ds: xr.Dataset, var: str = "regime", *, facet: str, x: str | No
         ax.set_title(_value_text(facet, float(panel[facet].values), panel[facet].attrs),
                      fontsize=10)
     for j in range(n, nrows * ncols):
-        axes[j // ncols][j % ncols].set_visible(False)
+        axes[j // ncols][j % ncols].remove()
     if cats is not None:
         handles = _category_handles(totals, *cats)
     else:
@@ -1224,7 +1225,7 @@ def facet_figure(ds: xr.Dataset, var: str = "regime", *, facet: str, x: str | No
         handles = _numeric_handles(totals, every.size, scale, da, drawn)
         if scale.norm is not None:
             _colorbar(fig, ScalarMappable(norm=scale.norm, cmap=scale.cmap), scale, da,
-                      axes.ravel().tolist())
+                      axes.ravel()[:n].tolist())
     handles += list(handles_by_label.values())
     _legend(axes[0][0], handles, own=True, fig=fig)
     if title is None:
