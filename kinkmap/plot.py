@@ -963,6 +963,7 @@ def phase_diagram(ds: xr.Dataset, var: str = "regime", *, x: str | None = None,
         If `var` is no regime variable, the map has dimensions left over, or a
         selection or facet is refused (see :func:`select_2d`, :func:`facet_figure`).
     """
+    _check_boundary(boundary)
     if facet is not None:
         if ax is not None:
             raise ValueError("facet= draws a figure of its own; it does not take ax=")
@@ -999,15 +1000,20 @@ def phase_diagram(ds: xr.Dataset, var: str = "regime", *, x: str | None = None,
     return fig
 
 
+def _check_boundary(boundary):
+    """`boundary` if it is a Dataset, a function of a map, or None."""
+    if boundary is None or isinstance(boundary, xr.Dataset) or callable(boundary):
+        return boundary
+    raise TypeError(f"boundary must be an xarray.Dataset, a function of a map, or None; "
+                    f"got {type(boundary).__name__}")
+
+
 def _resolve_boundary(boundary, ds):
     """A boundary Dataset for the map (slice) `ds`: `boundary` itself, or its value for
     `ds` when it is a function of the slice."""
     if boundary is None or isinstance(boundary, xr.Dataset):
         return boundary
-    if callable(boundary):
-        return boundary(ds)
-    raise TypeError(f"boundary must be an xarray.Dataset, a function of a map, or None; "
-                    f"got {type(boundary).__name__}")
+    return _check_boundary(boundary)(ds)
 
 
 def map_plot(ds: xr.Dataset, var: str, *, x: str | None = None, y: str | None = None,
@@ -1058,6 +1064,7 @@ def map_plot(ds: xr.Dataset, var: str, *, x: str | None = None, y: str | None = 
     ``+inf``, ``-inf``) are drawn in colours of their own and counted apart. A constant
     map's colour bar has one tick, an all-NaN map has none.
     """
+    _check_boundary(boundary)
     if facet is not None:
         if ax is not None:
             raise ValueError("facet= draws a figure of its own; it does not take ax=")
@@ -1172,6 +1179,7 @@ def facet_figure(ds: xr.Dataset, var: str = "regime", *, facet: str, x: str | No
         `max_panels` values, or dimensions are left over.
     """
     n = check_facet(ds, facet, max_panels=max_panels)
+    _check_boundary(boundary)
     if sel is not None:
         whole = ds
         ds, picked = select_2d(ds, x=x, y=y, sel=sel, facet=facet)

@@ -507,6 +507,111 @@ def _stop_after_first_chunk(done, total, message):
         raise KeyboardInterrupt
 
 
+# --- plots (class 4) ---
+
+def _cube(**kw):
+    """A small 3-D map over (c, sigma1, D), c in [0, 0.05]."""
+    return kinkmap.sweep(**{"D": [0.2, 0.5, 0.8], "sigma1": [1e-3, 1e-2],
+                            "c": [0.0, 0.01, 0.05], "outputs": ["regime", "omega"], **kw})
+
+
+def _cube_file(tmp, name="cube.nc"):
+    return a_map(tmp, name, D=[0.2, 0.5, 0.8], sigma1=[1e-3, 1e-2], c=[0.0, 0.01, 0.05],
+                 outputs=["regime"])
+
+
+def case_220(tmp, capsys):
+    from kinkmap import plot
+    plot.select_2d(_cube(), sel={"c": 5})
+
+
+def case_221(tmp, capsys):
+    cli(tmp, "plot", _cube_file(tmp), "--sel", "c=5", capsys=capsys)
+
+
+def case_222(tmp, capsys):
+    from kinkmap import plot
+    plot.phase_diagram(_cube(), sel={"c": float("nan")})
+
+
+def case_223(tmp, capsys):
+    cli(tmp, "plot", _cube_file(tmp), "--sel", "c=0.01", "--sel", "c=0.05", capsys=capsys)
+
+
+def case_224(tmp, capsys):
+    from kinkmap import plot
+    plot.select_2d(_cube(), x="D", sel={"D": 0.5})
+
+
+def case_225(tmp, capsys):
+    from kinkmap import plot
+    ds = kinkmap.sweep(D=[0.2, 0.8], sigma1=[1e-3, 1e-2], c=[0.0, 0.01], J=[0.0, 0.1],
+                       outputs=["regime"])
+    plot.phase_diagram(ds, sel={"J": 0.0})
+
+
+def case_226(tmp, capsys):
+    from kinkmap import plot
+    ds = _cube().isel(c=0)
+    ds["omega"] = -abs(ds.omega) - 1.0
+    plot.map_plot(ds, "omega", log=True)
+
+
+def case_227(tmp, capsys):
+    cli(tmp, "plot", _cube_file(tmp), "--facet", "cc", capsys=capsys)
+
+
+def case_228(tmp, capsys):
+    p = a_map(tmp, "many.nc", D=[0.2, 0.6], sigma1=[0.01, 0.1], c=np.linspace(0, 0.05, 17),
+              outputs=["regime"])
+    cli(tmp, "plot", p, "--facet", "c", capsys=capsys)
+
+
+def case_229(tmp, capsys):
+    cli(tmp, "plot", _cube_file(tmp), "--facet", "c", "--sel", "c=0.01", capsys=capsys)
+
+
+def case_230(tmp, capsys):
+    cli(tmp, "plot", _cube_file(tmp), "--facet", "c", "--x", "c", capsys=capsys)
+
+
+def case_231(tmp, capsys):
+    from matplotlib.figure import Figure
+    from kinkmap import plot
+    plot.phase_diagram(_cube(), facet="c", ax=Figure().add_subplot())
+
+
+def case_232(tmp, capsys):
+    p = Path(tmp) / "b.nc"
+    kinkmap.boundary([0.2, 0.5, 0.8], c=0.01).to_netcdf(p, engine="netcdf4")
+    cli(tmp, "plot", p, "--facet", "c", capsys=capsys)
+
+
+def case_233(tmp, capsys):
+    from kinkmap import plot
+    plot.orbit_samples(0.0, 13.4)
+
+
+def case_234(tmp, capsys):
+    from kinkmap import plot
+    plot.orbit_samples(100.0, [13.4, -1.0])
+
+
+def case_235(tmp, capsys):
+    from kinkmap import plot
+    plot.facet_figure(_cube(), facet="c", max_panels=0)
+
+
+def case_236(tmp, capsys):
+    from kinkmap import plot
+    plot.select_2d(_cube(), sel=[("c", 0.0)])
+
+
+def case_237(tmp, capsys):
+    from kinkmap import plot
+    plot.phase_diagram(_cube(), sel={"c": 0.0}, boundary="boundary.nc")
+
+
 CASES = {int(name.split("_")[1]): fn for name, fn in globals().items()
          if re.fullmatch(r"case_\d+", name)}
 

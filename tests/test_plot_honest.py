@@ -532,5 +532,5 @@ def test_cli_boundary_file_refuses_map_flags(tmp_path, capsys):
     out = tmp_path / "b.nc"
     assert main(["boundary", "--D", "0.2:0.8:4", "--c", "0.01", "-o", str(out), "-q"]) == 0
     assert main(["plot", str(out), "--facet", "c"]) == 2
-    assert "is a boundary file, drawn against D as it is; --facet apply to maps only" in \
+    assert "is a boundary file, drawn against D as it is; --facet applies to maps only" in \
         capsys.readouterr().err

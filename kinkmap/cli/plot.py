@@ -103,7 +103,8 @@ def execute(args, ui: UI) -> int:
             ("--facet", args.facet), ("--log/--linear", args.log is not None)) if given]
         if unused:
             raise ValueError(f"{args.map} is a boundary file, drawn against D as it is; "
-                             f"{', '.join(unused)} apply to maps only")
+                             f"{', '.join(unused)} appl{'y' if len(unused) > 1 else 'ies'} "
+                             "to maps only")
 
         out = Path(args.output) if args.output else Path(args.map).with_suffix(".png")
         plot.save_figure(plot.boundary_plot(open_boundary(args.map), title=args.title),
