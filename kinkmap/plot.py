@@ -319,8 +319,9 @@ def _grid_range(ds: xr.Dataset, dim: str) -> str:
 
 
 def _nearest(ds: xr.Dataset, dim: str, value) -> tuple[int, bool]:
-    """The index of `dim`'s grid value nearest `value`, and whether it is `value` itself
-    (to a relative 1e-9 of the grid's scale).
+    """The index of `dim`'s grid value nearest `value` (in log space on an axis figures
+    draw logarithmically, e.g. eta), and whether it is `value` itself (to a relative 1e-9
+    of the grid's scale).
 
     Raises
     ------
@@ -339,7 +340,10 @@ def _nearest(ds: xr.Dataset, dim: str, value) -> tuple[int, bool]:
     if not lo - tol <= value <= hi + tol:
         raise ValueError(f"selection {dim}={value:.6g} is outside the map's {dim} grid "
                          f"{_grid_range(ds, dim)}; choose a value in that range")
-    i = int(np.argmin(np.abs(grid - value)))
+    if _is_log_axis(dim, grid) and value > 0:     # nearest as the axis is drawn
+        i = int(np.argmin(np.abs(np.log(grid) - math.log(value))))
+    else:
+        i = int(np.argmin(np.abs(grid - value)))
     return i, bool(abs(grid[i] - value) <= tol)
 
 
@@ -369,7 +373,8 @@ def select_2d(ds: xr.Dataset, *, x: str | None = None, y: str | None = None,
     sel : mapping, optional
         Values of other dimensions to select. A value must lie within its dimension's
         grid (to 1e-9 of its scale); between two grid values the nearest one is used
-        (the first of two equally near), and the title says so.
+        (by ratio on an axis drawn logarithmically, such as eta; the first of two equally
+        near), and the title says so.
     facet : str, optional
         A dimension to keep besides x and y (one panel per value, see
         :func:`facet_figure`).

@@ -33,7 +33,7 @@ from kinkmap import plot
 from kinkmap.centerline import centerline, torsion_from_curvature
 from kinkmap.cli import main
 from kinkmap.scene import map_boundary
-from kinkmap.seed import seed_figure1_data, shown_length
+from kinkmap.seed import seed_figure1_data, seed_figure2_data, shown_length
 
 ROOT = Path(kinkmap.__file__).resolve().parents[1]
 
@@ -152,6 +152,16 @@ def test_out_of_grid_selection_refused_everywhere(cube, value):
         with pytest.raises(ValueError, match=r"selection c=\S+ is (outside the map's c grid "
                                              r"\[0, 0\.05\] 1/l\^2 \(3 values\)|not a finite)"):
             call()
+
+
+def test_nearest_is_measured_as_the_axis_is_drawn(salt_cube):
+    # eta grid 1e-4, 2.15e-3, ...: 7e-4 is nearer 1e-4 by difference, 2.15e-3 by ratio
+    grid = salt_cube.eta.values
+    sub, _ = plot.select_2d(salt_cube, x="D", y="c", sel={"eta": 7e-4, "temperature": 300})
+    assert abs(7e-4 - grid[0]) < abs(7e-4 - grid[1])
+    assert float(sub.eta) == grid[1]                     # log-nearest on a log axis
+    sub, _ = plot.select_2d(salt_cube, sel={"temperature": 304.0, "c": 0.006})
+    assert float(sub.temperature) == 300.0 and float(sub.c) == 0.01   # linear axes
 
 
 def test_selection_at_the_grid_edge_and_bad_selections(cube):
@@ -475,6 +485,26 @@ def test_seed_figure1_says_when_its_samples_are_too_coarse():
     fig = plot.seed_figure1(seed_figure1_data(num=201))
     assert "too few" not in suptitle(fig)
     assert all(ln.get_linestyle() != "None" for ln in fig.axes[0].lines)
+
+
+def test_seed_figure2_refuses_a_centreline_from_too_few_samples():
+    fig = plot.seed_figure2(seed_figure2_data(D=[0.8], periods=300, num=301))
+    assert fig.axes[0].name != "3d"
+    assert "centreline not drawn" in " ".join(t.get_text() for t in fig.axes[0].texts)
+    fig = plot.seed_figure2(seed_figure2_data(D=[0.8], num=201))
+    assert fig.axes[0].name == "3d"
+
+
+def test_boundary_plot_says_what_it_thins_and_which_slice_it_shows():
+    bnd = kinkmap.boundary([0.3, 0.6, 0.9], c=np.linspace(0.0, 0.05, 10))
+    assert "(8 of the 10 values of c drawn)" in legend_labels(plot.boundary_plot(bnd))
+    bnd = kinkmap.boundary([0.3, 0.6, 0.9], c=np.linspace(0.0, 0.05, 10), J=[0.0, 0.01])
+    assert list(bnd.dims)[0] == "J"                    # one curve per J, c fixed
+    title = plot.boundary_plot(bnd).axes[0].get_title()
+    assert "c = 0 1/l$^2$ (first of 10 values)" in title
+    one = kinkmap.boundary([0.5], c=0.01)              # one D: a marked point, not nothing
+    ax = plot.boundary_plot(one).axes[0]
+    assert any(ln.get_marker() == "o" and ln.get_xdata().size == 1 for ln in ax.lines)
 
 
 # -- the command line -------------------------------------------------------------------
