@@ -447,12 +447,19 @@ def _params_text(values: Mapping, names: Sequence[str]) -> str:
                      if k in values and isinstance(values[k], (int, float, np.number)))
 
 
-def _salt_note(attrs: Mapping) -> str:
-    """The salt law a map's eta axis goes through, as a title names it."""
+def _salt_note(attrs: Mapping, fixed: Mapping | None = None) -> str:
+    """The salt law a map's eta axis goes through, as a title names it.
+
+    A swept salt parameter's attribute is the law's unused base value: the law is named
+    with the slice's value of it (`fixed`, the 0-d coordinates) instead."""
     from .salt import SaltLaw
 
     try:
         model = SaltLaw.from_attrs(attrs)
+        swept = str(attrs.get("salt_swept_parameters", "")).split()
+        values = {k: float(fixed[k]) for k in swept if fixed is not None and k in fixed}
+        if values:
+            model = model.with_parameters(**values)
     except ValueError:
         return "salt model Eq. 12, illustrative parameters"
     if model.illustrative:
@@ -481,7 +488,8 @@ def _title_context(da: xr.DataArray, xname, yname, attrs: Mapping | None = None,
     extra = ", ".join(p for p in (_params_text(scalars, _PARAMS), ", ".join(others)) if p)
     text = "".join(f"\n{line}" for line in lines) + (f"\n{extra}" if extra else "")
     if "eta" in (xname, yname):
-        note = _salt_note(attrs if attrs is not None else da.attrs)
+        fixed = {str(k): v.values[()] for k, v in da.coords.items() if v.ndim == 0}
+        note = _salt_note(attrs if attrs is not None else da.attrs, fixed)
         # a named law gets a line of its own; the default's note stays where it was
         text += ("; " if note.startswith("salt model Eq. 12, illustrative") and extra
                  else "\n") + note

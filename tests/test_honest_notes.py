@@ -73,3 +73,12 @@ def test_info_illustrative_only_for_defaults_the_sweep_kept():
                         salt=kinkmap.SaltModel(gamma_max=2e-6, K=50.0))
     assert "illustrative" not in salt_lines(own.attrs)[0]
     assert np.isfinite(own.attrs["salt_K"])
+
+
+def test_plot_names_the_salt_law_of_the_slice_not_its_base_value():
+    from kinkmap import plot
+
+    ds = kinkmap.sweep(D=[0.2, 0.4], eta=[0.1, 0.5], sigma0=[0.06, 0.07], c=0.01,
+                       salt=kinkmap.SaltModel(gamma_max=2e-6, K=50.0))
+    title = plot.phase_diagram(ds, x="eta", y="D", sel={"sigma0": 0.06}).axes[0].get_title()
+    assert "sigma0 = 60 mN/m" in title and "72 mN/m" not in title
