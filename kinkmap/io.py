@@ -39,10 +39,12 @@ keep xarray's default ``_FillValue = NaN``.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import functools
 import hashlib
 import json
 import os
+import re
 import secrets
 import struct
 from collections.abc import Callable, Hashable, Mapping
@@ -58,8 +60,9 @@ from . import variables
 
 __all__ = ["FORMAT_NAME", "FORMAT_VERSION", "save_map", "open_map", "regime_names",
            "is_zarr_path", "zarr_encoding", "ZARR_COMPLETE", "ZARR_DONE", "ZARR_SWEEP",
-           "mark_complete", "replace_directory", "OutputExistsError", "JOB_ATTR", "job_key",
-           "file_job", "check_replace"]
+           "mark_complete", "replace_directory", "replace_atomically", "OutputExistsError",
+           "JOB_ATTR", "job_key", "map_job", "file_job", "figure_metadata", "check_replace",
+           "check_output", "write_output"]
 
 FORMAT_NAME = "kinkmap-map"
 FORMAT_VERSION = 1
@@ -151,11 +154,22 @@ def _flag_problems(name: Hashable, var: xr.DataArray, values: np.ndarray,
 # -- writing ----------------------------------------------------------------------------
 
 # -- never replacing what the user has --------------------------------------------------
+#
+# The rule, for every file kinkmap writes (maps, boundaries, figures, CSV tables, scene
+# outputs): an existing output is replaced only if the caller asks (``overwrite=True``,
+# ``--force``) or if it carries the key of the job about to write it (the same job's own
+# file, e.g. a rerun of the same script or command). A file where a directory (a zarr
+# store) is meant, or a directory where a file is meant, is never replaced.
 
 JOB_ATTR = "kinkmap_job"
 """The attribute (netCDF/zarr global attribute, PNG text chunk) holding an output's job key."""
 
 _PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+_PDF_SIGNATURE = b"%PDF"
+_JOB_PREFIX = JOB_ATTR + "="      # PDF Keywords and SVG dc:identifier hold "kinkmap_job=KEY"
+_MAX_SCANNED = 1 << 26            # bytes of a PDF or SVG searched for the key
+# Attributes that do not decide a map's content (when written, by which version, its key).
+_NOT_IDENTITY = ("history", "kinkmap_version", JOB_ATTR, ZARR_COMPLETE, ZARR_SWEEP)
 
 
 class OutputExistsError(ValueError):
@@ -165,11 +179,46 @@ class OutputExistsError(ValueError):
     """
 
 
+def _jsonable(value: Any) -> Any:
+    """A JSON form of `value` for :func:`job_key`: exact numbers, arrays as lists."""
+    if isinstance(value, np.ndarray):
+        return {"dtype": value.dtype.str, "shape": list(value.shape),
+                "values": value.tolist()}
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, os.PathLike):
+        return os.fspath(value)
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return {"type": type(value).__name__,
+                **{f.name: getattr(value, f.name) for f in dataclasses.fields(value)}}
+    if isinstance(value, Mapping):
+        return {str(k): v for k, v in value.items()}
+    if isinstance(value, (set, frozenset)):
+        return sorted(value, key=repr)
+    if isinstance(value, tuple):
+        return list(value)
+    return repr(value)
+
+
 def job_key(kind: str, identity: Any) -> str:
     """The key of one job: ``"kind:hex"``, a digest of its JSON-able `identity`.
 
     Two calls with equal identities (the inputs that decide the output's content) get the
-    same key, so a job may replace the output it wrote before and nothing else.
+    same key, so a job may replace the output it wrote before and nothing else. Numbers
+    enter exactly (a float by its shortest round-trip repr), numpy arrays by dtype, shape
+    and values, dataclasses (a salt law) by their fields.
+
+    Parameters
+    ----------
+    kind : str
+        What the job writes (``"map"``, ``"figure"``, ``"boundary"``, ...).
+    identity : JSON-able
+        The inputs that decide the output (dicts, lists, numbers, str, numpy arrays,
+        dataclasses).
+
+    Returns
+    -------
+    str
 
     Examples
     --------
@@ -178,8 +227,59 @@ def job_key(kind: str, identity: Any) -> str:
     >>> job_key("sweep", {"D": [0.1]})[:6]
     'sweep:'
     """
-    text = json.dumps(identity, sort_keys=True, default=repr, separators=(",", ":"))
+    text = json.dumps(identity, sort_keys=True, default=_jsonable, separators=(",", ":"))
     return f"{kind}:{hashlib.sha256(text.encode()).hexdigest()[:20]}"
+
+
+def map_job(ds: xr.Dataset) -> str:
+    """The job key of a map (or a boundary): the key :func:`save_map` writes into its file.
+
+    ``ds.attrs["kinkmap_job"]`` when set (a map read back from a kinkmap file keeps its
+    key), else a digest of what decides the map's content: its coordinates (names, dims,
+    dtypes and every value), its data variables' names, dims and dtypes, and its global
+    attributes (methods, method options, salt model, physical scene) other than
+    ``history`` and ``kinkmap_version``. Data values are not read, so the key of a lazy
+    sweep (``kinkmap.sweep(..., chunks={})``) is known before anything is computed, and
+    equals that of the eager sweep of the same arguments.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+
+    Returns
+    -------
+    str
+        ``"map:<hex>"`` (or the key stored in the attributes).
+    """
+    value = ds.attrs.get(JOB_ATTR)
+    if isinstance(value, str) and value:
+        return value
+    identity = {
+        "coords": {str(name): [list(map(str, var.dims)), var.dtype.str,
+                               np.asarray(var.values)]
+                   for name, var in ds.coords.items()},
+        "variables": {str(name): [list(map(str, var.dims)), var.dtype.str]
+                      for name, var in ds.data_vars.items()},
+        "attrs": {str(k): v for k, v in ds.attrs.items() if k not in _NOT_IDENTITY},
+    }
+    return job_key("map", identity)
+
+
+def figure_metadata(fmt: str, job: str | None) -> dict:
+    """The ``metadata`` argument of :meth:`matplotlib.figure.Figure.savefig` that stores
+    the job key `job` in a figure of format `fmt` (``{}`` if there is none to store or
+    the format cannot hold it): a PNG text chunk ``kinkmap_job``, the PDF ``Keywords``
+    or the SVG ``dc:identifier`` ``"kinkmap_job=KEY"``. :func:`file_job` reads them."""
+    if not job:
+        return {}
+    fmt = fmt.lower()
+    if fmt == "png":
+        return {JOB_ATTR: job}
+    if fmt == "pdf":
+        return {"Keywords": _JOB_PREFIX + job}
+    if fmt == "svg":
+        return {"Identifier": _JOB_PREFIX + job}
+    return {}
 
 
 def _png_text(path: str, keyword: str) -> str | None:
@@ -204,12 +304,26 @@ def _png_text(path: str, keyword: str) -> str | None:
     return None
 
 
+_TEXT_JOB = re.compile(rb"(?:/Keywords \(|<dc:identifier>)" + re.escape(_JOB_PREFIX.encode())
+                       + rb"([A-Za-z0-9_.-]+:[0-9a-f]+)[)<]")
+
+
 def file_job(path: str | os.PathLike) -> str | None:
     """The job key of the kinkmap output at `path`, or None.
 
-    Read from a netCDF file's or zarr store's global attribute :data:`JOB_ATTR` or a PNG
-    file's text chunk of that name; None for anything else (another program's file, a
-    CSV, a damaged file), which only ``overwrite=True`` may replace.
+    Read from a netCDF file's or zarr store's global attribute :data:`JOB_ATTR`, a PNG
+    file's text chunk of that name, or the ``"kinkmap_job=KEY"`` of a PDF's Keywords or an
+    SVG's ``dc:identifier`` (see :func:`figure_metadata`); None for anything else
+    (another program's file, a CSV, a damaged file), which only ``overwrite=True`` may
+    replace.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+
+    Returns
+    -------
+    str or None
     """
     path = os.fspath(path)
     try:
@@ -224,6 +338,10 @@ def file_job(path: str | os.PathLike) -> str | None:
                 head = fh.read(8)
             if head == _PNG_SIGNATURE:
                 return _png_text(path, JOB_ATTR)
+            if head.startswith(_PDF_SIGNATURE) or head.lstrip().startswith(b"<"):
+                with open(path, "rb") as fh:
+                    found = _TEXT_JOB.search(fh.read(_MAX_SCANNED))
+                return found.group(1).decode("ascii") if found else None
             if not (head.startswith(_CDF_SIGNATURE) or head == _HDF5_SIGNATURE):
                 return None
             import netCDF4
@@ -235,17 +353,95 @@ def file_job(path: str | os.PathLike) -> str | None:
     return value if isinstance(value, str) else None
 
 
+def _size_text(size: int) -> str:
+    return "1 byte" if size == 1 else f"{size:,} bytes"
+
+
+def _dims_text(sizes: Mapping[str, int], order: list[str] | None = None) -> str:
+    names = [d for d in (order or []) if d in sizes] + [d for d in sizes
+                                                         if d not in (order or [])]
+    return " x ".join(f"{d} {sizes[d]}" for d in names) or "one point"
+
+
+def _netcdf_summary(path: str) -> str | None:
+    """What the kinkmap netCDF file `path` holds, in a few words (None: not kinkmap's)."""
+    import netCDF4
+
+    with netCDF4.Dataset(path) as nc:
+        fmt = getattr(nc, "kinkmap_format", None)
+        sizes = {name: len(dim) for name, dim in nc.dimensions.items()}
+        order = str(getattr(nc, "dims_order", "")).split()
+        if fmt == FORMAT_NAME:
+            scalars = [f"{name} = {float(var[...]):.6g}" for name, var in nc.variables.items()
+                       if name in ("c", "J", "r") and var.ndim == 0]
+            what = [f"methods {getattr(nc, 'methods', '?')}"] + scalars
+            return f"a kinkmap map over {_dims_text(sizes, order)} ({', '.join(what)})"
+        if isinstance(fmt, str) and "boundary" in fmt:
+            return (f"a kinkmap boundary over {_dims_text(sizes)} (along "
+                    f"{getattr(nc, 'along', '?')})")
+    return None
+
+
+def _store_summary(path: str) -> str | None:
+    """What the zarr store `path` holds, in a few words (None: not a kinkmap store)."""
+    import zarr
+
+    group = zarr.open_group(path, mode="r")
+    attrs = dict(group.attrs)
+    if attrs.get("kinkmap_format") != FORMAT_NAME:
+        return None
+    record = attrs.get(ZARR_SWEEP)
+    state = "a complete" if attrs.get(ZARR_COMPLETE) is True else "a partial"
+    if isinstance(record, dict) and isinstance(record.get("summary"), dict):
+        summary = "; ".join(f"{k}: {v}" for k, v in record["summary"].items()
+                            if k != "method options")
+        return f"{state} kinkmap sweep store ({summary})"
+    sizes: dict[str, int] = {}
+    for _, arr in group.arrays():
+        names = getattr(arr.metadata, "dimension_names", None) or ()
+        sizes.update({str(n): int(s) for n, s in zip(names, arr.shape) if n})
+    sizes.pop("kinkmap_chunk", None)
+    order = str(attrs.get("dims_order", "")).split()
+    what = [f"methods {attrs.get('methods', '?')}"]
+    for name in ("c", "J", "r"):
+        if name in group and group[name].shape == ():
+            what.append(f"{name} = {float(group[name][()]):.6g}")
+    return f"{state} kinkmap map store over {_dims_text(sizes, order)} ({', '.join(what)})"
+
+
 def _what_is_there(path: str) -> str:
-    """A short description of what is at `path`, for the refusal message."""
+    """A short description of what is at `path`, for the refusal message: for a kinkmap
+    map its dimensions, methods and scalar c, J, r (a sweep store: its config summary)."""
+    if os.path.islink(path) and not os.path.exists(path):
+        return f"a broken symbolic link (to {os.readlink(path)})"
     if os.path.isdir(path):
-        if os.path.isfile(os.path.join(path, "zarr.json")):
-            return "a zarr store"
+        if os.path.isfile(os.path.join(path, "zarr.json")) \
+                or os.path.isfile(os.path.join(path, ".zgroup")):
+            try:
+                return _store_summary(path) or "a zarr store not written by kinkmap"
+            except Exception:            # noqa: BLE001 - unreadable: say what it looks like
+                return "an unreadable zarr store"
         return "a directory"
-    size = os.path.getsize(path)
-    kind = "a kinkmap output" if file_job(path) else "a file"
-    if size == 1:
-        return f"{kind} of 1 byte"
-    return f"{kind} of {size:,} bytes"
+    try:
+        size = os.path.getsize(path)
+        with open(path, "rb") as fh:
+            head = fh.read(8)
+    except OSError as exc:
+        return f"a file kinkmap cannot read ({exc.strerror})"
+    if size == 0:
+        return "an empty file"
+    summary = None
+    if head.startswith(_CDF_SIGNATURE) or head == _HDF5_SIGNATURE:
+        try:
+            summary = _netcdf_summary(path)
+        except Exception:                # noqa: BLE001 - damaged: describe it as a file
+            summary = None
+        summary = summary or "a netCDF file not written by kinkmap"
+    elif file_job(path):
+        summary = "a kinkmap figure"
+    else:
+        summary = "a file"
+    return f"{summary} of {_size_text(size)}"
 
 
 def check_replace(path: str | os.PathLike, *, overwrite: bool = False,
@@ -291,10 +487,108 @@ def check_replace(path: str | os.PathLike, *, overwrite: bool = False,
         f"not write it; pass {how} to replace it, or choose another name")
 
 
+def check_output(path: str | os.PathLike, *, directory: bool = False,
+                 overwrite: bool = False, job: str | None = None, parameter: str = "path",
+                 how: str = "overwrite=True") -> None:
+    """Check an output path before any work: :func:`check_replace`, and the right kind.
 
-def save_map(ds: xr.Dataset, path: str | os.PathLike, *, compute: bool = True,
-             progress: Callable[[float], Any] | None = None):
+    On top of :func:`check_replace`'s rule, refused whatever `overwrite` says: a
+    directory where a file is meant, a file (or a directory that is not a zarr store)
+    where a zarr store is meant, and a path below a file. A missing directory is not an
+    error here (the CLI creates it; :func:`save_map` refuses it).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The output about to be written.
+    directory : bool, default False
+        Whether the output is a zarr store (a directory) rather than a file.
+    overwrite, job, parameter, how
+        As for :func:`check_replace`.
+
+    Raises
+    ------
+    OutputExistsError
+        If something is in the way (see above); the message names `path` and what is
+        there.
+    TypeError
+        If `overwrite` is not a bool.
+    """
+    if not isinstance(overwrite, (bool, np.bool_)):
+        raise TypeError(f"overwrite must be True or False, got {overwrite!r}")
+    path = os.fspath(path)
+    if not path or path.endswith(("/", os.sep)) and not directory:
+        raise OutputExistsError(f"{parameter} {path!r}: give a file name, not a directory")
+    ancestor = os.path.dirname(path.rstrip("/" + os.sep))
+    while ancestor and not os.path.lexists(ancestor):
+        parent = os.path.dirname(ancestor)
+        if parent == ancestor:
+            break
+        ancestor = parent
+    if ancestor and os.path.lexists(ancestor) and not os.path.isdir(ancestor):
+        raise OutputExistsError(f"{parameter} {path}: {ancestor} is a file, not a directory")
+    if not os.path.lexists(path):
+        return
+    store = os.path.isdir(path) and (os.path.isfile(os.path.join(path, "zarr.json"))
+                                     or os.path.isfile(os.path.join(path, ".zgroup")))
+    if directory and not os.path.isdir(path):
+        raise OutputExistsError(
+            f"{parameter} {path}: {_what_is_there(path)} is there, where a zarr store (a "
+            "directory) goes; kinkmap does not replace a file with a directory, even when "
+            "asked: delete it or choose another name")
+    if directory and not store:
+        raise OutputExistsError(
+            f"{parameter} {path}: a directory that is not a zarr store is there; kinkmap "
+            "never deletes one, even when asked: delete it or choose another name")
+    if not directory and os.path.isdir(path) and not store:
+        raise OutputExistsError(f"{parameter} {path}: a directory is there, where a file "
+                                "goes; give a file name")
+    check_replace(path, overwrite=overwrite, job=job, parameter=parameter, how=how)
+
+
+def write_output(path: str | os.PathLike, write: Callable[[str], Any], *,
+                 overwrite: bool = False, job: str | None = None, parameter: str = "path",
+                 how: str = "overwrite=True") -> None:
+    """:func:`check_output`, then ``write(tmp)`` through :func:`replace_atomically`.
+
+    The check runs first (before `write` does any work) and again just before the
+    temporary file is moved onto `path`, so that a file that appeared meanwhile is not
+    replaced either. `write` should store `job` in the file (:data:`JOB_ATTR`, or
+    :func:`figure_metadata` for a figure) so that the same job may replace it later.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The output file; its directory must exist.
+    write : callable
+        ``write(tmp)`` writes the whole file at the path `tmp`.
+    overwrite, job, parameter, how
+        As for :func:`check_replace`.
+
+    Raises
+    ------
+    OutputExistsError
+        See :func:`check_output`; nothing is written then.
+    OSError
+        If the file cannot be written (the temporary file is removed).
+    """
+    def check():
+        check_output(path, overwrite=overwrite, job=job, parameter=parameter, how=how)
+    check()
+    replace_atomically(path, write, check=check)
+
+
+def save_map(ds: xr.Dataset, path: str | os.PathLike, *, overwrite: bool = False,
+             compute: bool = True, progress: Callable[[float], Any] | None = None):
     """Write a kinkmap map to a netCDF4 file or a zarr store, atomically.
+
+    An existing output is never replaced unasked: `path` must not exist, or hold a map
+    with the same job key (:func:`map_job`: the same coordinates, variables, methods,
+    options and salt model; a rerun of the same script rewrites its own file), or
+    ``overwrite=True`` must be given; otherwise :class:`OutputExistsError` is raised
+    before anything is computed or written. The key is stored in the file (global
+    attribute ``kinkmap_job``). A directory where a file is meant, or a file where a
+    zarr store is meant, is refused even with ``overwrite=True``.
 
     A `path` ending in ``.zarr`` is written as a zarr store (see the module docstring),
     to a temporary directory beside it that is then renamed onto `path` (an existing
@@ -316,7 +610,9 @@ def save_map(ds: xr.Dataset, path: str | os.PathLike, *, compute: bool = True,
     ds : xarray.Dataset
         The map; must follow the schema in the module docstring.
     path : str or os.PathLike
-        Destination file. Its directory must exist. An existing file is replaced.
+        Destination file. Its directory must exist.
+    overwrite : bool, default False
+        Replace whatever map or file is at `path` (not a directory where a file goes).
     compute : bool, default True
         If False, nothing is written now and a :class:`dask.delayed.Delayed` is returned
         whose ``.compute()`` performs the whole atomic save (with the local scheduler:
@@ -333,11 +629,30 @@ def save_map(ds: xr.Dataset, path: str | os.PathLike, *, compute: bool = True,
 
     Raises
     ------
+    OutputExistsError
+        (a ValueError) If `path` holds something this map may not replace (see above);
+        the message names the path, what is there and ``overwrite=True``.
     ValueError
-        If `ds` is not an xarray.Dataset following the map schema, or `compute` or
-        `progress` has the wrong type.
+        If `ds` is not an xarray.Dataset following the map schema, `compute` or
+        `progress` has the wrong type, or the directory of `path` does not exist.
+    TypeError
+        If `overwrite` is not a bool.
     OSError
         If the file cannot be written.
+
+    Examples
+    --------
+    >>> import os, tempfile, numpy as np, kinkmap
+    >>> ds = kinkmap.sweep(D=[0.2, 0.5], sigma1=[0.1, 0.2], outputs=["regime"])
+    >>> path = os.path.join(tempfile.mkdtemp(), "m.nc")
+    >>> kinkmap.save_map(ds, path)
+    >>> kinkmap.save_map(ds, path)             # the same map again: its own file
+    >>> other = kinkmap.sweep(D=[0.2, 0.5], sigma1=[0.1, 0.3], outputs=["regime"])
+    >>> kinkmap.save_map(other, path)          # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    kinkmap.io.OutputExistsError: path ...m.nc: a kinkmap map over sigma1 2 x D 2 ...
+    >>> kinkmap.save_map(other, path, overwrite=True)
     """
     if not isinstance(ds, xr.Dataset):
         raise ValueError(f"ds must be an xarray.Dataset, got {type(ds).__name__}")
@@ -349,10 +664,22 @@ def save_map(ds: xr.Dataset, path: str | os.PathLike, *, compute: bool = True,
     if progress is not None and not callable(progress):
         raise ValueError(f"progress must be a callable(done_fraction) or None, "
                          f"got {progress!r}")
-    path = os.path.abspath(os.fspath(path))
+    given = os.fspath(path)
+    directory = is_zarr_path(given)
+    job = map_job(ds)
+
+    def check():
+        check_output(given, directory=directory, overwrite=overwrite, job=job)
+    check()                                  # before any work
+    path = os.path.abspath(given)
+    parent = os.path.dirname(path)
+    if not os.path.isdir(parent):
+        raise ValueError(f"path {given}: the directory {parent} does not exist")
+    ds = ds.copy(deep=False)                 # shallow: the key goes into the file only
+    ds.attrs = {**ds.attrs, JOB_ATTR: job}
     if not compute:
-        return dask.delayed(_save_atomic, pure=False)(_Opaque(ds), path, progress)
-    _save_atomic(_Opaque(ds), path, progress)
+        return dask.delayed(_save_atomic, pure=False)(_Opaque(ds), path, progress, check)
+    _save_atomic(_Opaque(ds), path, progress, check)
     return None
 
 
@@ -363,24 +690,33 @@ class _Opaque:
         self.ds = ds
 
 
-def _save_atomic(box: _Opaque, path: str, progress: Callable[[float], Any] | None) -> None:
-    """Write ``box.ds`` to a temporary file next to `path`, then replace `path`."""
+def _save_atomic(box: _Opaque, path: str, progress: Callable[[float], Any] | None,
+                 check: Callable[[], Any] | None = None) -> None:
+    """Write ``box.ds`` to a temporary file next to `path`, then replace `path` (after
+    ``check()``, which raises if `path` may no longer be replaced)."""
     if is_zarr_path(path):
-        replace_directory(path, lambda tmp: _write_zarr(box.ds, tmp, progress))
+        replace_directory(path, lambda tmp: _write_zarr(box.ds, tmp, progress), check=check)
     else:
-        replace_atomically(path, lambda tmp: _write(box.ds, tmp, progress))
+        replace_atomically(path, lambda tmp: _write(box.ds, tmp, progress), check=check)
 
 
-def replace_atomically(path: str | os.PathLike, write: Callable[[str], Any]) -> None:
+def replace_atomically(path: str | os.PathLike, write: Callable[[str], Any], *,
+                       check: Callable[[], Any] | None = None) -> None:
     """``write(tmp)`` a file at a temporary name beside `path`, fsync it, os.replace it
     onto `path`; on any failure (KeyboardInterrupt included) the temporary file is removed
-    and `path` is left as it was. The temporary name is ``.{name}.tmp-{pid}-{hex}``."""
+    and `path` is left as it was. The temporary name is ``.{name}.tmp-{pid}-{hex}``.
+
+    ``check()``, if given, runs just before the replacement; if it raises (e.g.
+    :func:`check_output` finding a file that appeared meanwhile), nothing is replaced.
+    It decides nothing by itself: use :func:`write_output` for a checked write."""
     directory, name = os.path.split(os.fspath(path))
     tmp = os.path.join(directory, f".{name}.tmp-{os.getpid()}-{secrets.token_hex(6)}")
     try:
         write(tmp)
         with open(tmp, "r+b") as f:  # r+ because Windows refuses fsync on read-only
             os.fsync(f.fileno())
+        if check is not None:
+            check()
         os.replace(tmp, path)
     except BaseException:
         with contextlib.suppress(FileNotFoundError):
@@ -549,14 +885,16 @@ def _fsync_tree(root: str) -> None:
         _fsync_directory(directory)
 
 
-def replace_directory(path: str | os.PathLike, write: Callable[[str], Any]) -> None:
+def replace_directory(path: str | os.PathLike, write: Callable[[str], Any], *,
+                      check: Callable[[], Any] | None = None) -> None:
     """:func:`replace_atomically` for a directory (a zarr store).
 
     ``write(tmp)`` fills a temporary directory ``.{name}.tmp-{pid}-{hex}`` beside `path`;
     its files are fsynced and it is renamed onto `path`. An existing kinkmap zarr store at
     `path` is first renamed aside and deleted after: `path` holds the old store, nothing
     for an instant, or the complete new one, never a partial one. On any failure the
-    temporary directory is removed.
+    temporary directory is removed. ``check()``, if given, runs just before the rename
+    (see :func:`replace_atomically`).
 
     Raises
     ------
@@ -578,6 +916,8 @@ def replace_directory(path: str | os.PathLike, write: Callable[[str], Any]) -> N
     try:
         write(tmp)
         _fsync_tree(tmp)
+        if check is not None:
+            check()
         if os.path.exists(path):
             os.rename(path, old)
         os.rename(tmp, path)

@@ -35,7 +35,7 @@ from matplotlib.ticker import MaxNLocator
 from . import _codes, variables
 from .checks import suggest
 from .grids import spacing
-from .io import replace_atomically
+from .io import figure_metadata, write_output
 from .solvers import METHODS, reference_method
 
 __all__ = [
@@ -823,11 +823,29 @@ def boundary_plot(bnd: xr.Dataset, *, ax=None, title: str | None = None) -> Figu
 
 # -- files ------------------------------------------------------------------------------
 
-def save_figure(fig: Figure, path, *, dpi: int = 150) -> Path:
+def save_figure(fig: Figure, path, *, overwrite: bool = False, job: str | None = None,
+                dpi: int = 150) -> Path:
     """Write `fig` to `path` atomically (format from the suffix: png, pdf, svg ...).
 
     The figure is rendered to a temporary file in the same directory, then moved onto
-    `path`; on error the temporary file is removed and `path` is left as it was.
+    `path`; on error the temporary file is removed and `path` is left as it was. An
+    existing file is replaced only with ``overwrite=True`` or if it carries the same job
+    key `job` (:func:`kinkmap.io.check_output`), checked before rendering; the key is
+    stored in the figure (a PNG text chunk ``kinkmap_job``, the PDF Keywords, the SVG
+    ``dc:identifier``; other formats cannot hold it, so only ``overwrite=True`` replaces
+    them).
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+    path : str or os.PathLike
+        The figure file; its directory must exist.
+    overwrite : bool, default False
+        Replace whatever file is at `path` (never a directory).
+    job : str, optional
+        The key of the job drawing `fig` (:func:`kinkmap.io.job_key`); without one, an
+        existing file is refused unless `overwrite`.
+    dpi : int, default 150
 
     Returns
     -------
@@ -836,6 +854,8 @@ def save_figure(fig: Figure, path, *, dpi: int = 150) -> Path:
 
     Raises
     ------
+    kinkmap.io.OutputExistsError
+        (a ValueError) If `path` holds a file this job did not write, or a directory.
     ValueError
         If the suffix is not a format matplotlib writes.
     OSError
@@ -848,5 +868,8 @@ def save_figure(fig: Figure, path, *, dpi: int = 150) -> Path:
         raise ValueError(f"cannot write a figure to {str(path)!r}: unknown format "
                          f"{path.suffix or '(no suffix)'!r}; use one of "
                          f"{', '.join('.' + k for k in sorted(supported))}")
-    replace_atomically(path, lambda tmp: fig.savefig(tmp, format=fmt, dpi=dpi))
+    metadata = figure_metadata(fmt, job)
+    write_output(path, lambda tmp: fig.savefig(tmp, format=fmt, dpi=dpi,
+                                               **({"metadata": metadata} if metadata else {})),
+                 overwrite=overwrite, job=job)
     return path
