@@ -59,6 +59,7 @@ import numpy as np
 from ._version import __version__
 from .io import (ZARR_COMPLETE, ZARR_DONE, ZARR_SWEEP, is_zarr_path, mark_complete,
                  zarr_encoding)
+from .io import JOB_ATTR, OutputExistsError, check_output, check_replace, map_job
 from .sweep import SweepPlan
 
 try:                                    # POSIX advisory locks; absent on Windows
@@ -67,7 +68,8 @@ except ImportError:                     # pragma: no cover - exercised by monkey
     fcntl = None
 
 __all__ = ["sweep_to_file", "checkpoint_dir", "store_path", "CheckpointError", "CheckpointWarning",
-           "SweepInterrupted", "DEFAULT_CHUNK_POINTS", "CHECKPOINT_FORMAT"]
+           "SweepInterrupted", "DEFAULT_CHUNK_POINTS", "CHECKPOINT_FORMAT",
+           "check_sweep_output"]
 
 CHECKPOINT_FORMAT = 1
 SUFFIX = ".partial"
@@ -566,20 +568,124 @@ def _mismatch_message(partial, manifest, parts, summary):
             f"delete the directory or run again with fresh=True (kinkmap sweep --fresh)")
 
 
-def _check_output_path(path: pathlib.Path):
+def _check_output_path(path: pathlib.Path, given: str, parameter: str = "path"):
+    """Refuse an output path that can never be a sweep's, whatever is asked: its
+    directory missing, a directory (not a .zarr store) where the file goes, a file where
+    the checkpoint directory goes, a name ending in the checkpoint suffix."""
     parent = path.parent
     if not parent.is_dir():
-        raise ValueError(f"the output directory {str(parent)!r} does not exist")
+        raise ValueError(f"{parameter} {given}: the output directory {str(parent)!r} does "
+                         "not exist")
     if path.is_dir() and not is_zarr_path(path):
-        raise ValueError(f"the output path {str(path)!r} is a directory, not a file")
+        raise OutputExistsError(f"{parameter} {given}: a directory is there, where the map "
+                                "file goes; give a file name")
     if path.name.endswith(SUFFIX):
-        raise ValueError(f"the output path {str(path)!r} ends in {SUFFIX!r}, the suffix of "
+        raise ValueError(f"{parameter} {given}: the name ends in {SUFFIX!r}, the suffix of "
                          "checkpoint directories; choose another name")
+    partial = checkpoint_dir(path)
+    if os.path.lexists(partial) and not partial.is_dir():
+        raise OutputExistsError(
+            f"{parameter} {given}: {str(partial)!r} is a file, where the sweep keeps its "
+            "checkpoint directory; kinkmap does not replace it, even when asked: delete it "
+            "or choose another name")
+
+
+def _existing_output(path: pathlib.Path, given: str, job: str, fingerprint: str, *,
+                     overwrite: bool, fresh: bool, parameter: str, how: str) -> bool:
+    """Decide, before any work, about what is at the output `path` and its checkpoint.
+
+    The sweep's own output (a store or checkpoint with this `fingerprint`, or a map with
+    this job key) is continued or rewritten; a map or file of anything else is refused
+    (:class:`kinkmap.io.OutputExistsError`, naming `given`, what is there and `how`)
+    unless `overwrite`. Another config's unfinished checkpoint is left to :func:`_run`,
+    which refuses it, unless `fresh` or `overwrite` discards it.
+
+    Returns
+    -------
+    bool
+        Whether the existing store or checkpoint must be discarded (start fresh).
+    """
+    _check_output_path(path, given, parameter)
+    if is_zarr_path(path):
+        check_output(given, directory=True, overwrite=True, parameter=parameter, how=how)
+        if not path.exists():
+            return fresh
+        try:
+            record = _read_sweep_attrs(path)
+        except CheckpointError:
+            if overwrite:
+                return True
+            raise
+        if record is not None and record.get("fingerprint") == fingerprint:
+            return fresh                       # this sweep's own store: resume or rewrite
+        if record is not None and not record["complete"]:
+            return fresh or overwrite          # another config's unfinished sweep
+        # a finished map of another config, or one written by save_map / kinkmap convert
+        check_replace(given, overwrite=overwrite, job=job, parameter=parameter, how=how)
+        return True
+    check_output(given, overwrite=overwrite, job=job, parameter=parameter, how=how)
+    if overwrite and not fresh:
+        try:
+            record = _read_sweep_attrs(store_path(path))
+        except CheckpointError:
+            return True                        # an unreadable checkpoint: --force drops it
+        return record is not None and record.get("fingerprint") != fingerprint
+    return fresh
+
+
+def check_sweep_output(sweep_kwargs: dict, path, *, overwrite: bool = False,
+                       fresh: bool = False, parameter: str = "path",
+                       how: str = "overwrite=True") -> str:
+    """Check the output of ``sweep_to_file(sweep_kwargs, path)`` before any work.
+
+    :func:`sweep_to_file` does this itself; a caller with more outputs (the CLI's
+    ``--plot``) calls it first, to refuse before anything is computed, naming the path
+    as the user gave it (`parameter`, e.g. ``"-o"``) and how to replace it (`how`, e.g.
+    ``"--force"``).
+
+    Parameters
+    ----------
+    sweep_kwargs : dict
+        As for :func:`sweep_to_file` (validated here).
+    path : str or os.PathLike
+        The output.
+    overwrite, fresh : bool
+        As for :func:`sweep_to_file`.
+    parameter, how : str
+        As for :func:`kinkmap.io.check_replace`.
+
+    Returns
+    -------
+    str
+        The map's job key (:func:`kinkmap.io.map_job`), which the written map carries.
+
+    Raises
+    ------
+    kinkmap.io.OutputExistsError
+        (a ValueError) If `path` holds a map of another sweep or a file not written by
+        kinkmap (the message says what is there) and `overwrite` is false; or whatever
+        `overwrite` says, if a directory is where the map file goes or a file where a
+        zarr store or the checkpoint directory goes.
+    ValueError
+        Bad `sweep_kwargs`, or the output directory does not exist.
+    CheckpointError
+        If an existing store at `path` cannot be read and `overwrite` is false.
+    """
+    if not isinstance(path, (str, os.PathLike)):
+        raise ValueError(f"path must be a str or os.PathLike, got {type(path).__name__}")
+    given = os.fspath(path)
+    plan, template, _ = _plan(sweep_kwargs)
+    job = map_job(template)
+    _existing_output(pathlib.Path(os.path.abspath(given)), given, job,
+                     _digest(_fingerprint_parts(plan)), overwrite=overwrite, fresh=fresh,
+                     parameter=parameter, how=how)
+    return job
 
 
 def sweep_to_file(sweep_kwargs: dict, path, *, chunk_points: int | None = None,
                   progress: Callable[[int, int, str], Any] | None = None, quiet: bool = False,
-                  fresh: bool = False, scheduler: str | None = None) -> pathlib.Path:
+                  fresh: bool = False, scheduler: str | None = None,
+                  overwrite: bool = False) -> pathlib.Path:
     """Run ``kinkmap.sweep(**sweep_kwargs)`` into the map file `path`, checkpointed.
 
     Finished chunks are kept in a zarr store (:func:`store_path`: ``path +
@@ -602,9 +708,11 @@ def sweep_to_file(sweep_kwargs: dict, path, *, chunk_points: int | None = None,
         of `chunk_points`; it is not part of the fingerprint.
     path : str or os.PathLike
         The output: a netCDF file, or a zarr store if it ends in ``.zarr``. Its
-        directory must exist. An existing netCDF file is replaced when the sweep
-        completes; an existing zarr store is resumed if it is this sweep's, refused if
-        it is another's (``fresh=True`` replaces it).
+        directory must exist. What is there already is this sweep's own (a store or
+        checkpoint of the same fingerprint, resumed; a map with the same job key,
+        :func:`kinkmap.io.map_job`, rewritten when the sweep completes) or is refused
+        before anything is computed (:class:`kinkmap.io.OutputExistsError`, saying what
+        is there) unless `overwrite`.
     chunk_points : int, optional
         Points per chunk (>= 1) when a checkpoint is started: C-order slabs, whole inner
         dimensions (D innermost). Default :data:`DEFAULT_CHUNK_POINTS`, less for a
@@ -619,13 +727,19 @@ def sweep_to_file(sweep_kwargs: dict, path, *, chunk_points: int | None = None,
         Suppress the :class:`CheckpointWarning` s issued when something is repaired
         (an unreadable chunk recomputed, a stale lock or temporary file removed).
     fresh : bool, default False
-        Discard an existing checkpoint for `path` (of any config) and start over.
+        Discard an existing checkpoint for `path` (of any config) and start over. A
+        finished map of another config is not a checkpoint: only `overwrite` replaces it.
     scheduler : str, optional
         Compute the chunks on a dask cluster instead of in this process: the address of
         a running ``dask scheduler`` (``"tcp://host:8786"``; its workers must reach the
         store's path), or ``"local:N"`` to start a :class:`distributed.LocalCluster` of
         N single-threaded worker processes for this call. A lost worker costs only the
         chunks it was computing, which dask runs again elsewhere.
+    overwrite : bool, default False
+        Replace a map or file at `path` that another job wrote, and discard another
+        config's checkpoint (a netCDF map is still replaced only once the new one is
+        complete). A directory where the file goes, or a file where a store goes, is
+        refused even so.
 
     Returns
     -------
@@ -634,6 +748,9 @@ def sweep_to_file(sweep_kwargs: dict, path, *, chunk_points: int | None = None,
 
     Raises
     ------
+    kinkmap.io.OutputExistsError
+        (a ValueError) What is at `path` is not this sweep's and `overwrite` is false (see
+        `path`); raised before anything is computed or written.
     ValueError
         Bad `sweep_kwargs` (the messages of :func:`kinkmap.sweep`), bad arguments, or an
         output path whose directory does not exist.
@@ -661,8 +778,9 @@ def sweep_to_file(sweep_kwargs: dict, path, *, chunk_points: int | None = None,
     if scheduler is not None:
         from .cluster import check_scheduler
         check_scheduler(scheduler)
-    path = pathlib.Path(os.path.abspath(os.fspath(path)))
-    _check_output_path(path)
+    given = os.fspath(path)
+    path = pathlib.Path(os.path.abspath(given))
+    _check_output_path(path, given)
     plan, template, chunks = _plan(sweep_kwargs)   # user errors raise here, before any write
     if chunks is not None and chunk_points is not None:
         raise ValueError("give chunk_points or sweep_kwargs['chunks'] (per-dimension chunk "
@@ -670,6 +788,10 @@ def sweep_to_file(sweep_kwargs: dict, path, *, chunk_points: int | None = None,
     layout_request = chunks if chunks is not None else chunk_points
     parts = _fingerprint_parts(plan)
     fingerprint = _digest(parts)
+    template.attrs[JOB_ATTR] = map_job(template)   # written into the store and the map
+    fresh = _existing_output(path, given, template.attrs[JOB_ATTR], fingerprint,
+                             overwrite=overwrite, fresh=fresh, parameter="path",
+                             how="overwrite=True")
     report = progress if progress is not None else (lambda done, tot, msg: None)
 
     def warn(message):
@@ -981,7 +1103,7 @@ def _save(template, plan, layout, store, dtypes, path, total, report):
             last[0] = pct
             report(total, total, f"writing {path.name} ({pct}%)")
     try:
-        save_map(ds, path, progress=fraction)
+        save_map(ds, path, overwrite=True, progress=fraction)  # decided before any work
     except _ChunkGone:
         raise
     except Exception as exc:

@@ -234,8 +234,9 @@ def job_key(kind: str, identity: Any) -> str:
 def map_job(ds: xr.Dataset) -> str:
     """The job key of a map (or a boundary): the key :func:`save_map` writes into its file.
 
-    ``ds.attrs["kinkmap_job"]`` when set (a map read back from a kinkmap file keeps its
-    key), else a digest of what decides the map's content: its coordinates (names, dims,
+    ``ds.attrs["kinkmap_job"]`` when set, else ``ds.encoding["kinkmap_job"]`` (where
+    :func:`open_map` puts the key of the file it read), else a digest of what decides the
+    map's content: its coordinates (names, dims,
     dtypes and every value), its data variables' names, dims and dtypes, and its global
     attributes (methods, method options, salt model, physical scene) other than
     ``history`` and ``kinkmap_version``. Data values are not read, so the key of a lazy
@@ -251,9 +252,9 @@ def map_job(ds: xr.Dataset) -> str:
     str
         ``"map:<hex>"`` (or the key stored in the attributes).
     """
-    value = ds.attrs.get(JOB_ATTR)
-    if isinstance(value, str) and value:
-        return value
+    for value in (ds.attrs.get(JOB_ATTR), ds.encoding.get(JOB_ATTR)):
+        if isinstance(value, str) and value:
+            return value
     identity = {
         "coords": {str(name): [list(map(str, var.dims)), var.dtype.str,
                                np.asarray(var.values)]
@@ -1018,7 +1019,9 @@ def open_map(path: str | os.PathLike, *, chunks=None) -> xr.Dataset:
     xarray.Dataset
         The map, with dtypes (int8 flags, bool ``kink*``, float64), coordinates and
         attributes as written (the units of a kinkmap 0.1.0 file read as today's: its
-        ``scene_units`` become the ``units``).
+        ``scene_units`` become the ``units``). The file's job key (global attribute
+        ``kinkmap_job``, see :func:`save_map`) is not among the attributes but in
+        ``ds.encoding["kinkmap_job"]``, where :func:`map_job` finds it.
 
     Raises
     ------
@@ -1061,6 +1064,9 @@ def open_map(path: str | os.PathLike, *, chunks=None) -> xr.Dataset:
     if chunks is None:
         ds.close()
     _read_legacy_units(ds)
+    job = ds.attrs.pop(JOB_ATTR, None)     # the attributes as they were given to save_map
+    if isinstance(job, str) and job:
+        ds.encoding[JOB_ATTR] = job
     return ds
 
 

@@ -6,11 +6,19 @@ schema of :mod:`kinkmap.config`, and the ``[figure1]`` / ``[figure2]`` tables of
 seed's figures (:mod:`kinkmap.seed`). :func:`render_scene` sweeps the maps, traces the
 kink boundary that matches each (:func:`map_boundary`) and writes maps and figures.
 Nothing here prints; progress and written files are reported through callbacks.
+
+Every output carries a job key (:mod:`kinkmap.io`'s rule for existing files) made of
+what decides that file: a map the key of its sweep (:func:`kinkmap.io.map_job`), a
+figure or boundary that of its map and what it draws, a seed figure its table. So
+rendering the same scene again replaces its own files (``kinkmap run`` in a checkout
+whose ``results/`` holds the committed outputs), while a file of another scene or of the
+user in the way is refused before anything is computed (:func:`check_scene_outputs`).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import os
 import tomllib
 from collections.abc import Callable, Mapping
 from importlib import resources
@@ -23,14 +31,16 @@ import xarray as xr
 from .boundary import boundary
 from .config import check_number, read_toml, sweep_kwargs, unknown_key
 from .grids import spacing
-from .io import replace_atomically, save_map
+from .io import (JOB_ATTR, OutputExistsError, check_output, job_key, map_job, save_map,
+                 write_output)
 from .salt import SaltLaw
 from .seed import seed_figure1_data, seed_figure2_data
 from .solvers import METHODS
 from .sweep import SALT_PARAMETERS, sweep
 
 __all__ = ["SCENE_KEYS", "FIGURE1_KEYS", "FIGURE2_KEYS", "Scene", "load_scene",
-           "default_scene_path", "SHIPPED_SCENES", "map_boundary", "render_scene"]
+           "default_scene_path", "SHIPPED_SCENES", "map_boundary", "render_scene",
+           "scene_outputs", "check_scene_outputs"]
 
 SHIPPED_SCENES = {"default": "default_scene.toml", "salts": "salt_scenes.toml"}
 """Scenes shipped in ``kinkmap/data``, by the name ``kinkmap run --scene NAME`` takes."""
@@ -197,6 +207,14 @@ def map_boundary(ds: xr.Dataset, *, min_points: int = _BOUNDARY_MIN_POINTS):
         The result of :func:`kinkmap.boundary`; None if the map has no D dimension, no
         sigma1 or eta coordinate, or c, J, r or a salt parameter is still swept.
     """
+    call = _boundary_call(ds, min_points)
+    return None if call is None else boundary(call[0], **call[1])
+
+
+def _boundary_call(ds: xr.Dataset, min_points: int = _BOUNDARY_MIN_POINTS):
+    """``(D, kwargs)`` of the :func:`kinkmap.boundary` call matching map `ds`, or None
+    (see :func:`map_boundary`); reads only coordinates and attributes, so a lazy
+    template answers too."""
     if "D" not in ds.dims:
         return None
     params = {k: _scalar_coord(ds, k, d) for k, d in (("c", 0.0), ("J", 0.0), ("r", 1.0))}
@@ -216,7 +234,7 @@ def map_boundary(ds: xr.Dataset, *, min_points: int = _BOUNDARY_MIN_POINTS):
     if variant not in option.choices:  # a map without EBM, or from a foreign writer
         variant = option.default
     if "sigma1" in ds.coords:
-        return boundary(D, along="sigma1", ebm_variant=variant, **params)
+        return D, dict(along="sigma1", ebm_variant=variant, **params)
     if "eta" not in ds.coords:
         return None
     try:
@@ -235,15 +253,118 @@ def map_boundary(ds: xr.Dataset, *, min_points: int = _BOUNDARY_MIN_POINTS):
     eta = np.asarray(ds["eta"].values, dtype=float)
     v_lo, v_hi = salt.eta_valid          # a table's ends, seawater's 40 g/kg
     eta_range = (max(0.0, v_lo), min(v_hi, max(10.0, 10.0 * float(np.max(eta)))))
-    return boundary(D, along="eta", salt=salt, eta_range=eta_range, ebm_variant=variant,
-                    **params)
+    return D, dict(along="eta", salt=salt, eta_range=eta_range, ebm_variant=variant,
+                   **params)
 
 
 # -- rendering a scene ------------------------------------------------------------------
 
+def _extra_maps(figures: bool) -> tuple[str, ...]:
+    """The variables drawn as ``VAR_NAME.png`` beside each phase diagram."""
+    return ("s_kink", "ebm_error") + (("omega", "r_kappa_max") if figures else ())
+
+
+def scene_outputs(scene: Scene, out_dir, *, figures: bool = False,
+                  m: float | None = None) -> dict[Path, str]:
+    """The files :func:`render_scene` writes, each with its job key, computing nothing.
+
+    Parameters
+    ----------
+    scene : Scene
+    out_dir : str or os.PathLike
+    figures : bool
+    m : float, optional
+        As for :func:`render_scene`.
+
+    Returns
+    -------
+    dict of pathlib.Path to str
+        Output path (in `out_dir`) to the key the file carries: a map the key of its
+        sweep (:func:`kinkmap.io.map_job` of the lazy sweep, equal to the eager one's),
+        a figure or boundary file a key of its map and what it draws, a seed figure a
+        key of its table.
+    """
+    from . import plot  # matplotlib only when drawing
+
+    out = Path(out_dir)
+    outputs: dict[Path, str] = {}
+    for name, kwargs in scene.maps.items():
+        template = sweep(**{**kwargs, "chunks": {}})     # lazy: coordinates and attributes
+        key = map_job(template)
+        outputs[out / f"{name}.nc"] = key
+        outputs[out / f"phase_{name}.png"] = job_key("figure", {"map": key, "draw": "phase"})
+        if scene.boundaries and _boundary_call(template) is not None:
+            bkey = job_key("boundary", {"map": key})
+            outputs[out / f"boundary_{name}.nc"] = bkey
+            outputs[out / f"boundary_{name}.png"] = job_key("figure", {"boundary": bkey})
+        for var in _extra_maps(figures):
+            if plot.has_variable(template, var):
+                outputs[out / f"{var}_{name}.png"] = job_key("figure",
+                                                             {"map": key, "draw": var})
+    if figures:
+        outputs[out / "figure1_seed.png"] = job_key("figure", {"seed figure 1": scene.figure1})
+        fig2 = dict(scene.figure2)
+        if m is not None:
+            fig2["m"] = m
+        outputs[out / "figure2_seed.png"] = job_key("figure", {"seed figure 2": fig2})
+    return outputs
+
+
+def check_scene_outputs(scene: Scene, out_dir, *, figures: bool = False,
+                        m: float | None = None, overwrite: bool = False,
+                        parameter: str = "output", how: str = "overwrite=True"
+                        ) -> dict[Path, str]:
+    """Refuse, before anything is computed, to render `scene` over files it did not write.
+
+    Every file of :func:`scene_outputs` must be absent, carry its job key (the same
+    scene's file from an earlier run) or be replaced with `overwrite`; `out_dir` must be
+    a directory or absent.
+
+    Parameters
+    ----------
+    scene, out_dir, figures, m
+        As for :func:`render_scene`.
+    overwrite : bool, default False
+        Replace whatever files are in the way.
+    parameter, how : str
+        As for :func:`kinkmap.io.check_replace` (the CLI passes ``"--force"``).
+
+    Returns
+    -------
+    dict of pathlib.Path to str
+        :func:`scene_outputs`.
+
+    Raises
+    ------
+    kinkmap.io.OutputExistsError
+        (a ValueError) Naming the first file in the way, what is there and `how`, and
+        how many more are.
+    """
+    out = Path(out_dir)
+    if os.path.lexists(out) and not out.is_dir():
+        raise OutputExistsError(f"{parameter} {out}: a file is there, where the output "
+                                "directory goes; give a directory name")
+    outputs = scene_outputs(scene, out, figures=figures, m=m)
+    refused = []
+    for path, key in outputs.items():
+        try:
+            check_output(path, overwrite=overwrite, job=key, parameter=parameter, how=how)
+        except OutputExistsError as exc:
+            refused.append((path, exc))
+    if refused:
+        more = ""
+        if len(refused) > 1:
+            names = ", ".join(p.name for p, _ in refused[1:4])
+            more = (f" ({len(refused) - 1} more of the scene's outputs in {out} are in the "
+                    f"way: {names}{', ...' if len(refused) > 4 else ''})")
+        raise OutputExistsError(f"{refused[0][1]}{more}")
+    return outputs
+
+
 def render_scene(scene: Scene, out_dir, *, figures: bool = False, m: float | None = None,
                  progress: Callable | None = None,
-                 report: Callable[[Path], Any] | None = None) -> list[Path]:
+                 report: Callable[[Path], Any] | None = None,
+                 overwrite: bool = False) -> list[Path]:
     """Sweep every map of `scene` and write maps and figures into `out_dir`.
 
     For each map NAME: ``NAME.nc`` (the map), ``phase_NAME.png`` (regimes with the traced
@@ -252,11 +373,16 @@ def render_scene(scene: Scene, out_dir, *, figures: bool = False, m: float | Non
     also ``omega_NAME.png``, ``r_kappa_max_NAME.png``, ``figure1_seed.png`` and
     ``figure2_seed.png``.
 
+    Every output is checked before anything is computed (:func:`check_scene_outputs`):
+    a file of the same scene (carrying its job key) is replaced, anything else is
+    refused unless `overwrite`.
+
     Parameters
     ----------
     scene : Scene
     out_dir : str or os.PathLike
-        Created if missing. Existing files of the same names are replaced (atomically).
+        Created if missing. Files of the same names written by this scene are replaced
+        (atomically); others only with `overwrite`.
     figures : bool
         Also the seed's figures and the extra maps (``kinkmap reproduce``).
     m : float, optional
@@ -265,15 +391,23 @@ def render_scene(scene: Scene, out_dir, *, figures: bool = False, m: float | Non
         ``progress(done, total, method)`` from each sweep.
     report : callable, optional
         Called with each path once it is written.
+    overwrite : bool, default False
+        Replace files in `out_dir` that this scene did not write.
 
     Returns
     -------
     list of pathlib.Path
         The files written, in order.
+
+    Raises
+    ------
+    kinkmap.io.OutputExistsError
+        (a ValueError) If an output is in the way (see above); nothing is written then.
     """
     from . import plot  # matplotlib only when drawing
 
     out = Path(out_dir)
+    keys = check_scene_outputs(scene, out, figures=figures, m=m, overwrite=overwrite)
     out.mkdir(parents=True, exist_ok=True)
     written: list[Path] = []
 
@@ -284,30 +418,28 @@ def render_scene(scene: Scene, out_dir, *, figures: bool = False, m: float | Non
 
     def draw(fig, name: str) -> None:
         path = out / name
-        plot.save_figure(fig, path)
+        plot.save_figure(fig, path, overwrite=overwrite, job=keys[path])
         done(path)
 
     for name, kwargs in scene.maps.items():
         ds = sweep(**kwargs, progress=progress)
         path = out / f"{name}.nc"
-        save_map(ds, path)
+        ds.attrs[JOB_ATTR] = keys[path]
+        save_map(ds, path, overwrite=overwrite)
         done(path)
         bnd = map_boundary(ds)
         draw(plot.phase_diagram(ds, boundary=bnd), f"phase_{name}.png")
         if scene.boundaries and bnd is not None:
             path = out / f"boundary_{name}.nc"
-            replace_atomically(path, lambda tmp, b=bnd: b.to_netcdf(tmp, engine="netcdf4"))
+            key = keys[path]
+            write_output(path, lambda tmp, b=bnd, k=key: b.assign_attrs({JOB_ATTR: k})
+                         .to_netcdf(tmp, engine="netcdf4"), overwrite=overwrite, job=key)
             done(path)
             if "D" in bnd.dims:
                 draw(plot.boundary_plot(bnd), f"boundary_{name}.png")
-        if plot.has_variable(ds, "s_kink"):
-            draw(plot.map_plot(ds, "s_kink", boundary=bnd), f"s_kink_{name}.png")
-        if plot.has_variable(ds, "ebm_error"):
-            draw(plot.map_plot(ds, "ebm_error", boundary=bnd), f"ebm_error_{name}.png")
-        if figures:
-            for var in ("omega", "r_kappa_max"):
-                if plot.has_variable(ds, var):
-                    draw(plot.map_plot(ds, var, boundary=bnd), f"{var}_{name}.png")
+        for var in _extra_maps(figures):
+            if plot.has_variable(ds, var):
+                draw(plot.map_plot(ds, var, boundary=bnd), f"{var}_{name}.png")
     if figures:
         draw(plot.seed_figure1(seed_figure1_data(**scene.figure1)), "figure1_seed.png")
         fig2 = dict(scene.figure2)

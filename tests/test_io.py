@@ -224,7 +224,7 @@ def previous_file(tmp_path):
 def test_failure_mid_dask_write_leaves_nothing(tmp_path, existing):
     path, before = previous_file(tmp_path) if existing else (tmp_path / "map.nc", None)
     with pytest.raises(RuntimeError, match="boom in chunk"):
-        save_map(failing_map(fail_at_block=2), path)
+        save_map(failing_map(fail_at_block=2), path, overwrite=True)
     assert temp_files(tmp_path) == []
     if existing:
         assert path.read_bytes() == before
@@ -247,7 +247,7 @@ def test_failure_after_partial_eager_write(tmp_path, monkeypatch, existing):
 
     monkeypatch.setattr(xr.Dataset, "to_netcdf", half_then_fail)
     with pytest.raises(OSError, match="disk full"):
-        save_map(make_map(), path)
+        save_map(make_map(), path, overwrite=True)
     assert len(written) == 1 and os.path.dirname(written[0]) == str(tmp_path)
     assert os.path.basename(written[0]).startswith(".map.nc.tmp-")
     assert temp_files(tmp_path) == []
@@ -265,7 +265,7 @@ def test_failure_in_replace(tmp_path, monkeypatch):
 
     monkeypatch.setattr(io.os, "replace", no_replace)
     with pytest.raises(PermissionError):
-        save_map(make_map(), path)
+        save_map(make_map(), path, overwrite=True)
     assert temp_files(tmp_path) == [] and path.read_bytes() == before
 
 
@@ -277,7 +277,7 @@ def test_interrupt_during_write(tmp_path):
             raise KeyboardInterrupt
 
     with pytest.raises(KeyboardInterrupt):
-        save_map(make_map().chunk({"D": 2}), path, progress=interrupt)
+        save_map(make_map().chunk({"D": 2}), path, progress=interrupt, overwrite=True)
     assert temp_files(tmp_path) == [] and path.read_bytes() == before
 
 

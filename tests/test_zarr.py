@@ -155,8 +155,8 @@ def test_foreign_stores_and_paths_are_refused(tmp_path):
     mine = tmp_path / "data.zarr"               # a user's directory is never deleted
     mine.mkdir()
     (mine / "notes.txt").write_text("keep")
-    with pytest.raises(ValueError, match="exists and is not a zarr store"):
-        save_map(make_map(), mine)
+    with pytest.raises(ValueError, match="not a zarr store"):
+        save_map(make_map(), mine, overwrite=True)             # not even when asked
     assert (mine / "notes.txt").read_text() == "keep"
 
 
@@ -169,7 +169,7 @@ def test_failure_mid_write_keeps_the_old_store(tmp_path, monkeypatch):
         raise KeyboardInterrupt
     monkeypatch.setattr(io, "mark_complete", boom)
     with pytest.raises(KeyboardInterrupt):
-        save_map(make_map(ebm=True), store)
+        save_map(make_map(ebm=True), store, overwrite=True)
     assert_bitwise(open_map(store), old)
     assert sorted(os.listdir(tmp_path)) == ["m.zarr"]
 

@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import csv
+from pathlib import Path
 
 from ..boundary import REASON_NAMES, boundary
 from ..config import parse_axis_text
 from ..describe import format_number as g
 from ..describe import text_table
-from ..io import replace_atomically
+from ..io import JOB_ATTR, check_output, job_key, write_output
 from ..solvers import METHODS
 from . import EXIT_OK, UI, output_path
 from .options import (key_value, model_options, number, option_help, pair, salt_from_pairs,
@@ -67,19 +68,17 @@ def execute(args, ui: UI) -> int:
         kwargs["sigma1_range"] = args.sigma1_range
     for name, text in args.over:
         kwargs[name] = parse_axis_text(name, text)
+    job, figure_job = _check_outputs(args, D, kwargs)     # before any work
     bnd = boundary(D, **kwargs)
     if args.over:
-        if not (args.output and output_path(args.output).suffix.lower() == ".nc"):
-            raise ValueError("--over gives an N-D boundary: write it with -o FILE.nc "
-                             "(then kinkmap info / kinkmap plot FILE.nc)")
         out = output_path(args.output)
-        replace_atomically(out, lambda tmp: bnd.to_netcdf(tmp, engine="netcdf4",
-                                                          format="NETCDF4"))
+        _write_netcdf(bnd, out, args, job)
         ui.say(f"wrote {out}: kink boundary over {' x '.join(bnd.sigma1_critical.dims)}")
         if args.plot and "D" in bnd.dims:
             from .. import plot  # matplotlib only when drawing
 
-            plot.save_figure(plot.boundary_plot(bnd), output_path(args.plot))
+            plot.save_figure(plot.boundary_plot(bnd), output_path(args.plot),
+                             overwrite=args.force, job=figure_job)
             ui.say(f"wrote {args.plot}")
         return EXIT_OK
     if bnd["sigma1_critical"].ndim == 0:
@@ -110,17 +109,14 @@ def execute(args, ui: UI) -> int:
         out = output_path(args.output)
         suffix = out.suffix.lower()
         if suffix == ".nc":
-            replace_atomically(out, lambda tmp: bnd.to_netcdf(tmp, engine="netcdf4",
-                                                              format="NETCDF4"))
-        elif suffix == ".csv":
+            _write_netcdf(bnd, out, args, job)
+        else:                  # .csv (checked first): a CSV cannot carry the job key
             def write_csv(tmp):
                 with open(tmp, "w", newline="") as fh:
                     w = csv.writer(fh)
                     w.writerow(cols + reasons)
                     w.writerows(rows(lambda x: repr(float(x))))
-            replace_atomically(out, write_csv)
-        else:
-            raise ValueError(f"-o {out}: give a .nc (netCDF) or .csv file name")
+            write_output(out, write_csv, overwrite=args.force, parameter="-o", how="--force")
         ui.say(f"wrote {out}: {head}")
     else:
         ui.out(head)
@@ -131,6 +127,36 @@ def execute(args, ui: UI) -> int:
 
         fig = plot.boundary_plot(bnd)
         out = output_path(args.plot)
-        plot.save_figure(fig, out)
+        plot.save_figure(fig, out, overwrite=args.force, job=figure_job)
         ui.say(f"wrote {out}")
     return EXIT_OK
+
+
+def _check_outputs(args, D, kwargs) -> tuple[str, str]:
+    """Refuse, before the boundary is traced, a bad or occupied ``-o`` / ``--plot``
+    (without ``--force``); returns the job keys of the boundary and of its figure."""
+    job = job_key("boundary", {"D": D, **kwargs})
+    figure_job = job_key("figure", {"boundary": job})
+    if args.output:
+        suffix = Path(args.output).suffix.lower().lstrip(".")
+        if args.over and suffix != "nc":
+            raise ValueError("--over gives an N-D boundary: write it with -o FILE.nc "
+                             "(then kinkmap info / kinkmap plot FILE.nc)")
+        if suffix not in ("nc", "csv"):
+            raise ValueError(f"-o {args.output}: give a .nc (netCDF) or .csv file name")
+        check_output(args.output, overwrite=args.force, job=job if suffix == "nc" else None,
+                     parameter="-o", how="--force")
+    elif args.over:
+        raise ValueError("--over gives an N-D boundary: write it with -o FILE.nc "
+                         "(then kinkmap info / kinkmap plot FILE.nc)")
+    if args.plot:
+        check_output(args.plot, overwrite=args.force, job=figure_job, parameter="--plot",
+                     how="--force")
+    return job, figure_job
+
+
+def _write_netcdf(bnd, out, args, job) -> None:
+    """The boundary into the netCDF file `out`, atomically, carrying its job key."""
+    write_output(out, lambda tmp: bnd.assign_attrs({JOB_ATTR: job}).to_netcdf(
+        tmp, engine="netcdf4", format="NETCDF4"), overwrite=args.force, job=job,
+        parameter="-o", how="--force")

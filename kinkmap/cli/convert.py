@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..describe import shape_text
-from ..io import is_zarr_path, open_map, save_map
+from ..io import check_output, is_zarr_path, map_job, open_map, save_map
 from . import EXIT_OK, UI
 
 __all__ = ["add_parser", "execute"]
@@ -19,7 +19,8 @@ def add_parser(subparsers, common) -> None:
                     "checksums; a partial zarr store is refused) and write it in the format "
                     "its destination names: a path ending in .zarr is a zarr store, any "
                     "other a netCDF4 file. Values are copied bit for bit; the destination "
-                    "is written atomically and an existing one replaced.")
+                    "is written atomically. An existing destination is replaced only if it "
+                    "is a copy of the same map (the same job key) or with --force.")
     p.add_argument("source", metavar="A", help="the map to read (MAP.nc or MAP.zarr)")
     p.add_argument("destination", metavar="B", help="the map to write (MAP.zarr or MAP.nc)")
     p.set_defaults(func=execute)
@@ -32,8 +33,11 @@ def execute(args, ui: UI) -> int:
         raise ValueError(f"A and B are the same path {str(src)!r}; give another destination")
     ds = open_map(src, chunks={})          # lazy: streamed chunk by chunk
     try:
+        # B carries A's job key: converting A again rewrites it, another map is refused
+        check_output(dst, directory=is_zarr_path(dst), overwrite=args.force,
+                     job=map_job(ds), parameter="B", how="--force")
         dst.parent.mkdir(parents=True, exist_ok=True)
-        save_map(ds, dst)
+        save_map(ds, dst, overwrite=args.force)
     finally:
         ds.close()
     kind = "zarr store" if is_zarr_path(dst) else "netCDF file"

@@ -9,6 +9,7 @@ import numpy as np
 from ..centerline import centerline, torsion_from_curvature
 from ..describe import format_number as g
 from ..describe import text_table
+from ..io import check_output, job_key
 from ..seed import DEFAULT_M, shown_length
 from ..solvers import METHODS, get_method, orbit, reference_method, trajectory
 from . import EXIT_OK, UI, output_path
@@ -61,6 +62,13 @@ def execute(args, ui: UI) -> int:
         ui.out(f"eta = {g(args.eta)} mol/L -> sigma1 = {g(sigma1, 8)} (salt model {law})")
     elif args.salt:
         raise ValueError("--salt needs --eta (the salt model maps eta to sigma1)")
+    job = None
+    if args.plot:                          # refused before anything is computed
+        job = job_key("figure", {"orbit": {
+            "D": args.D, "sigma1": sigma1, "c": args.c, "J": args.J, "r": args.r,
+            "methods": names, "options": options, "m": args.m, "periods": args.periods}})
+        check_output(args.plot, overwrite=args.force, job=job, parameter="--plot",
+                     how="--force")
     rows = []
     for name in names:
         res = orbit(args.D, sigma1, c=args.c, J=args.J, r=args.r, method=name,
@@ -76,7 +84,7 @@ def execute(args, ui: UI) -> int:
                                   "kappa_min", "kappa_max", "notes"]):
         ui.out(line)
     if args.plot:
-        _draw(args, sigma1, names, options, ui)
+        _draw(args, sigma1, names, options, ui, job)
     return EXIT_OK
 
 
@@ -84,8 +92,9 @@ def _note(value) -> str:
     return value if isinstance(value, str) else g(value, 2)
 
 
-def _draw(args, sigma1, names, options, ui: UI) -> None:
-    """kappa(s) by each method and the reference orbit's centreline, into ``args.plot``."""
+def _draw(args, sigma1, names, options, ui: UI, job: str) -> None:
+    """kappa(s) by each method and the reference orbit's centreline, into ``args.plot``
+    (carrying the job key `job`)."""
     from .. import plot  # matplotlib only when drawing
 
     if not (math.isfinite(args.periods) and args.periods > 0):
@@ -108,5 +117,5 @@ def _draw(args, sigma1, names, options, ui: UI) -> None:
         cl.attrs.update({"m": args.m, "method": reference})
     fig = plot.orbit_figure(trajs, cl)
     out = output_path(args.plot)
-    plot.save_figure(fig, out)
+    plot.save_figure(fig, out, overwrite=args.force, job=job)
     ui.say(f"wrote {out}")

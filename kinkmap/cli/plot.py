@@ -9,13 +9,13 @@ from pathlib import Path
 
 from ..boundary import open_boundary, peek_is_boundary
 from ..describe import format_number
-from ..io import open_map
+from ..io import check_output, job_key, map_job, open_map
 from ..scene import map_boundary
 from ..variables import is_regime
 from . import EXIT_OK, UI, output_path
 from .options import key_value, positive_int
 
-__all__ = ["add_parser", "execute", "draw_map"]
+__all__ = ["add_parser", "execute", "draw_map", "plot_job"]
 
 
 def add_parser(subparsers, common) -> None:
@@ -52,13 +52,29 @@ def add_parser(subparsers, common) -> None:
     p.set_defaults(func=execute)
 
 
+def plot_job(source: str, *, var=None, x=None, y=None, sel=None, boundary=True, log=None,
+             title=None, dpi=150) -> str:
+    """The job key of a figure of the map (or boundary) whose key is `source`
+    (:func:`kinkmap.io.map_job`), drawn with :func:`draw_map`'s settings: the same
+    command on the same map rewrites its own figure, anything else needs ``--force``."""
+    return job_key("figure", {"source": source, "var": var, "x": x, "y": y,
+                              "sel": dict(sel or {}), "boundary": boundary, "log": log,
+                              "title": title, "dpi": dpi})
+
+
 def draw_map(ds, out: Path, ui: UI, *, var=None, x=None, y=None, sel=None, boundary=True,
-             log=None, title=None, dpi=150) -> None:
+             log=None, title=None, dpi=150, overwrite=False, job=None) -> None:
     """Draw variable `var` of map `ds` (default: the phase diagram) into `out`.
 
     A 2-D slice is chosen first (further dimensions at `sel`, or at their first value,
-    which a note names); with `boundary` the traced kink boundaries are overlaid.
+    which a note names); with `boundary` the traced kink boundaries are overlaid. An
+    existing `out` is replaced only with `overwrite` or if it carries the key `job`
+    (default :func:`plot_job` of these settings), checked before drawing.
     """
+    if job is None:
+        job = plot_job(map_job(ds), var=var, x=x, y=y, sel=sel, boundary=boundary, log=log,
+                       title=title, dpi=dpi)
+    check_output(out, overwrite=overwrite, job=job, parameter="the figure", how="--force")
     from .. import plot  # matplotlib only when drawing
 
     ds2, picked = plot.select_2d(ds, x=x, y=y, sel=sel)
@@ -72,19 +88,23 @@ def draw_map(ds, out: Path, ui: UI, *, var=None, x=None, y=None, sel=None, bound
         fig = plot.phase_diagram(ds2, name, x=x, y=y, boundary=bnd, title=title)
     else:
         fig = plot.map_plot(ds2, name, x=x, y=y, boundary=bnd, log=log, title=title)
-    plot.save_figure(fig, output_path(out), dpi=dpi)
+    plot.save_figure(fig, output_path(out), overwrite=overwrite, job=job, dpi=dpi)
     ui.say(f"wrote {out} ({da.name})")
 
 
 def execute(args, ui: UI) -> int:
     """Draw ``args.map`` into ``args.output`` (default: beside the map); a boundary file
     (``kinkmap boundary -o B.nc``) is drawn against D."""
+    where = "-o" if args.output else "the figure"
     if peek_is_boundary(args.map):
         from .. import plot  # matplotlib only when drawing
 
         out = Path(args.output) if args.output else Path(args.map).with_suffix(".png")
-        plot.save_figure(plot.boundary_plot(open_boundary(args.map), title=args.title),
-                         output_path(out), dpi=args.dpi)
+        bnd = open_boundary(args.map)
+        job = plot_job(map_job(bnd), title=args.title, dpi=args.dpi)
+        check_output(out, overwrite=args.force, job=job, parameter=where, how="--force")
+        plot.save_figure(plot.boundary_plot(bnd, title=args.title), output_path(out),
+                         overwrite=args.force, job=job, dpi=args.dpi)
         ui.say(f"wrote {out} (boundary)")
         return EXIT_OK
     ds = open_map(args.map)
@@ -99,6 +119,9 @@ def execute(args, ui: UI) -> int:
     else:
         stem = Path(args.map).stem + (f"_{args.var}" if args.var else "")
         out = Path(args.map).with_name(stem + ".png")
-    draw_map(ds, out, ui, var=args.var, x=args.x, y=args.y, sel=sel,
-             boundary=not args.no_boundary, log=args.log, title=args.title, dpi=args.dpi)
+    settings = dict(var=args.var, x=args.x, y=args.y, sel=sel, boundary=not args.no_boundary,
+                    log=args.log, title=args.title, dpi=args.dpi)
+    job = plot_job(map_job(ds), **settings)
+    check_output(out, overwrite=args.force, job=job, parameter=where, how="--force")
+    draw_map(ds, out, ui, **settings, overwrite=args.force, job=job)
     return EXIT_OK

@@ -18,7 +18,8 @@ def add_parser(subparsers, common) -> None:
                     "r_kappa_max_NAME.png and the seed's Figures 1 (figure1_seed.png: "
                     "kappa(s) by EBM, RK4 and the exact solution) and 2 (figure2_seed.png: "
                     "the rod's centreline for D = 0.8 and 0.5). Benchmarks are separate "
-                    "(benchmarks/).")
+                    "(benchmarks/). Files the same scene wrote before are replaced; any "
+                    "other file in the way is refused unless --force.")
     p.add_argument("--out", "-o", default="results", metavar="DIR",
                    help="output directory (default: results/)")
     p.add_argument("--scene", metavar="FILE", help="a scene TOML file instead of the default")

@@ -1,6 +1,9 @@
 """``kinkmap run``: the kink maps of a scene (default: the embedded one), as netCDF and PNG.
 
-:func:`render` is shared with ``kinkmap reproduce``, which adds the seed's figures.
+:func:`render` is shared with ``kinkmap reproduce``, which adds the seed's figures. Each
+file carries its job key (:mod:`kinkmap.scene`): a rerun of the same scene replaces its
+own files in ``--out``; any other file in the way is refused before anything is
+computed, unless ``--force``.
 """
 
 from __future__ import annotations
@@ -8,7 +11,7 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from ..scene import load_scene, render_scene
+from ..scene import check_scene_outputs, load_scene, render_scene
 from . import EXIT_OK, UI, axes_text
 from .options import SCALE_HELP, number
 from .progress import ProgressBar
@@ -24,7 +27,9 @@ def add_parser(subparsers, common) -> None:
                     "maps at the seed's parameters c = 0.01, J = 0, r = 1, exact and EBM - "
                     "and write NAME.nc, phase_NAME.png, s_kink_NAME.png and "
                     "ebm_error_NAME.png for each map. The first run compiles the Numba "
-                    "kernels (10-30 s, cached on disk); later runs take seconds.")
+                    "kernels (10-30 s, cached on disk); later runs take seconds. Files the "
+                    "same scene wrote before are replaced; any other file in the way is "
+                    "refused unless --force.")
     p.add_argument("--out", "-o", default="results", metavar="DIR",
                    help="output directory (default: results/; created if missing)")
     p.add_argument("--scene", metavar="FILE",
@@ -44,8 +49,9 @@ def render(args, ui: UI, *, figures: bool) -> int:
     saying what is written; with `figures` also the seed's figures (``args.m``)."""
     sc = load_scene(args.scene, scale=args.scale)
     out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise ValueError(f"--out {out}: exists and is not a directory")
+    m = getattr(args, "m", None)
+    check_scene_outputs(sc, out, figures=figures, m=m, overwrite=args.force,
+                        parameter="output", how="--force")     # before any work
     sizes = ", ".join(f"{name} ({axes_text(kw)})" for name, kw in sc.maps.items())
     ui.say(f"kinkmap {args.command}: {sc.source}: {sizes} -> {out}/")
     ui.say("  (the first run on a machine compiles the Numba kernels, up to a minute; "
@@ -54,7 +60,7 @@ def render(args, ui: UI, *, figures: bool) -> int:
     bar = ProgressBar(enabled=None if not ui.quiet else False)
     try:
         written = render_scene(
-            sc, out, figures=figures, m=getattr(args, "m", None), progress=bar,
+            sc, out, figures=figures, m=m, progress=bar, overwrite=args.force,
             report=lambda path: (bar.close(), ui.say(f"  wrote {path}")))
     finally:
         bar.close()

@@ -18,10 +18,10 @@ import numpy as np
 
 from ..config import AXIS_KEYS, load_sweep_config
 from ..describe import shape_text
-from ..io import is_zarr_path, open_map, save_map
+from ..io import OutputExistsError, check_output, is_zarr_path, map_job, open_map, save_map
 from . import EXIT_OK, UI, axes_text, output_path
 from .options import SCALE_HELP, number, positive_int
-from .plot import draw_map
+from .plot import draw_map, plot_job
 from .progress import ProgressBar
 
 __all__ = ["add_parser", "execute"]
@@ -80,6 +80,35 @@ def _kink_share(ds) -> str:
     return f"kink at {100 * np.mean(codes == 1):.3g}% of the points ({reg.name})"
 
 
+def _check_outputs(args, kwargs: dict, name: str) -> str:
+    """Refuse, before anything is computed, an output (the map, ``--plot``) that holds
+    something this sweep may not replace (without ``--force``); returns the map's job key.
+    A bad config value raises here, prefixed with the config's name."""
+    from ..sweep import sweep
+
+    try:
+        from ..checkpoint import CheckpointError, check_sweep_output
+    except ImportError:
+        check_sweep_output = None
+        CheckpointError = ()  # noqa: N806 - nothing to except without the module
+    try:
+        if check_sweep_output is not None:
+            job = check_sweep_output(kwargs, name, overwrite=args.force, fresh=args.fresh,
+                                     parameter="-o", how="--force")
+        else:                               # no checkpoints: the key of the lazy sweep
+            job = map_job(sweep(**{**kwargs, "chunks": {}}))
+            check_output(name, directory=is_zarr_path(name), overwrite=args.force, job=job,
+                         parameter="-o", how="--force")
+    except (CheckpointError, OutputExistsError):
+        raise
+    except ValueError as exc:               # a bad value in the config: say which file
+        raise ValueError(f"{args.config}: {exc}") from exc
+    if args.plot:
+        check_output(args.plot, overwrite=args.force, job=plot_job(job),
+                     parameter="--plot", how="--force")
+    return job
+
+
 def execute(args, ui: UI) -> int:
     """Sweep ``args.config`` into ``args.output`` (and draw it with ``--plot``)."""
     from ..sweep import sweep  # at call time, so that a replaced kinkmap.sweep.sweep runs
@@ -99,6 +128,7 @@ def execute(args, ui: UI) -> int:
         kwargs["outputs"] = ["regime"] + ([outputs] if isinstance(outputs, str) else outputs)
         ui.note("added 'regime' to outputs: every map file holds it")
     name = args.output or Path(args.config).with_suffix(".nc").name
+    job = _check_outputs(args, kwargs, name)                    # before any work
     out = Path(name) if is_zarr_path(name) else output_path(name)  # a store is a directory
     out.parent.mkdir(parents=True, exist_ok=True)
     total = _grid_size(kwargs)
@@ -121,16 +151,17 @@ def execute(args, ui: UI) -> int:
 
             cluster = {"scheduler": args.scheduler} if args.scheduler else {}
             sweep_to_file(dict(kwargs), out, chunk_points=args.chunk_points,
-                          progress=progress, quiet=ui.quiet, fresh=args.fresh, **cluster)
+                          progress=progress, quiet=ui.quiet, fresh=args.fresh,
+                          overwrite=args.force, **cluster)
         else:
             if args.chunk_points is not None or args.fresh or args.scheduler:
                 ui.note("checkpointing is not available in this version; --chunk-points, "
                         "--fresh and --scheduler are ignored")
             ds = sweep(**kwargs, progress=bar)
             lazy = any(v.chunks is not None for v in ds.data_vars.values())
-            save_map(ds, out, progress=(lambda f: bar(f * total, total, "write"))
-                     if lazy else None)
-    except CheckpointError:
+            save_map(ds, out, overwrite=args.force,
+                     progress=(lambda f: bar(f * total, total, "write")) if lazy else None)
+    except (CheckpointError, OutputExistsError):
         raise
     except ValueError as exc:  # a bad value in the config: say which file
         raise ValueError(f"{args.config}: {exc}") from exc
@@ -140,7 +171,7 @@ def execute(args, ui: UI) -> int:
     ui.say(f"wrote {out}: {shape_text(ds)}; {_kink_share(ds)}; "
            f"{time.perf_counter() - t0:.1f} s")
     if args.plot:
-        draw_map(ds, Path(args.plot), ui)
+        draw_map(ds, Path(args.plot), ui, overwrite=args.force, job=plot_job(job))
     ui.say(f"next: kinkmap info {out}  |  kinkmap plot {out} -o "
            f"{Path(out).with_suffix('.png').name}")
     return EXIT_OK
