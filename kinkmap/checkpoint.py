@@ -568,17 +568,16 @@ def _mismatch_message(partial, manifest, parts, summary):
             f"delete the directory or run again with fresh=True (kinkmap sweep --fresh)")
 
 
-def _check_output_path(path: pathlib.Path, given: str, parameter: str = "path"):
+def _check_output_path(path: pathlib.Path, given: str, parameter: str = "path", *,
+                       parent: bool = True):
     """Refuse an output path that can never be a sweep's, whatever is asked: its
-    directory missing, a directory (not a .zarr store) where the file goes, a file where
-    the checkpoint directory goes, a name ending in the checkpoint suffix."""
-    parent = path.parent
-    if not parent.is_dir():
-        raise ValueError(f"{parameter} {given}: the output directory {str(parent)!r} does "
-                         "not exist")
+    directory missing (if `parent`), a directory (not a .zarr store) where the file goes,
+    a file where the checkpoint directory goes, a name ending in the checkpoint suffix."""
+    if parent and not path.parent.is_dir():
+        raise ValueError(f"{parameter} {given}: the output directory {str(path.parent)!r} "
+                         "does not exist")
     if path.is_dir() and not is_zarr_path(path):
-        raise OutputExistsError(f"{parameter} {given}: a directory is there, where the map "
-                                "file goes; give a file name")
+        raise OutputExistsError(f"{parameter} {given} is a directory; give a file name")
     if path.name.endswith(SUFFIX):
         raise ValueError(f"{parameter} {given}: the name ends in {SUFFIX!r}, the suffix of "
                          "checkpoint directories; choose another name")
@@ -605,7 +604,6 @@ def _existing_output(path: pathlib.Path, given: str, job: str, fingerprint: str,
     bool
         Whether the existing store or checkpoint must be discarded (start fresh).
     """
-    _check_output_path(path, given, parameter)
     if is_zarr_path(path):
         check_output(given, directory=True, overwrite=True, parameter=parameter, how=how)
         if not path.exists():
@@ -667,16 +665,19 @@ def check_sweep_output(sweep_kwargs: dict, path, *, overwrite: bool = False,
         `overwrite` says, if a directory is where the map file goes or a file where a
         zarr store or the checkpoint directory goes.
     ValueError
-        Bad `sweep_kwargs`, or the output directory does not exist.
+        Bad `sweep_kwargs`, or a name ending in ``.partial`` (a missing output directory
+        is not an error here: the caller creates it).
     CheckpointError
         If an existing store at `path` cannot be read and `overwrite` is false.
     """
     if not isinstance(path, (str, os.PathLike)):
         raise ValueError(f"path must be a str or os.PathLike, got {type(path).__name__}")
     given = os.fspath(path)
+    absolute = pathlib.Path(os.path.abspath(given))
+    _check_output_path(absolute, given, parameter, parent=False)   # the CLI creates it
     plan, template, _ = _plan(sweep_kwargs)
     job = map_job(template)
-    _existing_output(pathlib.Path(os.path.abspath(given)), given, job,
+    _existing_output(absolute, given, job,
                      _digest(_fingerprint_parts(plan)), overwrite=overwrite, fresh=fresh,
                      parameter=parameter, how=how)
     return job

@@ -542,8 +542,7 @@ def check_output(path: str | os.PathLike, *, directory: bool = False,
             f"{parameter} {path}: a directory that is not a zarr store is there; kinkmap "
             "never deletes one, even when asked: delete it or choose another name")
     if not directory and os.path.isdir(path) and not store:
-        raise OutputExistsError(f"{parameter} {path}: a directory is there, where a file "
-                                "goes; give a file name")
+        raise OutputExistsError(f"{parameter} {path} is a directory; give a file name")
     check_replace(path, overwrite=overwrite, job=job, parameter=parameter, how=how)
 
 

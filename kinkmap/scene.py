@@ -342,8 +342,8 @@ def check_scene_outputs(scene: Scene, out_dir, *, figures: bool = False,
     """
     out = Path(out_dir)
     if os.path.lexists(out) and not out.is_dir():
-        raise OutputExistsError(f"{parameter} {out}: a file is there, where the output "
-                                "directory goes; give a directory name")
+        raise OutputExistsError(f"{parameter} directory {out} is a file, not a directory; "
+                                "give a directory name")
     outputs = scene_outputs(scene, out, figures=figures, m=m)
     refused = []
     for path, key in outputs.items():

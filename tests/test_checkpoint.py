@@ -284,9 +284,9 @@ def test_existing_map_is_replaced_only_when_complete(tmp_path):
     other = dict(GRID, c=-0.3)
     sweep_to_file(other, out)
     before = out.read_bytes()
-    interrupted(GRID, out, after=2, chunk_points=50)
+    interrupted(GRID, out, after=2, chunk_points=50, overwrite=True)   # replacing on purpose
     assert out.read_bytes() == before                      # the old map is untouched
-    sweep_to_file(GRID, out)
+    sweep_to_file(GRID, out, overwrite=True)
     assert_matches_eager(out, GRID)
 
 

@@ -191,7 +191,7 @@ def test_sweep_goes_through_checkpoint_when_available(tmp_path, capsys, config, 
         pass
 
     def sweep_to_file(kwargs, path, *, chunk_points=None, progress=None, quiet=False,
-                      fresh=False):
+                      fresh=False, overwrite=False):
         calls.append((kwargs, path, chunk_points, quiet, fresh))
         progress(0, 10, "starting")
         if kwargs["c"] == 0.02:
@@ -209,7 +209,10 @@ def test_sweep_goes_through_checkpoint_when_available(tmp_path, capsys, config, 
     assert kwargs["c"] == 0.01 and kwargs["method"] == ["exact", "ebm"]
     assert path == out and chunk_points == 7 and quiet is True and fresh is True
     config.write_text(SMALL.replace("c = 0.01", "c = 0.02"))
-    status, _, err = run(capsys, "sweep", config, "-o", out)
+    status, _, err = run(capsys, "sweep", config, "-o", out)   # another config's map there
+    assert_usage_error(status, err, f"-o {out}: a kinkmap map", "--force")
+    assert len(calls) == 1                          # refused before sweep_to_file
+    status, _, err = run(capsys, "sweep", config, "-o", out, "--force")
     assert_usage_error(status, err, "checkpoint belongs to another config")
     assert str(config) not in err                  # a checkpoint error, not the config's
 

@@ -162,7 +162,8 @@ def test_cli_boundary_over_a_salt_parameter(tmp_path, capsys):
     assert (tmp_path / "o.png").read_bytes()[:8] == PNG
     status, _, err = run(capsys, "boundary", "--D", "0.5", "--over", "c=0,0.01")
     assert status == 2 and "write it with -o FILE.nc" in err
-    status, _, err = run(capsys, "boundary", "--D", "0.5", "--over", "cc=0,0.01", "-o", out)
+    status, _, err = run(capsys, "boundary", "--D", "0.5", "--over", "cc=0,0.01", "-o",
+                         tmp_path / "cc.nc")       # (o.nc is another boundary's: refused)
     assert status == 2 and "unknown parameter 'cc' (did you mean 'c'?)" in err
 
 

@@ -99,7 +99,9 @@ def _check_outputs(args, kwargs: dict, name: str) -> str:
             job = map_job(sweep(**{**kwargs, "chunks": {}}))
             check_output(name, directory=is_zarr_path(name), overwrite=args.force, job=job,
                          parameter="-o", how="--force")
-    except (CheckpointError, OutputExistsError):
+    except OutputExistsError:
+        raise
+    except CheckpointError:
         raise
     except ValueError as exc:               # a bad value in the config: say which file
         raise ValueError(f"{args.config}: {exc}") from exc
@@ -161,7 +163,9 @@ def execute(args, ui: UI) -> int:
             lazy = any(v.chunks is not None for v in ds.data_vars.values())
             save_map(ds, out, overwrite=args.force,
                      progress=(lambda f: bar(f * total, total, "write")) if lazy else None)
-    except (CheckpointError, OutputExistsError):
+    except OutputExistsError:
+        raise
+    except CheckpointError:
         raise
     except ValueError as exc:  # a bad value in the config: say which file
         raise ValueError(f"{args.config}: {exc}") from exc
