@@ -584,7 +584,7 @@ def _check_output_path(path: pathlib.Path, given: str, parameter: str = "path", 
     partial = checkpoint_dir(path)
     if os.path.lexists(partial) and not partial.is_dir():
         raise OutputExistsError(
-            f"{parameter} {given}: {str(partial)!r} is a file, where the sweep keeps its "
+            f"{parameter} {given}: {given}{SUFFIX} is a file, where the sweep keeps its "
             "checkpoint directory; kinkmap does not replace it, even when asked: delete it "
             "or choose another name")
 

@@ -168,8 +168,10 @@ _PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 _PDF_SIGNATURE = b"%PDF"
 _JOB_PREFIX = JOB_ATTR + "="      # PDF Keywords and SVG dc:identifier hold "kinkmap_job=KEY"
 _MAX_SCANNED = 1 << 26            # bytes of a PDF or SVG searched for the key
-# Attributes that do not decide a map's content (when written, by which version, its key).
-_NOT_IDENTITY = ("history", "kinkmap_version", JOB_ATTR, ZARR_COMPLETE, ZARR_SWEEP)
+# Attributes that do not decide a map's content: when and by which version it was written,
+# its key, bookkeeping of stores, and prose.
+_NOT_IDENTITY = ("history", "kinkmap_version", JOB_ATTR, ZARR_COMPLETE, ZARR_SWEEP, "title",
+                 "comment", "Conventions")
 
 
 class OutputExistsError(ValueError):
@@ -239,7 +241,8 @@ def map_job(ds: xr.Dataset) -> str:
     map's content: its coordinates (names, dims,
     dtypes and every value), its data variables' names, dims and dtypes, and its global
     attributes (methods, method options, salt model, physical scene) other than
-    ``history`` and ``kinkmap_version``. Data values are not read, so the key of a lazy
+    ``history``, ``kinkmap_version`` and the prose ones (``title``, ``comment``,
+    ``Conventions``). Data values are not read, so the key of a lazy
     sweep (``kinkmap.sweep(..., chunks={})``) is known before anything is computed, and
     equals that of the eager sweep of the same arguments.
 

@@ -8,7 +8,7 @@ kink boundary that matches each (:func:`map_boundary`) and writes maps and figur
 Nothing here prints; progress and written files are reported through callbacks.
 
 Every output carries a job key (:mod:`kinkmap.io`'s rule for existing files) made of
-what decides that file: a map the key of its sweep (:func:`kinkmap.io.map_job`), a
+what decides that file: a map a key of its name and sweep arguments in the scene, a
 figure or boundary that of its map and what it draws, a seed figure its table. So
 rendering the same scene again replaces its own files (``kinkmap run`` in a checkout
 whose ``results/`` holds the committed outputs), while a file of another scene or of the
@@ -31,8 +31,7 @@ import xarray as xr
 from .boundary import boundary
 from .config import check_number, read_toml, sweep_kwargs, unknown_key
 from .grids import spacing
-from .io import (JOB_ATTR, OutputExistsError, check_output, job_key, map_job, save_map,
-                 write_output)
+from .io import JOB_ATTR, OutputExistsError, check_output, job_key, save_map, write_output
 from .salt import SaltLaw
 from .seed import seed_figure1_data, seed_figure2_data
 from .solvers import METHODS
@@ -279,18 +278,19 @@ def scene_outputs(scene: Scene, out_dir, *, figures: bool = False,
     Returns
     -------
     dict of pathlib.Path to str
-        Output path (in `out_dir`) to the key the file carries: a map the key of its
-        sweep (:func:`kinkmap.io.map_job` of the lazy sweep, equal to the eager one's),
-        a figure or boundary file a key of its map and what it draws, a seed figure a
-        key of its table.
+        Output path (in `out_dir`) to the key the file carries: a map a key of its name
+        and its sweep's arguments as the scene gives them, a figure or boundary file a
+        key of its map's and of what it draws, a seed figure a key of its table.
     """
     from . import plot  # matplotlib only when drawing
 
     out = Path(out_dir)
     outputs: dict[Path, str] = {}
     for name, kwargs in scene.maps.items():
-        template = sweep(**{**kwargs, "chunks": {}})     # lazy: coordinates and attributes
-        key = map_job(template)
+        template = sweep(**{**kwargs, "chunks": {}})     # lazy: which files, not their keys
+        # the scene's own inputs, not the map's attributes: a kinkmap that records more in
+        # a map still recognises the files the same scene wrote before
+        key = job_key("scene map", {"name": name, "sweep": kwargs})
         outputs[out / f"{name}.nc"] = key
         outputs[out / f"phase_{name}.png"] = job_key("figure", {"map": key, "draw": "phase"})
         if scene.boundaries and _boundary_call(template) is not None:

@@ -502,6 +502,136 @@ def case_84(tmp, capsys):
     kinkmap.boundary(0.5, physical=PhysicalScene(), r=2.0)
 
 
+# --- files (class 1) ---
+
+OTHER_GOOD = dict(GOOD, sigma1=np.linspace(-0.2, 0.2, 3))
+A_TOML = "D = [0.2, 0.5, 0.8]\nsigma1 = [0.0, 0.1]\nc = 0.01\n"
+B_TOML = "D = [0.2, 0.5, 0.8]\nsigma1 = [0.0, 0.2]\nc = 0.01\n"
+SMALL_SCENE = "[maps.mine]\nD = [0.2, 0.5, 0.8]\nsigma1 = [1e-3, 1e-1]\nc = 0.01\n"
+
+
+def _cli_ok(tmp, *argv):
+    from kinkmap.cli import main
+    assert main([str(a) for a in argv] + ["-q"]) == 0
+
+
+def case_100(tmp, capsys):
+    a_map(tmp, "m.nc")
+    kinkmap.save_map(kinkmap.sweep(**OTHER_GOOD), Path(tmp) / "m.nc")
+
+
+def case_101(tmp, capsys):
+    (Path(tmp) / "notes.nc").write_text("mine")
+    kinkmap.save_map(kinkmap.sweep(**GOOD), Path(tmp) / "notes.nc")
+
+
+def case_102(tmp, capsys):
+    (Path(tmp) / "folder.nc").mkdir()
+    kinkmap.save_map(kinkmap.sweep(**GOOD), Path(tmp) / "folder.nc", overwrite=True)
+
+
+def case_103(tmp, capsys):
+    (Path(tmp) / "m.zarr").write_text("x")
+    kinkmap.save_map(kinkmap.sweep(**GOOD), Path(tmp) / "m.zarr", overwrite=True)
+
+
+def case_104(tmp, capsys):
+    (Path(tmp) / "data.zarr").mkdir()
+    (Path(tmp) / "data.zarr" / "notes.txt").write_text("keep")
+    kinkmap.save_map(kinkmap.sweep(**GOOD), Path(tmp) / "data.zarr", overwrite=True)
+
+
+def case_105(tmp, capsys):
+    from matplotlib.figure import Figure
+
+    from kinkmap.plot import save_figure
+    (Path(tmp) / "f.png").write_bytes(b"my figure")
+    save_figure(Figure(), Path(tmp) / "f.png")
+
+
+def case_106(tmp, capsys):
+    sweep_to_file(GOOD, Path(tmp) / "m.nc")
+    sweep_to_file(OTHER_GOOD, Path(tmp) / "m.nc")
+
+
+def case_107(tmp, capsys):
+    sweep_to_file(GOOD, Path(tmp) / "m.zarr")
+    sweep_to_file(OTHER_GOOD, Path(tmp) / "m.zarr", fresh=True)
+
+
+def case_108(tmp, capsys):
+    from kinkmap.scene import load_scene, render_scene
+    (Path(tmp) / "o").mkdir()
+    (Path(tmp) / "o" / "phase_mine.png").write_bytes(b"mine")
+    render_scene(load_scene(toml(tmp, SMALL_SCENE, "scene.toml")), Path(tmp) / "o")
+
+
+def case_109(tmp, capsys):
+    _cli_ok(tmp, "sweep", toml(tmp, A_TOML, "a.toml"), "-o", "m.nc")
+    cli(tmp, "sweep", toml(tmp, B_TOML, "b.toml"), "-o", "m.nc", capsys=capsys)
+
+
+def case_110(tmp, capsys):
+    (Path(tmp) / "notes.png").write_text("mine")
+    cli(tmp, "sweep", toml(tmp, A_TOML, "a.toml"), "-o", "new.nc", "--plot", "notes.png",
+        capsys=capsys)
+
+
+def case_111(tmp, capsys):
+    _cli_ok(tmp, "sweep", toml(tmp, A_TOML, "a.toml"), "-o", "map.nc")
+    cli(tmp, "boundary", "--D", "0.2:0.8:3", "-o", "map.nc", capsys=capsys)
+
+
+def case_112(tmp, capsys):
+    _cli_ok(tmp, "boundary", "--D", "0.2:0.8:3", "-o", "b.csv")
+    cli(tmp, "boundary", "--D", "0.2:0.8:3", "-o", "b.csv", capsys=capsys)
+
+
+def case_113(tmp, capsys):
+    _cli_ok(tmp, "sweep", toml(tmp, A_TOML, "a.toml"), "-o", "a.nc")
+    _cli_ok(tmp, "sweep", toml(tmp, B_TOML, "b.toml"), "-o", "b.nc")
+    _cli_ok(tmp, "plot", "a.nc", "-o", "fig.png")
+    cli(tmp, "plot", "b.nc", "-o", "fig.png", capsys=capsys)
+
+
+def case_114(tmp, capsys):
+    (Path(tmp) / "notes.png").write_text("mine")
+    cli(tmp, "orbit", "--D", "0.8", "--sigma1", "1e-5", "--plot", "notes.png", capsys=capsys)
+
+
+def case_115(tmp, capsys):
+    _cli_ok(tmp, "sweep", toml(tmp, A_TOML, "a.toml"), "-o", "a.nc")
+    _cli_ok(tmp, "sweep", toml(tmp, B_TOML, "b.toml"), "-o", "b.zarr")
+    cli(tmp, "convert", "a.nc", "b.zarr", capsys=capsys)
+
+
+def case_116(tmp, capsys):
+    (Path(tmp) / "res").mkdir()
+    (Path(tmp) / "res" / "mine.nc").write_text("mine")
+    cli(tmp, "run", "--scene", toml(tmp, SMALL_SCENE, "scene.toml"), "--out", "res",
+        capsys=capsys)
+
+
+def case_117(tmp, capsys):
+    (Path(tmp) / "res").write_text("x")
+    cli(tmp, "run", "--out", "res", capsys=capsys)
+
+
+def case_118(tmp, capsys):
+    (Path(tmp) / "m.nc.partial").write_text("mine")
+    cli(tmp, "sweep", toml(tmp, A_TOML, "a.toml"), "-o", "m.nc", "--force", capsys=capsys)
+
+
+def case_119(tmp, capsys):
+    (Path(tmp) / "m.zarr").write_text("x")
+    cli(tmp, "sweep", toml(tmp, A_TOML, "a.toml"), "-o", "m.zarr", "--force", capsys=capsys)
+
+
+def case_120(tmp, capsys):
+    (Path(tmp) / "notes.txt").write_text("x")
+    cli(tmp, "boundary", "--D", "0.5", "-o", "notes.txt/b.nc", capsys=capsys)
+
+
 def _stop_after_first_chunk(done, total, message):
     if message.startswith("computed chunk"):
         raise KeyboardInterrupt

@@ -9,7 +9,7 @@ from ..boundary import REASON_NAMES, boundary
 from ..config import parse_axis_text
 from ..describe import format_number as g
 from ..describe import text_table
-from ..io import JOB_ATTR, check_output, job_key, write_output
+from ..io import JOB_ATTR, OutputExistsError, check_output, job_key, write_output
 from ..solvers import METHODS
 from . import EXIT_OK, UI, output_path
 from .options import (key_value, model_options, number, option_help, pair, salt_from_pairs,
@@ -144,8 +144,14 @@ def _check_outputs(args, D, kwargs) -> tuple[str, str]:
                              "(then kinkmap info / kinkmap plot FILE.nc)")
         if suffix not in ("nc", "csv"):
             raise ValueError(f"-o {args.output}: give a .nc (netCDF) or .csv file name")
-        check_output(args.output, overwrite=args.force, job=job if suffix == "nc" else None,
-                     parameter="-o", how="--force")
+        try:
+            check_output(args.output, overwrite=args.force,
+                         job=job if suffix == "nc" else None, parameter="-o", how="--force")
+        except OutputExistsError as exc:
+            if suffix == "nc":
+                raise
+            raise OutputExistsError(f"{exc} (a CSV file cannot record which job wrote it, "
+                                    "so rewriting one always needs --force)") from None
     elif args.over:
         raise ValueError("--over gives an N-D boundary: write it with -o FILE.nc "
                          "(then kinkmap info / kinkmap plot FILE.nc)")
