@@ -59,7 +59,8 @@ import numpy as np
 from ._version import __version__
 from .io import (ZARR_COMPLETE, ZARR_DONE, ZARR_SWEEP, is_zarr_path, mark_complete,
                  zarr_encoding)
-from .io import JOB_ATTR, OutputExistsError, check_output, check_replace, map_job
+from .io import (JOB_ATTR, OutputExistsError, check_output, check_replace, describe_existing,
+                 file_job, map_job)
 from .sweep import SweepPlan
 
 try:                                    # POSIX advisory locks; absent on Windows
@@ -550,6 +551,15 @@ def _stale_output_temps(path: pathlib.Path):
 
 
 def _mismatch_message(partial, manifest, parts, summary):
+    what = _differences(manifest, parts, summary)
+    return (f"the checkpoint {str(partial)!r} belongs to a different config, not mixing it "
+            f"in: {what}. Run the original config again to finish it, or discard it: "
+            f"delete the directory or run again with fresh=True (kinkmap sweep --fresh)")
+
+
+def _differences(manifest, parts, summary, label="checkpoint") -> str:
+    """How the sweep recorded in `manifest` differs from this one (`parts`, `summary`);
+    `label` names the recorded one."""
     old_parts = manifest.get("parts", {})
     old_summary = manifest.get("summary", {})
     diffs = []
@@ -557,15 +567,12 @@ def _mismatch_message(partial, manifest, parts, summary):
         if key not in old_parts or key not in parts or \
                 _canonical(old_parts[key]) != _canonical(parts[key]):
             if key == "software versions":
-                diffs.append(f"software versions (checkpoint: {old_parts.get(key)}, "
+                diffs.append(f"software versions ({label}: {old_parts.get(key)}, "
                              f"now: {parts.get(key)})")
             else:
-                diffs.append(f"{key} (checkpoint: {old_summary.get(key, '?')}, "
+                diffs.append(f"{key} ({label}: {old_summary.get(key, '?')}, "
                              f"now: {summary.get(key, '?')})")
-    what = "; ".join(diffs) if diffs else "unknown differences (record format)"
-    return (f"the checkpoint {str(partial)!r} belongs to a different config, not mixing it "
-            f"in: {what}. Run the original config again to finish it, or discard it: "
-            f"delete the directory or run again with fresh=True (kinkmap sweep --fresh)")
+    return "; ".join(diffs) if diffs else "unknown differences (record format)"
 
 
 def _check_output_path(path: pathlib.Path, given: str, parameter: str = "path", *,
@@ -589,7 +596,7 @@ def _check_output_path(path: pathlib.Path, given: str, parameter: str = "path", 
             "or choose another name")
 
 
-def _existing_output(path: pathlib.Path, given: str, job: str, fingerprint: str, *,
+def _existing_output(path: pathlib.Path, given: str, job: str, plan, *,
                      overwrite: bool, fresh: bool, parameter: str, how: str) -> bool:
     """Decide, before any work, about what is at the output `path` and its checkpoint.
 
@@ -604,6 +611,8 @@ def _existing_output(path: pathlib.Path, given: str, job: str, fingerprint: str,
     bool
         Whether the existing store or checkpoint must be discarded (start fresh).
     """
+    parts = _fingerprint_parts(plan)
+    fingerprint = _digest(parts)
     if is_zarr_path(path):
         check_output(given, directory=True, overwrite=True, parameter=parameter, how=how)
         if not path.exists():
@@ -618,6 +627,11 @@ def _existing_output(path: pathlib.Path, given: str, job: str, fingerprint: str,
             return fresh                       # this sweep's own store: resume or rewrite
         if record is not None and not record["complete"]:
             return fresh or overwrite          # another config's unfinished sweep
+        if record is not None and not overwrite and file_job(path) != job:
+            raise OutputExistsError(
+                f"{parameter} {given}: {describe_existing(given)} is already there, of another "
+                f"config: {_differences(record, parts, _summary(plan), 'there')}; pass "
+                f"{how} to replace it, or choose another name")
         # a finished map of another config, or one written by save_map / kinkmap convert
         check_replace(given, overwrite=overwrite, job=job, parameter=parameter, how=how)
         return True
@@ -677,8 +691,7 @@ def check_sweep_output(sweep_kwargs: dict, path, *, overwrite: bool = False,
     _check_output_path(absolute, given, parameter, parent=False)   # the CLI creates it
     plan, template, _ = _plan(sweep_kwargs)
     job = map_job(template)
-    _existing_output(absolute, given, job,
-                     _digest(_fingerprint_parts(plan)), overwrite=overwrite, fresh=fresh,
+    _existing_output(absolute, given, job, plan, overwrite=overwrite, fresh=fresh,
                      parameter=parameter, how=how)
     return job
 
@@ -790,7 +803,7 @@ def sweep_to_file(sweep_kwargs: dict, path, *, chunk_points: int | None = None,
     parts = _fingerprint_parts(plan)
     fingerprint = _digest(parts)
     template.attrs[JOB_ATTR] = map_job(template)   # written into the store and the map
-    fresh = _existing_output(path, given, template.attrs[JOB_ATTR], fingerprint,
+    fresh = _existing_output(path, given, template.attrs[JOB_ATTR], plan,
                              overwrite=overwrite, fresh=fresh, parameter="path",
                              how="overwrite=True")
     report = progress if progress is not None else (lambda done, tot, msg: None)

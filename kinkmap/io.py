@@ -62,7 +62,7 @@ __all__ = ["FORMAT_NAME", "FORMAT_VERSION", "save_map", "open_map", "regime_name
            "is_zarr_path", "zarr_encoding", "ZARR_COMPLETE", "ZARR_DONE", "ZARR_SWEEP",
            "mark_complete", "replace_directory", "replace_atomically", "OutputExistsError",
            "JOB_ATTR", "job_key", "map_job", "file_job", "figure_metadata", "check_replace",
-           "check_output", "write_output"]
+           "check_output", "write_output", "describe_existing"]
 
 FORMAT_NAME = "kinkmap-map"
 FORMAT_VERSION = 1
@@ -413,9 +413,24 @@ def _store_summary(path: str) -> str | None:
     return f"{state} kinkmap map store over {_dims_text(sizes, order)} ({', '.join(what)})"
 
 
-def _what_is_there(path: str) -> str:
-    """A short description of what is at `path`, for the refusal message: for a kinkmap
-    map its dimensions, methods and scalar c, J, r (a sweep store: its config summary)."""
+def describe_existing(path: str | os.PathLike) -> str:
+    """A short description of what is at `path` (which exists), for a refusal message.
+
+    For a kinkmap map its dimensions, methods and scalar c, J, r; for a sweep store its
+    state and config summary; for a boundary its dimensions; otherwise what kind of file
+    or directory it is and its size.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+
+    Returns
+    -------
+    str
+        E.g. ``"a kinkmap map over sigma1 2 x D 3 (methods exact, c = 0.01, J = 0, r = 1)
+        of 38,850 bytes"``, ``"a file of 4 bytes"``, ``"a directory"``.
+    """
+    path = os.fspath(path)
     if os.path.islink(path) and not os.path.exists(path):
         return f"a broken symbolic link (to {os.readlink(path)})"
     if os.path.isdir(path):
@@ -487,7 +502,7 @@ def check_replace(path: str | os.PathLike, *, overwrite: bool = False,
     if job is not None and file_job(path) == job:
         return
     raise OutputExistsError(
-        f"{parameter} {path}: {_what_is_there(path)} is already there and this job did "
+        f"{parameter} {path}: {describe_existing(path)} is already there and this job did "
         f"not write it; pass {how} to replace it, or choose another name")
 
 
@@ -537,7 +552,7 @@ def check_output(path: str | os.PathLike, *, directory: bool = False,
                                      or os.path.isfile(os.path.join(path, ".zgroup")))
     if directory and not os.path.isdir(path):
         raise OutputExistsError(
-            f"{parameter} {path}: {_what_is_there(path)} is there, where a zarr store (a "
+            f"{parameter} {path}: {describe_existing(path)} is there, where a zarr store (a "
             "directory) goes; kinkmap does not replace a file with a directory, even when "
             "asked: delete it or choose another name")
     if directory and not store:

@@ -31,6 +31,7 @@ import pytest
 
 import kinkmap
 from kinkmap.checkpoint import CheckpointError, CheckpointWarning, sweep_to_file
+from kinkmap.io import OutputExistsError
 
 from test_checkpoint import (KILL_CHUNK, KILL_CHUNKS, KILL_KWARGS, Recorder, Sweeper,
                              _toml_list, assert_matches_eager, assert_same_map, chunk_file,
@@ -72,11 +73,13 @@ def test_zarr_store_of_another_config_is_refused(tmp_path):
     out = tmp_path / "map.zarr"
     sweep_to_file(GRID, out, chunk_points=100)
     other = dict(GRID, c=0.25)
-    with pytest.raises(CheckpointError, match="belongs to a different config.*coordinate c"):
-        sweep_to_file(other, out)
+    for fresh in (False, True):        # a finished map is not a checkpoint: --fresh keeps it
+        with pytest.raises(OutputExistsError, match="a complete kinkmap sweep store .* of "
+                                                    "another config: coordinate c"):
+            sweep_to_file(other, out, fresh=fresh)
     assert_matches_eager(out, GRID)                            # untouched
     assert sorted(os.listdir(tmp_path)) == ["map.zarr"]        # no lock left behind
-    sweep_to_file(other, out, fresh=True)
+    sweep_to_file(other, out, overwrite=True)
     assert_matches_eager(out, other)
 
 
@@ -85,13 +88,15 @@ def test_foreign_directories_are_never_overwritten(tmp_path):
     out.mkdir()
     (out / "notes.txt").write_text("keep")
     for fresh in (False, True):
-        with pytest.raises(CheckpointError, match="not a zarr store"):
-            sweep_to_file(GRID, out, fresh=fresh)
+        with pytest.raises(OutputExistsError, match="not a zarr store"):
+            sweep_to_file(GRID, out, fresh=fresh, overwrite=fresh)
     assert (out / "notes.txt").read_text() == "keep"
     plain = tmp_path / "plain.zarr"
     kinkmap.save_map(kinkmap.sweep(**GRID), plain)             # a map, but not a sweep's
-    with pytest.raises(CheckpointError, match="not written by a kinkmap sweep"):
-        sweep_to_file(GRID, plain)
+    with pytest.raises(OutputExistsError, match="a complete kinkmap map store"):
+        sweep_to_file(dict(GRID, c=0.25), plain)               # another map: refused
+    sweep_to_file(GRID, plain)                                 # the same map: this job's
+    assert_matches_eager(plain, GRID)
 
 
 def test_hand_edited_zarr_store(tmp_path):
@@ -104,12 +109,21 @@ def test_hand_edited_zarr_store(tmp_path):
         sweep_to_file(GRID, out, progress=rec)
     assert sorted(int(m.split()[2]) for m in rec.computed) == [1, 2] + list(range(4, 10))
     assert_matches_eager(out, GRID)
-    # the sweep record edited by hand: its fingerprint no longer matches
+    # the sweep record edited by hand: its fingerprint no longer matches; the map still
+    # carries this job's key (as after a numba upgrade): this job's own, computed again
     meta = out / "zarr.json"
     doc = json.loads(meta.read_text())
     doc["attributes"]["kinkmap_sweep"]["fingerprint"] = "0" * 64
     meta.write_text(json.dumps(doc))
-    with pytest.raises(CheckpointError, match="belongs to a different config"):
+    rec = Recorder()
+    sweep_to_file(GRID, out, progress=rec)
+    assert rec.first().startswith("starting") and rec.computed   # from scratch
+    assert_matches_eager(out, GRID)
+    doc = json.loads(meta.read_text())
+    doc["attributes"]["kinkmap_sweep"]["fingerprint"] = "0" * 64
+    doc["attributes"]["kinkmap_job"] = "map:0"
+    meta.write_text(json.dumps(doc))
+    with pytest.raises(OutputExistsError, match="of another config: unknown differences"):
         sweep_to_file(GRID, out)
     doc["attributes"]["kinkmap_sweep"] = "garbage"
     meta.write_text(json.dumps(doc))
@@ -249,5 +263,6 @@ def test_cli_client_killed_at_random_moments_then_rerun(tmp_path, kill_reference
     s = Sweeper(argv, cwd=tmp_path)
     assert s.finish() == 2
     err = [ln for ln in s.stderr.splitlines() if ln.strip()]
-    assert len(err) == 1 and "belongs to a different config" in err[0] \
-        and "coordinate c" in err[0], s.stderr
+    assert len(err) == 1 and "a complete kinkmap sweep store" in err[0] \
+        and "of another config: coordinate c (there: 0.2999" in err[0] \
+        and "--force" in err[0], s.stderr

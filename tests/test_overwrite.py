@@ -278,7 +278,9 @@ def test_sweep_to_file_zarr_store(tmp_path):
     sweep_to_file(GRID, out)
     sweep_to_file(GRID, out)                            # its own store: nothing to do
     with pytest.raises(OutputExistsError, match=r"a complete kinkmap sweep store "
-                                                r"\(coordinate D: 3 values"):
+                                                r"\(coordinate D: 3 values.* of another "
+                                                r"config: coordinate sigma1 \(there: 2 "
+                                                r"values \[0 .. 0.1\], now: 2 values"):
         sweep_to_file(OTHER, out)
     with pytest.raises(OutputExistsError):              # --fresh discards checkpoints only
         sweep_to_file(OTHER, out, fresh=True)

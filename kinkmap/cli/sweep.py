@@ -48,8 +48,9 @@ def add_parser(subparsers, common) -> None:
                         "MAP.nc.partial/ (in the store itself for MAP.zarr) and an "
                         "interrupted sweep resumes when the same command is run again")
     p.add_argument("--fresh", action="store_true",
-                   help="discard an existing checkpoint of MAP.nc (or the store MAP.zarr) "
-                        "and start over")
+                   help="discard an existing checkpoint of MAP.nc (or the unfinished store "
+                        "MAP.zarr) and start over; a finished map of another config is "
+                        "replaced only with --force")
     p.add_argument("--scheduler", metavar="ADDRESS|local:N", default=None,
                    help="compute the chunks on a dask cluster: the address of a running "
                         "'dask scheduler' (tcp://host:8786; its workers must see the "
