@@ -367,6 +367,10 @@ def _dims_text(sizes: Mapping[str, int], order: list[str] | None = None) -> str:
     return " x ".join(f"{d} {sizes[d]}" for d in names) or "one point"
 
 
+def _methods_text(methods: Any) -> str:
+    return ", ".join(str(methods).split()) or "?"
+
+
 def _netcdf_summary(path: str) -> str | None:
     """What the kinkmap netCDF file `path` holds, in a few words (None: not kinkmap's)."""
     import netCDF4
@@ -378,7 +382,7 @@ def _netcdf_summary(path: str) -> str | None:
         if fmt == FORMAT_NAME:
             scalars = [f"{name} = {float(var[...]):.6g}" for name, var in nc.variables.items()
                        if name in ("c", "J", "r") and var.ndim == 0]
-            what = [f"methods {getattr(nc, 'methods', '?')}"] + scalars
+            what = [f"methods {_methods_text(getattr(nc, 'methods', '?'))}"] + scalars
             return f"a kinkmap map over {_dims_text(sizes, order)} ({', '.join(what)})"
         if isinstance(fmt, str) and "boundary" in fmt:
             return (f"a kinkmap boundary over {_dims_text(sizes)} (along "
@@ -406,7 +410,7 @@ def _store_summary(path: str) -> str | None:
         sizes.update({str(n): int(s) for n, s in zip(names, arr.shape) if n})
     sizes.pop("kinkmap_chunk", None)
     order = str(attrs.get("dims_order", "")).split()
-    what = [f"methods {attrs.get('methods', '?')}"]
+    what = [f"methods {_methods_text(attrs.get('methods', '?'))}"]
     for name in ("c", "J", "r"):
         if name in group and group[name].shape == ():
             what.append(f"{name} = {float(group[name][()]):.6g}")
