@@ -600,8 +600,9 @@ def _existing_output(path: pathlib.Path, given: str, job: str, plan, *,
                      overwrite: bool, fresh: bool, parameter: str, how: str) -> bool:
     """Decide, before any work, about what is at the output `path` and its checkpoint.
 
-    The sweep's own output (a store or checkpoint with this `fingerprint`, or a map with
-    this job key) is continued or rewritten; a map or file of anything else is refused
+    The sweep's own output (a store or checkpoint with the fingerprint of `plan`, or a
+    map carrying the job key `job`) is continued or rewritten; a map or file of anything
+    else is refused
     (:class:`kinkmap.io.OutputExistsError`, naming `given`, what is there and `how`)
     unless `overwrite`. Another config's unfinished checkpoint is left to :func:`_run`,
     which refuses it, unless `fresh` or `overwrite` discards it.
