@@ -69,10 +69,11 @@ def execute(args, ui: UI) -> int:
             "methods": names, "options": options, "m": args.m, "periods": args.periods}})
         check_output(args.plot, overwrite=args.force, job=job, parameter="--plot",
                      how="--force")
-    rows = []
+    rows, periods = [], []
     for name in names:
         res = orbit(args.D, sigma1, c=args.c, J=args.J, r=args.r, method=name,
                     **options.get(name, {}))
+        periods.append(res.period)
         notes = [f"{field} {_note(getattr(res, field))}"
                  for field in get_method(res.method).summary_fields]
         rows.append([res.method, res.regime, g(res.omega, 10), g(res.period, 10),
@@ -84,7 +85,7 @@ def execute(args, ui: UI) -> int:
                                   "kappa_min", "kappa_max", "notes"]):
         ui.out(line)
     if args.plot:
-        _draw(args, sigma1, names, options, ui, job)
+        _draw(args, sigma1, names, options, ui, job, periods)
     return EXIT_OK
 
 
@@ -92,28 +93,29 @@ def _note(value) -> str:
     return value if isinstance(value, str) else g(value, 2)
 
 
-def _draw(args, sigma1, names, options, ui: UI, job: str) -> None:
+def _draw(args, sigma1, names, options, ui: UI, job: str, periods) -> None:
     """kappa(s) by each method and the reference orbit's centreline, into ``args.plot``
-    (carrying the job key `job`)."""
+    (carrying the job key `job`), sampled to resolve the `periods` of the methods."""
     from .. import plot  # matplotlib only when drawing
 
     if not (math.isfinite(args.periods) and args.periods > 0):
         raise ValueError(f"--periods must be > 0, got {args.periods!r}")
     reference = reference_method().name
-    s = np.linspace(0.0, shown_length(args.D, sigma1, c=args.c, J=args.J, r=args.r,
-                                      periods=args.periods), 2001)
+    length = shown_length(args.D, sigma1, c=args.c, J=args.J, r=args.r,
+                          periods=args.periods)
+    # enough samples per period for what is drawn: a line, an envelope or points
+    periods = [p for p in periods if math.isfinite(p) and p > 0] or None
+    s, s_rod = plot.orbit_samples(length, periods)
     trajs = [trajectory(args.D, sigma1, c=args.c, J=args.J, r=args.r, method=name, s=s,
                         **options[name]) for name in names]
-    base = next((t for t in trajs if t.attrs["method"] == reference), None)
-    if base is None:
-        base = trajectory(args.D, sigma1, c=args.c, J=args.J, r=args.r, method=reference,
-                          s=s)
+    base = trajectory(args.D, sigma1, c=args.c, J=args.J, r=args.r, method=reference,
+                      s=s_rod)
     kappa = base["kappa"].values
     ok = np.isfinite(kappa)
     cl = None
     if np.count_nonzero(ok) >= 2:
         tau = torsion_from_curvature(kappa[ok], args.J, args.m)
-        cl = centerline(s[ok], kappa[ok], tau).to_dataset()
+        cl = centerline(s_rod[ok], kappa[ok], tau).to_dataset()
         cl.attrs.update({"m": args.m, "method": reference})
     fig = plot.orbit_figure(trajs, cl)
     out = output_path(args.plot)
