@@ -26,7 +26,8 @@ from .checks import suggest
 from .model import validate_params
 
 __all__ = ["METHODS", "Method", "Option", "OrbitResult", "orbit", "trajectory", "get_method",
-           "COMMON_OUTPUTS", "DEFAULT_OUTPUTS", "kernels_cached"]
+           "COMMON_OUTPUTS", "DEFAULT_OUTPUTS", "kernels_cached",
+           "kernels_compiled"]
 
 COMMON_OUTPUTS = ("regime", "kink", "omega", "period", "s_kink", "kappa_max", "kappa_min")
 """Outputs every method gives (names of :data:`kinkmap.variables.VARIABLES`)."""
@@ -548,3 +549,11 @@ def kernels_cached() -> bool:
     from ._kernels import cache_is_warm
 
     return cache_is_warm()
+
+
+def kernels_compiled() -> int:
+    """How many Numba kernels this process has compiled rather than loaded from the
+    cache (a kernel's first use on this machine); the CLI reports them after a run."""
+    from ._kernels import kernels_compiled as count
+
+    return count()

@@ -82,3 +82,18 @@ def test_plot_names_the_salt_law_of_the_slice_not_its_base_value():
                        salt=kinkmap.SaltModel(gamma_max=2e-6, K=50.0))
     title = plot.phase_diagram(ds, x="eta", y="D", sel={"sigma0": 0.06}).axes[0].get_title()
     assert "sigma0 = 60 mN/m" in title and "72 mN/m" not in title
+
+
+def test_kernels_compiled_counts_a_first_compilation(tmp_path):
+    """A process that compiles a kernel (an empty cache) reports it; one that loads all
+    from a warm cache reports none."""
+    code = ("import kinkmap; from kinkmap.solvers import kernels_compiled, kernels_cached;"
+            "kinkmap.sweep(D=[0.3, 0.5], sigma1=[0.1, 0.2], c=0.01, outputs=['regime']);"
+            "print(kernels_compiled() > 0, kernels_cached())")
+    env = _env(NUMBA_CACHE_DIR=str(tmp_path / "cache"))
+    first = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                           env=env, check=True)
+    assert first.stdout.split() == ["True", "True"]   # compiled, and cached now
+    second = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                            env=env, check=True)
+    assert second.stdout.split() == ["False", "True"]

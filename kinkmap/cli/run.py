@@ -12,7 +12,7 @@ import time
 from pathlib import Path
 
 from ..scene import check_scene_outputs, load_scene, render_scene
-from ..solvers import kernels_cached
+from ..solvers import kernels_cached, kernels_compiled
 from . import EXIT_OK, UI, axes_text
 from .options import SCALE_HELP, number
 from .progress import ProgressBar
@@ -55,7 +55,8 @@ def render(args, ui: UI, *, figures: bool) -> int:
                         parameter="output", how="--force")     # before any work
     sizes = ", ".join(f"{name} ({axes_text(kw)})" for name, kw in sc.maps.items())
     ui.say(f"kinkmap {args.command}: {sc.source}: {sizes} -> {out}/")
-    if not kernels_cached():  # said only when it is true: a warm run loads them in 1 s
+    cold = not kernels_cached()
+    if cold:  # said only when it is true: a warm run loads them in about a second
         ui.say("  (the Numba kernels are not in the on-disk cache yet: compiling them "
                "first, up to a minute; later runs load them)")
     t0 = time.perf_counter()
@@ -66,5 +67,8 @@ def render(args, ui: UI, *, figures: bool) -> int:
             report=lambda path: (bar.close(), ui.say(f"  wrote {path}")))
     finally:
         bar.close()
-    ui.say(f"{len(written)} files in {time.perf_counter() - t0:.1f} s")
+    compiled = kernels_compiled()
+    note = (f" (of which compiling {compiled} Numba kernels not yet cached: a first run)"
+            if compiled and not cold else "")
+    ui.say(f"{len(written)} files in {time.perf_counter() - t0:.1f} s{note}")
     return EXIT_OK
