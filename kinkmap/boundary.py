@@ -12,16 +12,18 @@ arrays: the result is then a Dataset over all of them and D.
 
 from __future__ import annotations
 
+import inspect
 import itertools
 import math
+from collections.abc import Iterable, Mapping
 
 import numpy as np
 import xarray as xr
 
-from . import variables
+from . import checks, variables
 from ._kernels import _boundary
 from ._version import __version__
-from .checks import suggest
+from .checks import KinkmapTypeError
 from .grids import check_axis
 from .model import validate_model
 from .salt import SaltLaw, SaltModel
@@ -39,10 +41,14 @@ REASON_NAMES = variables.BOUNDARY_REASON_FLAGS.names
 
 
 def _range(name, value):
+    if isinstance(value, (str, bytes, Mapping)) or not isinstance(value, Iterable) \
+            or np.ndim(value) != 1 or len(value) != 2 or not all(map(checks.is_real, value)):
+        raise KinkmapTypeError(f"{name} must be a pair (low, high) of real numbers, got "
+                               f"{name}={checks.shown(value)}")
     try:
         lo, hi = (float(v) for v in value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a pair (low, high), got {value!r}") from None
+    except OverflowError:
+        lo = hi = math.inf
     if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
         raise ValueError(f"{name} must be finite with low < high, got {value!r}")
     return lo, hi
@@ -121,6 +127,25 @@ def _axis_values(name, value):
     return v if np.ndim(v) else float(v)
 
 
+def _parameters() -> list[str]:
+    return [p for p in inspect.signature(boundary).parameters if p != "salt_parameters"]
+
+
+def _check_keywords(salt_parameters) -> None:
+    """Refuse a keyword that is no salt parameter and closer to one of boundary's named
+    parameters ("sigma_range" for "sigma1_range") than to a salt parameter."""
+    for key in salt_parameters:
+        if key in SALT_PARAMETERS:
+            continue
+        _, by_name = checks.closest(key, _parameters())
+        _, by_salt = checks.closest(key, SALT_PARAMETERS)
+        if by_name > 0 and by_name >= by_salt:
+            raise checks.unknown_parameter(
+                "boundary", key, _parameters(),
+                options_text="with along='eta', the salt model's parameters "
+                             f"({', '.join(SALT_PARAMETERS)})")
+
+
 def _one_boundary(d_arr, c, J, r, lo, hi, rtol, variant_code):
     n = d_arr.size
     crit, crit_ebm = np.empty(n), np.empty(n)
@@ -139,6 +164,7 @@ def _eta_long_name(directions):
             "with eta, above where it rises: see salt_direction)")
 
 
+@checks.checked
 def boundary(D, *, along="sigma1", c=0.0, J=0.0, r=None, salt=None, sigma1_range=(-1e4, 1e4),
              eta_range=None, rtol=1e-12, ebm_variant=None, physical=None,
              **salt_parameters) -> xr.Dataset:
@@ -196,8 +222,12 @@ def boundary(D, *, along="sigma1", c=0.0, J=0.0, r=None, salt=None, sigma1_range
 
     Raises
     ------
+    kinkmap.checks.KinkmapTypeError
+        For an argument of the wrong type (numbers must be ints, floats or numpy scalars,
+        as for :func:`kinkmap.orbit` and :func:`kinkmap.sweep`; a salt a SaltLaw) or an
+        unknown keyword (naming the closest parameter).
     ValueError
-        On an invalid argument (naming it), a salt parameter the model does not have,
+        On an invalid value (naming it), a salt parameter the model does not have,
         a flat salt law, or an eta range outside the law's.
 
     Examples
@@ -207,18 +237,16 @@ def boundary(D, *, along="sigma1", c=0.0, J=0.0, r=None, salt=None, sigma1_range
     >>> b.sigma1_critical.dims
     ('c', 'D')
     """
-    if along not in ("sigma1", "eta"):
-        raise ValueError(f"along must be 'sigma1' or 'eta', got along={along!r}")
+    _check_keywords(salt_parameters)
+    checks.name("along", along, ("sigma1", "eta"))
     ebm = METHODS["ebm"]
     variant = ebm.options["variant"]
     if ebm_variant is None:
         ebm_variant = variant.default
-    if ebm_variant not in variant.choices:
-        raise ValueError(f"ebm_variant must be one of {sorted(variant.choices)}, got "
-                         f"{ebm_variant!r}{suggest(ebm_variant, variant.choices)}")
-    if not (isinstance(rtol, (int, float)) and 1e-15 <= rtol <= 1e-2):
+    checks.name("ebm_variant", ebm_variant, sorted(variant.choices))
+    rtol = checks.real("rtol", rtol, finite=False)
+    if not 1e-15 <= rtol <= 1e-2:
         raise ValueError(f"rtol must lie in [1e-15, 1e-2], got rtol={rtol!r}")
-    rtol = float(rtol)
     PhysicalScene.check_type(physical)
     if physical is not None:
         r, salt = physical.resolve(r, salt, need_salt=along == "eta")
@@ -233,8 +261,9 @@ def boundary(D, *, along="sigma1", c=0.0, J=0.0, r=None, salt=None, sigma1_range
         if salt is None:
             salt = SaltModel()
         if not isinstance(salt, SaltLaw):
-            raise ValueError("salt must be a kinkmap salt model (a SaltLaw: SaltModel, "
-                             f"LinearSalt, TableSalt, SeawaterSalt), got {type(salt).__name__}")
+            raise KinkmapTypeError("salt must be a kinkmap salt model (a SaltLaw: SaltModel, "
+                                   "LinearSalt, TableSalt, SeawaterSalt), got salt="
+                                   f"{checks.shown(salt)} (a {type(salt).__name__})")
         salt_values = {k: _axis_values(k, v) for k, v in salt_parameters.items()}
         for k, v in salt_values.items():       # every value must make a valid model
             probe = {n: (w if np.ndim(w) == 0 else w[0]) for n, w in salt_values.items()}
@@ -250,9 +279,9 @@ def boundary(D, *, along="sigma1", c=0.0, J=0.0, r=None, salt=None, sigma1_range
             if name in SALT_PARAMETERS:
                 raise ValueError(f"salt parameter {name!r} given to boundary(along='sigma1'): "
                                  "salt parameters need along='eta' and a salt model")
-            valid = ("c", "J", "r") + SALT_PARAMETERS
-            raise ValueError(f"unknown parameter {name!r}{suggest(name, valid)}; boundary takes "
-                             "c, J, r and, with along='eta', the salt model's parameters "
+            raise checks.unknown_parameter(
+                "boundary", name, _parameters(), options=SALT_PARAMETERS,
+                options_text="with along='eta', the salt model's parameters "
                              f"({', '.join(SALT_PARAMETERS)})")
         salt_values, salt_dims = {}, []
         lo, hi = _range("sigma1_range", sigma1_range)

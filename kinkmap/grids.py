@@ -11,9 +11,12 @@ import math
 
 import numpy as np
 
+from . import checks
+
 __all__ = ["check_axis", "spacing"]
 
 
+@checks.checked
 def check_axis(name: str, value):
     """A user's axis as a float (a scalar) or a strictly monotonic 1-D float64 array.
 
@@ -31,21 +34,19 @@ def check_axis(name: str, value):
 
     Raises
     ------
+    kinkmap.checks.KinkmapTypeError
+        If `value` is not a real number or an array of them (a str such as "0.5", a bool,
+        None, complex numbers; :func:`kinkmap.checks.real_array`).
     ValueError
-        If `value` is not numeric, not finite, of more than one dimension, empty, or not
-        strictly monotonic (the message names the parameter and the offending value).
+        If it is not finite, of more than one dimension, empty, or not strictly monotonic
+        (the message names the parameter and the offending value).
 
     Examples
     --------
     >>> check_axis("c", 3), check_axis("D", [0.1, 0.2]).tolist()
     (3.0, [0.1, 0.2])
     """
-    try:
-        arr = np.asarray(value, dtype=float) if not isinstance(value, str) else None
-    except (TypeError, ValueError):
-        arr = None
-    if arr is None:
-        raise ValueError(f"{name} must be a number or a 1-D array of numbers, got {value!r}")
+    arr = checks.real_array(name, value)
     if arr.ndim == 0:
         x = float(arr)
         if not math.isfinite(x):
@@ -70,6 +71,7 @@ def check_axis(name: str, value):
     return arr
 
 
+@checks.checked
 def spacing(values, *, rtol: float = 1e-6) -> str:
     """How the values of a 1-D axis are spaced.
 
@@ -92,7 +94,8 @@ def spacing(values, *, rtol: float = 1e-6) -> str:
     >>> spacing([1.0, 2.0, 3.0]), spacing([1.0, 10.0, 100.0]), spacing([1.0, 2.0, 5.0])
     ('linear', 'log', 'irregular')
     """
-    values = np.asarray(values, dtype=float)
+    values = checks.real_array("values", values).ravel()
+    rtol = checks.real("rtol", rtol)
     if values.size < 3:
         return ""
     d = np.diff(values)

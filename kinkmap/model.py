@@ -10,11 +10,11 @@ interfacial factor over the bending stiffness, c and J the integration constants
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from . import checks
 from ._kernels import _model
 
 __all__ = ["Params", "validate_params", "validate_model", "force", "potential", "kink_limit"]
@@ -46,19 +46,29 @@ class Params:
 
 
 def _finite_float(name: str, value) -> float:
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a finite real number, got {value!r}") from None
-    if not math.isfinite(x):
-        raise ValueError(f"{name} must be a finite real number, got {x!r}")
-    return x
+    return checks.real(name, value)
 
 
+@checks.checked
 def validate_model(sigma1, c=0.0, J=0.0, r=1.0) -> tuple[float, float, float, float]:
     """Check the curvature-independent parameters: sigma1, c finite; J >= 0; r > 0.
 
-    Returns them as floats; raises ValueError naming the parameter otherwise.
+    Parameters
+    ----------
+    sigma1, c, J, r : real number
+        An int, a float or a numpy scalar each (the type rule of :mod:`kinkmap.checks`).
+
+    Returns
+    -------
+    tuple of float
+        ``(sigma1, c, J, r)``.
+
+    Raises
+    ------
+    kinkmap.checks.KinkmapTypeError
+        If a parameter is not a real number (a str such as "0.5", a bool, None, ...).
+    ValueError
+        Naming the parameter, its value and the valid range otherwise.
     """
     sigma1 = _finite_float("sigma1", sigma1)
     c = _finite_float("c", c)
@@ -71,11 +81,23 @@ def validate_model(sigma1, c=0.0, J=0.0, r=1.0) -> tuple[float, float, float, fl
     return sigma1, c, J, r
 
 
+@checks.checked
 def validate_params(D, sigma1, c=0.0, J=0.0, r=1.0) -> Params:
     """Check one parameter point against the model's domain.
 
+    Parameters
+    ----------
+    D, sigma1, c, J, r : real number
+        An int, a float or a numpy scalar each.
+
+    Returns
+    -------
+    Params
+
     Raises
     ------
+    kinkmap.checks.KinkmapTypeError
+        If a parameter is not a real number (a str such as "0.5", a bool, None, ...).
     ValueError
         Naming the parameter, its value and the valid range: r > 0, 0 < |D| < 1/r,
         J >= 0, sigma1 and c any finite real.
@@ -90,34 +112,61 @@ def validate_params(D, sigma1, c=0.0, J=0.0, r=1.0) -> Params:
 
 def _apply(kernel, k, sigma1, c, J, r):
     sigma1, c, J, r = validate_model(sigma1, c, J, r)
-    karr = np.asarray(k, dtype=float)
+    karr = checks.real_array("k", k)
     out = np.empty(karr.size)
     kernel(np.ascontiguousarray(karr.ravel()), sigma1, c, J, r, out)
     out = out.reshape(karr.shape)
     return float(out) if out.ndim == 0 else out
 
 
+@checks.checked
 def force(k, sigma1, c=0.0, J=0.0, r=1.0):
     """f(kappa) of Eq. 9, cancellation-free; NaN outside |k| < 1/r (and at k = 0 if J > 0).
 
     Parameters
     ----------
     k : float or array_like
-        Curvature (1/length).
+        Curvature (1/length): a real number or an array of them (NaN gives NaN).
     sigma1, c, J, r : float
-        Model parameters (see :class:`Params`).
+        Model parameters (see :class:`Params`), real numbers.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        A float for a number `k`, an array of its shape otherwise.
+
+    Raises
+    ------
+    kinkmap.checks.KinkmapTypeError
+        If `k` or a parameter is not a real number (or array of them).
+    ValueError
+        If a parameter lies outside the model's domain (J >= 0, r > 0, finite).
     """
     return _apply(_model.force_array, k, sigma1, c, J, r)
 
 
+@checks.checked
 def potential(k, sigma1, c=0.0, J=0.0, r=1.0):
     """F(kappa), the potential of Eq. 9 with F' = f (includes the 1/r the seed drops).
 
-    Defined on |k| <= 1/r (k != 0 if J > 0), NaN elsewhere.
+    Defined on |k| <= 1/r (k != 0 if J > 0), NaN elsewhere; parameters, return value and
+    errors as for :func:`force`.
     """
     return _apply(_model.potential_array, k, sigma1, c, J, r)
 
 
+@checks.checked
 def kink_limit(r=1.0) -> float:
-    """The curvature 1/r at which Eq. 9's traction term diverges (the kink onset)."""
-    return 1.0 / _finite_float("r", r)
+    """The curvature 1/r at which Eq. 9's traction term diverges (the kink onset).
+
+    Raises
+    ------
+    kinkmap.checks.KinkmapTypeError
+        If `r` is not a real number.
+    ValueError
+        Unless r is finite and > 0.
+    """
+    r = _finite_float("r", r)
+    if r <= 0.0:
+        raise ValueError(f"r must be > 0 (cross-section radius), got r={r!r}")
+    return 1.0 / r

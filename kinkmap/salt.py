@@ -39,6 +39,7 @@ import dataclasses
 import functools
 import math
 import numbers
+import os
 import tomllib
 import warnings
 from collections.abc import Callable, Mapping
@@ -47,7 +48,8 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from .checks import suggest
+from . import checks
+from .checks import KinkmapTypeError, suggest
 
 __all__ = [
     "GAS_CONSTANT", "BOLTZMANN", "SaltLaw", "SaltModel", "LinearSalt", "TableSalt",
@@ -87,12 +89,9 @@ def _is_dataarray(obj: Any) -> bool:
 
 def _parameter(name: str, value: Any, unit: str, *, positive: bool = False,
                nonnegative: bool = False, why: str = "") -> float:
-    """Return the model parameter ``value`` as a float, or raise ValueError naming it."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
-        raise ValueError(f"{name} must be a finite real number ({unit}), got {value!r}")
-    value = float(value)
-    if not math.isfinite(value):
-        raise ValueError(f"{name} must be a finite real number ({unit}), got {value!r}")
+    """Return the model parameter ``value`` as a float: KinkmapTypeError if it is not a
+    real number (:func:`kinkmap.checks.real`), ValueError naming it if out of range."""
+    value = checks.real(name, value, unit=unit)
     if positive and not value > 0.0:
         raise ValueError(f"{name} must be > 0 ({unit}){why}, got {value!r}")
     if nonnegative and not value >= 0.0:
@@ -101,9 +100,7 @@ def _parameter(name: str, value: Any, unit: str, *, positive: bool = False,
 
 
 def _flag(name: str, value: Any) -> bool:
-    if not isinstance(value, (bool, np.bool_)):
-        raise ValueError(f"{name} must be True or False, got {value!r}")
-    return bool(value)
+    return checks.flag(name, value)
 
 
 def _argument(name: str, values: Any, unit: str, *, nonnegative: bool):
@@ -113,10 +110,9 @@ def _argument(name: str, values: Any, unit: str, *, nonnegative: bool):
     DataArray itself for xarray input (numpy ufuncs then keep its coords), whether the
     input was a scalar, and the values as a plain float ndarray (for range checks).
     """
-    arr = np.asarray(values)  # loads a dask-backed DataArray once, for the check only
-    if arr.dtype.kind not in "iuf":
-        raise ValueError(f"{name} must be real numbers ({unit}), got {values!r} "
-                         f"of dtype {arr.dtype}")
+    # loads a dask-backed DataArray once, for the check only; KinkmapTypeError for str,
+    # bool, complex, None, ... (the type rule of kinkmap.checks)
+    arr = checks.real_array(name, values, unit=unit)
     bad = ~np.isfinite(arr)
     if nonnegative:
         bad |= arr < 0
@@ -153,12 +149,9 @@ def _elementwise(func: Callable[[np.ndarray], np.ndarray], values):
 
 
 def _vector(name: str, values: Any, unit: str) -> np.ndarray:
-    """A 1-D float array of finite reals, or ValueError naming ``name``."""
-    try:
-        arr = np.asarray(values, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a 1-D sequence of real numbers ({unit}), "
-                         f"got {values!r}") from None
+    """A 1-D float array of finite reals: KinkmapTypeError if `values` are not real numbers,
+    ValueError naming ``name`` if not 1-D or not finite."""
+    arr = checks.real_array(name, values, unit=unit)
     if arr.ndim != 1:
         raise ValueError(f"{name} must be 1-D ({unit}), got shape {arr.shape}")
     bad = ~np.isfinite(arr)
@@ -195,6 +188,7 @@ def _mechanics(model) -> dict[str, float]:
 
 # -- the shared interface ------------------------------------------------------------------
 
+@checks.checked_class
 class SaltLaw:
     """Base of every salt model: a law sigma(eta) and its scaling to sigma1 (seed Eq. 9).
 
@@ -627,6 +621,7 @@ _SZ_UNITS = ("sigma0 N/m; gamma_max mol/m^2; temperature K; K L/mol; bending_sti
              "persistence_length m; length_unit m; eta mol/L")
 
 
+@checks.checked_class
 @dataclasses.dataclass(frozen=True)
 class SaltModel(SaltLaw):
     r"""Interfacial tension against salt concentration, seed Eq. 12 (Szyszkowski).
@@ -906,6 +901,7 @@ DEFAULT_SALT = SaltModel()
 
 # -- the linear increment law --------------------------------------------------------------
 
+@checks.checked_class
 @dataclasses.dataclass(frozen=True, kw_only=True)
 class LinearSalt(SaltLaw):
     r"""Linear increment law: :math:`\sigma(\eta) = \sigma_0 + (d\sigma/d\eta)\,\eta`.
@@ -1022,6 +1018,7 @@ class LinearSalt(SaltLaw):
 
 # -- measured data ---------------------------------------------------------------------------
 
+@checks.checked_class
 @dataclasses.dataclass(frozen=True)
 class TableSalt(SaltLaw):
     """Measured tensions: a table (eta, sigma) with monotone cubic interpolation.
@@ -1108,7 +1105,8 @@ class TableSalt(SaltLaw):
                 f"{float(sigma[i - 1])!r} breaks the trend; smooth the data or fit a law "
                 "(SaltModel.fit, LinearSalt.fit)")
         if not isinstance(self.source, str):
-            raise ValueError(f"source must be a string, got {self.source!r}")
+            raise KinkmapTypeError(f"source must be a str (a citation), got "
+                                   f"source={checks.shown(self.source)}")
         return {"eta_points": tuple(eta.tolist()), "sigma_points": tuple(sigma.tolist()),
                 "extrapolate": _flag("extrapolate", self.extrapolate)}
 
@@ -1228,11 +1226,11 @@ class TableSalt(SaltLaw):
         """
         eta_scale = {"mol/L": 1.0, "mmol/L": 1e-3}
         sigma_scale = {"N/m": 1.0, "mN/m": 1e-3}
-        if eta_unit not in eta_scale:
-            raise ValueError(f"eta_unit must be one of {list(eta_scale)}, got {eta_unit!r}")
-        if sigma_unit not in sigma_scale:
-            raise ValueError(f"sigma_unit must be one of {list(sigma_scale)}, "
-                             f"got {sigma_unit!r}")
+        path = checks.path("path", path)
+        checks.name("eta_unit", eta_unit, list(eta_scale))
+        checks.name("sigma_unit", sigma_unit, list(sigma_scale))
+        if os.path.isdir(path):
+            raise ValueError(f"{path}: is a directory, not a CSV table")
         with open(path, encoding="utf-8") as fh:
             lines = [ln for ln in fh if ln.strip() and not ln.lstrip().startswith("#")]
         try:
@@ -1254,6 +1252,7 @@ def _seawater_data() -> dict:
     return tomllib.loads(path.read_text(encoding="utf-8"))
 
 
+@checks.checked_class
 @dataclasses.dataclass(frozen=True)
 class SeawaterSalt(SaltLaw):
     r"""Surface tension of seawater against air (Sharqawy, Lienhard and Zubair 2010).
@@ -1425,6 +1424,7 @@ SEAWATER = SeawaterSalt()
 """Seawater against air at 25 C (:class:`SeawaterSalt` with its defaults)."""
 
 
+@checks.checked
 def make_salt(spec: Mapping) -> SaltLaw:
     """A salt model from a table such as a TOML ``[salt]`` section.
 
@@ -1448,9 +1448,13 @@ def make_salt(spec: Mapping) -> SaltLaw:
         On an unknown model or key (with a suggestion), or invalid values.
     """
     if not isinstance(spec, Mapping):
-        raise ValueError(f"a salt model is given by a table of parameters, got {spec!r}")
+        raise KinkmapTypeError(f"a salt model is given by a table (a mapping) of parameters, "
+                               f"got spec={checks.shown(spec)}")
     kwargs = dict(spec)
     law = kwargs.pop("model", SaltModel.law)
+    if not isinstance(law, str):
+        raise KinkmapTypeError(f"model must be one of {', '.join(LAWS)} (a str), got "
+                               f"model={checks.shown(law)}")
     if law not in LAWS:
         raise ValueError(f"unknown salt model {law!r}{suggest(law, LAWS)}; "
                          f"known: {', '.join(LAWS)}")
@@ -1483,7 +1487,7 @@ def make_salt(spec: Mapping) -> SaltLaw:
 def _unknown_keys(law, kwargs, valid):
     for key in kwargs:
         if key not in valid:
-            raise ValueError(f"unknown key {key!r} for the {law} salt model"
+            raise KinkmapTypeError(f"unknown key {key!r} for the {law} salt model"
                              f"{suggest(key, valid)}; valid keys: model, {', '.join(valid)}")
 
 
@@ -1503,9 +1507,11 @@ def _fit_data(cls, eta, sigma, sigma_err, absolute_sigma, n_params):
     if sigma_err is None:
         err = np.ones_like(sigma)
     else:
-        err = np.broadcast_to(np.asarray(sigma_err, dtype=np.float64)
-                              if np.ndim(sigma_err) else float(sigma_err), sigma.shape)
-        err = _vector("sigma_err", err, "N/m")
+        err = checks.real_array("sigma_err", sigma_err, unit="N/m")
+        if err.ndim and err.shape != sigma.shape:
+            raise ValueError(f"{name}: sigma_err must be one number or one per point "
+                             f"({sigma.size}), got shape {err.shape}")
+        err = _vector("sigma_err", np.broadcast_to(err, sigma.shape), "N/m")
         if np.any(err <= 0):
             i = int(np.flatnonzero(err <= 0)[0])
             raise ValueError(f"{name}: sigma_err must be > 0 (N/m); "
@@ -1533,7 +1539,7 @@ def _fit_mechanics(cls, mechanics: dict) -> dict:
     allowed = ("bending_stiffness", "persistence_length", "length_unit")
     for key in mechanics:
         if key not in allowed:
-            raise ValueError(f"{cls.__name__}.fit got an unknown keyword {key!r}"
+            raise KinkmapTypeError(f"{cls.__name__}.fit got an unknown keyword {key!r}"
                              f"{suggest(key, allowed)}; the model's other parameters are "
                              f"{', '.join(allowed)}")
     return mechanics
@@ -1755,6 +1761,7 @@ def _replaced(model, names, theta):
     return dataclasses.replace(model, **{n: float(v) for n, v in zip(names, theta)})
 
 
+@checks.checked
 def propagate(model: SaltLaw, g: Callable[[SaltLaw], Any], *, method: str = "delta",
               step: float = 1e-3, samples: int = 4000, seed=None) -> Propagation:
     """Carry a calibrated model's parameter covariance to a derived quantity g(model).
@@ -1789,10 +1796,12 @@ def propagate(model: SaltLaw, g: Callable[[SaltLaw], Any], *, method: str = "del
         If the model has no calibration, its covariance is not finite, or an option is
         invalid.
     """
+    if not isinstance(model, SaltLaw):
+        raise KinkmapTypeError(f"model must be a calibrated salt model (SaltModel.fit, "
+                               f"LinearSalt.fit), got model={checks.shown(model)}")
+    checks.callback("g", g, allow_none=False)
+    checks.name("method", method, ("delta", "sampling"))
     cal = model._require_calibration()
-    if method not in ("delta", "sampling"):
-        raise ValueError(f"method must be 'delta' or 'sampling', got {method!r}"
-                         f"{suggest(method, ('delta', 'sampling'))}")
     if not np.all(np.isfinite(cal.covariance)):
         raise ValueError("the calibration's covariance is not finite: nothing to propagate "
                          f"({'; '.join(cal.problems)})")
@@ -1817,9 +1826,7 @@ def propagate(model: SaltLaw, g: Callable[[SaltLaw], Any], *, method: str = "del
         return Propagation(value if scalar else np.asarray(value),
                            float(stderr) if scalar else stderr, "delta",
                            value if scalar else np.asarray(value))
-    if isinstance(samples, (bool, np.bool_)) or not isinstance(samples, numbers.Integral) \
-            or samples < 2:
-        raise ValueError(f"samples must be an integer >= 2, got {samples!r}")
+    samples = checks.count("samples", samples, minimum=2, maximum=10**8)
     rng = np.random.default_rng(seed)
     # Draw in units of the standard errors: the covariance's entries span many decades
     # (K^2 against gamma_max^2), and its eigenvectors would carry rounding from the
@@ -1856,6 +1863,7 @@ OSF_CONSTANT = 0.0324e-9
 """m mol/L: the OSF electrostatic persistence length of DNA is OSF_CONSTANT / I."""
 
 
+@checks.checked
 def ionic_strength(concentration, charges=(1, -1), stoichiometry=None):
     """Ionic strength I = 1/2 sum_i nu_i c z_i^2 of a salt at concentration c.
 
@@ -1882,7 +1890,10 @@ def ionic_strength(concentration, charges=(1, -1), stoichiometry=None):
         neutral, or the concentration is invalid.
     """
     c, scalar, _ = _argument("concentration", concentration, "mol/L", nonnegative=True)
-    z = list(charges)
+    z = list(charges) if isinstance(charges, (list, tuple, np.ndarray)) else None
+    if z is None:
+        raise KinkmapTypeError(f"charges must be a sequence of nonzero integers, got "
+                               f"charges={checks.shown(charges)}")
     if len(z) < 2 or any(isinstance(q, bool) or not isinstance(q, numbers.Integral) or q == 0
                          for q in z) or not (min(z) < 0 < max(z)):
         raise ValueError(f"charges must be nonzero integers of both signs, got {charges!r}")
@@ -1892,6 +1903,9 @@ def ionic_strength(concentration, charges=(1, -1), stoichiometry=None):
         g = math.gcd(int(z[0]), int(z[1]))
         nu = [abs(int(z[1])) // g, abs(int(z[0])) // g]
     else:
+        if not isinstance(stoichiometry, (list, tuple, np.ndarray)):
+            raise KinkmapTypeError(f"stoichiometry must be a sequence of positive integers, "
+                                   f"got stoichiometry={checks.shown(stoichiometry)}")
         nu = list(stoichiometry)
         if len(nu) != len(z) or any(isinstance(n, bool) or not isinstance(n, numbers.Integral)
                                     or n <= 0 for n in nu):
@@ -1904,6 +1918,7 @@ def ionic_strength(concentration, charges=(1, -1), stoichiometry=None):
     return _result(0.5 * c * sum(n * q * q for n, q in zip(nu, z)), scalar)
 
 
+@checks.checked
 def osf_persistence_length(ionic_strength, *, bare: float = 50e-9):
     """Odijk-Skolnick-Fixman persistence length of DNA, L_p = L_0 + 0.0324 nm mol/L / I.
 

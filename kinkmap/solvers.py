@@ -10,6 +10,7 @@ cost hint for sizing checkpoint chunks; callers never branch on a method's name.
 
 from __future__ import annotations
 
+import inspect
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -19,10 +20,10 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from . import _codes, _trajectory
+from . import _codes, _trajectory, checks
 from . import variables as _variables
 from ._kernels import _ebm, _exact, _rk4
-from .checks import suggest
+from .checks import KinkmapTypeError, suggest
 from .model import validate_params
 
 __all__ = ["METHODS", "Method", "Option", "OrbitResult", "orbit", "trajectory", "get_method",
@@ -67,20 +68,39 @@ class Option:
     units: str = "1"
 
     def check(self, value, method: str = ""):
-        """`value` converted to the option's type; ValueError naming what is allowed."""
+        """`value` converted to the option's type.
+
+        Raises
+        ------
+        kinkmap.checks.KinkmapTypeError
+            For a value of the wrong type: a str option takes a str, a float option a
+            real number (not a str such as "1e-9", not a bool; the rule of
+            :mod:`kinkmap.checks`).
+        ValueError
+            For a value outside the choices or the bounds, naming what is allowed.
+        """
         who = f"{method} option {self.name}" if method else self.name
         if self.choices is not None:
+            if not isinstance(value, str):
+                raise KinkmapTypeError(f"{who} must be one of {sorted(self.choices)} (a str), "
+                                       f"got {self.name}={checks.shown(value)} (a "
+                                       f"{type(value).__name__})")
             if value not in self.choices:
                 raise ValueError(f"{who} must be one of {sorted(self.choices)}, got "
                                  f"{self.name}={value!r}{suggest(value, self.choices)}")
             return value
+        lo, hi = self.bounds if self.bounds is not None else (-math.inf, math.inf)
+        if not checks.is_real(value):
+            raise KinkmapTypeError(f"{who} must be a real number in [{lo:g}, {hi:g}], got "
+                                   f"{self.name}={checks.shown(value)} (a "
+                                   f"{type(value).__name__})")
         try:
             x = float(value)
-        except (TypeError, ValueError):
-            raise ValueError(f"{who} must be a number, got {value!r}") from None
-        lo, hi = self.bounds if self.bounds is not None else (-math.inf, math.inf)
+        except OverflowError:
+            x = math.inf
         if not (math.isfinite(x) and lo <= x <= hi):
-            raise ValueError(f"{who} must lie in [{lo:g}, {hi:g}], got {self.name}={value!r}")
+            raise ValueError(f"{who} must lie in [{lo:g}, {hi:g}], got "
+                             f"{self.name}={checks.shown(value, 40)}")
         return x
 
 
@@ -117,13 +137,26 @@ class Method:
         return COMMON_OUTPUTS + self.extra_outputs
 
     def check_options(self, options: Mapping) -> dict:
-        """Merge ``options`` into the defaults, checking each; ValueError otherwise."""
+        """Merge ``options`` into the defaults, checking each.
+
+        Raises
+        ------
+        kinkmap.checks.KinkmapTypeError
+            For an option the method does not have (with the closest one), or a value of
+            the wrong type.
+        ValueError
+            For a value outside the option's bounds or choices.
+        """
+        if not isinstance(options, Mapping):
+            raise KinkmapTypeError(f"the options of method {self.name!r} must be a mapping "
+                                   f"of option names to values, got {checks.shown(options)}")
         merged = self.defaults
         for key, value in options.items():
             if key not in self.options:
                 valid = ", ".join(sorted(self.options)) or "none"
-                raise ValueError(f"unknown option {key!r} for method {self.name!r}"
-                                 f"{suggest(key, self.options)}; valid options: {valid}")
+                raise KinkmapTypeError(f"unknown option {checks.shown(key, 40)} for method "
+                                       f"{self.name!r}{suggest(key, self.options)}; valid "
+                                       f"options: {valid}")
             merged[key] = self.options[key].check(value, self.name)
         self._check_together(merged)
         return merged
@@ -168,6 +201,9 @@ class Method:
                 out["period"] = np.where(regime == _codes.SEPARATRIX, np.inf, 2.0 * np.pi / omega)
         return out
 
+
+MAX_TRAJECTORY_POINTS = 10_000_000
+"""The most points :func:`trajectory` samples on its own (``num``; 240 MB of output)."""
 
 PARALLEL_MIN_POINTS = 512   # below this, starting the thread pool costs more than it saves
 
@@ -368,12 +404,47 @@ def reference_method() -> Method:
 
 
 def get_method(name) -> Method:
-    """The registered method called ``name``; ValueError listing the valid names otherwise."""
+    """The registered method called ``name``.
+
+    Raises
+    ------
+    kinkmap.checks.KinkmapTypeError
+        If `name` is not a str.
+    ValueError
+        If no method has that name (listing the valid names, with a suggestion).
+    """
+    if not isinstance(name, str):
+        raise KinkmapTypeError(f"method must be one of {', '.join(METHODS)} (a str), got "
+                               f"method={checks.shown(name)} (a {type(name).__name__})")
     try:
         return METHODS[name]
-    except (KeyError, TypeError):
+    except KeyError:
         raise ValueError(f"unknown method {name!r}{suggest(name, METHODS)}; "
                          f"valid methods: {', '.join(METHODS)}") from None
+
+
+def check_keywords(func, options: Mapping, methods) -> None:
+    """Refuse a keyword in `options` that is closer to one of `func`'s named parameters
+    than to an option of `methods` ("sigma" for "sigma1": KinkmapTypeError naming it).
+
+    Keywords that are options of a method, or closest to one, are left to
+    :meth:`Method.check_options` (and its "unknown option ... for method" message).
+    """
+    names = [p for p in inspect.signature(func).parameters
+             if p not in ("options", "salt_parameters")]
+    known = sorted({k for m in methods for k in m.options})
+    for key in options:
+        if not isinstance(key, str):
+            raise KinkmapTypeError(f"{func.__name__}() keywords must be str, got "
+                                   f"{checks.shown(key)}")
+        if key in known:
+            continue
+        _, by_name = checks.closest(key, names)
+        _, by_option = checks.closest(key, known)
+        if by_name > 0 and by_name >= by_option:
+            listed = ", ".join(f"{m.name}: {', '.join(m.options) or 'none'}" for m in methods)
+            raise checks.unknown_parameter(func.__name__, key, names,
+                                           options_text=f"and the method options ({listed})")
 
 
 @dataclass(frozen=True)
@@ -431,14 +502,23 @@ def _point_sigma1(sigma1, eta, salt):
         return sigma1
     from .salt import SaltLaw
 
-    if not isinstance(salt, SaltLaw):
+    if salt is None:
         raise ValueError("eta needs a salt model: pass salt=kinkmap.SaltModel(...) (or "
-                         f"another SaltLaw), got salt={salt!r}")
-    if isinstance(eta, (bool, np.bool_)) or np.ndim(eta) != 0:
-        raise ValueError(f"eta must be one number (mol/L) here, got eta={eta!r}")
-    return float(salt.sigma1(eta))
+                         "another SaltLaw), got salt=None")
+    if not isinstance(salt, SaltLaw):
+        raise KinkmapTypeError("salt must be a kinkmap salt model (a SaltLaw: SaltModel, "
+                               "LinearSalt, TableSalt, SeawaterSalt), got salt="
+                               f"{checks.shown(salt)} (a {type(salt).__name__})")
+    eta = checks.real("eta", eta, unit="mol/L")
+    sigma1 = float(salt.sigma1(eta))
+    if not math.isfinite(sigma1):
+        raise ValueError(f"eta = {eta!r} mol/L gives sigma1 = {sigma1!r} by the {salt.law} "
+                         "salt model (a tension beyond the range of a float); give a smaller "
+                         "concentration or other salt parameters")
+    return sigma1
 
 
+@checks.checked
 def orbit(D, sigma1=None, *, eta=None, salt=None, c=0.0, J=0.0, r=1.0, method="exact",
           **options) -> OrbitResult:
     """Solve Eq. 9 at one parameter point.
@@ -466,14 +546,25 @@ def orbit(D, sigma1=None, *, eta=None, salt=None, c=0.0, J=0.0, r=1.0, method="e
     -------
     OrbitResult
 
+    Raises
+    ------
+    kinkmap.checks.KinkmapTypeError
+        For a parameter of the wrong type (every number must be an int, a float or a numpy
+        scalar: ``orbit("0.5", ...)`` is refused, as by :func:`kinkmap.sweep`), a salt that
+        is not a SaltLaw, or an unknown keyword (naming the closest parameter or option).
+    ValueError
+        For a value outside the model's domain or an option's bounds (naming the
+        parameter, its value and the valid range).
+
     Examples
     --------
     >>> res = orbit(0.8, 1e-5, c=0.01)          # the seed's Figure 1 point
     >>> res.regime, round(res.omega, 6)
     ('oscillation', 0.468139)
     """
-    p = validate_params(D, _point_sigma1(sigma1, eta, salt), c, J, r)
     m = get_method(method)
+    check_keywords(orbit, options, [m])
+    p = validate_params(D, _point_sigma1(sigma1, eta, salt), c, J, r)
     opts = m.check_options(options)
     arr = [np.array([v], dtype=float) for v in (p.D, p.sigma1, p.c, p.J, p.r)]
     res = m.compute(*arr, outputs=m.outputs, options=opts)
@@ -485,6 +576,7 @@ def orbit(D, sigma1=None, *, eta=None, salt=None, c=0.0, J=0.0, r=1.0, method="e
         method=m.name, options=opts, **m.orbit_extras(res))
 
 
+@checks.checked
 def trajectory(D, sigma1=None, *, eta=None, salt=None, c=0.0, J=0.0, r=1.0, method="exact",
                s=None, s_max=None, num=1001, **options) -> xr.Dataset:
     """kappa(s) and kappa'(s) of Eq. 9 sampled on a grid of arclength.
@@ -500,6 +592,8 @@ def trajectory(D, sigma1=None, *, eta=None, salt=None, c=0.0, J=0.0, r=1.0, meth
         Sorted arclengths >= 0. Default: ``num`` points on [0, s_max].
     s_max : float, optional
         Default: two periods (exact), or up to the kink, or 50 if neither is known.
+    num : int, default 1001
+        Points on [0, s_max] when `s` is not given: an integer in [1, 10,000,000].
     **options
         Method options as in :func:`orbit`.
 
@@ -508,10 +602,26 @@ def trajectory(D, sigma1=None, *, eta=None, salt=None, c=0.0, J=0.0, r=1.0, meth
     xarray.Dataset
         ``kappa`` and ``dkappa`` over dimension ``s``; NaN past a kink; attrs carry the
         regime, the kink arclength, the method and the parameters.
+
+    Raises
+    ------
+    kinkmap.checks.KinkmapTypeError
+        As for :func:`orbit`; also for an `s` that is not an array of real numbers or a
+        `num` that is not an integer.
+    ValueError
+        As for :func:`orbit`; also for an `s` that is empty, unsorted, negative or not
+        finite, an `s_max` that is not a finite number > 0, or a `num` out of range.
     """
-    p = validate_params(D, _point_sigma1(sigma1, eta, salt), c, J, r)
     m = get_method(method)
+    check_keywords(trajectory, options, [m])
+    p = validate_params(D, _point_sigma1(sigma1, eta, salt), c, J, r)
     opts = m.check_options(options)
+    if s is None:
+        num = checks.count("num", num, minimum=1, maximum=MAX_TRAJECTORY_POINTS)
+        if s_max is not None:
+            s_max = checks.real("s_max", s_max, finite=False)
+    else:
+        s = checks.real_array("s", s)
     ref = orbit(p.D, p.sigma1, c=p.c, J=p.J, r=p.r, method=reference_method().name)
     if s is None:
         if s_max is None:
@@ -524,9 +634,9 @@ def trajectory(D, sigma1=None, *, eta=None, salt=None, c=0.0, J=0.0, r=1.0, meth
         s_max = float(s_max)
         if not (math.isfinite(s_max) and s_max > 0):
             raise ValueError(f"s_max must be a finite number > 0, got s_max={s_max!r}")
-        s_arr = np.linspace(0.0, s_max, int(num))
+        s_arr = np.linspace(0.0, s_max, num)
     else:
-        s_arr = np.asarray(s, dtype=float).ravel()
+        s_arr = s.ravel()
         if s_arr.size == 0 or not np.all(np.isfinite(s_arr)) or np.any(s_arr < 0) \
                 or np.any(np.diff(s_arr) < 0):
             raise ValueError("s must be a non-empty, sorted array of finite arclengths >= 0")

@@ -13,6 +13,7 @@ runs one whole (eager) or hands its blocks to dask (lazy); the checkpointed swee
 
 from __future__ import annotations
 
+import inspect
 import itertools
 import os
 import warnings
@@ -22,9 +23,9 @@ from datetime import datetime, timezone
 import numpy as np
 import xarray as xr
 
-from . import variables
+from . import checks, variables
 from ._version import __version__
-from .checks import suggest
+from .checks import KinkmapTypeError, suggest
 from .grids import check_axis
 from .model import validate_model
 from .salt import SaltLaw, SaltModel
@@ -61,7 +62,7 @@ NEGATIVE_SIGMA = ("allow", "error")    # what an eta sweep does where the law gi
 
 
 def _methods(method):
-    names = [method] if isinstance(method, str) else list(method)
+    names = checks.names("method", method, one="a method name")
     if not names:
         raise ValueError("method is an empty list; give one or more of " + ", ".join(METHODS))
     if len(set(names)) != len(names):
@@ -76,7 +77,7 @@ def _split_options(methods, options):
         takers = [m for m in methods if key in m.options]
         if not takers:
             known = sorted({k for m in methods for k in m.options} | set(SALT_PARAMETERS))
-            raise ValueError(f"unknown option {key!r} for method(s) "
+            raise KinkmapTypeError(f"unknown option {key!r} for method(s) "
                              f"{', '.join(m.name for m in methods)}{suggest(key, known)}; "
                              f"valid options: {', '.join(known)}")
         for m in takers:
@@ -90,7 +91,7 @@ def _outputs(methods, outputs):
         valid |= set(m.extra_outputs)
     if outputs is None:
         return list(dict.fromkeys(o for m in methods for o in m.default_outputs))
-    wanted = [outputs] if isinstance(outputs, str) else list(outputs)
+    wanted = checks.names("outputs", outputs, one="an output name")
     if not wanted:
         raise ValueError("outputs is empty; name at least one of " + ", ".join(sorted(valid)))
     for name in wanted:
@@ -134,12 +135,14 @@ class SweepPlan:
     array([[False]])
     """
 
+    @checks.checked
     def __init__(self, *, D, sigma1=None, eta=None, salt=None, c=0.0, J=0.0, r=None,
                  method="exact", outputs=None, negative_sigma="allow", physical=None,
                  **options):
         for key, why in _RUN_ONLY.items():
             if key in options:
                 raise ValueError(f"a sweep plan takes no {key!r}: {why}")
+        _check_keywords(options)
         salt_axes = {k: options.pop(k) for k in list(options) if k in SALT_PARAMETERS}
         if sigma1 is None and eta is None:
             raise ValueError("give sigma1 (the interfacial factor) or eta (a concentration, "
@@ -153,8 +156,12 @@ class SweepPlan:
         if salt_axes and eta is None:
             raise ValueError(f"salt parameter(s) {', '.join(salt_axes)} given without eta")
         if salt is not None and not isinstance(salt, SaltLaw):
-            raise ValueError("salt must be a kinkmap salt model (a SaltLaw: SaltModel, "
-                             f"LinearSalt, TableSalt, SeawaterSalt), got {type(salt).__name__}")
+            raise KinkmapTypeError("salt must be a kinkmap salt model (a SaltLaw: SaltModel, "
+                                   "LinearSalt, TableSalt, SeawaterSalt), got salt="
+                                   f"{checks.shown(salt)} (a {type(salt).__name__})")
+        if not isinstance(negative_sigma, str):
+            raise KinkmapTypeError(f"negative_sigma must be one of {', '.join(NEGATIVE_SIGMA)} "
+                                   f"(a str), got negative_sigma={checks.shown(negative_sigma)}")
         if negative_sigma not in NEGATIVE_SIGMA:
             raise ValueError(f"negative_sigma must be one of {', '.join(NEGATIVE_SIGMA)}, "
                              f"got {negative_sigma!r}{suggest(str(negative_sigma), NEGATIVE_SIGMA)}")
@@ -207,11 +214,12 @@ class SweepPlan:
     def from_kwargs(cls, kwargs: Mapping) -> "SweepPlan":
         """The plan of ``kinkmap.sweep(**kwargs)`` (``kwargs`` without chunks/progress)."""
         if not isinstance(kwargs, Mapping):
-            raise ValueError(f"sweep keyword arguments must be a mapping, got "
-                             f"{type(kwargs).__name__}")
+            raise KinkmapTypeError(f"sweep keyword arguments must be a mapping, got "
+                                   f"{type(kwargs).__name__}")
         for key in kwargs:
             if not isinstance(key, str):
-                raise ValueError(f"sweep keyword arguments must have str keys, got {key!r}")
+                raise KinkmapTypeError(f"sweep keyword arguments must have str keys, got "
+                                       f"{key!r}")
         if "D" not in kwargs:
             raise ValueError("D (the initial curvature(s) kappa(0)) is required")
         return cls(**kwargs)
@@ -279,21 +287,28 @@ class SweepPlan:
         return self._lazy({}, self.coords(), self.attrs())
 
     def normalise_chunks(self, chunks) -> dict[str, int]:
-        """``chunks`` (an int, or {dimension: size}) as {swept dimension: size}."""
-        if isinstance(chunks, (int, np.integer)):
-            if chunks < 1:
-                raise ValueError(f"chunks must be >= 1, got {chunks!r}")
-            return {d: int(chunks) for d in self.dims}
-        if not isinstance(chunks, dict):
-            raise ValueError(f"chunks must be an int or a dict of dimension sizes, got {chunks!r}")
+        """``chunks`` (an int, or {dimension: size}) as {swept dimension: size}.
+
+        Raises
+        ------
+        kinkmap.checks.KinkmapTypeError
+            If `chunks` is not an int or a mapping of dimension names to ints.
+        ValueError
+            For a size < 1 or a dimension that is not swept.
+        """
+        # a chunk longer than its dimension is the whole dimension
+        if isinstance(chunks, (int, np.integer)) and not isinstance(chunks, (bool, np.bool_)):
+            n = checks.count("chunks", chunks)
+            return {d: min(n, self.values[d].size) for d in self.dims}
+        if not isinstance(chunks, Mapping):
+            raise KinkmapTypeError(f"chunks must be an int or a dict of dimension sizes, got "
+                                   f"chunks={checks.shown(chunks)}")
         out = {}
         for d, size in chunks.items():
             if d not in self.dims:
                 raise ValueError(f"chunks names {d!r}, which is not a swept dimension "
                                  f"(swept: {', '.join(self.dims) or 'none'})")
-            if not isinstance(size, (int, np.integer)) or size < 1:
-                raise ValueError(f"chunks[{d!r}] must be an int >= 1, got {size!r}")
-            out[d] = int(size)
+            out[d] = min(checks.count(f"chunks[{d!r}]", size), self.values[d].size)
         return out
 
     # -- computing ------------------------------------------------------------------------
@@ -498,8 +513,27 @@ def history_time() -> str:
     return stamp.isoformat(timespec="seconds")
 
 
+def _check_keywords(options: Mapping) -> None:
+    """Refuse a keyword of ``**options`` that is no method option or salt parameter and is
+    closer to one of :func:`sweep`'s named parameters ("sigma" for "sigma1")."""
+    named = list(inspect.signature(sweep).parameters)[:-1]
+    known = sorted({k for m in METHODS.values() for k in m.options} | set(SALT_PARAMETERS))
+    for key in options:
+        if key in known:
+            continue
+        _, by_name = checks.closest(key, named)
+        _, by_option = checks.closest(key, known)
+        if by_name >= by_option:
+            raise checks.unknown_parameter(
+                "sweep", key, named, options_text="the methods' options "
+                f"({', '.join(sorted({k for m in METHODS.values() for k in m.options}))}) "
+                f"and salt parameters ({', '.join(SALT_PARAMETERS)})")
+
+
+@checks.checked
 def sweep(*, D, sigma1=None, eta=None, salt=None, c=0.0, J=0.0, r=None, method="exact",
-          outputs=None, chunks=None, progress=None, **options) -> xr.Dataset:
+          outputs=None, negative_sigma="allow", physical=None, chunks=None, progress=None,
+          **options) -> xr.Dataset:
     """Solve Eq. 9 on a grid of parameters.
 
     Parameters
@@ -557,6 +591,16 @@ def sweep(*, D, sigma1=None, eta=None, salt=None, c=0.0, J=0.0, r=None, method="
         kept consistent: a given A fixes A (L_p follows), otherwise a given T or L_p
         recomputes A from L_p.
 
+    Raises
+    ------
+    kinkmap.checks.KinkmapTypeError
+        For an argument of the wrong type (a number must be an int, a float or a numpy
+        scalar, an axis an array of them: ``c="0.01"`` is refused, as by :func:`orbit`;
+        a method or output a str; a salt a SaltLaw), or an unknown keyword (naming the
+        closest parameter, option or salt parameter).
+    ValueError
+        For a value outside what is allowed, naming the parameter, its value and the range.
+
     Returns
     -------
     xarray.Dataset
@@ -575,8 +619,10 @@ def sweep(*, D, sigma1=None, eta=None, salt=None, c=0.0, J=0.0, r=None, method="
     >>> ds.kink.dims
     ('sigma1', 'D')
     """
+    checks.callback("progress", progress)
     plan = SweepPlan(D=D, sigma1=sigma1, eta=eta, salt=salt, c=c, J=J, r=r, method=method,
-                     outputs=outputs, **options)
+                     outputs=outputs, negative_sigma=negative_sigma, physical=physical,
+                     **options)
     if chunks is not None:
         return plan._lazy(plan.normalise_chunks(chunks), plan.coords(), plan.attrs())
     need = plan.size * plan.bytes_per_point()

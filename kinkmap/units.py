@@ -27,7 +27,8 @@ from typing import Any
 
 import numpy as np
 
-from .checks import suggest
+from . import checks
+from .checks import KinkmapTypeError, suggest
 from .salt import BOLTZMANN
 
 __all__ = ["UNITS", "quantity", "PhysicalScene", "PHYSICAL_KEYS", "ATTR_PREFIX"]
@@ -73,6 +74,7 @@ _PLAUSIBLE = {
 }
 
 
+@checks.checked
 def quantity(value: Any, kind: str, name: str) -> float:
     """A physical quantity in SI units (K for temperatures, mol/L for concentrations).
 
@@ -92,10 +94,16 @@ def quantity(value: Any, kind: str, name: str) -> float:
 
     Raises
     ------
+    kinkmap.checks.KinkmapTypeError
+        If the value is neither a real number, nor text, nor a (number, unit) pair (a
+        bool, None, a list, ...).
     ValueError
-        If the value is not a finite number, or its unit is unknown (with a
-        suggestion and the units allowed).
+        If the value is not finite, or its unit is unknown (with a suggestion and the
+        units allowed).
     """
+    if not isinstance(kind, str) or kind not in UNITS:
+        raise ValueError(f"kind must be one of {', '.join(UNITS)}, got kind={kind!r}"
+                         f"{suggest(kind, UNITS) if isinstance(kind, str) else ''}")
     units = UNITS[kind]
     if isinstance(value, (tuple, list)) and len(value) == 2 and isinstance(value[1], str):
         number, unit = value
@@ -107,9 +115,18 @@ def quantity(value: Any, kind: str, name: str) -> float:
         number, unit = float(m.group(1)), m.group(2) or _SI[kind]
     else:
         number, unit = value, _SI[kind]
-    if isinstance(number, bool) or not isinstance(number, numbers.Real) \
-            or not math.isfinite(float(number)):
-        raise ValueError(f"{name} must be a finite number (with a unit), got {value!r}")
+    if not checks.is_real(number):
+        raise KinkmapTypeError(f"{name} must be a real number (in {_SI[kind]}), text with a "
+                               f"unit (e.g. '1 {next(iter(units))}') or a (number, unit) "
+                               f"pair, got {name}={checks.shown(value)} (a "
+                               f"{type(value).__name__})")
+    try:
+        finite = math.isfinite(float(number))
+    except OverflowError:
+        finite = False
+    if not finite:
+        raise ValueError(f"{name} must be a finite number (with a unit), got "
+                         f"{checks.shown(value, 40)}")
     if unit not in units:
         raise ValueError(f"{name} = {value!r}: unknown unit {unit!r} for a {kind}"
                          f"{suggest(unit, units)}; units: {', '.join(units)}")
@@ -128,6 +145,7 @@ def _plausible(name: str, value: float, given: Any) -> float:
     return value
 
 
+@checks.checked_class
 @dataclasses.dataclass(frozen=True)
 class PhysicalScene:
     """The physical setting of a scene, and its conversion to Eq. 9's numbers.
@@ -210,10 +228,16 @@ class PhysicalScene:
         return self.length_unit ** 3 / self.bending_stiffness
 
     def _each(self, values, kind, name, check=None):
-        if isinstance(values, (str, numbers.Real)) or (
+        if isinstance(values, (str, numbers.Real)) or checks.is_real(values) or (
                 isinstance(values, tuple) and len(values) == 2 and isinstance(values[1], str)):
             v = quantity(values, kind, name)
             return v if check is None else _plausible(check, v, values)
+        if not (isinstance(values, (list, tuple)) or (isinstance(values, np.ndarray)
+                                                      and values.ndim == 1)):
+            raise KinkmapTypeError(f"{name} must be a quantity (a number in {_SI[kind]}, or "
+                                   "text with a unit) or a 1-D list or array of them, got "
+                                   f"{name}={checks.shown(values)} (a "
+                                   f"{type(values).__name__})")
         items = list(values)
         out = np.array([quantity(v, kind, name) for v in items], dtype=float)
         if check is not None:
@@ -229,8 +253,9 @@ class PhysicalScene:
 
     def tension(self, sigma1):
         """The tension (N/m) of a sigma1: the inverse of :meth:`sigma1`."""
-        return np.asarray(sigma1, dtype=float) / self.sigma1_per_tension \
-            if np.ndim(sigma1) else float(sigma1) / self.sigma1_per_tension
+        arr = checks.real_array("sigma1", sigma1)
+        return arr / self.sigma1_per_tension if arr.ndim else \
+            float(arr) / self.sigma1_per_tension
 
     def eta(self, concentration):
         """A concentration in mol/L (from mol/L, mmol/L, ... text), checked >= 0 and
@@ -292,8 +317,8 @@ class PhysicalScene:
         ValueError
             If r or the salt's temperature, A or l disagree with the scene.
         """
-        if r is not None and np.ndim(r) == 0 and not math.isclose(float(r), self.r,
-                                                                  rel_tol=1e-12):
+        if r is not None and np.ndim(r) == 0 and not math.isclose(
+                checks.real("r", r), self.r, rel_tol=1e-12):
             raise ValueError(f"r = {r!r} disagrees with the physical scene's "
                              f"radius / length_unit = {self.r!r}; give one of them")
         r = self.r if r is None else r
@@ -307,10 +332,12 @@ class PhysicalScene:
 
     @staticmethod
     def check_type(physical) -> None:
-        """ValueError naming the type unless `physical` is a PhysicalScene or None."""
+        """KinkmapTypeError (a TypeError, also a ValueError) naming the type unless
+        `physical` is a PhysicalScene or None."""
         if physical is not None and not isinstance(physical, PhysicalScene):
-            raise ValueError("physical must be a kinkmap.units.PhysicalScene, got "
-                             f"{type(physical).__name__}")
+            raise KinkmapTypeError("physical must be a kinkmap.units.PhysicalScene, got "
+                                   f"physical={checks.shown(physical)} (a "
+                                   f"{type(physical).__name__})")
 
     def attrs(self) -> dict[str, float]:
         """The scene as map attributes, prefixed ``physical_`` (SI values, and r and
@@ -326,6 +353,9 @@ class PhysicalScene:
     @classmethod
     def from_table(cls, table: Mapping, where: str = "[physical]") -> "PhysicalScene":
         """A scene from a TOML ``[physical]`` table's setting keys (:data:`SETTING_KEYS`)."""
+        if not isinstance(table, Mapping):
+            raise KinkmapTypeError(f"{where}: must be a table of settings, got "
+                                   f"{checks.shown(table)}")
         kwargs = {k: table[k] for k in SETTING_KEYS if k in table}
         try:
             return cls(**kwargs)
