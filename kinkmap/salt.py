@@ -301,7 +301,23 @@ class SaltLaw:
         """
         eta, scalar, arr = _argument("eta", eta, "mol/L", nonnegative=True)
         self._check_range(arr)
-        return _result(self._sigma(eta), scalar)
+        with np.errstate(over="ignore", invalid="ignore"):
+            out = self._sigma(eta)
+        self._check_finite(arr, out, "sigma")
+        return _result(out, scalar)
+
+    def _check_finite(self, eta: np.ndarray, values, what: str) -> None:
+        """ValueError naming the first concentration whose `what` overflows the floats
+        (eta = 1e308 mol/L); a lazy (dask) DataArray is not computed for it."""
+        if _is_dataarray(values) and getattr(values, "chunks", None) is not None:
+            return
+        values = np.asarray(values, dtype=float)
+        bad = ~np.isfinite(values)
+        if bad.any():
+            first = float(np.broadcast_to(eta, values.shape)[bad].flat[0])
+            raise ValueError(f"eta = {first!r} mol/L gives {what} = {float(values[bad].flat[0])!r} "
+                             f"by the {self.law} salt model, beyond the range of a float; give "
+                             "a smaller concentration or other salt parameters")
 
     def sigma1(self, eta):
         """Dimensionless traction parameter ``sigma1 = sigma(eta) l**3 / A`` of seed Eq. 9.
@@ -321,7 +337,13 @@ class SaltLaw:
         ValueError
             As :meth:`sigma`.
         """
-        return self.sigma(eta) * self.scale
+        sigma = self.sigma(eta)
+        with np.errstate(over="ignore"):
+            out = sigma * self.scale
+        if np.ndim(sigma) == 0 or not _is_dataarray(sigma):
+            self._check_finite(np.asarray(eta if not _is_dataarray(eta) else eta.values,
+                                          dtype=float), out, "sigma1")
+        return out
 
     def eta_for_sigma1(self, sigma1):
         """Concentration at which the model gives `sigma1`: the inverse of :meth:`sigma1`.
@@ -1448,7 +1470,7 @@ def make_salt(spec: Mapping) -> SaltLaw:
         On an unknown model or key (with a suggestion), or invalid values.
     """
     if not isinstance(spec, Mapping):
-        raise KinkmapTypeError(f"a salt model is given by a table (a mapping) of parameters, "
+        raise KinkmapTypeError(f"a salt model is given by a table of parameters (a mapping), "
                                f"got spec={checks.shown(spec)}")
     kwargs = dict(spec)
     law = kwargs.pop("model", SaltModel.law)

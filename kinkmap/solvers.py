@@ -502,13 +502,13 @@ def _point_sigma1(sigma1, eta, salt):
         return sigma1
     from .salt import SaltLaw
 
-    if salt is None:
-        raise ValueError("eta needs a salt model: pass salt=kinkmap.SaltModel(...) (or "
-                         "another SaltLaw), got salt=None")
     if not isinstance(salt, SaltLaw):
-        raise KinkmapTypeError("salt must be a kinkmap salt model (a SaltLaw: SaltModel, "
-                               "LinearSalt, TableSalt, SeawaterSalt), got salt="
-                               f"{checks.shown(salt)} (a {type(salt).__name__})")
+        error = ValueError if salt is None else KinkmapTypeError
+        raise error("eta needs a salt model: pass salt=kinkmap.SaltModel(...) (or another "
+                    f"SaltLaw: LinearSalt, TableSalt, SeawaterSalt); {checks.got('salt', salt)}")
+    if not checks.is_real(eta):
+        raise KinkmapTypeError("eta must be one number (mol/L) here: an int, a float or a "
+                               f"numpy scalar; {checks.got('eta', eta)}")
     eta = checks.real("eta", eta, unit="mol/L")
     sigma1 = float(salt.sigma1(eta))
     if not math.isfinite(sigma1):

@@ -58,6 +58,7 @@ def _available_memory() -> int:
     return 8 << 30
 
 
+MAX_CHUNK = 2 ** 62      # chunk sizes beyond any grid (dask takes the whole dimension)
 NEGATIVE_SIGMA = ("allow", "error")    # what an eta sweep does where the law gives sigma < 0
 
 
@@ -296,10 +297,9 @@ class SweepPlan:
         ValueError
             For a size < 1 or a dimension that is not swept.
         """
-        # a chunk longer than its dimension is the whole dimension
         if isinstance(chunks, (int, np.integer)) and not isinstance(chunks, (bool, np.bool_)):
-            n = checks.count("chunks", chunks)
-            return {d: min(n, self.values[d].size) for d in self.dims}
+            n = checks.count("chunks", chunks, maximum=MAX_CHUNK)
+            return {d: n for d in self.dims}
         if not isinstance(chunks, Mapping):
             raise KinkmapTypeError(f"chunks must be an int or a dict of dimension sizes, got "
                                    f"chunks={checks.shown(chunks)}")
@@ -308,7 +308,7 @@ class SweepPlan:
             if d not in self.dims:
                 raise ValueError(f"chunks names {d!r}, which is not a swept dimension "
                                  f"(swept: {', '.join(self.dims) or 'none'})")
-            out[d] = min(checks.count(f"chunks[{d!r}]", size), self.values[d].size)
+            out[d] = checks.count(f"chunks[{d!r}]", size, maximum=MAX_CHUNK)
         return out
 
     # -- computing ------------------------------------------------------------------------

@@ -63,9 +63,13 @@ def test_non_finite_or_non_numeric(call, name, bad):
         call(**{name: bad})
 
 
-def test_numeric_strings_and_numpy_scalars_are_accepted():
-    a = kinkmap.orbit("0.8", np.float32(1e-5), c=np.float64(0.01), J=0, r=1)
+def test_numpy_scalars_are_accepted_numeric_strings_are_not():
+    """The type rule of kinkmap.checks: numbers are ints, floats and numpy scalars; a str
+    such as "0.8" is refused (as by sweep and boundary), with kinkmap's TypeError."""
+    a = kinkmap.orbit(0.8, np.float32(1e-5), c=np.float64(0.01), J=np.int64(0), r=1)
     assert a.regime == "oscillation"
+    with pytest.raises(TypeError, match=r"D must be a real number.*got D='0\.8' \(a str\)"):
+        kinkmap.orbit("0.8", np.float32(1e-5), c=np.float64(0.01), J=0, r=1)
 
 
 @pytest.mark.parametrize("method", ["RK4", "euler", "", None, 3])

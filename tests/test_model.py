@@ -117,8 +117,12 @@ def test_force_is_odd_for_J_zero_and_shapes_are_kept():
 
 def test_kink_limit_and_validate_params():
     assert kinkmap.kink_limit(0.25) == 4.0
-    p = kinkmap.validate_params(-0.3, "0.01", c=-1, J=0.5, r=2)
-    assert (p.D, p.sigma1, p.c, p.J, p.r) == (-0.3, 0.01, -1.0, 0.5, 2.0)
+    p = kinkmap.validate_params(-0.3, np.float32(0.25), c=-1, J=0.5, r=np.int64(2))
+    assert (p.D, p.sigma1, p.c, p.J, p.r) == (-0.3, 0.25, -1.0, 0.5, 2.0)
+    with pytest.raises(TypeError, match="sigma1 must be a real number"):   # the type rule
+        kinkmap.validate_params(-0.3, "0.01")
+    with pytest.raises(ValueError, match="r must be > 0"):
+        kinkmap.kink_limit(0.0)
 
 
 # ----------------------------------------------------------------- Duffing closed forms

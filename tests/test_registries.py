@@ -160,7 +160,8 @@ def test_option_declarations():
 
 @pytest.mark.parametrize("method, key, value, match", [
     ("exact", "rtol", 1e-16, r"exact option rtol must lie in \[1e-15, 0.01\], got rtol=1e-16"),
-    ("exact", "rtol", "tight", "exact option rtol must be a number, got 'tight'"),
+    ("exact", "rtol", "tight", r"exact option rtol must be a real number in \[1e-15, 0.01\], "
+                               r"got rtol='tight' \(a str\)"),
     ("rk4", "h", 11.0, r"rk4 option h must lie in \[0, 10\], got h=11.0"),
     ("rk4", "s_max", float("nan"), r"rk4 option s_max must lie in \[1e-06, 1e\+08\]"),
     ("ebm", "variant", "publshed", r"ebm option variant must be one of \['consistent', "
@@ -186,7 +187,7 @@ def test_option_type():
 
 def test_boundary_takes_the_ebm_variants():
     with pytest.raises(ValueError, match=r"ebm_variant must be one of \['consistent', "
-                                         r"'published'\], got 'printed'"):
+                                         r"'published'\], got ebm_variant='printed'"):
         kinkmap.boundary([0.5], ebm_variant="printed")
     assert kinkmap.boundary([0.5]).attrs["ebm_variant"] == "consistent"
 

@@ -2,9 +2,13 @@
 
 A thin layer over the public API: it parses arguments, calls the library and speaks to
 people. Results (tables, summaries, written files) go to stdout, the progress bar and
-notes to stderr. Bad input (a missing file, a bad config, an invalid parameter) gives a
+notes to stderr. Bad input (a missing file, a bad config, an invalid parameter, a path
+that is a directory or cannot be written, a request too large for the memory) gives a
 one-line ``kinkmap: error: ...`` on stderr and exit status 2, without a traceback unless
-``--debug``; Ctrl-C gives status 130.
+``--debug``; a file error names the user's path, never the temporary file kinkmap writes
+beside it. An unexpected exception (a bug in kinkmap) is one line too, saying so, with
+exit status 1 (:data:`EXIT_BUG`); ``--debug`` shows its traceback. Ctrl-C gives status
+130.
 
 Each command (:data:`COMMANDS`: run, reproduce, sweep, plot, info, orbit, boundary,
 convert;
@@ -20,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import re
 import sys
 import tomllib
 import warnings
@@ -31,10 +36,12 @@ from .._version import __version__
 from ..config import AXIS_KEYS
 from .progress import ProgressBar
 
-__all__ = ["main", "build_parser", "COMMANDS", "EXIT_OK", "EXIT_USAGE", "EXIT_INTERRUPTED",
-           "UI", "ProgressBar", "output_path", "error_line", "axes_text"]
+__all__ = ["main", "build_parser", "COMMANDS", "EXIT_OK", "EXIT_BUG", "EXIT_USAGE",
+           "EXIT_INTERRUPTED", "UI", "ProgressBar", "output_path", "error_line", "axes_text",
+           "user_path"]
 
 EXIT_OK = 0
+EXIT_BUG = 1            # an unexpected exception: a bug in kinkmap (one line; --debug)
 EXIT_USAGE = 2          # bad input of any kind
 EXIT_INTERRUPTED = 130  # 128 + SIGINT
 
@@ -92,25 +99,69 @@ def axes_text(kwargs: dict) -> str:
     return " x ".join(parts)
 
 
+# The temporary names of kinkmap.io.replace_atomically / replace_directory and of the
+# checkpoint's stores: ".NAME.tmp-PID-HEX" (or ".old-") beside NAME, and paths inside them.
+_TEMPORARY = re.compile(r"(?:(?<=[/\\'\"\s(])|^)\.(?P<name>[^/\\'\"\s]+?)\.(?:tmp|old)-\d+-[0-9a-f]+")
+
+
+def user_path(text) -> str:
+    """`text` (a path or a message) with kinkmap's temporary file names replaced by the
+    user's: ``dir/.map.nc.tmp-123-0a1b2c3d4e5f`` -> ``dir/map.nc``.
+
+    Examples
+    --------
+    >>> user_path("/out/.b.csv.tmp-28195-509568abc9b1")
+    '/out/b.csv'
+    >>> user_path("'.m.zarr.tmp-7-00ff/zarr.json': Permission denied")
+    "'m.zarr/zarr.json': Permission denied"
+    """
+    return _TEMPORARY.sub(lambda m: m.group("name"), str(text))
+
+
 def error_line(exc: BaseException) -> str:
-    """An exception as the one line the user sees (a file error names the file)."""
-    if isinstance(exc, OSError) and exc.filename and exc.strerror:
-        text = f"{exc.filename}: {exc.strerror}"
+    """An exception as the one line the user sees.
+
+    A file error names the file (the user's path: a temporary name kinkmap writes beside
+    it is replaced by the path it stands for; for a failed rename onto the user's path,
+    that path); every line break is removed.
+    """
+    if isinstance(exc, OSError) and exc.strerror and (exc.filename or exc.filename2):
+        name = exc.filename
+        if exc.filename2 and (not name or user_path(name) != str(name)):
+            name = exc.filename2           # os.replace(temporary, path): the user's path
+        text = f"{name}: {exc.strerror}"
+    elif isinstance(exc, MemoryError):
+        detail = str(exc)
+        text = ("not enough memory for this request" + (f" ({detail})" if detail else "")
+                + "; ask for fewer points (smaller axes, --scale) or, for a sweep, let "
+                "'kinkmap sweep' write it chunk by chunk")
     else:
         text = str(exc) or type(exc).__name__
-    return " ".join(text.split())
+    return user_path(" ".join(text.split()))
+
+
+def _bug_line(exc: BaseException) -> str:
+    """The one line of an unexpected exception: kinkmap's bug, not the user's input."""
+    return (f"internal error, a bug in kinkmap: {type(exc).__name__}: {error_line(exc)} "
+            "(run the command again with --debug for the traceback, and please report it)")
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None):
     """Warnings as one line each on stderr."""
-    print(f"kinkmap: warning: {' '.join(str(message).split())}", file=sys.stderr)
+    print(f"kinkmap: warning: {user_path(' '.join(str(message).split()))}", file=sys.stderr)
 
 
 class _Parser(argparse.ArgumentParser):
     """argparse with a one-line error message (exit status 2)."""
 
     def error(self, message):
-        self.exit(EXIT_USAGE, f"kinkmap: error: {message} (see '{self.prog} --help')\n")
+        m = re.match(r"argument (\S+?)(?:/\S+)?: expected one argument", message)
+        if m and m.group(1).startswith("--"):
+            # argparse takes "-1,1" or "-1e308" for a flag: say how to pass such a value
+            message += (f" (a value that starts with '-' is written {m.group(1)}=VALUE, "
+                        f"e.g. {m.group(1)}=-1)")
+        self.exit(EXIT_USAGE, f"kinkmap: error: {' '.join(message.split())} "
+                              f"(see '{self.prog} --help')\n")
 
 
 def _common_options() -> argparse.ArgumentParser:
@@ -158,13 +209,19 @@ def main(argv=None) -> int:
     Returns
     -------
     int
-        0 on success, 2 for bad input, 130 if interrupted.
+        0 on success, 2 for bad input (one line on stderr), 1 for an unexpected exception
+        (a bug in kinkmap: one line, the traceback with --debug), 130 if interrupted.
     """
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # --help, --version, usage errors
         return exc.code if isinstance(exc.code, int) else EXIT_USAGE
+    except Exception as exc:   # noqa: BLE001 - an argument type's bug: still one line
+        if "--debug" in (sys.argv[1:] if argv is None else argv):
+            raise
+        print(f"kinkmap: error: {_bug_line(exc)}", file=sys.stderr)
+        return EXIT_BUG
     if args.command is None:
         print("kinkmap: error: choose a command (start with 'kinkmap run'; see "
               "'kinkmap --help')", file=sys.stderr)
@@ -180,8 +237,14 @@ def main(argv=None) -> int:
         detail = error_line(exc) if str(exc) else ""
         print(f"kinkmap: interrupted{': ' + detail if detail else ''}", file=sys.stderr)
         return EXIT_INTERRUPTED
-    except (ValueError, OSError, tomllib.TOMLDecodeError) as exc:
+    except (ValueError, OSError, tomllib.TOMLDecodeError, MemoryError) as exc:
+        # ValueError includes kinkmap's TypeError (checks.KinkmapTypeError)
         if args.debug:
             raise
         print(f"kinkmap: error: {error_line(exc)}", file=sys.stderr)
         return EXIT_USAGE
+    except Exception as exc:   # noqa: BLE001 - not the user's input: a bug, one line still
+        if args.debug:
+            raise
+        print(f"kinkmap: error: {_bug_line(exc)}", file=sys.stderr)
+        return EXIT_BUG

@@ -1,7 +1,11 @@
 """Argument types and option groups that several commands share.
 
 The types turn command-line text into values and fail with argparse's one-line usage
-error (naming the option and what it takes); the groups (``--c --J --r``, ``--salt``,
+error (naming the option, the text given and what it takes): a number is finite, a count
+an integer within bounds (``1e6`` is read as 1000000; ``1e18`` points or a dpi of 100000
+are refused here, before any memory is taken), and every flag has the bounds of the
+parameter it sets where those are known without the others (``--J >= 0``, ``--r > 0``,
+a method option's bounds); the groups (``--c --J --r``, ``--salt``,
 ``--scale``) are written once so that every command spells and explains them alike. The
 methods' flags (``--rtol``, ``--h``, ``--s-max``, ``--variant``, ...) are made from the
 method registry (``METHODS[name].options``): a new option of a method is a new flag with
@@ -16,12 +20,24 @@ import math
 from ..config import salt_model
 from ..solvers import METHODS
 
-__all__ = ["number", "positive_int", "pair", "key_value", "SCALE_HELP", "model_options",
-           "salt_option", "salt_from_pairs", "method_flags", "method_options",
-           "method_option_values", "option_help"]
+__all__ = ["number", "number_in", "integer", "positive_int", "dpi", "pair", "key_value",
+           "SCALE_HELP", "MAX_COUNT", "DPI_RANGE", "model_options", "salt_option",
+           "salt_from_pairs", "method_flags", "method_options", "method_option_values",
+           "option_help"]
 
 SCALE_HELP = ("multiply the number of points of every axis table by F (e.g. 0.1 for a "
               "quick look at a tenth of the resolution; at least 3 points per axis)")
+
+
+MAX_COUNT = 2 ** 53
+"""The largest count a flag takes (floats count exactly up to it; no grid comes near)."""
+DPI_RANGE = (10, 1200)
+"""Resolutions a figure may take: below 10 dpi the fonts cannot be drawn, above 1200 a
+figure takes minutes and gigabytes."""
+
+
+def _shown(text: str) -> str:
+    return repr(text) if len(text) <= 40 else repr(text[:36]) + "..."
 
 
 def number(text: str) -> float:
@@ -29,21 +45,69 @@ def number(text: str) -> float:
     try:
         x = float(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+        raise argparse.ArgumentTypeError(f"{_shown(text)} is not a number") from None
     if not math.isfinite(x):
-        raise argparse.ArgumentTypeError(f"{text!r} is not a finite number")
+        raise argparse.ArgumentTypeError(f"{_shown(text)} is not a finite number")
     return x
 
 
-def positive_int(text: str) -> int:
-    """An integer >= 1 (argparse type)."""
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-    if n < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1, got {n}")
-    return n
+def number_in(low: float = -math.inf, high: float = math.inf, *, open_low: bool = False):
+    """An argparse type: a finite float in [low, high] (or (low, high] with `open_low`).
+
+    Examples
+    --------
+    >>> number_in(0.0, open_low=True)("2")
+    2.0
+    """
+    def check(text: str) -> float:
+        x = number(text)
+        if (x <= low if open_low else x < low) or x > high:
+            if math.isinf(high):
+                allowed = f"> {low:g}" if open_low else f">= {low:g}"
+            else:
+                allowed = f"in {'(' if open_low else '['}{low:g}, {high:g}]"
+            raise argparse.ArgumentTypeError(f"must be {allowed}, got {x:g}")
+        return x
+
+    check.__name__ = "number"
+    return check
+
+
+def integer(low: int = 1, high: int = MAX_COUNT):
+    """An argparse type: an integer in [low, high]; ``1e6`` is read as 1000000.
+
+    Examples
+    --------
+    >>> integer(1, 10)("7"), integer(1, 10**7)("1e6")
+    (7, 1000000)
+    """
+    def check(text: str) -> int:
+        try:
+            n = int(text)
+        except ValueError:
+            try:
+                x = float(text)
+            except ValueError:
+                x = math.nan
+            if not (math.isfinite(x) and x == int(x)):
+                raise argparse.ArgumentTypeError(f"{_shown(text)} is not an integer") from None
+            n = int(x)
+        shown = str(n) if abs(n) < 10 ** 15 else f"{n:.3g}"
+        if n < low:
+            raise argparse.ArgumentTypeError(f"must be >= {low}, got {shown}")
+        if n > high:
+            raise argparse.ArgumentTypeError(f"must be at most {high}, got {shown}")
+        return n
+
+    check.__name__ = "integer"
+    return check
+
+
+positive_int = integer(1, MAX_COUNT)
+"""An integer in [1, 2**53] (argparse type)."""
+
+dpi = integer(*DPI_RANGE)
+"""A figure's resolution, an integer in :data:`DPI_RANGE` (argparse type)."""
 
 
 def pair(text: str) -> tuple[float, float]:
@@ -66,9 +130,9 @@ def model_options(p: argparse.ArgumentParser) -> None:
     """--c, --J and --r: Eq. 9's integration constants and the cross-section radius."""
     p.add_argument("--c", type=number, default=0.0, metavar="C",
                    help="integration constant c (1/l^2; default 0; the seed's is 0.01)")
-    p.add_argument("--J", type=number, default=0.0, metavar="J",
+    p.add_argument("--J", type=number_in(0.0), default=0.0, metavar="J",
                    help="integration constant J >= 0 (1/l^3; default 0)")
-    p.add_argument("--r", type=number, default=1.0, metavar="R",
+    p.add_argument("--r", type=number_in(0.0, open_low=True), default=1.0, metavar="R",
                    help="cross-section radius r > 0 (l; default 1)")
 
 
@@ -141,8 +205,12 @@ def method_options(p: argparse.ArgumentParser) -> None:
         option = owners[0][1]
         # a flag several methods declare (--rtol) says what it means to each
         text = "; ".join(f"{name}: {option_help(o)}" for name, o in owners)
-        kwargs = {"choices": option.choices} if option.choices is not None else \
-            {"type": number}
+        if option.choices is not None:
+            kwargs = {"choices": option.choices}
+        else:   # the widest bounds of the methods declaring it; each method checks its own
+            low = min(o.bounds[0] for _, o in owners if o.bounds is not None)
+            high = max(o.bounds[1] for _, o in owners if o.bounds is not None)
+            kwargs = {"type": number_in(low, high)}
         p.add_argument(flag, dest=_dest(flag), default=None, metavar=option.name.upper()
                        if option.choices is None else None, help=text, **kwargs)
 
