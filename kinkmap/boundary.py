@@ -15,7 +15,6 @@ from __future__ import annotations
 import inspect
 import itertools
 import math
-from collections.abc import Iterable, Mapping
 
 import numpy as np
 import xarray as xr
@@ -41,8 +40,9 @@ REASON_NAMES = variables.BOUNDARY_REASON_FLAGS.names
 
 
 def _range(name, value):
-    if isinstance(value, (str, bytes, Mapping)) or not isinstance(value, Iterable) \
-            or np.ndim(value) != 1 or len(value) != 2 or not all(map(checks.is_real, value)):
+    pair = list(value) if isinstance(value, (list, tuple)) or (
+        isinstance(value, np.ndarray) and value.ndim == 1) else None
+    if pair is None or len(pair) != 2 or not all(map(checks.is_real, pair)):
         raise KinkmapTypeError(f"{name} must be a pair (low, high) of real numbers, got "
                                f"{name}={checks.shown(value)}")
     try:
@@ -239,6 +239,9 @@ def boundary(D, *, along="sigma1", c=0.0, J=0.0, r=None, salt=None, sigma1_range
     """
     _check_keywords(salt_parameters)
     checks.name("along", along, ("sigma1", "eta"))
+    if salt is not None and not isinstance(salt, SaltLaw):
+        raise KinkmapTypeError("salt must be a kinkmap salt model (a SaltLaw: SaltModel, "
+                               f"LinearSalt, TableSalt, SeawaterSalt); {checks.got('salt', salt)}")
     ebm = METHODS["ebm"]
     variant = ebm.options["variant"]
     if ebm_variant is None:

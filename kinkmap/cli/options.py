@@ -51,8 +51,10 @@ def number(text: str) -> float:
     return x
 
 
-def number_in(low: float = -math.inf, high: float = math.inf, *, open_low: bool = False):
-    """An argparse type: a finite float in [low, high] (or (low, high] with `open_low`).
+def number_in(low: float = -math.inf, high: float = math.inf, *, open_low: bool = False,
+              name: str = ""):
+    """An argparse type: a finite float in [low, high] (or (low, high] with `open_low`);
+    `name` (the parameter) starts its message, after argparse's "argument --FLAG:".
 
     Examples
     --------
@@ -63,10 +65,11 @@ def number_in(low: float = -math.inf, high: float = math.inf, *, open_low: bool 
         x = number(text)
         if (x <= low if open_low else x < low) or x > high:
             if math.isinf(high):
-                allowed = f"> {low:g}" if open_low else f">= {low:g}"
+                allowed = f"be > {low:g}" if open_low else f"be >= {low:g}"
             else:
-                allowed = f"in {'(' if open_low else '['}{low:g}, {high:g}]"
-            raise argparse.ArgumentTypeError(f"must be {allowed}, got {x:g}")
+                allowed = f"lie in {'(' if open_low else '['}{low:g}, {high:g}]"
+            raise argparse.ArgumentTypeError(f"{name + ' ' if name else ''}must {allowed}, "
+                                             f"got {x:g}")
         return x
 
     check.__name__ = "number"
@@ -130,9 +133,10 @@ def model_options(p: argparse.ArgumentParser) -> None:
     """--c, --J and --r: Eq. 9's integration constants and the cross-section radius."""
     p.add_argument("--c", type=number, default=0.0, metavar="C",
                    help="integration constant c (1/l^2; default 0; the seed's is 0.01)")
-    p.add_argument("--J", type=number_in(0.0), default=0.0, metavar="J",
+    p.add_argument("--J", type=number_in(0.0, name="J"), default=0.0, metavar="J",
                    help="integration constant J >= 0 (1/l^3; default 0)")
-    p.add_argument("--r", type=number_in(0.0, open_low=True), default=1.0, metavar="R",
+    p.add_argument("--r", type=number_in(0.0, open_low=True, name="r"), default=1.0,
+                   metavar="R",
                    help="cross-section radius r > 0 (l; default 1)")
 
 
@@ -210,7 +214,8 @@ def method_options(p: argparse.ArgumentParser) -> None:
         else:   # the widest bounds of the methods declaring it; each method checks its own
             low = min(o.bounds[0] for _, o in owners if o.bounds is not None)
             high = max(o.bounds[1] for _, o in owners if o.bounds is not None)
-            kwargs = {"type": number_in(low, high)}
+            who = f"{owners[0][0]} option {option.name}" if len(owners) == 1 else option.name
+            kwargs = {"type": number_in(low, high, name=who)}
         p.add_argument(flag, dest=_dest(flag), default=None, metavar=option.name.upper()
                        if option.choices is None else None, help=text, **kwargs)
 
