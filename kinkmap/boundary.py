@@ -265,8 +265,7 @@ def boundary(D, *, along="sigma1", c=0.0, J=0.0, r=None, salt=None, sigma1_range
             salt = SaltModel()
         if not isinstance(salt, SaltLaw):
             raise KinkmapTypeError("salt must be a kinkmap salt model (a SaltLaw: SaltModel, "
-                                   "LinearSalt, TableSalt, SeawaterSalt), got salt="
-                                   f"{checks.shown(salt)} (a {type(salt).__name__})")
+                                   f"LinearSalt, TableSalt, SeawaterSalt); {checks.got('salt', salt)}")
         salt_values = {k: _axis_values(k, v) for k, v in salt_parameters.items()}
         for k, v in salt_values.items():       # every value must make a valid model
             probe = {n: (w if np.ndim(w) == 0 else w[0]) for n, w in salt_values.items()}

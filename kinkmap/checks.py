@@ -120,8 +120,15 @@ def shown(value, limit: int = 80) -> str:
 
 def got(name: str, value) -> str:
     """``"got D='0.5' (a str)"``: the value given and its type, for a message."""
-    kind = "" if value is None else f" (a {type(value).__name__})"
-    return f"got {name}={shown(value)}{kind}"
+    return f"got {name}={shown(value)}{_kind(value)}"
+
+
+def _kind(value) -> str:
+    """`` (a str)``, `` (an int)``; nothing for None."""
+    if value is None:
+        return ""
+    kind = type(value).__name__
+    return f" ({'an' if kind[:1].lower() in 'aeiou' else 'a'} {kind})"
 
 
 # -- numbers ----------------------------------------------------------------------------------
@@ -234,10 +241,10 @@ def real_array(name: str, value, *, finite: bool = False, unit: str = "") -> np.
     kind = arr.dtype.kind
     if kind == "O":
         flat = arr.ravel()
-        bad = next((v for v in flat if not is_real(v)), None) if flat.size else None
-        if bad is not None or flat.size and any(isinstance(v, np.ndarray) for v in flat):
+        bad = next((v for v in flat if not is_real(v) or isinstance(v, np.ndarray)), _NONE)
+        if bad is not _NONE:
             raise KinkmapTypeError(f"{wanted}; got {name}={shown(value)}, which holds "
-                                   f"{shown(bad, 40)} (a {type(bad).__name__})")
+                                   f"{shown(bad, 40)}{_kind(bad)}")
         try:
             arr = arr.astype(np.float64)
         except OverflowError:
@@ -335,8 +342,8 @@ def names(what: str, value, *, one: str = "a name") -> list[str]:
         if bad is None:
             return items
         raise KinkmapTypeError(f"{what} must be {one} or a list of them (str); got "
-                               f"{what}={shown(value)}, which holds {shown(bad, 40)} "
-                               f"(a {type(bad).__name__})")
+                               f"{what}={shown(value)}, which holds {shown(bad, 40)}"
+                               f"{_kind(bad)}")
     raise KinkmapTypeError(f"{what} must be {one} or a list of them (str); {got(what, value)}")
 
 
@@ -424,6 +431,9 @@ def unknown_parameter(func: str, key, parameters: Iterable, *, options: Iterable
         listed += ", " + ", ".join(options)
     return KinkmapTypeError(f"{func}() got an unknown parameter {shown(key, 40)}{hint}; "
                             f"its parameters: {listed}")
+
+
+_NONE = object()       # "no such element" (None is a value here)
 
 
 def _display(func) -> str:

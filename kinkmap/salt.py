@@ -37,6 +37,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import inspect
 import math
 import numbers
 import os
@@ -1561,9 +1562,11 @@ def _fit_mechanics(cls, mechanics: dict) -> dict:
     allowed = ("bending_stiffness", "persistence_length", "length_unit")
     for key in mechanics:
         if key not in allowed:
+            named = [p for p in inspect.signature(cls.fit).parameters if p != "mechanics"]
             raise KinkmapTypeError(f"{cls.__name__}.fit got an unknown keyword {key!r}"
-                             f"{suggest(key, allowed)}; the model's other parameters are "
-                             f"{', '.join(allowed)}")
+                                   f"{suggest(key, named + list(allowed))}; its parameters: "
+                                   f"{', '.join(named)} and the model's "
+                                   f"{', '.join(allowed)}")
     return mechanics
 
 

@@ -82,18 +82,16 @@ class Option:
         who = f"{method} option {self.name}" if method else self.name
         if self.choices is not None:
             if not isinstance(value, str):
-                raise KinkmapTypeError(f"{who} must be one of {sorted(self.choices)} (a str), "
-                                       f"got {self.name}={checks.shown(value)} (a "
-                                       f"{type(value).__name__})")
+                raise KinkmapTypeError(f"{who} must be one of {sorted(self.choices)} (a str); "
+                                       f"{checks.got(self.name, value)}")
             if value not in self.choices:
                 raise ValueError(f"{who} must be one of {sorted(self.choices)}, got "
                                  f"{self.name}={value!r}{suggest(value, self.choices)}")
             return value
         lo, hi = self.bounds if self.bounds is not None else (-math.inf, math.inf)
         if not checks.is_real(value):
-            raise KinkmapTypeError(f"{who} must be a real number in [{lo:g}, {hi:g}], got "
-                                   f"{self.name}={checks.shown(value)} (a "
-                                   f"{type(value).__name__})")
+            raise KinkmapTypeError(f"{who} must be a real number in [{lo:g}, {hi:g}]; "
+                                   f"{checks.got(self.name, value)}")
         try:
             x = float(value)
         except OverflowError:
@@ -414,8 +412,8 @@ def get_method(name) -> Method:
         If no method has that name (listing the valid names, with a suggestion).
     """
     if not isinstance(name, str):
-        raise KinkmapTypeError(f"method must be one of {', '.join(METHODS)} (a str), got "
-                               f"method={checks.shown(name)} (a {type(name).__name__})")
+        raise KinkmapTypeError(f"method must be one of {', '.join(METHODS)} (a str); "
+                               f"{checks.got('method', name)}")
     try:
         return METHODS[name]
     except KeyError:

@@ -158,11 +158,10 @@ class SweepPlan:
             raise ValueError(f"salt parameter(s) {', '.join(salt_axes)} given without eta")
         if salt is not None and not isinstance(salt, SaltLaw):
             raise KinkmapTypeError("salt must be a kinkmap salt model (a SaltLaw: SaltModel, "
-                                   "LinearSalt, TableSalt, SeawaterSalt), got salt="
-                                   f"{checks.shown(salt)} (a {type(salt).__name__})")
+                                   f"LinearSalt, TableSalt, SeawaterSalt); {checks.got('salt', salt)}")
         if not isinstance(negative_sigma, str):
             raise KinkmapTypeError(f"negative_sigma must be one of {', '.join(NEGATIVE_SIGMA)} "
-                                   f"(a str), got negative_sigma={checks.shown(negative_sigma)}")
+                                   f"(a str); {checks.got('negative_sigma', negative_sigma)}")
         if negative_sigma not in NEGATIVE_SIGMA:
             raise ValueError(f"negative_sigma must be one of {', '.join(NEGATIVE_SIGMA)}, "
                              f"got {negative_sigma!r}{suggest(str(negative_sigma), NEGATIVE_SIGMA)}")

@@ -118,8 +118,7 @@ def quantity(value: Any, kind: str, name: str) -> float:
     if not checks.is_real(number):
         raise KinkmapTypeError(f"{name} must be a real number (in {_SI[kind]}), text with a "
                                f"unit (e.g. '1 {next(iter(units))}') or a (number, unit) "
-                               f"pair, got {name}={checks.shown(value)} (a "
-                               f"{type(value).__name__})")
+                               f"pair; {checks.got(name, value)}")
     try:
         finite = math.isfinite(float(number))
     except OverflowError:
@@ -235,9 +234,8 @@ class PhysicalScene:
         if not (isinstance(values, (list, tuple)) or (isinstance(values, np.ndarray)
                                                       and values.ndim == 1)):
             raise KinkmapTypeError(f"{name} must be a quantity (a number in {_SI[kind]}, or "
-                                   "text with a unit) or a 1-D list or array of them, got "
-                                   f"{name}={checks.shown(values)} (a "
-                                   f"{type(values).__name__})")
+                                   "text with a unit) or a 1-D list or array of them; "
+                                   f"{checks.got(name, values)}")
         items = list(values)
         out = np.array([quantity(v, kind, name) for v in items], dtype=float)
         if check is not None:
@@ -335,9 +333,8 @@ class PhysicalScene:
         """KinkmapTypeError (a TypeError, also a ValueError) naming the type unless
         `physical` is a PhysicalScene or None."""
         if physical is not None and not isinstance(physical, PhysicalScene):
-            raise KinkmapTypeError("physical must be a kinkmap.units.PhysicalScene, got "
-                                   f"physical={checks.shown(physical)} (a "
-                                   f"{type(physical).__name__})")
+            raise KinkmapTypeError("physical must be a kinkmap.units.PhysicalScene; "
+                                   f"{checks.got('physical', physical)}")
 
     def attrs(self) -> dict[str, float]:
         """The scene as map attributes, prefixed ``physical_`` (SI values, and r and

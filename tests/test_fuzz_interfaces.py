@@ -320,6 +320,103 @@ def test_dpi_out_of_range_names_the_flag(dpi, workspace, capsys, monkeypatch):
     assert status == 2 and "argument --dpi" in err, err
 
 
+# -- what the CLI makes of exceptions --------------------------------------------------------
+
+def _raising(exc):
+    def execute(args, ui):
+        raise exc
+    return execute
+
+
+def _run_info(monkeypatch, capsys, exc, *extra):
+    from kinkmap.cli import info
+
+    monkeypatch.setattr(info, "execute", _raising(exc))
+    capsys.readouterr()
+    status = main(["info", "x.nc", *extra])
+    return status, capsys.readouterr().err
+
+
+@pytest.mark.parametrize("exc", [RuntimeError("boom"), TypeError("unsupported operand"),
+                                 KeyError("regime"), AttributeError("no attribute"),
+                                 ZeroDivisionError("division by zero")])
+def test_an_unexpected_exception_is_one_line_saying_it_is_a_bug(exc, monkeypatch, capsys):
+    status, err = _run_info(monkeypatch, capsys, exc)
+    assert status == 1                          # EXIT_BUG, not the 2 of bad input
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("kinkmap: error: internal error, a bug "
+                                                   "in kinkmap: " + type(exc).__name__)
+    assert "--debug" in lines[0] and "Traceback" not in err
+
+
+def test_debug_shows_the_traceback_of_a_bug(monkeypatch, capsys):
+    from kinkmap.cli import info
+
+    monkeypatch.setattr(info, "execute", _raising(RuntimeError("boom")))
+    with pytest.raises(RuntimeError, match="boom"):
+        main(["info", "x.nc", "--debug"])
+
+
+def test_kinkmaps_type_error_is_bad_input_not_a_bug(monkeypatch, capsys):
+    status, err = _run_info(monkeypatch, capsys, KinkmapTypeError("D must be a real number"))
+    assert status == 2 and err.strip() == "kinkmap: error: D must be a real number"
+
+
+def test_memory_error_is_one_line(monkeypatch, capsys):
+    status, err = _run_info(monkeypatch, capsys, MemoryError("Unable to allocate 7 TiB"))
+    assert status == 2
+    assert err.strip().startswith("kinkmap: error: not enough memory for this request "
+                                  "(Unable to allocate 7 TiB); ask for fewer points")
+
+
+@pytest.mark.parametrize("error", [
+    IsADirectoryError(21, "Is a directory"), PermissionError(13, "Permission denied"),
+    OSError(30, "Read-only file system"), OSError(28, "No space left on device"),
+])
+def test_a_failed_write_names_the_users_path_not_the_temporary_one(error, tmp_path, capsys,
+                                                                   monkeypatch):
+    """kinkmap.io.replace_atomically writes .NAME.tmp-PID-HEX and renames it onto NAME; an
+    error of that rename (or of writing the temporary file) names NAME."""
+    monkeypatch.chdir(tmp_path)
+    real_replace = os.replace
+
+    def replace(src, dst, *a, **k):
+        if ".tmp-" in os.fspath(src):
+            raise type(error)(error.errno, error.strerror, os.fspath(src), None,
+                              os.fspath(dst))
+        return real_replace(src, dst, *a, **k)
+
+    monkeypatch.setattr(os, "replace", replace)
+    capsys.readouterr()
+    status = main(["boundary", "--D", "0.5", "-o", "b.csv"])
+    err = capsys.readouterr().err
+    check_run(status, err, "boundary -o b.csv")
+    assert status == 2 and f"b.csv: {error.strerror}" in err and ".tmp-" not in err, err
+
+
+def test_a_temporary_name_inside_a_message_is_the_users_path(monkeypatch, capsys):
+    status, err = _run_info(monkeypatch, capsys, ValueError(
+        "HDF5 error: unable to create file '/out/.m.nc.tmp-1234-0a1b2c3d4e5f'"))
+    assert status == 2 and "'/out/m.nc'" in err and ".tmp-" not in err, err
+
+
+@pytest.mark.skipif(os.name != "posix" or os.geteuid() == 0,
+                    reason="needs a POSIX user for whom a read-only directory is read-only")
+def test_a_read_only_directory_is_one_line_naming_the_path(tmp_path, capsys, monkeypatch):
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    ro.chmod(0o555)
+    try:
+        monkeypatch.chdir(tmp_path)
+        capsys.readouterr()
+        status = main(["boundary", "--D", "0.5", "-o", "ro/b.csv"])
+        err = capsys.readouterr().err
+    finally:
+        ro.chmod(0o755)
+    check_run(status, err, "boundary -o ro/b.csv")
+    assert status == 2 and "ro/b.csv" in err and ".tmp-" not in err, err
+
+
 # -- the real command line, in a subprocess -----------------------------------------------
 
 def _kinkmap(cwd, *argv):

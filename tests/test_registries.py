@@ -160,7 +160,7 @@ def test_option_declarations():
 
 @pytest.mark.parametrize("method, key, value, match", [
     ("exact", "rtol", 1e-16, r"exact option rtol must lie in \[1e-15, 0.01\], got rtol=1e-16"),
-    ("exact", "rtol", "tight", r"exact option rtol must be a real number in \[1e-15, 0.01\], "
+    ("exact", "rtol", "tight", r"exact option rtol must be a real number in \[1e-15, 0.01\]; "
                                r"got rtol='tight' \(a str\)"),
     ("rk4", "h", 11.0, r"rk4 option h must lie in \[0, 10\], got h=11.0"),
     ("rk4", "s_max", float("nan"), r"rk4 option s_max must lie in \[1e-06, 1e\+08\]"),
