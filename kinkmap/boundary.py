@@ -43,8 +43,8 @@ def _range(name, value):
     pair = list(value) if isinstance(value, (list, tuple)) or (
         isinstance(value, np.ndarray) and value.ndim == 1) else None
     if pair is None or len(pair) != 2 or not all(map(checks.is_real, pair)):
-        raise KinkmapTypeError(f"{name} must be a pair (low, high) of real numbers, got "
-                               f"{name}={checks.shown(value)}")
+        raise KinkmapTypeError(f"{name} must be a pair (low, high) of real numbers; "
+                               f"{checks.got(name, value)}")
     try:
         lo, hi = (float(v) for v in value)
     except OverflowError:

@@ -1476,8 +1476,8 @@ def make_salt(spec: Mapping) -> SaltLaw:
     kwargs = dict(spec)
     law = kwargs.pop("model", SaltModel.law)
     if not isinstance(law, str):
-        raise KinkmapTypeError(f"model must be one of {', '.join(LAWS)} (a str), got "
-                               f"model={checks.shown(law)}")
+        raise KinkmapTypeError(f"model must be one of {', '.join(LAWS)} (a str); "
+                               f"{checks.got('model', law)}")
     if law not in LAWS:
         raise ValueError(f"unknown salt model {law!r}{suggest(law, LAWS)}; "
                          f"known: {', '.join(LAWS)}")

@@ -300,8 +300,8 @@ class SweepPlan:
             n = checks.count("chunks", chunks, maximum=MAX_CHUNK)
             return {d: n for d in self.dims}
         if not isinstance(chunks, Mapping):
-            raise KinkmapTypeError(f"chunks must be an int or a dict of dimension sizes, got "
-                                   f"chunks={checks.shown(chunks)}")
+            raise KinkmapTypeError(f"chunks must be an int or a dict of dimension sizes; "
+                                   f"{checks.got('chunks', chunks)}")
         out = {}
         for d, size in chunks.items():
             if d not in self.dims:

@@ -502,6 +502,236 @@ def case_84(tmp, capsys):
     kinkmap.boundary(0.5, physical=PhysicalScene(), r=2.0)
 
 
+# --- errors (class 3) ---
+
+def case_160(tmp, capsys):
+    kinkmap.orbit("0.5", 0.1)
+
+
+def case_161(tmp, capsys):
+    kinkmap.sweep(D=[0.2, 0.5], sigma1=0.1, c="0.01")
+
+
+def case_162(tmp, capsys):
+    kinkmap.orbit(0.5, 0.1, J=True)
+
+
+def case_163(tmp, capsys):
+    kinkmap.orbit(0.5, 0.1, c=10 ** 400)
+
+
+def case_164(tmp, capsys):
+    kinkmap.sweep(D=0.5, sigma=0.1)
+
+
+def case_165(tmp, capsys):
+    kinkmap.orbit(0.5, sigma=0.1)
+
+
+def case_166(tmp, capsys):
+    kinkmap.trajectory(0.5, 0.1, nu=3)
+
+
+def case_167(tmp, capsys):
+    kinkmap.boundary(0.5, sigma_range=(0.0, 1.0))
+
+
+def case_168(tmp, capsys):
+    kinkmap.force(0.5, sigma=0.1)
+
+
+def case_169(tmp, capsys):
+    kinkmap.SaltModel(gama_max=1e-6)
+
+
+def case_170(tmp, capsys):
+    from kinkmap.units import PhysicalScene
+    PhysicalScene(radiu="1 nm")
+
+
+def case_171(tmp, capsys):
+    kinkmap.orbit()
+
+
+def case_172(tmp, capsys):
+    kinkmap.trajectory(0.5, 0.1, num=5.0)
+
+
+def case_173(tmp, capsys):
+    kinkmap.trajectory(0.5, 0.1, num=10 ** 9)
+
+
+def case_174(tmp, capsys):
+    kinkmap.sweep(D=[0.2, 0.5], sigma1=0.1, method=None)
+
+
+def case_175(tmp, capsys):
+    kinkmap.sweep(D=[0.2, 0.5], sigma1=0.1, outputs=[1])
+
+
+def case_176(tmp, capsys):
+    kinkmap.sweep(D=[0.2, 0.5], sigma1=0.1, chunks=True)
+
+
+def case_177(tmp, capsys):
+    kinkmap.sweep(D=[0.2, 0.5], sigma1=0.1, chunks=10 ** 400)
+
+
+def case_178(tmp, capsys):
+    kinkmap.sweep(D=[0.2, 0.5], sigma1=0.1, progress=1)
+
+
+def case_179(tmp, capsys):
+    kinkmap.sweep(D=[0.2, 0.5], eta=0.1, salt="seawater")
+
+
+def case_180(tmp, capsys):
+    kinkmap.boundary(0.5, rtol="1e-10")
+
+
+def case_181(tmp, capsys):
+    kinkmap.boundary(0.5, sigma1_range=[[0.0, 1.0], [2.0]])
+
+
+def case_182(tmp, capsys):
+    kinkmap.force([0.5, "0.6"], 0.1)
+
+
+def case_183(tmp, capsys):
+    kinkmap.kink_limit(0)
+
+
+def case_184(tmp, capsys):
+    kinkmap.SaltModel(sigma0="0.072")
+
+
+def case_185(tmp, capsys):
+    kinkmap.SaltModel().sigma([0.001, None])
+
+
+def case_186(tmp, capsys):
+    kinkmap.SeawaterSalt(extrapolate=1)
+
+
+def case_187(tmp, capsys):
+    kinkmap.TableSalt(["0", "1"], [0.07, 0.08])
+
+
+def case_188(tmp, capsys):
+    kinkmap.SaltModel().sigma(1e308)
+
+
+def case_189(tmp, capsys):
+    kinkmap.orbit(0.5, eta=0.1, salt="seawater")
+
+
+def case_190(tmp, capsys):
+    kinkmap.orbit(0.5, 0.1, method="ebm", variant=1)
+
+
+def case_191(tmp, capsys):
+    kinkmap.orbit(0.5, 0.1, rtol="1e-10")
+
+
+def case_192(tmp, capsys):
+    kinkmap.make_salt({"model": 3})
+
+
+def case_193(tmp, capsys):
+    from kinkmap.units import PhysicalScene
+    PhysicalScene(radius=True)
+
+
+def case_194(tmp, capsys):
+    kinkmap.boundary(0.5, physical={"radius": 1e-9})
+
+
+def case_195(tmp, capsys):
+    cli(tmp, "sweep", toml(tmp, GOOD_TOML), "-o", Path(tmp) / "o.nc", "--chunk-points", "1e18",
+        capsys=capsys)
+
+
+def case_196(tmp, capsys):
+    cli(tmp, "orbit", "--D", "0.5", "--sigma1", "0.1", "--J", "-1", capsys=capsys)
+
+
+def case_197(tmp, capsys):
+    cli(tmp, "boundary", "--D", "0.5", "--r", "0", capsys=capsys)
+
+
+def case_198(tmp, capsys):
+    cli(tmp, "orbit", "--D", "0.5", "--sigma1", "0.1", "--rtol", "1e308", capsys=capsys)
+
+
+def case_199(tmp, capsys):
+    cli(tmp, "orbit", "--D", "0.5", "--sigma1", "0.1", "--method", "rk4", "--s-max", "inf",
+        capsys=capsys)
+
+
+def case_200(tmp, capsys):
+    cli(tmp, "orbit", "--D", "0.5", "--eta", "1e308", capsys=capsys)
+
+
+def case_201(tmp, capsys):
+    cli(tmp, "boundary", "--D", "0.5:0.6:1000000000000", capsys=capsys)
+
+
+def case_202(tmp, capsys):
+    cli(tmp, "boundary", "--D", "0.5", "--sigma1-range", "-1,1", capsys=capsys)
+
+
+def case_203(tmp, capsys):
+    from unittest import mock
+
+    real = os.replace
+
+    def replace(src, dst):                   # the rename onto -o meets a directory
+        if ".tmp-" in os.fspath(src):
+            raise IsADirectoryError(21, "Is a directory", os.fspath(src), None, os.fspath(dst))
+        return real(src, dst)
+
+    with mock.patch("os.replace", replace):
+        cli(tmp, "boundary", "--D", "0.5", "-o", Path(tmp) / "b.csv", capsys=capsys)
+
+
+def case_204(tmp, capsys):
+    from unittest import mock
+
+    from kinkmap.cli import info
+
+    def execute(args, ui):
+        raise MemoryError("Unable to allocate 7.28 TiB")
+
+    with mock.patch.object(info, "execute", execute):
+        cli(tmp, "info", Path(tmp) / "m.nc", capsys=capsys)
+
+
+def case_205(tmp, capsys):
+    cli(tmp, "orbit", "--D", "0.5", "--sigma1", "0.1", "--method", "rk4", "--h=-1",
+        capsys=capsys)
+
+
+def case_206(tmp, capsys):
+    cli(tmp, "sweep", toml(tmp, GOOD_TOML), "-o", Path(tmp) / "o.nc", "--chunk-points", "2.5",
+        capsys=capsys)
+
+
+def case_207(tmp, capsys):
+    (Path(tmp) / "adir.toml").mkdir()
+    cli(tmp, "run", "--scene", Path(tmp) / "adir.toml", "-o", Path(tmp) / "out",
+        capsys=capsys)
+
+
+def case_208(tmp, capsys):
+    (Path(tmp) / "adir.csv").mkdir()
+    cli(tmp, "orbit", "--D", "0.5", "--eta", "0.1", "--salt", "model=table", "--salt",
+        f"file={Path(tmp) / 'adir.csv'}", capsys=capsys)
+
+
+def case_209(tmp, capsys):
+    kinkmap.TableSalt.from_csv(3)
+
+
 def _stop_after_first_chunk(done, total, message):
     if message.startswith("computed chunk"):
         raise KeyboardInterrupt
