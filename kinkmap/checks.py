@@ -17,7 +17,9 @@ The rule:
 * **a count** is an ``int`` or numpy integer (not a float, not a bool) in a bounded range;
 * **a name** (a method, an output, a choice) is a ``str``;
 * **a flag** is ``True`` or ``False`` (also numpy's);
-* **a path** is a ``str`` or an :class:`os.PathLike` giving one, not empty.
+* **a path** is a ``str`` or an :class:`os.PathLike` giving one, not empty;
+* **an object** of a kind (a salt law, a scene, a Dataset) is an instance of its class
+  (:func:`instance`).
 
 A value of the wrong type raises :class:`KinkmapTypeError`; a value of the right type
 that is out of range or not finite raises ``ValueError`` with the allowed range. Both
@@ -37,7 +39,7 @@ from collections.abc import Callable, Iterable, Mapping
 import numpy as np
 
 __all__ = ["KinkmapTypeError", "suggest", "closest", "shown", "got", "is_real", "real",
-           "real_array", "count", "name", "names", "flag", "path", "callback",
+           "real_array", "count", "name", "names", "flag", "path", "instance", "callback",
            "unknown_parameter", "checked", "checked_class"]
 
 
@@ -376,6 +378,35 @@ def path(what: str, value) -> str:
     if "\0" in text:
         raise ValueError(f"{what} must not hold a NUL character, got {what}={text!r}")
     return text
+
+
+def instance(what: str, value, types, description: str, *, allow_none: bool = False):
+    """`value` if it is an instance of `types` (or None, with `allow_none`).
+
+    Parameters
+    ----------
+    what : str
+        The parameter's name, for messages.
+    types : type or tuple of types
+    description : str
+        What is allowed, for people ("an xarray.Dataset, a kinkmap map").
+
+    Raises
+    ------
+    KinkmapTypeError
+        Otherwise, naming the parameter, the value and `description`.
+
+    Examples
+    --------
+    >>> instance("salt", 3, str, "a salt model")
+    Traceback (most recent call last):
+    ...
+    kinkmap.checks.KinkmapTypeError: salt must be a salt model; got salt=3 (an int)
+    """
+    if (value is None and allow_none) or isinstance(value, types):
+        return value
+    raise KinkmapTypeError(f"{what} must be {description}{' or None' if allow_none else ''}; "
+                           f"{got(what, value)}")
 
 
 def callback(what: str, value, *, allow_none: bool = True):

@@ -341,9 +341,8 @@ class SaltLaw:
         sigma = self.sigma(eta)
         with np.errstate(over="ignore"):
             out = sigma * self.scale
-        if np.ndim(sigma) == 0 or not _is_dataarray(sigma):
-            self._check_finite(np.asarray(eta if not _is_dataarray(eta) else eta.values,
-                                          dtype=float), out, "sigma1")
+        if not _is_dataarray(sigma):        # (a DataArray may be lazy: not computed here)
+            self._check_finite(np.asarray(eta, dtype=float), out, "sigma1")
         return out
 
     def eta_for_sigma1(self, sigma1):
