@@ -618,9 +618,11 @@ def test_unknown_keywords_fuzz(function, call, key):
 
 @pytest.mark.xfail(strict=True, reason="save_map/open_map (kinkmap/io.py) do not check the "
                                        "path's type: the lead's merge step (checks.path)")
-@settings(max_examples=20, deadline=None)
-@given(WRONG)
-def test_io_paths_fuzz(value):
+@settings(max_examples=20, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(value=WRONG)
+def test_io_paths_fuzz(tmp_path, monkeypatch, value):
+    monkeypatch.chdir(tmp_path)           # a text drawn is a valid file name: written here
     ds = kinkmap.sweep(D=[0.2, 0.5], sigma1=0.1)
     check_api(lambda: kinkmap.save_map(ds, value), "path", value)
     check_api(lambda: kinkmap.open_map(value), "path", value)

@@ -20,7 +20,8 @@ import math
 from ..config import salt_model
 from ..solvers import METHODS
 
-__all__ = ["number", "number_in", "integer", "positive_int", "dpi", "pair", "key_value",
+__all__ = ["number", "number_in", "integer", "positive_int", "dpi", "scale", "pair",
+           "key_value",
            "SCALE_HELP", "MAX_COUNT", "DPI_RANGE", "model_options", "salt_option",
            "salt_from_pairs", "method_flags", "method_options", "method_option_values",
            "option_help"]
@@ -111,6 +112,10 @@ positive_int = integer(1, MAX_COUNT)
 
 dpi = integer(*DPI_RANGE)
 """A figure's resolution, an integer in :data:`DPI_RANGE` (argparse type)."""
+
+scale = number_in(0.0, 100.0, open_low=True, name="scale")
+"""``--scale F``: a factor in (0, 100] on the points of every axis table (argparse type;
+the range of :func:`kinkmap.config.parse_axis`'s `scale`)."""
 
 
 def pair(text: str) -> tuple[float, float]:
