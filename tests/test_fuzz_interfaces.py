@@ -206,7 +206,6 @@ def argvs(draw, command, subparser):
 
 
 def check_run(status, err, argv):
-    if os.environ.get("FUZZ_SHOW"): print("FUZZ", status, argv, err.strip().splitlines()[-1:] , file=sys.__stdout__)
     """The CLI's promise for one run."""
     lines = [ln for ln in err.splitlines() if ln.strip()]
     assert status in (0, 2), (argv, status, err)
