@@ -16,14 +16,18 @@ Public API (everything else is private):
 * :data:`METHODS` - the solver registry (each method's options, outputs, behaviour);
 * :mod:`kinkmap.variables` - the variable registry (dtype, CF attributes, labels);
 * :class:`PhysicalScene` (:mod:`kinkmap.units`) - a scene in nm, mN/m, mmol/L and K,
-  converted to Eq. 9's dimensionless numbers.
+  converted to Eq. 9's dimensionless numbers;
+* the errors: bad values raise ``ValueError``, wrong types :class:`KinkmapTypeError` (a
+  ``TypeError``, also a ``ValueError``), an output already there
+  :class:`OutputExistsError` (a ``ValueError``; ``overwrite=True`` replaces it).
 """
 
 from . import variables
 from ._version import __version__
 from .boundary import boundary
+from .checks import KinkmapTypeError
 from .centerline import CenterlineResult, centerline, torsion_from_curvature
-from .io import open_map, regime_names, save_map
+from .io import OutputExistsError, open_map, regime_names, save_map
 from .model import Params, force, kink_limit, potential, validate_params
 from .salt import (LinearSalt, SaltLaw, SaltModel, SeawaterSalt, TableSalt, make_salt,
                    propagate)
@@ -37,5 +41,5 @@ __all__ = [
     "SaltLaw", "SaltModel", "LinearSalt", "TableSalt", "SeawaterSalt", "make_salt",
     "propagate", "PhysicalScene", "variables",
     "save_map", "open_map", "regime_names", "centerline", "CenterlineResult",
-    "torsion_from_curvature",
+    "torsion_from_curvature", "KinkmapTypeError", "OutputExistsError",
 ]

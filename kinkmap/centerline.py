@@ -43,6 +43,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import checks
 from ._kernels._centerline import frenet_serret
 
 __all__ = ["CenterlineResult", "centerline", "torsion_from_curvature"]
@@ -131,12 +132,7 @@ class CenterlineResult:
 
 
 def _float_array(name, value):
-    try:
-        arr = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be real numbers (a float or an array of floats), "
-                         f"got {value!r}") from exc
-    return arr
+    return checks.real_array(name, value)
 
 
 def _check_finite(name, arr):
@@ -155,6 +151,7 @@ def _vector3(name, value):
     return arr
 
 
+@checks.checked
 def centerline(s, kappa, tau, *, T0=(0.0, 0.0, 1.0), N0=(1.0, 0.0, 0.0),
                origin=(0.0, 0.0, 0.0)):
     """Reconstruct the rod's centreline from curvature and torsion samples.
@@ -262,6 +259,7 @@ def centerline(s, kappa, tau, *, T0=(0.0, 0.0, 1.0), N0=(1.0, 0.0, 0.0),
     )
 
 
+@checks.checked
 def torsion_from_curvature(kappa, J, m):
     """Torsion from the first integral of the seed's Eq. 8, kappa^2 (tau - m/2) = J.
 

@@ -56,7 +56,7 @@ import numpy as np
 import xarray as xr
 from dask.callbacks import Callback
 
-from . import variables
+from . import checks, variables
 
 __all__ = ["FORMAT_NAME", "FORMAT_VERSION", "save_map", "open_map", "regime_names",
            "is_zarr_path", "zarr_encoding", "ZARR_COMPLETE", "ZARR_DONE", "ZARR_SWEEP",
@@ -600,6 +600,7 @@ def write_output(path: str | os.PathLike, write: Callable[[str], Any], *,
     replace_atomically(path, write, check=check)
 
 
+@checks.checked
 def save_map(ds: xr.Dataset, path: str | os.PathLike, *, overwrite: bool = False,
              compute: bool = True, progress: Callable[[float], Any] | None = None):
     """Write a kinkmap map to a netCDF4 file or a zarr store, atomically.
@@ -676,8 +677,8 @@ def save_map(ds: xr.Dataset, path: str | os.PathLike, *, overwrite: bool = False
     kinkmap.io.OutputExistsError: path ...m.nc: a kinkmap map over sigma1 2 x D 2 ...
     >>> kinkmap.save_map(other, path, overwrite=True)
     """
-    if not isinstance(ds, xr.Dataset):
-        raise ValueError(f"ds must be an xarray.Dataset, got {type(ds).__name__}")
+    checks.instance("ds", ds, xr.Dataset, "an xarray.Dataset (a kinkmap map)")
+    path = checks.path("path", path)
     problems = _schema_problems(ds, reading=False)
     if problems:
         raise ValueError("ds is not a valid kinkmap map: " + "; ".join(problems))
@@ -1020,6 +1021,7 @@ def _unknown_codes(ds: xr.Dataset) -> list[str]:
     return out
 
 
+@checks.checked
 def open_map(path: str | os.PathLike, *, chunks=None) -> xr.Dataset:
     """Read a kinkmap map written by :func:`save_map`, checking file and schema.
 
@@ -1054,7 +1056,7 @@ def open_map(path: str | os.PathLike, *, chunks=None) -> xr.Dataset:
         that is partial (a sweep running or stopped), lacks chunks or fails a checksum;
         the message names the path and the problem.
     """
-    path = os.fspath(path)
+    path = checks.path("path", path)
     if is_zarr_path(path):
         ds = _open_zarr(path, chunks)
     else:

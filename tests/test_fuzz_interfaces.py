@@ -309,8 +309,6 @@ def test_extreme_cli_values_are_one_line(argv, fragment, workspace, capsys, monk
 
 
 @pytest.mark.parametrize("dpi", ["1", "100000"])
-@pytest.mark.xfail(strict=True, reason="needs cli/plot.py's --dpi to take type=options.dpi "
-                                       "(a resolution in [10, 1200]): the lead's merge step")
 def test_dpi_out_of_range_names_the_flag(dpi, workspace, capsys, monkeypatch):
     monkeypatch.chdir(workspace)
     capsys.readouterr()
@@ -615,8 +613,6 @@ def test_unknown_keywords_fuzz(function, call, key):
 
 # -- public names outside this helper's files (their owners' changes at merge) -------------
 
-@pytest.mark.xfail(strict=True, reason="save_map/open_map (kinkmap/io.py) do not check the "
-                                       "path's type: the lead's merge step (checks.path)")
 @settings(max_examples=20, deadline=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(value=WRONG)
@@ -627,9 +623,6 @@ def test_io_paths_fuzz(tmp_path, monkeypatch, value):
     check_api(lambda: kinkmap.open_map(value), "path", value)
 
 
-@pytest.mark.xfail(strict=True, reason="centerline/torsion_from_curvature (kinkmap/"
-                                       "centerline.py) turn TypeError into ValueError and "
-                                       "overflow: the lead's merge step (checks.real_array)")
 @settings(max_examples=30, deadline=None)
 @given(st.sampled_from(["s", "kappa", "tau"]), HOSTILE)
 def test_centerline_fuzz(name, value):

@@ -16,7 +16,8 @@ from ..io import check_output, job_key, map_job, open_map
 from ..scene import map_boundary
 from ..variables import is_regime
 from . import EXIT_OK, UI, output_path
-from .options import key_value, positive_int
+from . import options
+from .options import key_value
 
 __all__ = ["add_parser", "execute", "draw_map", "plot_job"]
 
@@ -55,7 +56,8 @@ def add_parser(subparsers, common) -> None:
     scale.add_argument("--linear", dest="log", action="store_const", const=False,
                        help="linear colour scale")
     p.add_argument("--title", default=None, help="the figure's title")
-    p.add_argument("--dpi", type=positive_int, default=150, help="resolution (default 150)")
+    p.add_argument("--dpi", type=options.dpi, default=150,
+                   help="resolution, 10 to 1200 (default 150)")
     p.set_defaults(func=execute)
 
 
