@@ -60,6 +60,7 @@ from matplotlib.patches import Patch
 from matplotlib.ticker import MaxNLocator, NullLocator
 
 from . import _codes, variables
+from . import checks
 from .checks import suggest
 from .grids import spacing
 from .io import figure_metadata, write_output
@@ -356,6 +357,30 @@ def _mark(ds: xr.Dataset, dim: str, index: int, size: int, how: str) -> xr.Datas
     return ds.assign_coords({dim: coord})
 
 
+
+def _check_arguments(ds=None, *, var=None, dims=(), title=None, log=None, sel=None,
+                     datasets=None):
+    """The type rule (:mod:`kinkmap.checks`) for the arguments the figures share: a
+    wrong type is a KinkmapTypeError naming the parameter before anything is drawn."""
+    if ds is not None:
+        checks.instance("ds", ds, xr.Dataset, "an xarray.Dataset (a kinkmap map)")
+    if var is not None:
+        checks.name("var", var)
+    for what, value in dims:
+        if value is not None:
+            checks.name(what, value)
+    if title is not None:
+        checks.name("title", title)
+    if log is not None:
+        checks.flag("log", log)
+    if sel is not None and not isinstance(sel, Mapping):
+        raise checks.KinkmapTypeError("sel must be a mapping of dimension names to values "
+                                      f"or None; {checks.got('sel', sel)}")
+    for what, value in datasets or ():
+        checks.instance(what, value, xr.Dataset, "an xarray.Dataset")
+
+
+@checks.checked
 def select_2d(ds: xr.Dataset, *, x: str | None = None, y: str | None = None,
               sel: Mapping[str, float] | None = None,
               facet: str | None = None) -> tuple[xr.Dataset, dict]:
@@ -393,8 +418,7 @@ def select_2d(ds: xr.Dataset, *, x: str | None = None, y: str | None = None,
     TypeError
         If `sel` is not a mapping.
     """
-    if sel is not None and not isinstance(sel, Mapping):
-        raise TypeError(f"sel must be a mapping of dimension names to values, got {sel!r}")
+    _check_arguments(ds, dims=(("x", x), ("y", y), ("facet", facet)), sel=sel)
     sel = dict(sel or {})
     for d in sel:
         _check_dim(ds, d, "selection")
@@ -936,6 +960,7 @@ def _strict_slice(ds, x, y, sel, facet=None):
     return out
 
 
+@checks.checked
 def phase_diagram(ds: xr.Dataset, var: str = "regime", *, x: str | None = None,
                   y: str | None = None, boundary=None, ax=None,
                   title: str | None = None, sel: Mapping | None = None,
@@ -976,6 +1001,8 @@ def phase_diagram(ds: xr.Dataset, var: str = "regime", *, x: str | None = None,
         If `var` is no regime variable, the map has dimensions left over, or a
         selection or facet is refused (see :func:`select_2d`, :func:`facet_figure`).
     """
+    _check_arguments(ds, var=var, dims=(("x", x), ("y", y), ("facet", facet)),
+                     title=title, sel=sel)
     _check_boundary(boundary)
     if facet is not None:
         if ax is not None:
@@ -1029,6 +1056,7 @@ def _resolve_boundary(boundary, ds):
     return _check_boundary(boundary)(ds)
 
 
+@checks.checked
 def map_plot(ds: xr.Dataset, var: str, *, x: str | None = None, y: str | None = None,
              boundary=None, log: bool | None = None, ax=None, title: str | None = None,
              cmap: str | None = None, sel: Mapping | None = None,
@@ -1077,6 +1105,8 @@ def map_plot(ds: xr.Dataset, var: str, *, x: str | None = None, y: str | None = 
     ``+inf``, ``-inf``) are drawn in colours of their own and counted apart. A constant
     map's colour bar has one tick, an all-NaN map has none.
     """
+    _check_arguments(ds, var=var, title=title, log=log, sel=sel,
+                     dims=(("x", x), ("y", y), ("facet", facet), ("cmap", cmap)))
     _check_boundary(boundary)
     if facet is not None:
         if ax is not None:
@@ -1123,6 +1153,7 @@ def _map_title(da: xr.DataArray) -> str:
     return title
 
 
+@checks.checked
 def check_facet(ds: xr.Dataset, facet, *, max_panels: int = MAX_FACETS) -> int:
     """Check that `facet` can be spread over the panels of one figure; returns its size.
 
@@ -1149,6 +1180,7 @@ def check_facet(ds: xr.Dataset, facet, *, max_panels: int = MAX_FACETS) -> int:
     return n
 
 
+@checks.checked
 def facet_figure(ds: xr.Dataset, var: str = "regime", *, facet: str, x: str | None = None,
                  y: str | None = None, sel: Mapping | None = None, boundary=None,
                  log: bool | None = None, title: str | None = None, cmap: str | None = None,
@@ -1191,6 +1223,8 @@ def facet_figure(ds: xr.Dataset, var: str = "regime", *, facet: str, x: str | No
         If `facet` is not a dimension, is x or y or selected, has more than
         `max_panels` values, or dimensions are left over.
     """
+    _check_arguments(ds, var=var, title=title, log=log, sel=sel,
+                     dims=(("facet", facet), ("x", x), ("y", y), ("cmap", cmap)))
     n = check_facet(ds, facet, max_panels=max_panels)
     _check_boundary(boundary)
     if sel is not None:
@@ -1394,6 +1428,7 @@ def _stops_early(traj: xr.Dataset) -> str | None:
     return f"{traj.attrs.get('method', 'curve')}: no value beyond s = {last:.4g} l"
 
 
+@checks.checked
 def orbit_samples(length: float, period=None, *, per_period: int = ORBIT_SAMPLES_PER_PERIOD,
                   max_samples: int = ORBIT_MAX_SAMPLES, min_samples: int = 2001
                   ) -> tuple[np.ndarray, np.ndarray]:
@@ -1465,6 +1500,7 @@ def orbit_samples(length: float, period=None, *, per_period: int = ORBIT_SAMPLES
 
 # -- the seed's figures ------------------------------------------------------------------
 
+@checks.checked
 def seed_figure1(ds: xr.Dataset) -> Figure:
     """The seed's Figure 1: kappa(s) by EBM and RK4 with the exact solution, and errors.
 
@@ -1480,6 +1516,7 @@ def seed_figure1(ds: xr.Dataset) -> Figure:
         Top: kappa(s) of each method. Bottom: ``|kappa_method - kappa_exact|`` on a log
         axis.
     """
+    _check_arguments(ds)
     if "kappa_exact" not in ds:
         raise ValueError("seed_figure1 needs kappa_exact (the reference) in the Dataset")
     fig = Figure(figsize=(8.0, 6.4), layout="constrained")
@@ -1575,6 +1612,7 @@ def _centreline_refusal(ds: xr.Dataset, period: float | None) -> str | None:
             f"{MIN_SAMPLES_PER_PERIOD} (see kinkmap.plot.orbit_samples)")
 
 
+@checks.checked
 def seed_figure2(datasets: Sequence[xr.Dataset]) -> Figure:
     """The seed's Figure 2: the rod's 3-D centreline for each D, equal aspect.
 
@@ -1614,6 +1652,7 @@ def seed_figure2(datasets: Sequence[xr.Dataset]) -> Figure:
     return fig
 
 
+@checks.checked
 def orbit_figure(trajectories: Sequence[xr.Dataset], centreline: xr.Dataset | None = None
                  ) -> Figure:
     """One point's kappa(s) by each method and, if given, its 3-D centreline.
@@ -1697,6 +1736,7 @@ def orbit_figure(trajectories: Sequence[xr.Dataset], centreline: xr.Dataset | No
     return fig
 
 
+@checks.checked
 def boundary_plot(bnd: xr.Dataset, *, ax=None, title: str | None = None) -> Figure:
     """The traced kink boundary against D: exact solid, EBM dashed.
 
@@ -1711,6 +1751,7 @@ def boundary_plot(bnd: xr.Dataset, *, ax=None, title: str | None = None) -> Figu
     -------
     matplotlib.figure.Figure
     """
+    _check_arguments(datasets=[("bnd", bnd)], title=title)
     if "D" not in bnd.dims:
         raise ValueError("boundary_plot needs a boundary over a D dimension (several D)")
     along = str(bnd.attrs.get("along", "sigma1"))
@@ -1782,6 +1823,7 @@ def boundary_plot(bnd: xr.Dataset, *, ax=None, title: str | None = None) -> Figu
 
 # -- files ------------------------------------------------------------------------------
 
+@checks.checked
 def save_figure(fig: Figure, path, *, overwrite: bool = False, job: str | None = None,
                 dpi: int = 150) -> Path:
     """Write `fig` to `path` atomically (format from the suffix: png, pdf, svg ...).
@@ -1820,7 +1862,9 @@ def save_figure(fig: Figure, path, *, overwrite: bool = False, job: str | None =
     OSError
         If the directory does not exist or is not writable.
     """
-    path = Path(path)
+    checks.instance("fig", fig, Figure, "a matplotlib Figure")
+    path = Path(checks.path("path", path))
+    dpi = checks.count("dpi", dpi, minimum=10, maximum=1200)
     fmt = path.suffix.lstrip(".").lower()
     supported = fig.canvas.get_supported_filetypes()
     if fmt not in supported:

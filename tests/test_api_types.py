@@ -339,3 +339,40 @@ def test_suggest_prefers_the_closest_and_case_slips():
     assert checks.suggest("sigma", ["sigma1", "sigma0", "eta"]) == " (did you mean 'sigma1'?)"
     assert checks.suggest("d", ["D", "c"]) == " (did you mean 'D'?)"
     assert checks.suggest("zzz", ["D", "c"]) == ""
+
+
+# -- the figures (kinkmap.plot) follow the same rule --------------------------------------
+
+def _tiny_map():
+    return kinkmap.sweep(D=[0.2, 0.4, 0.6], sigma1=[0.1, 0.2])
+
+
+@pytest.mark.parametrize("call, names", [
+    (lambda p, ds: p.phase_diagram(3), "ds"),
+    (lambda p, ds: p.boundary_plot(3), "bnd"),
+    (lambda p, ds: p.map_plot(ds, "omega", log="yes"), "log"),
+    (lambda p, ds: p.map_plot(ds, 3), "var"),
+    (lambda p, ds: p.select_2d(ds, sel=3), "sel"),
+    (lambda p, ds: p.phase_diagram(ds, x=1.5), "x"),
+    (lambda p, ds: p.save_figure(p.phase_diagram(ds), "never.png", dpi=True), "dpi"),
+    (lambda p, ds: p.save_figure(p.phase_diagram(ds), "never.png", dpi="x"), "dpi"),
+    (lambda p, ds: p.save_figure(p.phase_diagram(ds), 42), "path"),
+    (lambda p, ds: p.phase_diagram(ds, vra="omega"), "'var'"),
+])
+def test_plot_arguments_of_the_wrong_type_are_kinkmap_type_errors(call, names, tmp_path,
+                                                                   monkeypatch):
+    from kinkmap import plot
+
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(TypeError) as info:
+        call(plot, _tiny_map())
+    assert isinstance(info.value, kinkmap.KinkmapTypeError)
+    assert names in str(info.value)
+    assert not (tmp_path / "never.png").exists()
+
+
+def test_plot_dpi_out_of_range_is_a_value_error(tmp_path):
+    from kinkmap import plot
+
+    with pytest.raises(ValueError, match=r"dpi must be an integer in \[10, 1,200\]"):
+        plot.save_figure(plot.phase_diagram(_tiny_map()), tmp_path / "f.png", dpi=1)
