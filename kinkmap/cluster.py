@@ -13,12 +13,21 @@ from __future__ import annotations
 
 import contextlib
 import logging
+import os
 import re
+
+from . import checks
 
 __all__ = ["check_scheduler", "connect", "LOCAL_PREFIX"]
 
 LOCAL_PREFIX = "local:"
 _ADDRESS = re.compile(r"^([a-z][a-z0-9+.-]*://)?[^\s:/]+(:\d+)?/?$|^[a-z][a-z0-9+.-]*://\S+$")
+
+
+def max_local_workers() -> int:
+    """The most worker processes ``local:N`` may start here: 4 per core (at least 4);
+    more only share the cores and each holds its own interpreter and kernels."""
+    return 4 * max(1, os.cpu_count() or 1)
 
 
 def check_scheduler(scheduler) -> str | int:
@@ -27,17 +36,19 @@ def check_scheduler(scheduler) -> str | int:
     Raises
     ------
     ValueError
-        If `scheduler` is not a str, ``"local:N"`` with N not an int >= 1, or not an
+        If `scheduler` is ``"local:N"`` with N not an int in [1, 4 per core], or not an
         address (``host:port`` or ``protocol://host:port``).
+    KinkmapTypeError
+        If `scheduler` is not a str.
     """
-    if not isinstance(scheduler, str):
-        raise ValueError(f"scheduler must be a str (an address such as 'tcp://host:8786', "
-                         f"or 'local:N'), got {type(scheduler).__name__}")
+    checks.name("scheduler", scheduler)
     if scheduler.startswith(LOCAL_PREFIX):
         n = scheduler[len(LOCAL_PREFIX):]
-        if not n.isdigit() or int(n) < 1:
+        most = max_local_workers()
+        if not n.isdigit() or not 1 <= int(n) <= most:
             raise ValueError(f"scheduler {scheduler!r}: 'local:N' needs N, the number of "
-                             "worker processes, an int >= 1 (e.g. 'local:2')")
+                             f"worker processes on this machine, an int in [1, {most}] "
+                             f"(4 per core; e.g. 'local:2')")
         return int(n)
     if not _ADDRESS.match(scheduler):
         raise ValueError(f"scheduler {scheduler!r} is not a dask scheduler address "

@@ -1145,8 +1145,7 @@ def regime_names(da: xr.DataArray) -> xr.DataArray:
         If `da` is not an integer DataArray with consistent flag attributes, or holds a
         code not listed in ``flag_values`` (raised when computed, for dask data).
     """
-    if not isinstance(da, xr.DataArray):
-        raise ValueError(f"da must be an xarray.DataArray, got {type(da).__name__}")
+    checks.instance("da", da, xr.DataArray, "an xarray.DataArray of flag codes")
     if da.dtype.kind not in "iu":
         raise ValueError(f"da ({da.name!r}) must hold integer flag codes, got {da.dtype}")
     if "flag_values" not in da.attrs or "flag_meanings" not in da.attrs:

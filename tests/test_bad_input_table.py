@@ -862,6 +862,11 @@ def case_209(tmp, capsys):
     kinkmap.TableSalt.from_csv(3)
 
 
+def case_210(tmp, capsys):
+    cli(tmp, "sweep", toml(tmp, "D = [0.2, 0.5]\nsigma1 = 0.1\n"), "-o",
+        Path(tmp) / "m.zarr", "--scheduler", "local:1000000", capsys=capsys)
+
+
 def _stop_after_first_chunk(done, total, message):
     if message.startswith("computed chunk"):
         raise KeyboardInterrupt

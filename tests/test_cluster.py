@@ -146,8 +146,9 @@ def test_truncated_store_is_refused_until_fresh(tmp_path):
 
 
 def test_bad_scheduler_names(tmp_path):
-    for bad, match in [("local:0", "an int >= 1"), ("local:x", "an int >= 1"),
-                       (3, "must be a str"), ("not an address", "not a dask scheduler")]:
+    for bad, match in [("local:0", r"an int in \[1, "), ("local:x", r"an int in \[1, "),
+                       ("local:1000000", r"4 per core"),
+                       (3, "must be a name"), ("not an address", "not a dask scheduler")]:
         with pytest.raises(ValueError, match=match):
             sweep_to_file(GRID, tmp_path / "m.zarr", scheduler=bad)
     assert os.listdir(tmp_path) == []
