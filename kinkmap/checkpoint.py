@@ -59,6 +59,7 @@ import numpy as np
 from ._version import __version__
 from .io import (ZARR_COMPLETE, ZARR_DONE, ZARR_SWEEP, is_zarr_path, mark_complete,
                  zarr_encoding)
+from .budget import Estimate, checked_plan
 from .sweep import SweepPlan
 
 try:                                    # POSIX advisory locks; absent on Windows
@@ -128,12 +129,16 @@ def checkpoint_dir(path) -> pathlib.Path:
 _SWEEP_ONLY = {"progress": "pass progress= to sweep_to_file itself"}
 
 
-def _plan(sweep_kwargs):
-    """Validate `sweep_kwargs` as :func:`kinkmap.sweep` would: (plan, template, chunks).
+def _plan(sweep_kwargs, **estimate_args):
+    """Validate `sweep_kwargs` as :func:`kinkmap.sweep` would, and refuse what does not
+    fit: (plan, template, chunks, estimate).
 
-    The template is the lazy Dataset of ``sweep(**sweep_kwargs, chunks={})``: its
-    coords and attributes are those of the eager sweep; nothing is computed. ``chunks``
-    is the normalised ``sweep_kwargs["chunks"]`` (per-dimension sizes) or None.
+    The estimate (:func:`kinkmap.budget.estimate_sweep` with `estimate_args`: the output,
+    chunk_points, scheduler) is checked before the plan makes the axes
+    (:class:`kinkmap.budget.BudgetError`). The template is the lazy Dataset of
+    ``sweep(**sweep_kwargs, chunks={})``: its coords and attributes are those of the
+    eager sweep; nothing is computed. ``chunks`` is the normalised
+    ``sweep_kwargs["chunks"]`` (per-dimension sizes) or None.
     """
     if not isinstance(sweep_kwargs, Mapping):
         raise ValueError(f"sweep_kwargs must be a dict of kinkmap.sweep keyword arguments, "
@@ -148,11 +153,11 @@ def _plan(sweep_kwargs):
             raise ValueError(f"sweep_kwargs keys must be str, got {key!r}")
     if "D" not in kwargs:
         raise ValueError("sweep_kwargs lacks 'D' (the initial curvature(s) kappa(0))")
-    plan = SweepPlan.from_kwargs(kwargs)
+    plan, estimate = checked_plan(kwargs, chunks=chunks, **estimate_args)
     template = plan.template()
     if chunks is not None:
         chunks = plan.normalise_chunks(chunks)
-    return plan, template, chunks
+    return plan, template, chunks, estimate
 
 
 def _hex(x):
@@ -177,9 +182,9 @@ def _fingerprint_parts(plan):
     parts = {}
     for name, v in plan.values.items():
         if np.ndim(v):
-            arr = np.ascontiguousarray(v, dtype="<f8")
+            arr = np.asarray(v)
             parts[f"coordinate {name}"] = {
-                "n": int(arr.size), "sha256": hashlib.sha256(arr.tobytes()).hexdigest(),
+                "n": int(arr.size), "sha256": _sha256_f8(arr),
                 "first": _hex(arr[0]), "last": _hex(arr[-1])}
         else:
             parts[f"coordinate {name}"] = {"scalar": _hex(v)}
@@ -192,6 +197,23 @@ def _fingerprint_parts(plan):
     parts["software versions"] = {"kinkmap": __version__, "numba": numba.__version__,
                                   "numpy": np.__version__}
     return parts
+
+
+HASH_BLOCK = 1 << 20
+"""Values hashed at a time by the fingerprint (8 MiB of float64)."""
+
+
+def _sha256_f8(values) -> str:
+    """sha256 of the little-endian float64 bytes of 1-D `values`, fed a block of
+    :data:`HASH_BLOCK` values at a time: the digest of ``values.tobytes()`` (so the
+    fingerprints of older checkpoints still match) without a copy of the axis, for
+    memory of one block (none for a contiguous float64 axis, hashed in place)."""
+    h = hashlib.sha256()
+    n = len(values)
+    for a in range(0, n, HASH_BLOCK):
+        block = np.ascontiguousarray(values[a:min(n, a + HASH_BLOCK)], dtype="<f8")
+        h.update(memoryview(block).cast("B"))
+    return h.hexdigest()
 
 
 def _canonical(obj) -> str:
@@ -220,7 +242,7 @@ def _summary(plan):
 
 # -- chunk layout ------------------------------------------------------------------------
 
-def _default_chunk_points(plan) -> int:
+def default_chunk_points(plan) -> int:
     """Points per chunk: DEFAULT_CHUNK_POINTS over the costliest method's cost per point,
     rounded down to a power of two, at least MIN_DEFAULT_CHUNK_POINTS."""
     points = DEFAULT_CHUNK_POINTS
@@ -233,7 +255,7 @@ def _default_chunk_points(plan) -> int:
     return points
 
 
-def _chunk_shape(shape, chunk_points):
+def chunk_shape(shape, chunk_points):
     """Chunk sizes per dimension: whole inner dimensions, the next one cut, outer ones 1.
 
     Chunks are C-order slabs of at most ``chunk_points`` points (at least one point).
@@ -250,6 +272,10 @@ def _chunk_shape(shape, chunk_points):
             chunk[ax] = -(-shape[ax] // pieces)     # equal pieces, none much smaller
             break
     return chunk
+
+
+_default_chunk_points = default_chunk_points     # the names of kinkmap <= 0.1
+_chunk_shape = chunk_shape
 
 
 class _Layout:
@@ -579,7 +605,8 @@ def _check_output_path(path: pathlib.Path):
 
 def sweep_to_file(sweep_kwargs: dict, path, *, chunk_points: int | None = None,
                   progress: Callable[[int, int, str], Any] | None = None, quiet: bool = False,
-                  fresh: bool = False, scheduler: str | None = None) -> pathlib.Path:
+                  fresh: bool = False, scheduler: str | None = None,
+                  estimate: Callable[[Estimate], Any] | None = None) -> pathlib.Path:
     """Run ``kinkmap.sweep(**sweep_kwargs)`` into the map file `path`, checkpointed.
 
     Finished chunks are kept in a zarr store (:func:`store_path`: ``path +
@@ -626,6 +653,11 @@ def sweep_to_file(sweep_kwargs: dict, path, *, chunk_points: int | None = None,
         store's path), or ``"local:N"`` to start a :class:`distributed.LocalCluster` of
         N single-threaded worker processes for this call. A lost worker costs only the
         chunks it was computing, which dask runs again elsewhere.
+    estimate : callable, optional
+        ``estimate(kinkmap.budget.Estimate)``, called once before anything is written,
+        with the sweep's points, peak memory (bytes), disk (bytes: the checkpoint store
+        and the map, uncompressed unless that did not fit, then as measured on a pilot)
+        and the free space (:func:`kinkmap.budget.estimate_sweep`).
 
     Returns
     -------
@@ -637,6 +669,11 @@ def sweep_to_file(sweep_kwargs: dict, path, *, chunk_points: int | None = None,
     ValueError
         Bad `sweep_kwargs` (the messages of :func:`kinkmap.sweep`), bad arguments, or an
         output path whose directory does not exist.
+    kinkmap.budget.BudgetError
+        (a ValueError) The sweep does not fit: its peak memory exceeds half the memory
+        available, or what it writes exceeds 95 % of the free space on the output's disk
+        (the message gives the numbers and what to change). Raised before the axes are
+        made and before anything is written.
     CheckpointError
         (a ValueError) The checkpoint belongs to a different config, is damaged beyond
         repair, or another live process is writing `path`.
@@ -649,6 +686,9 @@ def sweep_to_file(sweep_kwargs: dict, path, *, chunk_points: int | None = None,
     if progress is not None and not callable(progress):
         raise ValueError(f"progress must be a callable(done, total, message) or None, "
                          f"got {progress!r}")
+    if estimate is not None and not callable(estimate):
+        raise ValueError(f"estimate must be a callable(kinkmap.budget.Estimate) or None, "
+                         f"got {estimate!r}")
     for name, flag in (("quiet", quiet), ("fresh", fresh)):
         if not isinstance(flag, bool):
             raise ValueError(f"{name} must be True or False, got {flag!r}")
@@ -663,7 +703,11 @@ def sweep_to_file(sweep_kwargs: dict, path, *, chunk_points: int | None = None,
         check_scheduler(scheduler)
     path = pathlib.Path(os.path.abspath(os.fspath(path)))
     _check_output_path(path)
-    plan, template, chunks = _plan(sweep_kwargs)   # user errors raise here, before any write
+    # user errors, and work that does not fit (BudgetError), raise here, before any write
+    plan, template, chunks, budget = _plan(sweep_kwargs, output=path, chunk_points=chunk_points,
+                                           scheduler=scheduler)
+    if estimate is not None:
+        estimate(budget)
     if chunks is not None and chunk_points is not None:
         raise ValueError("give chunk_points or sweep_kwargs['chunks'] (per-dimension chunk "
                          "sizes), not both")
@@ -780,8 +824,8 @@ def _run(plan, template, parts, fingerprint, path, partial, layout_request, fres
         if isinstance(layout_request, dict):
             chunk = [min(layout_request.get(d, n), n) for d, n in zip(plan.dims, plan.shape)]
         else:
-            cp = layout_request if layout_request is not None else _default_chunk_points(plan)
-            chunk = _chunk_shape(plan.shape, int(cp))
+            cp = layout_request if layout_request is not None else default_chunk_points(plan)
+            chunk = chunk_shape(plan.shape, int(cp))
         layout = _Layout(plan.shape, chunk)
         record = {
             "kinkmap_checkpoint": CHECKPOINT_FORMAT, "output": path.name,

@@ -25,7 +25,7 @@ import xarray as xr
 from . import variables
 from ._version import __version__
 from .checks import suggest
-from .grids import check_axis
+from .budget import MEMORY_FRACTION, axis_values, checked_plan
 from .model import validate_model
 from .salt import SaltLaw, SaltModel
 from .solvers import COMMON_OUTPUTS, METHODS, get_method
@@ -41,20 +41,50 @@ MODEL_PARAMETERS = ("D", "sigma1", "c", "J", "r")
 DIM_ORDER = ("r", "J", "c") + SALT_PARAMETERS + ("sigma1", "eta", "D")
 
 SLAB = 1 << 18            # points per eager kernel call (progress granularity)
-MEMORY_FRACTION = 0.5     # eager results may use at most this share of available memory
 _RUN_ONLY = {"chunks": "chunks say how to run a sweep, not what it computes",
              "progress": "progress says how to report a sweep, not what it computes"}
 
 
 def _available_memory() -> int:
+    """Bytes this process may still allocate: the kernel's MemAvailable, within the
+    memory limit of the process's cgroup (v2 ``memory.max``, v1
+    ``memory.limit_in_bytes``, less what the cgroup uses) and its address-space rlimit
+    (``RLIMIT_AS``, less the address space in use); 8 GiB if none can be read."""
+    found = []
     try:
         with open("/proc/meminfo") as fh:
             for line in fh:
                 if line.startswith("MemAvailable:"):
-                    return int(line.split()[1]) * 1024
-    except OSError:
+                    found.append(int(line.split()[1]) * 1024)
+                    break
+    except (OSError, ValueError, IndexError):
         pass
-    return 8 << 30
+    for limit_file, usage_file in (("/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory.current"),
+                                   ("/sys/fs/cgroup/memory/memory.limit_in_bytes",
+                                    "/sys/fs/cgroup/memory/memory.usage_in_bytes")):
+        try:
+            with open(limit_file) as fh:
+                text = fh.read().strip()
+            if text == "max":
+                continue
+            limit = int(text)
+            with open(usage_file) as fh:
+                used = int(fh.read().strip())
+        except (OSError, ValueError):
+            continue
+        if limit < (1 << 60):               # v1 reports "no limit" as a huge number
+            found.append(max(0, limit - used))
+    try:
+        import resource
+
+        soft, _ = resource.getrlimit(resource.RLIMIT_AS)
+        if soft != resource.RLIM_INFINITY:
+            with open("/proc/self/statm") as fh:
+                used = int(fh.read().split()[0]) * os.sysconf("SC_PAGE_SIZE")
+            found.append(max(0, soft - used))
+    except (ImportError, OSError, ValueError, AttributeError):
+        pass
+    return min(found) if found else 8 << 30
 
 
 NEGATIVE_SIGMA = ("allow", "error")    # what an eta sweep does where the law gives sigma < 0
@@ -173,7 +203,7 @@ class SweepPlan:
         self.outputs = _outputs(self.methods, outputs)
         given = {"D": D, "c": c, "J": J, "r": r, **salt_axes}
         given["sigma1" if eta is None else "eta"] = sigma1 if eta is None else eta
-        values = {k: check_axis(k, v) for k, v in given.items()}
+        values = {k: axis_values(k, v) for k, v in given.items()}
         # scalars outside the domain are user errors; array points outside are 'invalid'
         scal = {k: v for k, v in values.items() if np.ndim(v) == 0}
         validate_model(scal.get("sigma1", 0.0), scal.get("c", 0.0), scal.get("J", 0.0),
@@ -226,11 +256,6 @@ class SweepPlan:
         """{data variable: dtype} of the result."""
         return {v: variables.dtype_of(v) for v in self.output_names()}
 
-    def bytes_per_point(self) -> int:
-        """Memory an eager sweep needs per grid point (results, inputs, kernel scratch)."""
-        out = sum(variables.dtype_of(o).itemsize for _, o, _ in self._triples)
-        return out + 5 * 8 * 2      # broadcast inputs and kernel scratch
-
     def coords(self) -> dict:
         """The result's coordinates (swept and scalar) with their attributes."""
         out = {}
@@ -264,9 +289,14 @@ class SweepPlan:
             if swept:
                 attrs["salt_swept_parameters"] = " ".join(swept)   # their salt_* attrs: see coords
         if "eta" in self.values:
+            # counted one salt model at a time: memory of one eta axis, not of the grid
+            eta = np.atleast_1d(np.asarray(self.values["eta"], dtype=float))
             full = {d: self.values[d] for d in self.dims}
-            grid = self._sigma1_grid(full)        # length 1 along the dims Eq. 12 ignores
-            attrs["sigma_negative_points"] = int(np.sum(grid < 0.0)) * (self.size // grid.size)
+            negative = combos = 0
+            for _, model in self._salt_models(full):
+                negative += int(np.count_nonzero(model.sigma1(eta) < 0.0))
+                combos += 1
+            attrs["sigma_negative_points"] = negative * (self.size // (combos * eta.size))
         return attrs
 
     def variable_attrs(self, var: str) -> dict:
@@ -302,6 +332,11 @@ class SweepPlan:
                       progress=None) -> dict[str, np.ndarray]:
         """Every output on one block of the grid.
 
+        The kernels run on slabs of at most :data:`SLAB` points, whose parameters are
+        gathered slab by slab, and write into arrays of the block's size allocated once:
+        the memory is :meth:`bytes_per_point` per point of the block plus
+        :meth:`scratch_bytes`, whatever the block's size.
+
         Parameters
         ----------
         block_values : mapping
@@ -317,27 +352,78 @@ class SweepPlan:
             {data variable: array of the block's shape}; the values are bitwise those of
             the same points in any other block or in the whole grid.
         """
-        ndim = len(self.dims)
-        grids = {}
-        for name, v in self.values.items():
-            if name in self.dims:
-                ax = self.dims.index(name)
-                shape = [1] * ndim
-                piece = block_values[name]
-                shape[ax] = piece.size
-                grids[name] = np.asarray(piece, dtype=float).reshape(shape)
-            else:
-                grids[name] = np.asarray(v, dtype=float).reshape([1] * ndim)
-        shape = tuple(block_values[d].size for d in self.dims)
-        sigma1 = self._sigma1_grid(block_values) if "eta" in grids else grids["sigma1"]
-        # parameters constant over the block go to the kernels as length-1 arrays
-        flat = [np.ascontiguousarray(g, dtype=float).reshape(1) if g.size == 1
-                else np.ascontiguousarray(np.broadcast_to(g, shape), dtype=float).ravel()
-                for g in (grids["D"], sigma1, grids["c"], grids["J"], grids["r"])]
+        params = self._block_params(block_values)
+        shape = tuple(np.size(block_values[d]) for d in self.dims)
         n = int(np.prod(shape, dtype=np.int64))
-        slab = SLAB if progress is not None else max(n, 1)
+
+        def inputs(start, stop):
+            return _gather(params, shape, np.arange(start, stop, dtype=np.intp))
+        out = self._evaluate(inputs, n, parallel, progress)
+        return {v: a.reshape(shape) for v, a in out.items()}
+
+    def compute_points(self, flat_index, parallel: bool = True) -> dict[str, np.ndarray]:
+        """Every output at chosen points of the grid (a pilot of the real grid's points).
+
+        Parameters
+        ----------
+        flat_index : 1-D array of int
+            Indices into the grid in C order (``numpy.ravel_multi_index`` of the
+            points' indices along :attr:`dims`), each in ``[0, size)``.
+        parallel : bool, default True
+            Run the kernels' thread pool.
+
+        Returns
+        -------
+        dict
+            {data variable: 1-D array}, the values at those points, bitwise those of the
+            same points in the whole grid.
+        """
+        flat = np.asarray(flat_index, dtype=np.intp).ravel()
+        if flat.size and (flat.min() < 0 or flat.max() >= self.size):
+            raise ValueError(f"flat_index must lie in [0, {self.size}), got "
+                             f"[{flat.min()}, {flat.max()}]")
+        params = []
+        for k in ("D", "sigma1", "c", "J", "r"):
+            if k == "sigma1" and "eta" in self.values:
+                continue                    # from eta by Eq. 12, point by point
+            v = np.asarray(self.values[k], dtype=float)
+            params.append(v.reshape([v.size if k == d else 1 for d in self.dims])
+                          if k in self.dims else v.reshape(1))
+
+        def inputs(start, stop):
+            sel = flat[start:stop]
+            got = _gather(params, self.shape, sel)
+            if "eta" in self.values:
+                got.insert(1, self._sigma1_at(np.unravel_index(sel, self.shape)))
+            return got
+        return self._evaluate(inputs, flat.size, parallel, None)
+
+    def bytes_per_point(self) -> int:
+        """Bytes an eager sweep holds per grid point: every array the kernels fill (the
+        outputs, and the ones needed for error estimates and method comparisons) and the
+        comparisons, at their dtypes. The result's own bytes per point are
+        :meth:`output_bytes_per_point`; kernel inputs and scratch are per slab
+        (:meth:`scratch_bytes`), not per point."""
+        held = sum(variables.dtype_of(o).itemsize for _, need in self._computed() for o in need)
+        return held + sum(variables.dtype_of(v).itemsize for v, _ in self._comparisons())
+
+    def output_bytes_per_point(self) -> int:
+        """Bytes per grid point of the result's data variables (uncompressed)."""
+        return sum(d.itemsize for d in self.dtypes().values())
+
+    def scratch_bytes(self, points: int | None = None) -> int:
+        """Bytes of kernel inputs and scratch while a block of `points` points (default a
+        whole slab) is computed: at most :data:`SLAB` points are in flight at a time."""
+        n = SLAB if points is None else max(1, min(int(points), SLAB))
+        ndim = max(len(self.dims), 1)
+        # 5 gathered float64 inputs, the index arrays (arange + one per dimension), and a
+        # method's own result arrays before they are copied (int8 + 6 float64 + bool)
+        return n * (5 * 8 + 8 * (ndim + 1) + 1 + 6 * 8 + 1)
+
+    def _computed(self):
+        """[(method, [outputs its kernel fills])]: what the sweep holds per method."""
         comparisons = self._comparisons()
-        results = {}
+        out = []
         for m in self.methods:
             need = {o for mm, o, _ in self._triples if mm is m}
             need |= {kind for _, (kind, name, ref) in comparisons if m.name in (name, ref)}
@@ -345,28 +431,57 @@ class SweepPlan:
                 # the error estimate of the period or s_kink quadrature: without them it
                 # would read 0 and depend on which other outputs were asked for
                 need |= {"omega", "s_kink"}
-            need = [o for o in m.outputs if o in need]
-            parts = {o: [] for o in need}
-            for start in range(0, n, slab):
-                stop = min(n, start + slab)
-                res = m.compute(*(f if f.size == 1 else f[start:stop] for f in flat),
-                                outputs=need, options=self.options[m.name], parallel=parallel)
+            out.append((m, [o for o in m.outputs if o in need]))
+        return out
+
+    def _block_params(self, block_values):
+        """D, sigma1, c, J, r over a block, each broadcastable to its shape (length 1
+        along the dimensions it does not vary on)."""
+        ndim = len(self.dims)
+        grids = {}
+        for name, v in self.values.items():
+            if name in self.dims:
+                shape = [1] * ndim
+                piece = np.asarray(block_values[name], dtype=float)
+                shape[self.dims.index(name)] = piece.size
+                grids[name] = piece.reshape(shape)
+            else:
+                grids[name] = np.asarray(v, dtype=float).reshape([1] * ndim)
+        sigma1 = self._sigma1_grid(block_values) if "eta" in grids else grids["sigma1"]
+        return [grids["D"], sigma1, grids["c"], grids["J"], grids["r"]]
+
+    def _evaluate(self, inputs, n, parallel, progress):
+        """{data variable: 1-D array of n points}, the kernels run slab by slab on
+        ``inputs(start, stop)`` (the five kernel parameters at points start..stop-1)."""
+        results = {}
+        for m, need in self._computed():
+            held = {}
+            for start in range(0, n, SLAB):
+                stop = min(n, start + SLAB)
+                res = m.compute(*inputs(start, stop), outputs=need,
+                                options=self.options[m.name], parallel=parallel)
                 for o in need:
-                    parts[o].append(res[o])
+                    arr = held.get(o)
+                    if arr is None:
+                        arr = held[o] = np.empty(n, dtype=res[o].dtype)
+                    arr[start:stop] = res[o]
+                del res
                 if progress is not None:
                     progress(stop, n, m.name)
-            results[m.name] = {o: (p[0] if len(p) == 1 else np.concatenate(p)).reshape(shape)
-                               for o, p in parts.items()}
+            results[m.name] = held
         out = {}
         for m, o, var in self._triples:
             out[var] = results[m.name][o]
-        for var, (kind, name, ref) in comparisons:
+        for var, (kind, name, ref) in self._comparisons():
             if kind == "omega":
                 a, b = results[name]["omega"], results[ref]["omega"]
+                diff = np.empty(n)
                 with np.errstate(invalid="ignore", divide="ignore"):
-                    out[var] = (a - b) / b
+                    np.subtract(a, b, out=diff)
+                    np.divide(diff, b, out=diff)
+                out[var] = diff
             else:
-                out[var] = results[name]["kink"] != results[ref]["kink"]
+                out[var] = np.not_equal(results[name]["kink"], results[ref]["kink"])
         return out
 
     # -- internals ------------------------------------------------------------------------
@@ -441,6 +556,27 @@ class SweepPlan:
         return out
 
 
+    def _sigma1_at(self, index):
+        """sigma1 from eta by Eq. 12 at the grid points of `index` (one index array per
+        dimension, as ``numpy.unravel_index`` gives): the values of :meth:`_sigma1_grid`
+        there, one salt model per distinct combination of swept salt parameters."""
+        n = np.size(index[0]) if index else 1
+        eta = np.asarray(self.values["eta"], dtype=float)
+        eta = eta[index[self.dims.index("eta")]] if "eta" in self.dims else np.full(n, float(eta))
+        salt_dims = [d for d in self.dims if d in SALT_PARAMETERS]
+        if not salt_dims:
+            return np.ascontiguousarray(self.salt.sigma1(eta), dtype=float)
+        keys = np.stack([index[self.dims.index(d)] for d in salt_dims], axis=1)
+        combos, which = np.unique(keys, axis=0, return_inverse=True)
+        out = np.empty(n)
+        for k, combo in enumerate(combos):
+            sel = which.ravel() == k
+            model = self._salt_base.with_parameters(
+                **{**self._salt_scalars,
+                   **{d: float(self.values[d][i]) for d, i in zip(salt_dims, combo)}})
+            out[sel] = model.sigma1(eta[sel])
+        return out
+
     def _lazy(self, chunks, coords, attrs):
         import dask.array as da
 
@@ -469,6 +605,23 @@ class SweepPlan:
                                meta=np.empty((0,) * ndim, dtypes[v]))
             data[v] = (self.dims, arr, self.variable_attrs(v))
         return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+def _gather(params, shape, flat):
+    """Each kernel parameter (an array broadcastable to `shape`) at the grid points with
+    C-order indices `flat`: a contiguous float64 array, or a length-1 one for a parameter
+    constant over the grid."""
+    idx = None
+    out = []
+    for g in params:
+        if g.size == 1:
+            out.append(np.ascontiguousarray(g, dtype=float).reshape(1))
+            continue
+        if idx is None:
+            idx = np.unravel_index(flat, shape)
+        out.append(np.ascontiguousarray(g[tuple(i if n > 1 else 0 for i, n in zip(idx, g.shape))],
+                                        dtype=float))
+    return out
 
 
 def _block_kernel(*pieces, plan):
@@ -575,18 +728,12 @@ def sweep(*, D, sigma1=None, eta=None, salt=None, c=0.0, J=0.0, r=None, method="
     >>> ds.kink.dims
     ('sigma1', 'D')
     """
-    plan = SweepPlan(D=D, sigma1=sigma1, eta=eta, salt=salt, c=c, J=J, r=r, method=method,
-                     outputs=outputs, **options)
+    kwargs = dict(D=D, sigma1=sigma1, eta=eta, salt=salt, c=c, J=J, r=r, method=method,
+                  outputs=outputs, **options)
+    # kinkmap.budget.BudgetError (a ValueError) before anything of the grid's size is made
+    plan, _ = checked_plan(kwargs, chunks=chunks)
     if chunks is not None:
         return plan._lazy(plan.normalise_chunks(chunks), plan.coords(), plan.attrs())
-    need = plan.size * plan.bytes_per_point()
-    limit = MEMORY_FRACTION * _available_memory()
-    if need > limit:
-        raise ValueError(
-            f"this grid has {plan.size:,} points and its eager result needs about "
-            f"{need / 2**30:.1f} GiB, more than {MEMORY_FRACTION:.0%} of the available "
-            f"memory ({limit / MEMORY_FRACTION / 2**30:.1f} GiB); pass chunks= (e.g. "
-            f"chunks={{'D': 1000}}) for a lazy dask sweep and write it with save_map")
     attrs = plan.attrs()
     blocks = {d: np.asarray(plan.values[d]) for d in plan.dims}
     data = plan.compute_block(blocks, parallel=True, progress=progress)

@@ -494,16 +494,16 @@ def test_unknown_option_suggests():
 
 
 def test_memory_check(monkeypatch):
-    monkeypatch.setattr(sweep_module, "_available_memory", lambda: 10_000)
+    # 60 MB available: the eager result and its kernel scratch (~75 MB) need more than half
+    monkeypatch.setattr(sweep_module, "_available_memory", lambda: 60_000_000)
+    grid = dict(D=np.linspace(0.05, 0.95, 1000), sigma1=np.linspace(0, 0.1, 1000))
     calls = []
     with pytest.raises(ValueError, match="chunks=") as info:
-        sweep(D=np.linspace(0.05, 0.95, 100), sigma1=np.linspace(0, 0.1, 100),
-              progress=lambda *a: calls.append(a))
-    assert "10,000 points" in str(info.value)
+        sweep(**grid, progress=lambda *a: calls.append(a))
+    assert "1,000,000 points" in str(info.value)
     assert not calls
     # the lazy sweep of the same grid is fine: it never holds the whole result
-    lazy = sweep(D=np.linspace(0.05, 0.95, 100), sigma1=np.linspace(0, 0.1, 100),
-                 chunks={"D": 10, "sigma1": 10})
+    lazy = sweep(**grid, chunks={"D": 100, "sigma1": 100})
     assert lazy.kink.chunks is not None
     assert lazy.kink[:10, :10].values.shape == (10, 10)
 
