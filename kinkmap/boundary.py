@@ -22,7 +22,7 @@ from . import variables
 from ._kernels import _boundary
 from ._version import __version__
 from .checks import suggest
-from .grids import check_axis
+from .budget import axis_values, estimate_boundary
 from .model import validate_model
 from .salt import SaltLaw, SaltModel
 from .solvers import METHODS
@@ -30,7 +30,11 @@ from .sweep import DIM_ORDER, SALT_PARAMETERS
 from .units import PhysicalScene
 
 __all__ = ["boundary", "REASON_NAMES", "BOUNDARY_FORMAT", "is_boundary", "open_boundary",
-           "peek_is_boundary"]
+           "peek_is_boundary", "SLAB"]
+
+SLAB = 1 << 12
+"""D values per call of the bisection kernel: progress is reported between calls (about
+0.1 s of work each along sigma1)."""
 
 BOUNDARY_FORMAT = "kinkmap-boundary"
 """The ``kinkmap_format`` attribute of a boundary Dataset (a map's is "kinkmap-map")."""
@@ -117,16 +121,23 @@ def _eta_search_range(salt, eta_range):
 
 def _axis_values(name, value):
     """A boundary parameter as a float or a 1-D float array (checked like a sweep axis)."""
-    v = check_axis(name, value)
+    v = axis_values(name, value)
     return v if np.ndim(v) else float(v)
 
 
-def _one_boundary(d_arr, c, J, r, lo, hi, rtol, variant_code):
+def _one_boundary(d_arr, c, J, r, lo, hi, rtol, variant_code, report=None):
+    """The thresholds at every D of `d_arr`, :data:`SLAB` D values per kernel call;
+    ``report(k)`` after each call, k the D values done (per-point results do not depend
+    on the others of a call)."""
     n = d_arr.size
     crit, crit_ebm = np.empty(n), np.empty(n)
     reason, reason_ebm = np.empty(n, np.int8), np.empty(n, np.int8)
-    _boundary.threshold_batch(d_arr, c, J, r, lo, hi, rtol, variant_code,
-                              crit, reason, crit_ebm, reason_ebm)
+    for a in range(0, n, SLAB):
+        b = min(n, a + SLAB)
+        _boundary.threshold_batch(d_arr[a:b], c, J, r, lo, hi, rtol, variant_code,
+                                  crit[a:b], reason[a:b], crit_ebm[a:b], reason_ebm[a:b])
+        if report is not None:
+            report(b)
     return crit, reason, crit_ebm, reason_ebm
 
 
@@ -140,7 +151,7 @@ def _eta_long_name(directions):
 
 
 def boundary(D, *, along="sigma1", c=0.0, J=0.0, r=None, salt=None, sigma1_range=(-1e4, 1e4),
-             eta_range=None, rtol=1e-12, ebm_variant=None, physical=None,
+             eta_range=None, rtol=1e-12, ebm_variant=None, physical=None, progress=None,
              **salt_parameters) -> xr.Dataset:
     """Critical sigma1 (or eta) of the kink onset for each D (and c, J, r, salt parameters).
 
@@ -174,6 +185,10 @@ def boundary(D, *, along="sigma1", c=0.0, J=0.0, r=None, salt=None, sigma1_range
         :func:`kinkmap.sweep`: it fixes r, the salt's mechanics must agree with it (or,
         without ``salt``, ``along="eta"`` uses ``SaltModel(**physical.salt_mechanics())``),
         and its values are stored in the ``physical_*`` attributes.
+    progress : callable, optional
+        ``progress(done, total, what)``: ``done`` of ``total`` points (D values times the
+        points of the other axes) traced, called after every :data:`SLAB` D values;
+        ``what`` is ``"sigma1"``, or ``"eta"`` while eta_c is refined.
     **salt_parameters : float or 1-D array
         For ``along="eta"``: salt-model parameters, each one of
         ``salt.scalar_parameters()`` (e.g. ``sigma0``, ``gamma_max``, ``K`` of a
@@ -196,6 +211,9 @@ def boundary(D, *, along="sigma1", c=0.0, J=0.0, r=None, salt=None, sigma1_range
 
     Raises
     ------
+    kinkmap.budget.BudgetError
+        (a ValueError) If the result and the axes need more than half the memory
+        available (:func:`kinkmap.budget.estimate_boundary`), before anything is made.
     ValueError
         On an invalid argument (naming it), a salt parameter the model does not have,
         a flat salt law, or an eta range outside the law's.
@@ -223,11 +241,16 @@ def boundary(D, *, along="sigma1", c=0.0, J=0.0, r=None, salt=None, sigma1_range
     if physical is not None:
         r, salt = physical.resolve(r, salt, need_salt=along == "eta")
     r = 1.0 if r is None else r
+    if progress is not None and not callable(progress):
+        raise ValueError(f"progress must be a callable(done, total, what) or None, got "
+                         f"{progress!r}")
+    # BudgetError before anything of the result's size is made
+    estimate_boundary(D, along=along, c=c, J=J, r=r, **salt_parameters).check()
     model_values = {k: _axis_values(k, v) for k, v in (("c", c), ("J", J), ("r", r))}
     for k, v in model_values.items():
         for x in np.atleast_1d(v):
             validate_model(0.0, **{"c": 0.0, "J": 0.0, "r": 1.0, k: float(x)})
-    d_axis = check_axis("D", D)
+    d_axis = axis_values("D", D)
     d_arr = np.ascontiguousarray(np.atleast_1d(np.asarray(d_axis, dtype=float)))
     if along == "eta":
         if salt is None:
@@ -268,7 +291,12 @@ def boundary(D, *, along="sigma1", c=0.0, J=0.0, r=None, salt=None, sigma1_range
     stderr = None
     directions, s_lo, s_hi, e_lo_all, e_hi_all = set(), math.inf, -math.inf, math.inf, -math.inf
     code = ebm.variant_code(ebm_variant)
-    for idx in itertools.product(*[range(k) for k in outer_shape]):
+    total = n * int(np.prod(outer_shape, dtype=np.int64))
+    for count, idx in enumerate(itertools.product(*[range(k) for k in outer_shape])):
+        def report(k, what="sigma1", base=count * n):
+            if progress is not None:
+                progress(base + k, total, what)
+
         point = {d: float(outer_values[d][i]) for d, i in zip(outer, idx)}
         p = {k: point.get(k, model_values[k]) for k in ("c", "J", "r")}
         if along == "eta":
@@ -277,14 +305,20 @@ def boundary(D, *, along="sigma1", c=0.0, J=0.0, r=None, salt=None, sigma1_range
             e_lo, e_hi, lo, hi = _eta_search_range(model, eta_range)
             directions.add(model.direction)
             e_lo_all, e_hi_all = min(e_lo_all, e_lo), max(e_hi_all, e_hi)
-        crit, reason, crit_ebm, reason_ebm = _one_boundary(d_arr, p["c"], p["J"], p["r"],
-                                                           lo, hi, rtol, code)
+        crit, reason, crit_ebm, reason_ebm = _one_boundary(
+            d_arr, p["c"], p["J"], p["r"], lo, hi, rtol, code,
+            None if along == "eta" else report)
         s_lo, s_hi = min(s_lo, lo), max(s_hi, hi)
         row = {"sigma1_critical": crit, "sigma1_critical_ebm": crit_ebm, "reason": reason,
                "reason_ebm": reason_ebm}
         if along == "eta":
-            row["eta_critical"] = _refine_eta(d_arr, p["c"], p["J"], p["r"], model, crit,
-                                              reason, e_lo, e_hi, rtol)
+            row["eta_critical"] = np.empty(n)
+            for a in range(0, n, SLAB):       # in slabs, for progress
+                b = min(n, a + SLAB)
+                row["eta_critical"][a:b] = _refine_eta(d_arr[a:b], p["c"], p["J"], p["r"],
+                                                       model, crit[a:b], reason[a:b],
+                                                       e_lo, e_hi, rtol)
+                report(b, "eta")
             row["eta_critical_ebm"] = _eta_of(model, crit_ebm)
             if model.calibration is not None:      # with_parameters drops a calibration
                 if stderr is None:

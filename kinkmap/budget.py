@@ -64,11 +64,20 @@ MEMORY_FRACTION = 0.5
 """Big work may plan for at most this share of the available memory."""
 DISK_FRACTION = 0.95
 """... and for at most this share of the free space on its output's disk."""
-AXIS_BYTES = 24
-"""Bytes per coordinate value at the peak: the float64 values (8), and a copy while
-they are checked (numpy.diff) or encoded for a file (16). Measured: a 1e7-point
-one-dimensional checkpointed sweep holds 8 bytes per D value between the chunks."""
+AXIS_BYTES = 16
+"""Bytes per coordinate value at the peak: the float64 values (8), and a copy while they
+are encoded into a file (8). Measured on a one-dimensional 1e7-point sweep (peak RSS over
+the same grid as 3162 x 3162): 7 bytes per value in memory, 7 checkpointed into a .zarr
+store, 15 into a netCDF map."""
 TASK_BYTES = 8192
+LIBRARY_BYTES = 64 << 20
+"""Memory of zarr, its codecs' buffers and dask's threads once a chunked sweep runs
+(measured: 64 MB of a checkpointed 1e7-point sweep beyond its arrays)."""
+NETCDF_CACHE_BYTES = 64 << 20
+"""netCDF-C's chunk cache per variable (``get_var_chunk_cache``: 64 MiB): writing a map
+block by block keeps up to this much of each variable in memory. Measured: writing a
+1e7-point map of 7 variables (3 int8, 4 float64) from its checkpoint takes 315 MB over
+the zarr route's."""
 """Bytes per dask task of a lazy sweep or of a checkpoint's assembly (the task, its key,
 its dependencies, its result's metadata), measured with 1e4 to 1e5 tasks."""
 COMPRESSION_MARGIN = 1.5
@@ -743,6 +752,9 @@ def estimate_sweep(sweep_kwargs: Mapping, *, output=None, chunk_points: int | No
                    memory_available=available_memory(), axes_bytes=axes_bytes,
                    flags={"plot": plot})
     threads = max(1, os.cpu_count() or 1)
+    from .io import is_zarr_path
+
+    to_netcdf = route == "lazy" or (output is not None and not is_zarr_path(output))
     if route == "in memory":
         parts["results"] = points * per_point
         parts["kernel scratch"] = probe.scratch_bytes(points)
@@ -754,20 +766,26 @@ def estimate_sweep(sweep_kwargs: Mapping, *, output=None, chunk_points: int | No
         nchunks = int(np.prod([-(-n // c) for n, c in zip(shape.values(), chunk_shape)],
                               dtype=np.int64)) if chunk_shape else 1
         est.chunk_points, est.chunks = cpts, nchunks
+        parts["zarr and dask"] = LIBRARY_BYTES
+        # a block's arrays, its kernel scratch, and the encoding of one variable of it
         block = cpts * per_point + probe.scratch_bytes(cpts) + 2 * cpts * max(itemsizes)
         if eta_table:
             block += min(eta_table, 8 * cpts)
+        # writing a netCDF map: a block per thread in flight, and netCDF's chunk cache
+        # (NETCDF_CACHE_BYTES per variable, or the variable if smaller)
+        write = threads * cpts * max(itemsizes) * 3
+        if to_netcdf:
+            write += int(1.25 * sum(min(NETCDF_CACHE_BYTES, points * i) for i in itemsizes))
         if route == "lazy":
-            parts["results"] = threads * block
-            parts["assembly"] = nchunks * (nvars + 1) * TASK_BYTES \
-                + threads * cpts * max(itemsizes) * 2
+            parts["results"] = min(threads, nchunks) * block
+            parts["assembly"] = nchunks * (nvars + 1) * TASK_BYTES + write
         elif route == "checkpointed":
             parts["results"] = block
-            parts["assembly"] = nchunks * (2 * nvars + 2) * TASK_BYTES \
-                + threads * cpts * max(itemsizes) * 3
+            parts["assembly"] = (nchunks * (2 * nvars + 2) * TASK_BYTES + write if to_netcdf
+                                 else nchunks * 256)
         else:                               # cluster: this process holds the futures
             parts["assembly"] = nchunks * (2 * nvars + 4) * TASK_BYTES \
-                + threads * cpts * max(itemsizes) * 3
+                + (write if to_netcdf else 0)
             local = _local_workers(scheduler)
             if local:
                 parts["workers"] = local * (block + _WORKER_BYTES)

@@ -46,6 +46,7 @@ from typing import Any
 
 import numpy as np
 
+from .budget import LazyAxis, MappedAxis, RangeAxis
 from .checks import suggest
 from .salt import LAWS, SaltModel, TableSalt, make_salt
 from .solvers import METHODS
@@ -139,6 +140,30 @@ def _check_scale(scale) -> float:
     return float(scale)
 
 
+TOML_BYTES_PER_BYTE = 5
+"""Memory per byte of a TOML file while it is read (tomllib holds its bytes, its text and a
+Python float per number; measured 4.0 for a 40 MB list of floats, plus the array made of
+the list)."""
+
+
+def _check_toml_size(path: Path) -> None:
+    """Refuse (BudgetError) a TOML file too big to read into the memory available."""
+    from .budget import MEMORY_FRACTION, BudgetError, available_memory, format_bytes
+
+    try:
+        size = path.stat().st_size
+    except OSError:
+        return                              # open() below says why
+    need = TOML_BYTES_PER_BYTE * size
+    available = available_memory()
+    if need > MEMORY_FRACTION * available:
+        raise BudgetError(
+            f"{path}: the file is {format_bytes(size)}; reading it needs about "
+            f"{format_bytes(need)} of memory, more than {MEMORY_FRACTION:.0%} of the "
+            f"{format_bytes(available)} available. Give long axes as tables {{start = ..., "
+            "stop = ..., num = ...}} instead of lists of numbers")
+
+
 def read_toml(path) -> dict:
     """A TOML file as a dict; every failure is a ValueError or OSError naming `path`.
 
@@ -146,12 +171,16 @@ def read_toml(path) -> dict:
     ------
     FileNotFoundError
         If `path` does not exist.
+    kinkmap.budget.BudgetError
+        (a ValueError) If reading it would need more than half the memory available
+        (:data:`TOML_BYTES_PER_BYTE` per byte of the file).
     ValueError
         If it is a directory, not UTF-8 text, or not valid TOML.
     """
     path = Path(path)
     if path.is_dir():
         raise ValueError(f"{path}: is a directory, not a TOML file")
+    _check_toml_size(path)
     with open(path, "rb") as fh:
         try:
             return tomllib.load(fh)
@@ -182,8 +211,11 @@ def parse_axis(name: str, value: Any, *, scale: float = 1.0, where: str = "confi
 
     Returns
     -------
-    float or numpy.ndarray
-        A float for a number, a float64 array of shape (n,) otherwise.
+    float, numpy.ndarray or kinkmap.budget.RangeAxis
+        A float for a number, a float64 array of shape (n,) for a list, and for a table a
+        :class:`kinkmap.budget.RangeAxis`: the same values (``numpy.asarray`` makes them,
+        bitwise those of linspace / geomspace), known by their size and ends until then,
+        so that a sweep too big to fit is refused before its axes exist.
 
     Raises
     ------
@@ -197,10 +229,10 @@ def parse_axis(name: str, value: Any, *, scale: float = 1.0, where: str = "confi
     if isinstance(value, (list, tuple)):
         if not value:
             raise ValueError(f"{where}: {name} is an empty list; give at least one value")
-        bad = [v for v in value if not _is_number(v)]
-        if bad:
-            raise ValueError(f"{where}: {name} must be a list of numbers, found {bad[0]!r}")
-        return np.array([float(v) for v in value])
+        bad = next((v for v in value if not _is_number(v)), None)
+        if bad is not None:
+            raise ValueError(f"{where}: {name} must be a list of numbers, found {bad!r}")
+        return np.fromiter((float(v) for v in value), dtype=float, count=len(value))
     if isinstance(value, Mapping):
         for key in value:
             if key not in _AXIS_TABLE_KEYS:
@@ -225,8 +257,8 @@ def parse_axis(name: str, value: Any, *, scale: float = 1.0, where: str = "confi
             if not (start > 0 and stop > 0):
                 raise ValueError(f"{where}: {name} has spacing = \"log\", so start and stop "
                                  f"must be > 0; got start={start!r}, stop={stop!r}")
-            return np.geomspace(start, stop, num)
-        return np.linspace(start, stop, num)
+        # not made here: an estimate can refuse a grid too big to exist (kinkmap.budget)
+        return RangeAxis(start, stop, num, spacing)
     raise ValueError(f"{where}: {name} must be a number, a list of numbers or a table "
                      f"{{start, stop, num, spacing}}, got {value!r}")
 
@@ -239,8 +271,8 @@ def parse_axis_text(name: str, text: str, *, scale: float = 1.0):
 
     Returns
     -------
-    float or numpy.ndarray
-        As :func:`parse_axis`.
+    float, numpy.ndarray or kinkmap.budget.RangeAxis
+        As :func:`parse_axis` (a range is a RangeAxis).
 
     Raises
     ------
@@ -468,12 +500,33 @@ def _physical(where: str, table, *, scale: float) -> dict:
         if not isinstance(unit, str):
             raise ValueError(f"{where}: [physical] {axis}_unit must be a string, got {unit!r}")
         values = parse_axis(axis, table[axis], scale=scale, where=f"{where}: [physical]")
-        try:
-            out[target] = convert([(float(v), unit) for v in np.atleast_1d(values)]) \
-                if np.ndim(values) else convert((float(values), unit))
-        except ValueError as exc:
-            raise ValueError(f"{where}: [physical]: {exc}") from None
+        fn = _Convert(convert, unit, f"{where}: [physical]")
+        if isinstance(values, LazyAxis):
+            # converted a block at a time once the sweep fits; the ends (and so, for a
+            # monotonic axis, every value's plausibility) are checked now
+            fn(values.head(1))
+            fn(values[-1:])
+            out[target] = MappedAxis(values, fn)
+        else:
+            out[target] = fn(np.atleast_1d(values)) if np.ndim(values) else fn(values)
     return out
+
+
+class _Convert:
+    """A [physical] axis's conversion to Eq. 9's numbers (``PhysicalScene.sigma1`` etc.)
+    as a picklable function of a block of values (or of one number), its errors
+    prefixed with `where`."""
+
+    def __init__(self, convert, unit: str, where: str):
+        self.convert, self.unit, self.where = convert, unit, where
+
+    def __call__(self, values):
+        try:
+            if np.ndim(values):
+                return self.convert([(float(v), self.unit) for v in values])
+            return self.convert((float(values), self.unit))
+        except ValueError as exc:
+            raise ValueError(f"{self.where}: {exc}") from None
 
 
 def load_sweep_config(path, *, scale: float = 1.0) -> dict:

@@ -258,10 +258,15 @@ class SweepPlan:
 
     def coords(self) -> dict:
         """The result's coordinates (swept and scalar) with their attributes."""
+        import pandas as pd
+
         out = {}
         for name, v in self.values.items():
             attrs = variables.attrs_for(name)
-            out[name] = (name, v, attrs) if np.ndim(v) == 1 else ((), v, attrs)
+            # a swept axis as a pandas Index sharing the plan's values: xarray (with
+            # pandas >= 3) would otherwise copy it into its index
+            out[name] = (name, pd.Index(v, copy=False), attrs) if np.ndim(v) == 1 \
+                else ((), v, attrs)
         return out
 
     def attrs(self) -> dict:
@@ -584,7 +589,9 @@ class SweepPlan:
         dtypes = self.dtypes()
         dim_chunks = tuple(chunks.get(d, self.values[d].size) for d in self.dims)
         # one dask array per swept coordinate, blocked like the result
-        axes = [da.from_array(np.asarray(self.values[d]), chunks=(cs,))
+        # (read through _Source: dask.array.from_array copies a numpy array it is given)
+        axes = [da.from_array(_Source(np.asarray(self.values[d])), chunks=(cs,), name=False,
+                              asarray=True, meta=np.empty((0,), float))
                 for d, cs in zip(self.dims, dim_chunks)]
 
         ndim = len(self.dims)
@@ -622,6 +629,18 @@ def _gather(params, shape, flat):
         out.append(np.ascontiguousarray(g[tuple(i if n > 1 else 0 for i, n in zip(idx, g.shape))],
                                         dtype=float))
     return out
+
+
+class _Source:
+    """A read-only view of a coordinate array for dask.array.from_array, which copies
+    whatever has a ``copy`` method: the axis is then held once, not twice."""
+
+    def __init__(self, values: np.ndarray):
+        self._values = values
+        self.shape, self.dtype, self.ndim = values.shape, values.dtype, values.ndim
+
+    def __getitem__(self, key):
+        return self._values[key]
 
 
 def _block_kernel(*pieces, plan):

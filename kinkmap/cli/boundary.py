@@ -1,16 +1,25 @@
-"""``kinkmap boundary``: the traced kink boundary as a table, a .csv or a netCDF file."""
+"""``kinkmap boundary``: the traced kink boundary as a table, a .csv or a netCDF file.
+
+Before it starts, the estimate (:mod:`kinkmap.budget`: points, memory, disk, expected
+time from a pilot of a few D values) is printed, and a boundary that does not fit is
+refused (exit 2); ``--dry-run`` prints the estimate and stops. A long boundary draws a
+progress bar on stderr.
+"""
 
 from __future__ import annotations
 
 import csv
+from pathlib import Path
 
 from ..boundary import REASON_NAMES, boundary
+from ..budget import estimate_boundary
 from ..config import parse_axis_text
 from ..describe import format_number as g
 from ..describe import text_table
 from ..io import replace_atomically
 from ..solvers import METHODS
 from . import EXIT_OK, UI, output_path
+from .progress import ProgressBar
 from .options import (key_value, model_options, number, option_help, pair, salt_from_pairs,
                       salt_option)
 
@@ -50,6 +59,9 @@ def add_parser(subparsers, common) -> None:
                    help="also trace over c, J, r or a salt parameter (e.g. sigma0=0.06,0.072 "
                         "or c=-0.5:0.5:11; repeatable); the boundary is then N-D and needs "
                         "-o FILE.nc")
+    p.add_argument("--dry-run", action="store_true",
+                   help="print the estimate (points, memory, disk, expected time from a "
+                        "pilot of a few D values) and stop: nothing is traced or written")
     p.set_defaults(func=execute)
 
 
@@ -67,7 +79,22 @@ def execute(args, ui: UI) -> int:
         kwargs["sigma1_range"] = args.sigma1_range
     for name, text in args.over:
         kwargs[name] = parse_axis_text(name, text)
-    bnd = boundary(D, **kwargs)
+    if args.over and not (args.output and Path(args.output).suffix.lower() == ".nc"):
+        # before any work: the N-D boundary has nowhere to go
+        raise ValueError("--over gives an N-D boundary: write it with -o FILE.nc "
+                         "(then kinkmap info / kinkmap plot FILE.nc)")
+    est = estimate_boundary(D, output=args.output, pilot=True, **kwargs).check()
+    if args.dry_run:
+        ui.out(f"kinkmap boundary: {est.summary()}")
+        ui.out("dry run: nothing traced or written")
+        return EXIT_OK
+    # the estimate beside the table's stdout: on stderr unless the boundary goes to a file
+    (ui.say if args.output else ui.note)(f"kinkmap boundary: {est.summary()}")
+    bar = ProgressBar(enabled=None if not ui.quiet else False)
+    try:
+        bnd = boundary(D, progress=bar, **kwargs)
+    finally:
+        bar.close()
     if args.over:
         if not (args.output and output_path(args.output).suffix.lower() == ".nc"):
             raise ValueError("--over gives an N-D boundary: write it with -o FILE.nc "

@@ -1,6 +1,11 @@
 """``kinkmap sweep``: a sweep from a TOML config into a map (netCDF or zarr), checkpointed by
 chunks, on this machine or on a dask cluster (``--scheduler``).
 
+Before it starts, the sweep's estimate is printed (:mod:`kinkmap.budget`: points, peak
+memory, disk for the checkpoint and the map, expected time from a pilot of the grid's
+own points); a sweep that does not fit in memory or on the output's disk is refused
+(exit 2, the numbers, what to change), and ``--dry-run`` prints the estimate and stops.
+
 The config's schema is :mod:`kinkmap.config`'s; ``kinkmap sweep --example`` prints
 ``kinkmap/data/example_sweep.toml``. With :mod:`kinkmap.checkpoint` available the map is
 written chunk by chunk and an interrupted sweep resumes; without it, one sweep and one
@@ -56,6 +61,9 @@ def add_parser(subparsers, common) -> None:
                         "output's directory), or local:N to start N worker processes here "
                         "(docs/cluster.md)")
     p.add_argument("--plot", metavar="FIG.png", help="also draw the map's phase diagram")
+    p.add_argument("--dry-run", action="store_true",
+                   help="print the estimate (points, peak memory, disk, expected time from a "
+                        "pilot of the grid's points) and stop: nothing is computed or written")
     p.set_defaults(func=execute)
 
 
@@ -76,8 +84,23 @@ def _kink_share(ds) -> str:
         reg = get_variable(ds, "regime")
     except ValueError:
         return ""
-    codes = np.asarray(reg.values)
-    return f"kink at {100 * np.mean(codes == 1):.3g}% of the points ({reg.name})"
+    share = float((reg == 1).mean().values)       # chunk by chunk for a lazy map
+    return f"kink at {100 * share:.3g}% of the points ({reg.name})"
+
+
+def _estimate(args, kwargs: dict):
+    """The sweep's estimate, with a pilot on the grid's own points; exit 2 (BudgetError)
+    if it does not fit. Makes no directory and writes nothing."""
+    from ..budget import estimate_sweep
+
+    target = args.output or Path(args.config).with_suffix(".nc").name
+    try:
+        est = estimate_sweep(kwargs, output=target, chunk_points=args.chunk_points,
+                             scheduler=args.scheduler, pilot=True, plot=bool(args.plot))
+        est.check()
+    except ValueError as exc:
+        raise ValueError(f"{args.config}: {exc}") from exc
+    return est
 
 
 def execute(args, ui: UI) -> int:
@@ -98,12 +121,19 @@ def execute(args, ui: UI) -> int:
                                                 else outputs):
         kwargs["outputs"] = ["regime"] + ([outputs] if isinstance(outputs, str) else outputs)
         ui.note("added 'regime' to outputs: every map file holds it")
+    est = _estimate(args, kwargs)         # before any directory or file is made
+    if args.dry_run:
+        ui.out(f"kinkmap sweep: {args.config}: {est.summary()}")
+        ui.out("dry run: nothing computed or written")
+        return EXIT_OK
     name = args.output or Path(args.config).with_suffix(".nc").name
     out = Path(name) if is_zarr_path(name) else output_path(name)  # a store is a directory
     out.parent.mkdir(parents=True, exist_ok=True)
     total = _grid_size(kwargs)
     ui.say(f"kinkmap sweep: {args.config}: {axes_text(kwargs) or 'one point'} "
            f"({total:,} points), method {', '.join(_methods(kwargs))} -> {out}")
+    ui.say(f"kinkmap sweep: {est.summary()}")
+    del est
     try:
         from ..checkpoint import CheckpointError, sweep_to_file
     except ImportError:
@@ -136,11 +166,14 @@ def execute(args, ui: UI) -> int:
         raise ValueError(f"{args.config}: {exc}") from exc
     finally:
         bar.close()
-    ds = open_map(out)
-    ui.say(f"wrote {out}: {shape_text(ds)}; {_kink_share(ds)}; "
-           f"{time.perf_counter() - t0:.1f} s")
-    if args.plot:
-        draw_map(ds, Path(args.plot), ui)
+    ds = open_map(out, chunks={})          # lazy: the summary reads the map chunk by chunk
+    try:
+        ui.say(f"wrote {out}: {shape_text(ds)}; {_kink_share(ds)}; "
+               f"{time.perf_counter() - t0:.1f} s")
+        if args.plot:
+            draw_map(ds, Path(args.plot), ui)
+    finally:
+        ds.close()
     ui.say(f"next: kinkmap info {out}  |  kinkmap plot {out} -o "
            f"{Path(out).with_suffix('.png').name}")
     return EXIT_OK
