@@ -35,6 +35,8 @@ __all__ = ["boundary", "REASON_NAMES", "BOUNDARY_FORMAT", "is_boundary", "open_b
 SLAB = 1 << 12
 """D values per call of the bisection kernel: progress is reported between calls (about
 0.1 s of work each along sigma1)."""
+ETA_SLAB = 1 << 8
+"""D values per progress report while eta_c is refined (a Python loop, ~1 ms per D)."""
 
 BOUNDARY_FORMAT = "kinkmap-boundary"
 """The ``kinkmap_format`` attribute of a boundary Dataset (a map's is "kinkmap-map")."""
@@ -313,8 +315,8 @@ def boundary(D, *, along="sigma1", c=0.0, J=0.0, r=None, salt=None, sigma1_range
                "reason_ebm": reason_ebm}
         if along == "eta":
             row["eta_critical"] = np.empty(n)
-            for a in range(0, n, SLAB):       # in slabs, for progress
-                b = min(n, a + SLAB)
+            for a in range(0, n, ETA_SLAB):   # in slabs, for progress
+                b = min(n, a + ETA_SLAB)
                 row["eta_critical"][a:b] = _refine_eta(d_arr[a:b], p["c"], p["J"], p["r"],
                                                        model, crit[a:b], reason[a:b],
                                                        e_lo, e_hi, rtol)

@@ -31,8 +31,12 @@ What the estimate counts, in bytes (``Estimate.memory_parts``):
 * ``axes``: :data:`AXIS_BYTES` per coordinate value (the values and their copies while
   checked and written), summed over the axes: it grows with the axes' lengths, not with
   the grid's size (a 1000 x 1000 x 1000 grid has 3000 coordinate values);
-* ``assembly``: writing the map from a checkpoint (one task per chunk and variable, one
-  chunk per thread), or computing a lazy sweep (its tasks).
+* ``tasks``: the dask tasks of a lazy sweep, or of writing the map from a checkpoint
+  (about :data:`TASK_BYTES` per chunk and variable);
+* ``writing the map``: a netCDF map written from the checkpoint's chunks (a chunk per
+  thread, and netCDF's chunk cache, :data:`NETCDF_CACHE_BYTES` per variable);
+* ``zarr and dask``: what those libraries hold once a chunked sweep runs
+  (:data:`LIBRARY_BYTES`).
 
 Nothing here prints: the library reports an estimate through callbacks, the CLI prints
 :meth:`Estimate.summary`.
@@ -97,7 +101,10 @@ COLD_SECONDS = 0.05
 """A warm-up slower than the warm call by more than this means the kernels were cold
 (compiled, or loaded from numba's cache, in this process)."""
 _EXACT_RATE = 1e6              # exact points per second on two cores, for pilot sizing only
-_CSV_BYTES_PER_ROW = 256       # a boundary row of text: seven reprs and two reason names
+_CSV_BYTES_PER_ROW = 256
+BOUNDARY_PILOT = 128
+"""D values (spread over the axis) a boundary's pilot traces, after a one-value call that
+gives the cost of a call itself."""       # a boundary row of text: seven reprs and two reason names
 
 
 class BudgetError(ValueError):
@@ -250,7 +257,8 @@ class RangeAxis(LazyAxis):
             return self._linear(self.start, self.stop, a, b)
         sign = math.copysign(1.0, self.start)
         lo, hi = self.start / sign, self.stop / sign
-        y = self._linear(math.log10(lo), math.log10(hi), a, b)
+        # numpy's log10 (not math's: they may differ in the last bit)
+        y = self._linear(float(np.log10(lo)), float(np.log10(hi)), a, b)
         np.power(10.0, y, out=y)
         if a == 0:
             y[0] = lo
@@ -410,8 +418,10 @@ def format_seconds(s: float) -> str:
     """``75`` -> ``"1 min 15 s"``."""
     if not math.isfinite(s):
         return "unknown"
-    if s < 1:
-        return "under 1 s"
+    if s < 0.1:
+        return "under 0.1 s"
+    if s < 10:
+        return f"{s:.1f} s"
     if s < 60:
         return f"{s:.0f} s"
     minutes, sec = divmod(int(round(s)), 60)
@@ -525,47 +535,58 @@ class Estimate:
         swept = [f"{d} {n:,}" for d, n in self.shape.items()]
         return " x ".join(swept) if swept else "one point"
 
-    def memory_text(self) -> str:
-        top = sorted(self.memory_parts.items(), key=lambda kv: -kv[1])
-        parts = ", ".join(f"{k} {format_bytes(v)}" for k, v in top if v > 0)
-        return f"{format_bytes(self.memory)} ({parts})" if parts else format_bytes(self.memory)
+    def memory_text(self, parts: bool = True) -> str:
+        """The peak memory, with its largest parts."""
+        top = sorted(((k, v) for k, v in self.memory_parts.items() if v > 0),
+                     key=lambda kv: -kv[1])
+        text = format_bytes(self.memory)
+        if parts and top:
+            text += " (" + ", ".join(f"{k} {format_bytes(v)}" for k, v in top[:3]) + ")"
+        return text
 
     def disk_text(self) -> str:
+        """What is written, compressed or not, and the free space."""
         if not self.disk:
             return "none"
-        parts = " + ".join(f"{format_bytes(v)} {k}" for k, v in self.disk.items())
-        how = ("compressed, from the pilot" if self.compressed else "uncompressed")
-        text = f"{parts} ({how}"
+        text = format_bytes(sum(self.disk.values()))
+        if len(self.disk) > 1:
+            text += " (" + " + ".join(f"{k} {format_bytes(v)}" for k, v in self.disk.items()) + ")"
+        else:
+            text += f" ({next(iter(self.disk))})"
         if self.compressed:
-            text += f"; at most {format_bytes(self.disk_uncompressed)}"
+            text += (f", compressed as measured on the pilot, at most "
+                     f"{format_bytes(self.disk_uncompressed)}")
+        else:
+            text += ", uncompressed"
         if self.disk_present:
-            text += f"; {format_bytes(self.disk_present)} already there"
-        text += ")"
+            text += f", {format_bytes(self.disk_present)} of it there already"
         if self.disk_free is not None:
-            text += f" of {format_bytes(self.disk_free)} free"
+            text += f"; {format_bytes(self.disk_free)} free"
         return text
 
     def time_text(self) -> str:
+        """The expected time and how it was measured."""
         if self.seconds is None:
             return "not measured (no pilot)"
-        text = f"{format_seconds(self.seconds)}"
+        text = format_seconds(self.seconds)
         if self.rate:
-            text += f" at {self.rate:,.0f} points/s measured on {self.pilot_points:,} points"
-        if self.compile_seconds is not None:
-            text += (f"; the kernels were cold: compiling took "
-                     f"{format_seconds(self.compile_seconds)}, not included")
-        if self.route == "cluster":
-            text += " (this machine's rate; the workers' may differ)"
+            text += f" ({self.rate:,.0f} points/s on a pilot of {self.pilot_points:,} points"
+            if self.compile_seconds is not None:
+                text += (f"; the kernels were cold: {format_seconds(self.compile_seconds)} to "
+                         "compile or load them, not included")
+            if self.route == "cluster":
+                text += "; this machine's rate, the workers' may differ"
+            text += ")"
         return text
 
     def summary(self) -> str:
-        """One line: points, peak memory, disk, expected time."""
+        """One line: the points, the peak memory, the disk, the expected time."""
         head = f"{self.points:,} points ({self._shape_text()}), {self.route}"
         if self.chunks is not None and self.chunks > 1:
             head += f" in {self.chunks:,} chunks of up to {self.chunk_points:,} points"
-        return (f"estimate: {head}; memory {self.memory_text()} of "
-                f"{format_bytes(self.memory_available)} available; disk {self.disk_text()}; "
-                f"expected time {self.time_text()}")
+        return (f"estimate: {head}; peak memory {self.memory_text(parts=False)} (limit "
+                f"{format_bytes(self.memory_limit)}); disk {self.disk_text()}; "
+                f"time {self.time_text()}")
 
     # -- the refusal -----------------------------------------------------------------
 
@@ -582,51 +603,51 @@ class Estimate:
     def problems(self, memory_only: bool = False) -> list[str]:
         """Why it does not fit ([] if it does)."""
         out = []
-        if self.memory > self.memory_limit:
+        if self.memory_short:
             out.append(f"it needs about {self.memory_text()} of memory at its peak, more "
                        f"than {MEMORY_FRACTION:.0%} of the {format_bytes(self.memory_available)}"
                        " available")
         if self.disk_short and not memory_only:
-            out.append(f"it writes about {format_bytes(self.disk_needed)} "
-                       f"({', '.join(f'{k} {format_bytes(v)}' for k, v in self.disk.items())}, "
-                       f"{'compressed as measured on a pilot' if self.compressed else 'uncompressed'})"
-                       f" to {self.disk_path}, more than {DISK_FRACTION:.0%} of its "
-                       f"{format_bytes(self.disk_free)} free")
+            how = "compressed as measured on a pilot" if self.compressed else "uncompressed"
+            out.append(f"it writes about {format_bytes(self.disk_needed)} to "
+                       f"{self.disk_path} ({' + '.join(f'{k} {format_bytes(v)}' for k, v in self.disk.items())}, "
+                       f"{how}), more than {DISK_FRACTION:.0%} of the "
+                       f"{format_bytes(self.disk_free)} free there")
         return out
 
-    def advice(self) -> list[str]:
+    def advice(self, memory_only: bool = False) -> list[str]:
         """What to change, for the parts that do not fit."""
         tips = []
-        if self.memory > self.memory_limit:
-            parts = self.memory_parts
+        if self.memory_short:
+            parts = {k: v for k, v in self.memory_parts.items()
+                     if k not in ("axes", "zarr and dask")}
             big = max(parts, key=parts.get) if parts else ""
             if self.axes_bytes > self.memory_limit / 2:
                 longest = max(self.shape, key=self.shape.get) if self.shape else "D"
-                tips.append(f"fewer values along the axes ({longest} has "
-                            f"{self.shape.get(longest, 0):,}; every coordinate value costs "
-                            f"{AXIS_BYTES} bytes): split the grid into several sweeps")
-            if self.route == "in memory":
-                tips.append("a checkpointed sweep (kinkmap.checkpoint.sweep_to_file, "
-                            "'kinkmap sweep'), or chunks= for a lazy one: their memory does "
-                            "not grow with the grid")
-            elif big == "results" and self.route in ("checkpointed", "cluster", "lazy"):
-                tips.append("smaller chunks (kinkmap sweep --chunk-points, chunk_points=, "
-                            f"chunks=; now up to {self.chunk_points:,} points)")
-            elif big == "assembly":
-                tips.append("larger chunks (--chunk-points, chunk_points=, chunks=): every "
-                            f"chunk is a task ({self.chunks:,} now)")
+                tips.append(f"fewer values along {longest} (now {self.shape.get(longest, 0):,};"
+                            f" each coordinate value costs {AXIS_BYTES} bytes), or several "
+                            "sweeps over parts of it")
+            elif self.route == "in memory":
+                tips.append("a checkpointed sweep (kinkmap sweep, kinkmap.checkpoint."
+                            "sweep_to_file) or chunks= (a lazy sweep): their memory does not "
+                            "grow with the grid")
+            elif big == "tasks" and self.chunks and self.chunks > 1000:
+                tips.append(f"larger chunks ({self.chunks:,} chunks now, a task each: "
+                            "--chunk-points, chunk_points=, chunks=)")
+            elif big in ("results", "writing the map") and self.chunk_points:
+                tips.append(f"smaller chunks (now up to {self.chunk_points:,} points: "
+                            "--chunk-points, chunk_points=, chunks=)")
             if self.flags.get("plot"):
-                tips.append("no --plot (draw a slice of the map afterwards with kinkmap plot)")
+                tips.append("no --plot (draw the map afterwards with kinkmap plot)")
             if self.what == "boundary":
                 tips.append("fewer D values or fewer --over values")
-            tips.append("fewer points")
-        limit = self.disk_limit
-        if limit is not None and self.disk_needed > limit:
-            tips.append("fewer points or fewer outputs (outputs = [...])")
+        if self.disk_short and not memory_only:
             if "checkpoint" in self.disk and "map" in self.disk:
-                tips.append("a .zarr output (-o MAP.zarr: the checkpoint store is the map, no "
-                            "second copy)")
+                tips.append("a .zarr output (-o MAP.zarr: the checkpoint store is the map, "
+                            "no second copy)")
+            tips.append("fewer outputs (outputs = [...])")
             tips.append("an output on a disk with more free space")
+        tips.append("fewer points")
         return list(dict.fromkeys(tips))
 
     def check(self, memory_only: bool = False) -> "Estimate":
@@ -636,8 +657,8 @@ class Estimate:
         if problems:
             raise BudgetError(
                 f"this {self.what} of {self.points:,} points ({self._shape_text()}, "
-                f"{self.route}) does not fit: {'; '.join(problems)}. Change: "
-                f"{'; or '.join(self.advice())}", estimate=self)
+                f"{self.route}) does not fit: {'; and '.join(problems)}. Change: "
+                f"{'; or '.join(self.advice(memory_only))}", estimate=self)
         return self
 
 
@@ -754,7 +775,9 @@ def estimate_sweep(sweep_kwargs: Mapping, *, output=None, chunk_points: int | No
     threads = max(1, os.cpu_count() or 1)
     from .io import is_zarr_path
 
-    to_netcdf = route == "lazy" or (output is not None and not is_zarr_path(output))
+    # a checkpoint without a known output is counted as a netCDF one (the costlier)
+    to_netcdf = route in ("checkpointed", "cluster") and (
+        output is None or not is_zarr_path(output))
     if route == "in memory":
         parts["results"] = points * per_point
         parts["kernel scratch"] = probe.scratch_bytes(points)
@@ -766,7 +789,8 @@ def estimate_sweep(sweep_kwargs: Mapping, *, output=None, chunk_points: int | No
         nchunks = int(np.prod([-(-n // c) for n, c in zip(shape.values(), chunk_shape)],
                               dtype=np.int64)) if chunk_shape else 1
         est.chunk_points, est.chunks = cpts, nchunks
-        parts["zarr and dask"] = LIBRARY_BYTES
+        if route != "lazy":
+            parts["zarr and dask"] = LIBRARY_BYTES
         # a block's arrays, its kernel scratch, and the encoding of one variable of it
         block = cpts * per_point + probe.scratch_bytes(cpts) + 2 * cpts * max(itemsizes)
         if eta_table:
@@ -777,15 +801,20 @@ def estimate_sweep(sweep_kwargs: Mapping, *, output=None, chunk_points: int | No
         if to_netcdf:
             write += int(1.25 * sum(min(NETCDF_CACHE_BYTES, points * i) for i in itemsizes))
         if route == "lazy":
+            # computing it: a block per thread, and its tasks (writing it is save_map's)
             parts["results"] = min(threads, nchunks) * block
-            parts["assembly"] = nchunks * (nvars + 1) * TASK_BYTES + write
+            parts["tasks"] = nchunks * (nvars + 1) * TASK_BYTES
         elif route == "checkpointed":
             parts["results"] = block
-            parts["assembly"] = (nchunks * (2 * nvars + 2) * TASK_BYTES + write if to_netcdf
-                                 else nchunks * 256)
+            if to_netcdf:                   # the map written from the store's chunks
+                parts["writing the map"] = write
+                parts["tasks"] = nchunks * (2 * nvars + 2) * TASK_BYTES
+            else:
+                parts["tasks"] = nchunks * 256
         else:                               # cluster: this process holds the futures
-            parts["assembly"] = nchunks * (2 * nvars + 4) * TASK_BYTES \
-                + (write if to_netcdf else 0)
+            parts["tasks"] = nchunks * (2 * nvars + 4) * TASK_BYTES
+            if to_netcdf:
+                parts["writing the map"] = write
             local = _local_workers(scheduler)
             if local:
                 parts["workers"] = local * (block + _WORKER_BYTES)
@@ -1086,27 +1115,32 @@ def _boundary_pilot(est: Estimate, D, kwargs):
 
     n_d = _axis_size(D)
     if _is_swept(D):
-        pick = np.unique(np.linspace(0, n_d - 1, min(n_d, 16)).round().astype(np.intp))
+        pick = np.unique(np.linspace(0, n_d - 1, min(n_d, BOUNDARY_PILOT)).round()
+                         .astype(np.intp))
         d_values = np.array([float(D[int(i)]) for i in pick])
     else:
         d_values = np.array([float(D)])
     # the first point of the other axes
     first = {k: (float(v[0]) if _is_axis_key(k) and _is_swept(v) else v)
              for k, v in kwargs.items()}
-    t0 = time.perf_counter()
-    boundary(d_values[:1], **first)
-    warm_first = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    boundary(d_values[:1], **first)
-    warm_second = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    res = boundary(d_values, **first)
-    elapsed = max(time.perf_counter() - t0, 1e-9)
+
+    def timed(d):
+        t0 = time.perf_counter()
+        res = boundary(d, **first)
+        return time.perf_counter() - t0, res
+
+    cold, _ = timed(d_values[:1])
+    one, res = timed(d_values[:1])           # warm: the call's own cost, one point
+    if d_values.size > 1:
+        many, res = timed(d_values)
+        per_point = max(many - one, 0.0) / (d_values.size - 1)
+    else:
+        per_point = one
     est.pilot_points = int(d_values.size)
-    est.rate = d_values.size / elapsed
-    est.seconds = est.points / est.rate
-    if warm_first - warm_second > COLD_SECONDS:
-        est.compile_seconds = warm_first - warm_second
+    est.seconds = one + max(est.points - 1, 0) * per_point
+    est.rate = est.points / est.seconds if est.seconds > 0 else None
+    if cold - one > COLD_SECONDS:
+        est.compile_seconds = cold - one
     crit = np.abs(np.asarray(res["sigma1_critical"].values, dtype=float)).ravel()
     crit = crit[np.isfinite(crit) & (crit > 0)]
     lo, hi = kwargs.get("sigma1_range", (-1e4, 1e4))

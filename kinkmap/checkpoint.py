@@ -129,13 +129,14 @@ def checkpoint_dir(path) -> pathlib.Path:
 _SWEEP_ONLY = {"progress": "pass progress= to sweep_to_file itself"}
 
 
-def _plan(sweep_kwargs, **estimate_args):
+def _plan(sweep_kwargs, *, estimate=None, **estimate_args):
     """Validate `sweep_kwargs` as :func:`kinkmap.sweep` would, and refuse what does not
-    fit: (plan, template, chunks, estimate).
+    fit: (plan, template, chunks).
 
-    The estimate (:func:`kinkmap.budget.estimate_sweep` with `estimate_args`: the output,
-    chunk_points, scheduler) is checked before the plan makes the axes
-    (:class:`kinkmap.budget.BudgetError`). The template is the lazy Dataset of
+    The estimate of a checkpointed sweep (:func:`kinkmap.budget.estimate_sweep` with
+    `estimate_args`: the output, chunk_points, scheduler) is checked before the plan makes
+    the axes (:class:`kinkmap.budget.BudgetError`), and passed to ``estimate(est)`` if
+    given. The template is the lazy Dataset of
     ``sweep(**sweep_kwargs, chunks={})``: its coords and attributes are those of the
     eager sweep; nothing is computed. ``chunks`` is the normalised
     ``sweep_kwargs["chunks"]`` (per-dimension sizes) or None.
@@ -153,11 +154,15 @@ def _plan(sweep_kwargs, **estimate_args):
             raise ValueError(f"sweep_kwargs keys must be str, got {key!r}")
     if "D" not in kwargs:
         raise ValueError("sweep_kwargs lacks 'D' (the initial curvature(s) kappa(0))")
-    plan, estimate = checked_plan(kwargs, chunks=chunks, **estimate_args)
+    estimate_args.setdefault("route", "cluster" if estimate_args.get("scheduler")
+                             else "checkpointed")
+    plan, est = checked_plan(kwargs, chunks=chunks, **estimate_args)
+    if estimate is not None:
+        estimate(est)
     template = plan.template()
     if chunks is not None:
         chunks = plan.normalise_chunks(chunks)
-    return plan, template, chunks, estimate
+    return plan, template, chunks
 
 
 def _hex(x):
@@ -704,10 +709,8 @@ def sweep_to_file(sweep_kwargs: dict, path, *, chunk_points: int | None = None,
     path = pathlib.Path(os.path.abspath(os.fspath(path)))
     _check_output_path(path)
     # user errors, and work that does not fit (BudgetError), raise here, before any write
-    plan, template, chunks, budget = _plan(sweep_kwargs, output=path, chunk_points=chunk_points,
-                                           scheduler=scheduler)
-    if estimate is not None:
-        estimate(budget)
+    plan, template, chunks = _plan(sweep_kwargs, output=path, chunk_points=chunk_points,
+                                   scheduler=scheduler, estimate=estimate)
     if chunks is not None and chunk_points is not None:
         raise ValueError("give chunk_points or sweep_kwargs['chunks'] (per-dimension chunk "
                          "sizes), not both")

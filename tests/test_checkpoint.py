@@ -202,9 +202,9 @@ def test_chunk_shape_slabs():
 
 
 def test_rk4_default_chunks_shrink_with_steps():
-    plan, _, _, _ = ck._plan(dict(D=[0.5], sigma1=0.0, method="rk4", h=0.005))
+    plan, _, _ = ck._plan(dict(D=[0.5], sigma1=0.0, method="rk4", h=0.005))
     assert ck._default_chunk_points(plan) == 1 << 14            # 10x the default steps
-    plan, _, _, _ = ck._plan(dict(D=[0.5], sigma1=0.0, method=["exact", "ebm"]))
+    plan, _, _ = ck._plan(dict(D=[0.5], sigma1=0.0, method=["exact", "ebm"]))
     assert ck._default_chunk_points(plan) == ck.DEFAULT_CHUNK_POINTS
 
 
