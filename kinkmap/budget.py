@@ -645,7 +645,10 @@ class Estimate:
             if "checkpoint" in self.disk and "map" in self.disk:
                 tips.append("a .zarr output (-o MAP.zarr: the checkpoint store is the map, "
                             "no second copy)")
-            tips.append("fewer outputs (outputs = [...])")
+            if self.what == "sweep":
+                tips.append("fewer outputs (outputs = [...])")
+            else:
+                tips.append("fewer D values or fewer --over values")
             tips.append("an output on a disk with more free space")
         tips.append("fewer points")
         return list(dict.fromkeys(tips))

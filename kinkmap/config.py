@@ -160,8 +160,8 @@ def _check_toml_size(path: Path) -> None:
         raise BudgetError(
             f"{path}: the file is {format_bytes(size)}; reading it needs about "
             f"{format_bytes(need)} of memory, more than {MEMORY_FRACTION:.0%} of the "
-            f"{format_bytes(available)} available. Give long axes as tables {{start = ..., "
-            "stop = ..., num = ...}} instead of lists of numbers")
+            f"{format_bytes(available)} available. Give long axes as tables "
+            "{start = ..., stop = ..., num = ...} instead of lists of numbers")
 
 
 def read_toml(path) -> dict:

@@ -507,6 +507,94 @@ def _stop_after_first_chunk(done, total, message):
         raise KeyboardInterrupt
 
 
+# --- budget (class 2) ---
+# Big work that cannot fit, refused before anything is computed or written. The grids
+# are far beyond any machine's memory or disk (1e10 points and more), so that the
+# verdict is every machine's; the numbers of a refusal are tested in tests/test_budget.py.
+
+_HUGE_AXIS = 10 ** 12
+
+
+def case_130(tmp, capsys):
+    kinkmap.sweep(D=np.linspace(0.01, 0.99, 10 ** 5), sigma1=np.geomspace(1e-5, 1, 10 ** 5))
+
+
+def case_131(tmp, capsys):
+    kinkmap.sweep(D=np.linspace(0.01, 0.99, 10 ** 5), sigma1=np.geomspace(1e-5, 1, 10 ** 5),
+                  chunks=10)
+
+
+def case_132(tmp, capsys):
+    n = 316_228
+    sweep_to_file(dict(D=np.linspace(0.01, 0.99, n), sigma1=np.geomspace(1e-5, 1, n)),
+                  Path(tmp) / "map.nc", chunk_points=10 ** 7)
+
+
+def case_133(tmp, capsys):
+    kinkmap.boundary(np.linspace(0.05, 0.95, 10 ** 5), c=np.linspace(0, 0.01, 10 ** 5))
+
+
+def case_134(tmp, capsys):
+    _sweep_toml(tmp, capsys, f"D = {{ start = 0.01, stop = 0.99, num = {_HUGE_AXIS} }}\n"
+                             "sigma1 = 0.3\n")
+
+
+def case_135(tmp, capsys):
+    _sweep_toml(tmp, capsys, f"D = 0.5\nsigma1 = {{ start = 1e-5, stop = 1.0, num = "
+                             f"{_HUGE_AXIS}, spacing = \"log\" }}\n")
+
+
+def case_136(tmp, capsys):
+    _sweep_toml(tmp, capsys, "D = 0.5\n[physical]\ntension = { start = 0.02, stop = 0.07, "
+                             f"num = {_HUGE_AXIS} }}\n")
+
+
+def case_137(tmp, capsys):
+    scene = toml(tmp, "[maps.big]\nD = { start = 0.01, stop = 0.99, num = 100000 }\n"
+                      "sigma1 = { start = 1e-5, stop = 1.0, num = 100000 }\n", "scene.toml")
+    cli(tmp, "run", "--scene", scene, "--out", Path(tmp) / "out", capsys=capsys)
+
+
+def case_138(tmp, capsys):
+    cli(tmp, "boundary", "--D", "0.05:0.95:100000", "--over", "c=0:0.01:100000", "-o",
+        Path(tmp) / "b.nc", capsys=capsys)
+
+
+def case_139(tmp, capsys):
+    cli(tmp, "boundary", "--D", f"0.05:0.95:{_HUGE_AXIS}", capsys=capsys)
+
+
+def case_140(tmp, capsys):
+    cfg = toml(tmp, "D = { start = 0.01, stop = 0.99, num = 100000 }\n"
+                    "sigma1 = { start = 1e-5, stop = 1.0, num = 100000 }\n")
+    cli(tmp, "sweep", cfg, "-o", Path(tmp) / "m.nc", "--chunk-points", 10 ** 10,
+        capsys=capsys)
+
+
+def case_141(tmp, capsys):
+    cfg = toml(tmp, f"D = {{ start = 0.01, stop = 0.99, num = {_HUGE_AXIS} }}\nsigma1 = 0.3\n")
+    cli(tmp, "sweep", cfg, "-o", Path(tmp) / "m.nc", "--dry-run", capsys=capsys)
+
+
+def case_142(tmp, capsys):
+    cfg = Path(tmp) / "sparse.toml"
+    with open(cfg, "wb") as fh:                      # 2 TiB, no block of it on the disk
+        fh.write(b"D = 0.5\nsigma1 = 0.1\n")
+        fh.truncate(1 << 41)
+    cli(tmp, "sweep", cfg, capsys=capsys)
+
+
+def case_143(tmp, capsys):
+    from kinkmap.budget import RangeAxis
+    kinkmap.sweep(D=RangeAxis(0.01, 0.99, _HUGE_AXIS), sigma1=0.3)
+
+
+def case_144(tmp, capsys):
+    cfg = toml(tmp, f"D = {{ start = 0.01, stop = 0.99, num = {_HUGE_AXIS} }}\nsigma1 = 0.3\n")
+    cli(tmp, "sweep", cfg, "-o", Path(tmp) / "m.zarr", "--scheduler", "local:2",
+        capsys=capsys)
+
+
 CASES = {int(name.split("_")[1]): fn for name, fn in globals().items()
          if re.fullmatch(r"case_\d+", name)}
 
