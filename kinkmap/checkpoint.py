@@ -28,10 +28,20 @@ refuses it. Every point is computed by the same kernels as an eager
 batch, so the map's values are bitwise those of an uninterrupted eager sweep.
 
 A checkpoint is tied to its sweep by a fingerprint: sha256 of a canonical JSON of the
-coordinate values (the bytes of every float64), methods, method options (defaults
-filled in), outputs, salt model and the kinkmap, numba and numpy versions. A
-checkpoint with another fingerprint is refused (:class:`CheckpointError`), never mixed
-in; ``fresh=True`` (the CLI's ``--fresh``) discards it.
+coordinate values (the sha256 of the bytes of every float64 axis, hashed in place a block
+of :data:`HASH_BLOCK` values at a time, so that it costs no copy of the axis), methods,
+method options (defaults filled in), outputs, salt model and the kinkmap, numba and
+numpy versions. A checkpoint with another fingerprint is refused
+(:class:`CheckpointError`), never mixed in; ``fresh=True`` (the CLI's ``--fresh``)
+discards it.
+
+Before anything is made or written, :func:`sweep_to_file` estimates the sweep
+(:func:`kinkmap.budget.estimate_sweep`: its points, peak memory, and the disk of the store
+and the map, uncompressed, or as a pilot's values compress when that bound does not fit)
+and refuses what does not fit (:class:`kinkmap.budget.BudgetError`). The store's chunks
+are compressed like every zarr map (blosc, bit shuffle and zstd, :func:`kinkmap.io.
+zarr_encoding`): 15.4 bytes per point on the default scene's (sigma1, D) grid, whose
+variables hold 78 bytes per point uncompressed.
 """
 
 from __future__ import annotations
