@@ -60,7 +60,8 @@ import numpy as np
 from .grids import check_axis
 
 __all__ = ["BudgetError", "Estimate", "LazyAxis", "RangeAxis", "MappedAxis", "axis_values",
-           "estimate_sweep", "checked_plan", "estimate_boundary", "measure_sweep", "available_memory",
+           "estimate_sweep", "checked_plan", "estimate_boundary", "measure_sweep",
+           "available_memory",
            "disk_free", "MEMORY_FRACTION", "DISK_FRACTION", "AXIS_BYTES", "format_bytes",
            "format_seconds"]
 
@@ -74,16 +75,19 @@ are encoded into a file (8). Measured on a one-dimensional 1e7-point sweep (peak
 the same grid as 3162 x 3162): 7 bytes per value in memory, 7 checkpointed into a .zarr
 store, 15 into a netCDF map."""
 TASK_BYTES = 8192
+"""Bytes counted per dask task of a lazy sweep (one per block and variable) or of a
+checkpoint's assembly (two per chunk and variable). Measured with tracemalloc on graphs of
+1e4 and 5e4 chunks: 1.0 KiB per block and variable of a lazy sweep's graph, 3.6 KiB per
+chunk and variable of the assembly's; the scheduler's state while it runs comes on top,
+hence the margin."""
 LIBRARY_BYTES = 64 << 20
 """Memory of zarr, its codecs' buffers and dask's threads once a chunked sweep runs
 (measured: 64 MB of a checkpointed 1e7-point sweep beyond its arrays)."""
 NETCDF_CACHE_BYTES = 64 << 20
 """netCDF-C's chunk cache per variable (``get_var_chunk_cache``: 64 MiB): writing a map
-block by block keeps up to this much of each variable in memory. Measured: writing a
-1e7-point map of 7 variables (3 int8, 4 float64) from its checkpoint takes 315 MB over
-the zarr route's."""
-"""Bytes per dask task of a lazy sweep or of a checkpoint's assembly (the task, its key,
-its dependencies, its result's metadata), measured with 1e4 to 1e5 tasks."""
+block by block keeps up to this much of each variable in memory (1.25 times it is
+counted). Measured: writing a 1e7-point map of 7 variables (3 int8, 4 float64) from its
+checkpoint takes 315 MB over the zarr route's (30 MB + 4 x 64 MiB = 286 MB)."""
 COMPRESSION_MARGIN = 1.5
 """The compressed disk size from a pilot is multiplied by this (a pilot is a few
 thousand points, a map is its neighbours too), and never counted below 1/1000 of the
@@ -609,9 +613,9 @@ class Estimate:
                        " available")
         if self.disk_short and not memory_only:
             how = "compressed as measured on a pilot" if self.compressed else "uncompressed"
+            what = " + ".join(f"{k} {format_bytes(v)}" for k, v in self.disk.items())
             out.append(f"it writes about {format_bytes(self.disk_needed)} to "
-                       f"{self.disk_path} ({' + '.join(f'{k} {format_bytes(v)}' for k, v in self.disk.items())}, "
-                       f"{how}), more than {DISK_FRACTION:.0%} of the "
+                       f"{self.disk_path} ({what}, {how}), more than {DISK_FRACTION:.0%} of the "
                        f"{format_bytes(self.disk_free)} free there")
         return out
 

@@ -25,7 +25,7 @@ import xarray as xr
 from . import variables
 from ._version import __version__
 from .checks import suggest
-from .budget import MEMORY_FRACTION, axis_values, checked_plan
+from .budget import MEMORY_FRACTION, axis_values, checked_plan  # noqa: F401 (old home)
 from .model import validate_model
 from .salt import SaltLaw, SaltModel
 from .solvers import COMMON_OUTPUTS, METHODS, get_method
