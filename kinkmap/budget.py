@@ -45,6 +45,7 @@ Nothing here prints: the library reports an estimate through callbacks, the CLI 
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 import numbers
 import os
@@ -108,7 +109,9 @@ _EXACT_RATE = 1e6              # exact points per second on two cores, for pilot
 _CSV_BYTES_PER_ROW = 256
 BOUNDARY_PILOT = 128
 """D values (spread over the axis) a boundary's pilot traces, after a one-value call that
-gives the cost of a call itself."""       # a boundary row of text: seven reprs and two reason names
+gives the cost of a call itself."""
+BOUNDARY_PILOT_OUTER = 4
+"""Points of the other axes (their first and last values) a boundary's pilot traces at."""       # a boundary row of text: seven reprs and two reason names
 
 
 class BudgetError(ValueError):
@@ -1127,25 +1130,26 @@ def _boundary_pilot(est: Estimate, D, kwargs):
         d_values = np.array([float(D[int(i)]) for i in pick])
     else:
         d_values = np.array([float(D)])
-    # the first point of the other axes
-    first = {k: (float(v[0]) if _is_axis_key(k) and _is_swept(v) else v)
-             for k, v in kwargs.items()}
+    # the other axes at their first and last values (at most BOUNDARY_PILOT_OUTER points)
+    swept = [k for k, v in kwargs.items() if _is_axis_key(k) and _is_swept(v)]
+    ends = [sorted({0, _axis_size(kwargs[k]) - 1}) for k in swept]
+    combos = list(itertools.product(*ends))[:BOUNDARY_PILOT_OUTER]
+    points = [{**kwargs, **{k: float(kwargs[k][i]) for k, i in zip(swept, combo)}}
+              for combo in combos]
 
-    def timed(d):
+    def timed(d, where):
         t0 = time.perf_counter()
-        res = boundary(d, **first)
+        res = boundary(d, **where)
         return time.perf_counter() - t0, res
 
-    cold, _ = timed(d_values[:1])
-    one, res = timed(d_values[:1])           # warm: the call's own cost, one point
-    if d_values.size > 1:
-        many, res = timed(d_values)
-        per_point = max(many - one, 0.0) / (d_values.size - 1)
-    else:
-        per_point = one
-    est.pilot_points = int(d_values.size)
-    est.seconds = one + max(est.points - 1, 0) * per_point
-    est.rate = est.points / est.seconds if est.seconds > 0 else None
+    cold, _ = timed(d_values[:1], points[0])
+    one, res = timed(d_values[:1], points[0])     # warm now
+    # per point, the call's own cost included: errs high (measured: 1.6x for 3000 D values)
+    per_point = float(np.mean([timed(d_values, where)[0] for where in points])) / d_values.size
+    res = boundary(d_values, **points[0])
+    est.pilot_points = int(d_values.size) * len(points)
+    est.seconds = est.points * per_point
+    est.rate = 1.0 / per_point if per_point > 0 else None
     if cold - one > COLD_SECONDS:
         est.compile_seconds = cold - one
     crit = np.abs(np.asarray(res["sigma1_critical"].values, dtype=float)).ravel()

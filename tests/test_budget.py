@@ -484,7 +484,7 @@ def test_boundary_estimate_counts_over_axes():
     est = budget.estimate_boundary(RangeAxis(0.05, 0.95, 1000), c=np.linspace(0, 0.01, 7),
                                    J=0.0, pilot=True)
     assert est.points == 7000 and est.shape == {"c": 7, "D": 1000}
-    assert est.pilot_points == 128 and est.seconds > 0
+    assert est.pilot_points == 2 * 128 and est.seconds > 0       # at c = 0 and c = 0.01
     assert any("classifier calls per point" in n for n in est.notes)
     assert math.isfinite(est.rate)
     assert not checkpoint_dir(Path("nothing.nc")).exists()
