@@ -28,10 +28,20 @@ refuses it. Every point is computed by the same kernels as an eager
 batch, so the map's values are bitwise those of an uninterrupted eager sweep.
 
 A checkpoint is tied to its sweep by a fingerprint: sha256 of a canonical JSON of the
-coordinate values (the bytes of every float64), methods, method options (defaults
-filled in), outputs, salt model and the kinkmap, numba and numpy versions. A
-checkpoint with another fingerprint is refused (:class:`CheckpointError`), never mixed
-in; ``fresh=True`` (the CLI's ``--fresh``) discards it.
+coordinate values (the sha256 of the bytes of every float64 axis, hashed in place a block
+of :data:`kinkmap.io.HASH_BLOCK` values at a time, so that it costs no copy of the axis), methods,
+method options (defaults filled in), outputs, salt model and the kinkmap, numba and
+numpy versions. A checkpoint with another fingerprint is refused
+(:class:`CheckpointError`), never mixed in; ``fresh=True`` (the CLI's ``--fresh``)
+discards it.
+
+Before anything is made or written, :func:`sweep_to_file` estimates the sweep
+(:func:`kinkmap.budget.estimate_sweep`: its points, peak memory, and the disk of the store
+and the map, uncompressed, or as a pilot's values compress when that bound does not fit)
+and refuses what does not fit (:class:`kinkmap.budget.BudgetError`). The store's chunks
+are compressed like every zarr map (blosc, bit shuffle and zstd, :func:`kinkmap.io.
+zarr_encoding`): 15.4 bytes per point on the default scene's (sigma1, D) grid, whose
+variables hold 78 bytes per point uncompressed.
 """
 
 from __future__ import annotations
@@ -57,9 +67,10 @@ from typing import Any
 import numpy as np
 
 from ._version import __version__
+from .budget import Estimate, checked_plan
 from .io import (ZARR_COMPLETE, ZARR_DONE, ZARR_SWEEP, is_zarr_path, mark_complete,
                  zarr_encoding)
-from .io import (JOB_ATTR, OutputExistsError, check_output, check_replace, describe_existing,
+from .io import (JOB_ATTR, OutputExistsError, array_digest, check_output, check_replace, describe_existing,
                  file_job, map_job)
 from .sweep import SweepPlan
 
@@ -131,12 +142,17 @@ def checkpoint_dir(path) -> pathlib.Path:
 _SWEEP_ONLY = {"progress": "pass progress= to sweep_to_file itself"}
 
 
-def _plan(sweep_kwargs):
-    """Validate `sweep_kwargs` as :func:`kinkmap.sweep` would: (plan, template, chunks).
+def _plan(sweep_kwargs, *, estimate=None, **estimate_args):
+    """Validate `sweep_kwargs` as :func:`kinkmap.sweep` would, and refuse what does not
+    fit: (plan, template, chunks).
 
-    The template is the lazy Dataset of ``sweep(**sweep_kwargs, chunks={})``: its
-    coords and attributes are those of the eager sweep; nothing is computed. ``chunks``
-    is the normalised ``sweep_kwargs["chunks"]`` (per-dimension sizes) or None.
+    The estimate of a checkpointed sweep (:func:`kinkmap.budget.estimate_sweep` with
+    `estimate_args`: the output, chunk_points, scheduler) is checked before the plan makes
+    the axes (:class:`kinkmap.budget.BudgetError`), and passed to ``estimate(est)`` if
+    given. The template is the lazy Dataset of
+    ``sweep(**sweep_kwargs, chunks={})``: its coords and attributes are those of the
+    eager sweep; nothing is computed. ``chunks`` is the normalised
+    ``sweep_kwargs["chunks"]`` (per-dimension sizes) or None.
     """
     if not isinstance(sweep_kwargs, Mapping):
         raise ValueError(f"sweep_kwargs must be a dict of kinkmap.sweep keyword arguments, "
@@ -151,7 +167,11 @@ def _plan(sweep_kwargs):
             raise ValueError(f"sweep_kwargs keys must be str, got {key!r}")
     if "D" not in kwargs:
         raise ValueError("sweep_kwargs lacks 'D' (the initial curvature(s) kappa(0))")
-    plan = SweepPlan.from_kwargs(kwargs)
+    estimate_args.setdefault("route", "cluster" if estimate_args.get("scheduler")
+                             else "checkpointed")
+    plan, est = checked_plan(kwargs, chunks=chunks, **estimate_args)
+    if estimate is not None:
+        estimate(est)
     template = plan.template()
     if chunks is not None:
         chunks = plan.normalise_chunks(chunks)
@@ -180,9 +200,9 @@ def _fingerprint_parts(plan):
     parts = {}
     for name, v in plan.values.items():
         if np.ndim(v):
-            arr = np.ascontiguousarray(v, dtype="<f8")
+            arr = np.asarray(v)
             parts[f"coordinate {name}"] = {
-                "n": int(arr.size), "sha256": hashlib.sha256(arr.tobytes()).hexdigest(),
+                "n": int(arr.size), "sha256": array_digest(arr),
                 "first": _hex(arr[0]), "last": _hex(arr[-1])}
         else:
             parts[f"coordinate {name}"] = {"scalar": _hex(v)}
@@ -223,7 +243,7 @@ def _summary(plan):
 
 # -- chunk layout ------------------------------------------------------------------------
 
-def _default_chunk_points(plan) -> int:
+def default_chunk_points(plan) -> int:
     """Points per chunk: DEFAULT_CHUNK_POINTS over the costliest method's cost per point,
     rounded down to a power of two, at least MIN_DEFAULT_CHUNK_POINTS."""
     points = DEFAULT_CHUNK_POINTS
@@ -236,7 +256,7 @@ def _default_chunk_points(plan) -> int:
     return points
 
 
-def _chunk_shape(shape, chunk_points):
+def chunk_shape(shape, chunk_points):
     """Chunk sizes per dimension: whole inner dimensions, the next one cut, outer ones 1.
 
     Chunks are C-order slabs of at most ``chunk_points`` points (at least one point).
@@ -253,6 +273,10 @@ def _chunk_shape(shape, chunk_points):
             chunk[ax] = -(-shape[ax] // pieces)     # equal pieces, none much smaller
             break
     return chunk
+
+
+_default_chunk_points = default_chunk_points     # the names of kinkmap <= 0.1
+_chunk_shape = chunk_shape
 
 
 class _Layout:
@@ -700,7 +724,8 @@ def check_sweep_output(sweep_kwargs: dict, path, *, overwrite: bool = False,
 def sweep_to_file(sweep_kwargs: dict, path, *, chunk_points: int | None = None,
                   progress: Callable[[int, int, str], Any] | None = None, quiet: bool = False,
                   fresh: bool = False, scheduler: str | None = None,
-                  overwrite: bool = False) -> pathlib.Path:
+                  overwrite: bool = False,
+                  estimate: Callable[[Estimate], Any] | None = None) -> pathlib.Path:
     """Run ``kinkmap.sweep(**sweep_kwargs)`` into the map file `path`, checkpointed.
 
     Finished chunks are kept in a zarr store (:func:`store_path`: ``path +
@@ -755,6 +780,11 @@ def sweep_to_file(sweep_kwargs: dict, path, *, chunk_points: int | None = None,
         config's checkpoint (a netCDF map is still replaced only once the new one is
         complete). A directory where the file goes, or a file where a store goes, is
         refused even so.
+    estimate : callable, optional
+        ``estimate(kinkmap.budget.Estimate)``, called once before anything is written,
+        with the sweep's points, peak memory (bytes), disk (bytes: the checkpoint store
+        and the map, uncompressed unless that did not fit, then as measured on a pilot)
+        and the free space (:func:`kinkmap.budget.estimate_sweep`).
 
     Returns
     -------
@@ -769,6 +799,11 @@ def sweep_to_file(sweep_kwargs: dict, path, *, chunk_points: int | None = None,
     ValueError
         Bad `sweep_kwargs` (the messages of :func:`kinkmap.sweep`), bad arguments, or an
         output path whose directory does not exist.
+    kinkmap.budget.BudgetError
+        (a ValueError) The sweep does not fit: its peak memory exceeds half the memory
+        available, or what it writes exceeds 95 % of the free space on the output's disk
+        (the message gives the numbers and what to change). Raised before the axes are
+        made and before anything is written.
     CheckpointError
         (a ValueError) The checkpoint belongs to a different config, is damaged beyond
         repair, or another live process is writing `path`.
@@ -781,6 +816,9 @@ def sweep_to_file(sweep_kwargs: dict, path, *, chunk_points: int | None = None,
     if progress is not None and not callable(progress):
         raise ValueError(f"progress must be a callable(done, total, message) or None, "
                          f"got {progress!r}")
+    if estimate is not None and not callable(estimate):
+        raise ValueError(f"estimate must be a callable(kinkmap.budget.Estimate) or None, "
+                         f"got {estimate!r}")
     for name, flag in (("quiet", quiet), ("fresh", fresh)):
         if not isinstance(flag, bool):
             raise ValueError(f"{name} must be True or False, got {flag!r}")
@@ -796,7 +834,9 @@ def sweep_to_file(sweep_kwargs: dict, path, *, chunk_points: int | None = None,
     given = os.fspath(path)
     path = pathlib.Path(os.path.abspath(given))
     _check_output_path(path, given)
-    plan, template, chunks = _plan(sweep_kwargs)   # user errors raise here, before any write
+    # user errors, and work that does not fit (BudgetError), raise here, before any write
+    plan, template, chunks = _plan(sweep_kwargs, output=path, chunk_points=chunk_points,
+                                   scheduler=scheduler, estimate=estimate)
     if chunks is not None and chunk_points is not None:
         raise ValueError("give chunk_points or sweep_kwargs['chunks'] (per-dimension chunk "
                          "sizes), not both")
@@ -917,8 +957,8 @@ def _run(plan, template, parts, fingerprint, path, partial, layout_request, fres
         if isinstance(layout_request, dict):
             chunk = [min(layout_request.get(d, n), n) for d, n in zip(plan.dims, plan.shape)]
         else:
-            cp = layout_request if layout_request is not None else _default_chunk_points(plan)
-            chunk = _chunk_shape(plan.shape, int(cp))
+            cp = layout_request if layout_request is not None else default_chunk_points(plan)
+            chunk = chunk_shape(plan.shape, int(cp))
         layout = _Layout(plan.shape, chunk)
         record = {
             "kinkmap_checkpoint": CHECKPOINT_FORMAT, "output": path.name,

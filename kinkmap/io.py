@@ -62,7 +62,7 @@ __all__ = ["FORMAT_NAME", "FORMAT_VERSION", "save_map", "open_map", "regime_name
            "is_zarr_path", "zarr_encoding", "ZARR_COMPLETE", "ZARR_DONE", "ZARR_SWEEP",
            "mark_complete", "replace_directory", "replace_atomically", "OutputExistsError",
            "JOB_ATTR", "job_key", "map_job", "file_job", "figure_metadata", "check_replace",
-           "check_output", "write_output", "describe_existing"]
+           "check_output", "write_output", "describe_existing", "array_digest", "HASH_BLOCK"]
 
 FORMAT_NAME = "kinkmap-map"
 FORMAT_VERSION = 1
@@ -233,13 +233,44 @@ def job_key(kind: str, identity: Any) -> str:
     return f"{kind}:{hashlib.sha256(text.encode()).hexdigest()[:20]}"
 
 
+HASH_BLOCK = 1 << 20
+"""Values hashed at a time by :func:`array_digest` (8 MiB of float64)."""
+
+
+def array_digest(values) -> str:
+    """sha256 (hex) of the little-endian float64 bytes of the 1-D array `values`.
+
+    Fed :data:`HASH_BLOCK` values at a time, it equals the digest of
+    ``values.astype("<f8").tobytes()`` without that copy: memory of one block at most,
+    none for a contiguous float64 axis (hashed in place), so a key or fingerprint costs
+    nothing that grows with an axis.
+    """
+    h = hashlib.sha256()
+    values = np.asarray(values).reshape(-1)
+    n = values.size
+    for a in range(0, n, HASH_BLOCK):
+        block = np.ascontiguousarray(values[a:min(n, a + HASH_BLOCK)], dtype="<f8")
+        h.update(memoryview(block).cast("B"))
+    return h.hexdigest()
+
+
+def _coordinate_identity(var: xr.DataArray):
+    """A coordinate's values as a map key sees them: a digest for numbers, the values
+    themselves for anything else (text labels)."""
+    values = np.asarray(var.values)
+    if values.dtype.kind in "fiub":
+        return {"n": int(values.size), "sha256": array_digest(values)}
+    return values
+
+
 def map_job(ds: xr.Dataset) -> str:
     """The job key of a map (or a boundary): the key :func:`save_map` writes into its file.
 
     ``ds.attrs["kinkmap_job"]`` when set, else ``ds.encoding["kinkmap_job"]`` (where
     :func:`open_map` puts the key of the file it read), else a digest of what decides the
     map's content: its coordinates (names, dims,
-    dtypes and every value), its data variables' names, dims and dtypes, and its global
+    dtypes and every value, numbers by :func:`array_digest`, so the key costs no memory
+    that grows with the axes), its data variables' names, dims and dtypes, and its global
     attributes (methods, method options, salt model, physical scene) other than
     ``history``, ``kinkmap_version`` and the prose ones (``title``, ``comment``,
     ``Conventions``). Data values are not read, so the key of a lazy
@@ -260,7 +291,7 @@ def map_job(ds: xr.Dataset) -> str:
             return value
     identity = {
         "coords": {str(name): [list(map(str, var.dims)), var.dtype.str,
-                               np.asarray(var.values)]
+                               _coordinate_identity(var)]
                    for name, var in ds.coords.items()},
         "variables": {str(name): [list(map(str, var.dims)), var.dtype.str]
                       for name, var in ds.data_vars.items()},
