@@ -182,10 +182,17 @@ class OutputExistsError(ValueError):
 
 
 def _jsonable(value: Any) -> Any:
-    """A JSON form of `value` for :func:`job_key`: exact numbers, arrays as lists."""
+    """A JSON form of `value` for :func:`job_key`: exact numbers, numeric arrays (and lazy
+    axes) by shape and :func:`array_digest`, other arrays as lists."""
+    if isinstance(value, np.ndarray) and value.dtype.kind in "fiub":
+        # numbers by digest: a key costs no memory that grows with an array
+        return {"dtype": value.dtype.str, "shape": list(value.shape),
+                "sha256": array_digest(value)}
     if isinstance(value, np.ndarray):
         return {"dtype": value.dtype.str, "shape": list(value.shape),
                 "values": value.tolist()}
+    if hasattr(value, "block") and hasattr(value, "shape"):  # a lazy axis: as its values
+        return {"dtype": "<f8", "shape": list(value.shape), "sha256": array_digest(value)}
     if isinstance(value, np.generic):
         return value.item()
     if isinstance(value, os.PathLike):
@@ -243,13 +250,18 @@ def array_digest(values) -> str:
     Fed :data:`HASH_BLOCK` values at a time, it equals the digest of
     ``values.astype("<f8").tobytes()`` without that copy: memory of one block at most,
     none for a contiguous float64 axis (hashed in place), so a key or fingerprint costs
-    nothing that grows with an axis.
+    nothing that grows with an axis. A lazy axis (:class:`kinkmap.budget.LazyAxis`,
+    anything with ``block(start, stop)``) is hashed block by block as it is made, to the
+    digest of its values.
     """
+    if not isinstance(values, np.ndarray) and hasattr(values, "block"):
+        n, part = len(values), values.block
+    else:
+        flat = np.asarray(values).reshape(-1)
+        n, part = flat.size, (lambda a, b: flat[a:b])
     h = hashlib.sha256()
-    values = np.asarray(values).reshape(-1)
-    n = values.size
     for a in range(0, n, HASH_BLOCK):
-        block = np.ascontiguousarray(values[a:min(n, a + HASH_BLOCK)], dtype="<f8")
+        block = np.ascontiguousarray(part(a, min(n, a + HASH_BLOCK)), dtype="<f8")
         h.update(memoryview(block).cast("B"))
     return h.hexdigest()
 
