@@ -746,6 +746,10 @@ def estimate_sweep(sweep_kwargs: Mapping, *, output=None, chunk_points: int | No
     ValueError
         For arguments :func:`kinkmap.sweep` refuses.
     """
+    if scheduler is not None:          # a bad name is refused in its own terms, first
+        from .cluster import check_scheduler
+
+        check_scheduler(scheduler)
     from .sweep import SweepPlan
 
     if not isinstance(sweep_kwargs, Mapping):

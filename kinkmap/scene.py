@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
+from .budget import estimate_sweep
 from .boundary import boundary
 from .config import check_number, read_toml, sweep_kwargs, unknown_key
 from .grids import spacing
@@ -287,6 +288,8 @@ def scene_outputs(scene: Scene, out_dir, *, figures: bool = False,
     out = Path(out_dir)
     outputs: dict[Path, str] = {}
     for name, kwargs in scene.maps.items():
+        # the scene sweeps each map in memory: refuse that first (BudgetError), in its terms
+        estimate_sweep(kwargs, route="in memory").check()
         template = sweep(**{**kwargs, "chunks": {}})     # lazy: which files, not their keys
         # the scene's own inputs, not the map's attributes: a kinkmap that records more in
         # a map still recognises the files the same scene wrote before

@@ -292,7 +292,7 @@ def test_top_level_fuzz(capsys, argv):
      "argument --s-max"),
     (["orbit", "--D", "0.5", "--eta", "1e308"], "eta = 1e+308 mol/L gives sigma"),
     (["orbit", "--D", "1e308", "--sigma1", "0.1"], "D must satisfy"),
-    (["boundary", "--D", "0.5:0.6:1000000000000"], "not enough memory"),
+    (["boundary", "--D", "0.5:0.6:1000000000000"], "does not fit"),
     (["boundary", "--D", "0.5", "--sigma1-range", "-1,1"], "--sigma1-range=VALUE"),
     (["info", DIR], "is not a regular file"),
     (["sweep", DIR], "is a directory"),
@@ -427,7 +427,7 @@ def _kinkmap(cwd, *argv):
     (["orbit", "--D", "0.5", "--sigma1", "0.1", "--c", "1e308"], 0, None),
     (["orbit", "--D", "0.5", "--sigma1", "nan"], 2, "argument --sigma1: 'nan' is not a finite"),
     (["sweep", CFG, "--chunk-points", "1e18"], 2, "argument --chunk-points"),
-    (["boundary", "--D", "0.1:0.9:1000000000000"], 2, "not enough memory"),
+    (["boundary", "--D", "0.1:0.9:1000000000000"], 2, "does not fit"),
     (["info", DIR], 2, "is not a regular file"),
 ])
 def test_cli_subprocess(argv, status, fragment, workspace):
