@@ -382,10 +382,21 @@ def _existing_dir(path) -> pathlib.Path:
     return p
 
 
-def disk_free(path) -> int:
+def _points(n: int) -> str:
+    """``"1 point"``, ``"2,000 points"``."""
+    return f"{n:,} point{'' if n == 1 else 's'}"
+
+
+def disk_free(path) -> int | None:
     """Free bytes on the disk that holds `path` (or would, for a path not yet made:
-    its nearest existing directory), by :func:`shutil.disk_usage`."""
-    return int(shutil.disk_usage(_existing_dir(path)).free)
+    its nearest existing directory), by :func:`shutil.disk_usage`; None where there is
+    no disk to measure (a pseudo file system such as /proc, of total size 0, or one that
+    cannot be asked): the write itself then says what is wrong, naming the path."""
+    try:
+        usage = shutil.disk_usage(_existing_dir(path))
+    except OSError:
+        return None
+    return int(usage.free) if usage.total > 0 else None
 
 
 def _tree_bytes(path: pathlib.Path) -> int:
@@ -577,7 +588,7 @@ class Estimate:
             return "not measured (no pilot)"
         text = format_seconds(self.seconds)
         if self.rate:
-            text += f" ({self.rate:,.0f} points/s on a pilot of {self.pilot_points:,} points"
+            text += f" ({self.rate:,.0f} points/s on a pilot of {_points(self.pilot_points)}"
             if self.compile_seconds is not None:
                 text += (f"; the kernels were cold: {format_seconds(self.compile_seconds)} to "
                          "compile or load them, not included")
@@ -588,7 +599,7 @@ class Estimate:
 
     def summary(self) -> str:
         """One line: the points, the peak memory, the disk, the expected time."""
-        head = f"{self.points:,} points ({self._shape_text()}), {self.route}"
+        head = f"{_points(self.points)} ({self._shape_text()}), {self.route}"
         if self.chunks is not None and self.chunks > 1:
             head += f" in {self.chunks:,} chunks of up to {self.chunk_points:,} points"
         return (f"estimate: {head}; peak memory {self.memory_text(parts=False)} (limit "
@@ -666,7 +677,7 @@ class Estimate:
         problems = self.problems(memory_only)
         if problems:
             raise BudgetError(
-                f"this {self.what} of {self.points:,} points ({self._shape_text()}, "
+                f"this {self.what} of {_points(self.points)} ({self._shape_text()}, "
                 f"{self.route}) does not fit: {'; and '.join(problems)}. Change: "
                 f"{'; or '.join(self.advice(memory_only))}", estimate=self)
         return self
@@ -1161,6 +1172,8 @@ def _boundary_pilot(est: Estimate, D, kwargs):
     lo, hi = kwargs.get("sigma1_range", (-1e4, 1e4))
     rtol = float(kwargs.get("rtol", 1e-12))
     if crit.size:
-        steps = math.log2(max(float(hi) - float(lo), 1e-300) / (rtol * float(np.median(crit))))
+        # halves first: hi - lo overflows for a range like (-1e308, 1e308)
+        half_width = max(0.5 * float(hi) - 0.5 * float(lo), 1e-300)
+        steps = 1.0 + math.log2(half_width) - math.log2(rtol * float(np.median(crit)))
         est.notes.append(f"about {min(MAX_BISECTIONS, max(1, math.ceil(steps))) + 2} "
                          f"classifier calls per point (bisection to rtol {rtol:g})")
