@@ -498,7 +498,7 @@ def checked(func: Callable) -> Callable:
             return func(*args, **kwargs)
         except KinkmapTypeError:
             raise
-        except TypeError as exc:
+        except TypeError:
             try:
                 signature.bind(*args, **kwargs)
             except TypeError as bind_error:

@@ -820,7 +820,6 @@ def test_cli_sigkill_and_sigint_then_resume(tmp_path, kill_reference):
     s = Sweeper(argv, cwd=tmp_path)
     time.sleep(0.5)
     deadline = time.monotonic() + 120
-    partial = checkpoint_dir(out)
     while not (sweep_record(out) and done_chunks(out)):
         assert s.proc.poll() is None, s.finish() and s.stderr
         assert time.monotonic() < deadline

@@ -25,7 +25,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import xarray as xr
 from matplotlib.colors import LogNorm
 
 import kinkmap
@@ -257,7 +256,7 @@ def test_one_by_one_map_is_a_small_cell_at_its_true_coordinates(one_by_one):
         assert ax.get_xscale() == ax.get_yscale() == "linear"
         assert ax.get_xlabel().endswith("(one value)")
         # the cell is narrow: a quarter of the axes' span, centred on its value
-        (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+        (x0, x1), (_y0, _y1) = ax.get_xlim(), ax.get_ylim()
         cell = ax.collections[0].get_coordinates()
         assert cell[..., 0].min() > x0 + 0.3 * (x1 - x0) and cell[..., 0].max() < x1
         assert np.isclose(cell[..., 0].mean(), 0.5) and np.isclose(cell[..., 1].mean(), 0.01)

@@ -4,7 +4,7 @@ seed's Figures 1 and 2."""
 from __future__ import annotations
 
 from . import UI
-from .options import SCALE_HELP, number
+from .options import SCALE_HELP, number, scale
 from .run import render
 
 __all__ = ["add_parser", "execute"]
@@ -23,7 +23,7 @@ def add_parser(subparsers, common) -> None:
     p.add_argument("--out", "-o", default="results", metavar="DIR",
                    help="output directory (default: results/)")
     p.add_argument("--scene", metavar="FILE", help="a scene TOML file instead of the default")
-    p.add_argument("--scale", type=number, default=1.0, metavar="F", help=SCALE_HELP)
+    p.add_argument("--scale", type=scale, default=1.0, metavar="F", help=SCALE_HELP)
     p.add_argument("--m", type=number, default=None, metavar="M",
                    help="the seed's m for Figure 2's torsion tau = m/2 + J/kappa^2 (the "
                         "seed gives none; default from the scene, 0.2)")

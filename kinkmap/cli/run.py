@@ -14,7 +14,7 @@ from pathlib import Path
 from ..scene import check_scene_outputs, load_scene, render_scene
 from ..solvers import kernels_cached, kernels_compiled
 from . import EXIT_OK, UI, axes_text
-from .options import SCALE_HELP, number
+from .options import SCALE_HELP, scale
 from .progress import ProgressBar
 
 __all__ = ["add_parser", "execute", "render"]
@@ -36,7 +36,7 @@ def add_parser(subparsers, common) -> None:
     p.add_argument("--scene", metavar="FILE",
                    help="a scene TOML file instead of the embedded default "
                         "(kinkmap/data/default_scene.toml shows the layout)")
-    p.add_argument("--scale", type=number, default=1.0, metavar="F", help=SCALE_HELP)
+    p.add_argument("--scale", type=scale, default=1.0, metavar="F", help=SCALE_HELP)
     p.set_defaults(func=execute)
 
 

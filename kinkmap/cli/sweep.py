@@ -25,7 +25,7 @@ from ..config import AXIS_KEYS, load_sweep_config
 from ..describe import shape_text
 from ..io import OutputExistsError, check_output, is_zarr_path, map_job, open_map, save_map
 from . import EXIT_OK, UI, axes_text, output_path
-from .options import SCALE_HELP, number, positive_int
+from .options import SCALE_HELP, positive_int, scale
 from .plot import draw_map, plot_job
 from .progress import ProgressBar
 
@@ -47,7 +47,7 @@ def add_parser(subparsers, common) -> None:
                         "(default: CONFIG's name with .nc, in the current directory)")
     p.add_argument("--example", action="store_true",
                    help="print an example config and exit")
-    p.add_argument("--scale", type=number, default=1.0, metavar="F", help=SCALE_HELP)
+    p.add_argument("--scale", type=scale, default=1.0, metavar="F", help=SCALE_HELP)
     p.add_argument("--chunk-points", type=positive_int, default=None, metavar="N",
                    help="points per checkpointed chunk; finished chunks are kept in "
                         "MAP.nc.partial/ (in the store itself for MAP.zarr) and an "
