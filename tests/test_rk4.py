@@ -158,10 +158,11 @@ def test_rk4_kink_arclength_converges(p):
 
 
 def test_rk4_regime_unresolved_within_budget():
-    res = kinkmap.orbit(0.8, 1e-5, c=0.01, method="rk4", s_max=5.0)     # half period ~ 6.7
+    # the fixed step integrates to the first turning point, half a period ~ 6.7
+    res = kinkmap.orbit(0.8, 1e-5, c=0.01, method="rk4", h=0.05, s_max=5.0)
     assert res.regime == "unresolved"
     assert math.isnan(res.period) and math.isnan(res.kappa_min) and math.isnan(res.kappa_max)
-    ok = kinkmap.orbit(0.8, 1e-5, c=0.01, method="rk4", s_max=7.0)
+    ok = kinkmap.orbit(0.8, 1e-5, c=0.01, method="rk4", h=0.05, s_max=7.0)
     assert ok.regime == "oscillation"
 
 
@@ -325,6 +326,35 @@ def test_controlled_serial_and_parallel_kernels_agree_bitwise():
 
 
 def test_controlled_unresolved_only_past_the_budget():
-    res = kinkmap.orbit(0.8, 1e-5, c=0.01, method="rk4", s_max=6.0)    # half period ~ 6.7
+    # a crossing orbit (J = 0) is integrated to kappa = 0, a quarter period ~ 3.36
+    res = kinkmap.orbit(0.8, 1e-5, c=0.01, method="rk4", s_max=3.0)
     assert res.regime == "unresolved" and math.isnan(res.period)
-    assert kinkmap.orbit(0.8, 1e-5, c=0.01, method="rk4", s_max=7.0).regime == "oscillation"
+    assert kinkmap.orbit(0.8, 1e-5, c=0.01, method="rk4", s_max=3.5).regime == "oscillation"
+    # a one-well orbit to its far turning point, half a period ~ 7.5
+    res = kinkmap.orbit(0.3, 0.0, c=0.1, method="rk4", s_max=7.0)
+    assert res.regime == "unresolved" and math.isnan(res.period)
+    assert kinkmap.orbit(0.3, 0.0, c=0.1, method="rk4", s_max=8.0).regime == "oscillation"
+
+
+@pytest.mark.parametrize("p", [
+    # next to the kink boundary with D near 1/r: the orbit leaves rest next to a maximum of
+    # F and, by symmetry, arrives at -D next to its mirror image; omega's condition number
+    # |d ln omega / d ln D| is ~5,400 there (the grid points of benchmarks/_common that
+    # missed 1e-8 by up to 2.4e-4 when the period was twice the arclength to -D)
+    (0.95, 0.032685109316516685, -0.05, 0.0, 1.0),
+    (0.95, 0.028772677278628127, 0.01, 0.0, 1.0),
+    (1.9, 0.23409385026702725, 0.01, 0.0, 0.5),
+    # just outside a separatrix through the maximum of F at 0: a slow passage over 0
+    (0.7900617409477573, 0.01294117647058823, 0.1, 0.0, 1.0),
+])
+def test_controlled_crossing_orbits_next_to_saddles(p):
+    """A crossing orbit (J = 0) is symmetric about kappa = 0, so its period is four times
+    the arclength to the crossing: the slow arrival next to a saddle, where the energy
+    error of any step would move the turning point by ~1/f there, is never integrated."""
+    D, sigma1, c, J, r = p
+    ref = mp_reference(*p, dps=40)
+    assert ref["regime"] == "oscillation" and float(ref["kappa_min"]) == -D
+    res = kinkmap.orbit(D, sigma1, c=c, J=J, r=r, method="rk4")
+    assert res.regime == "oscillation"
+    assert rel_err(res.period, float(ref["period"])) <= 1e-8, (p, res.period)
+    assert (res.kappa_min, res.kappa_max) == (-D, D)

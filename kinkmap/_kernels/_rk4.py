@@ -24,9 +24,15 @@ ds = y dtau, where the kink limit is a simple zero of y and every right-hand sid
 (see the section below). Steps by step doubling: one step of 2h against two of h, the
 estimate |two - one| / 15 of each component held below rtol times its change over the
 step (at least MOTION_FLOOR of its size), the Richardson value two + (two - one) / 15
-continued. Turning points (p = 0) and the kink (y = 0) are located on cubic Hermite
-interpolants in tau of each half step. The global error is proportional to rtol; per
-double step it is O(h^5) (tests/test_rk4.py fits both).
+continued. Turning points (p = 0), the kink (y = 0) and, for J = 0, the crossing of
+kappa = 0 (x = 0) are located on cubic Hermite interpolants in tau of each half step. f is
+odd for J = 0, so a crossing orbit is symmetric about kappa = 0 and its period is four
+times the arclength to the crossing: the orbit is never integrated into a turning point
+at -D next to a maximum of F (near the kink boundary with r|D| near 1), where the energy
+error of every step moves the turning point by about that error / f, and the period with
+it (2.4e-4 off at rtol 1e-9 on the benchmark grid when the period was twice the arclength
+to the turning point). The global error is proportional to rtol; per double step it is
+O(h^5) (tests/test_rk4.py fits both).
 """
 
 import math
@@ -264,7 +270,8 @@ GROW_MAX = 5.0                  # within [1/SHRINK_MAX, GROW_MAX] times h
 SHRINK_MAX = 5.0
 MAX_STEPS = 2_000_000           # accepted plus rejected double steps per point at most
 TINY = 1e-300                   # floor of an error scale (a component exactly zero)
-MOTION_FLOOR = 0.1
+MOTION_FLOOR = 0.03            # error scale floor, relative to a component's size (0.1: 1.1e-8
+                                # off on the grid's separatrix bands at rtol 1e-9)
 EXTRAPOLATE = True              # continue from the Richardson-extrapolated double step
 
 
@@ -401,9 +408,17 @@ def rk4c_point(D, sigma1, c, J, r, rtol, s_max, out, stats):
                 b = (vx, vy, vp, vs, wx, wy, wp, ws)
             t_turn = _event(a[2], b[2], a[6], b[6], h)
             t_kink = _event(a[1], b[1], a[5], b[5], h) if a[1] > 0.0 else 2.0
-            t = min(t_turn, t_kink)
+            # J = 0: f is odd, so an orbit that crosses kappa = 0 is symmetric about it
+            # and its period is four times the arclength to the crossing
+            t_zero = _event(a[0], b[0], a[4], b[4], h) if J == 0.0 else 2.0
+            t = min(t_turn, t_kink, t_zero)
             if t <= 1.0:
                 s_at = hermite(a[3], b[3], a[7], b[7], h, t)
+                if t_zero <= t_turn and t_zero <= t_kink:
+                    out[0] = 4.0 * s_at
+                    out[2] = -abs(D)
+                    out[3] = abs(D)
+                    return OSCILLATION
                 k_at = _kappa_at(a[0], b[0], a[1], b[1], a[4], b[4], a[5], b[5], h, t, r)
                 if t_turn <= t_kink:
                     out[0] = 2.0 * s_at
