@@ -247,3 +247,28 @@ def test_exact_separatrix():
     assert_close(ds["kappa"].values, 0.5 / np.cosh(0.25 * s), atol=1e-9, what="sech orbit")
     neg = kinkmap.orbit(-0.5, 0.0, c=0.0625, method="exact")
     assert neg.regime == "separatrix" and (neg.kappa_min, neg.kappa_max) == (-0.5, -0.0)
+
+
+@pytest.mark.parametrize("p", [
+    # a narrow orbit next to the bottom of a well: every B(k) is a small difference
+    (0.5346464646464646, 0.033030303030303035, 0.01, 0.0, 1.0),
+    (1.0098989898989899, 0.25858585858585864, 0.01, 0.0, 0.5),
+    # 1e-4 below a J > 0 kink boundary: the far turning point next to a maximum of F
+    (0.7846938775510204, 0.04120540210204134, 0.05, 0.01, 1.0),
+    # 1e-4 above kink boundaries: a single phi path slowed by a maximum of F ahead
+    (1.4959183673469387, 0.3908648172974194, 0.01, 0.0, 0.5),
+    (0.7295918367346939, 0.057974403120788776, -0.05, 0.0, 1.0),
+])
+@pytest.mark.parametrize("rtol", [1e-10, 1e-12])
+def test_rel_error_bounds_the_rounding_error(p, rtol):
+    """Points of the stratified mpmath sample (benchmarks/reference_sample.py) where the
+    quadratures converge but rounding in F(D) - F(k) leaves 1e-13..3e-12: rel_error
+    counts that rounding (it claimed 2e-16..3e-12 there, up to 490 times too little)."""
+    D, sigma1, c, J, r = p
+    ref = mp_reference(*p, dps=50)
+    res = kinkmap.orbit(D, sigma1, c=c, J=J, r=r, method="exact", rtol=rtol)
+    assert res.regime == ref["regime"]
+    value = res.period if res.regime == "oscillation" else res.s_kink
+    actual = rel_err(value, float(ref["period"] if res.regime == "oscillation" else ref["s_kink"]))
+    assert actual <= max(res.rel_error, 1e-14), (actual, res.rel_error)
+    assert res.rel_error <= 1e-10          # and it is not made up: still small

@@ -35,7 +35,7 @@ from ._classify import (
 )
 from ._model import (
     EPS, JIT, energy_bracket, energy_bracket_cusp, energy_bracket_scale, energy_gap, force,
-    root_one_minus_sq,
+    force_scale, root_one_minus_sq,
 )
 from ._quadrature import GL_LEVELS, GL_NODES, GL_OFFSETS, GL_WEIGHTS
 
@@ -56,6 +56,10 @@ PATH_SINH_DOWN = 3           # v: k = z - w sinh(v), z a saddle of F
 PATH_SINH_UP = 4             # v: k = z + w sinh(v)
 PATH_END = 5                 # phi: k = cos(phi) / r
 SADDLE_NEAR = 1.0 / 16.0     # a saddle this close (relative to the orbit) gets its own map
+# The rounding terms of rel_error (_saddle_noise, _start_noise) are orders of magnitude:
+# against mpmath (benchmarks/reference_sample.py) the errors they bound reach 1.1 times
+# the bare term, so each is counted twice.
+ROUNDING_SAFETY = 2.0
 # Below this agreement the 8- and 16-node rules of a PHI kink path seldom agree (6 % of
 # the paths of the c = 0.01 map at rtol 1e-10, 3 % at 1e-12), so they start at 16 nodes.
 PHI_FIRST_ACCEPT = 1e-6
@@ -558,7 +562,8 @@ def kink_arclength(a, sigma1, c, J, r, rtol, ncrit, z1, z2):
     if n == 1:                                   # the common case, without the loop
         total, diff = _gl_converged(PATH_PHI, 1.0, a, sa, p0s[0], p1s[0], sigma1, c, J, r,
                                     accept)
-        return total, _agreement_error(diff, accept)
+        return total, _agreement_error(diff, accept) + _path_noise(a, total, sigma1, c, J, r,
+                                                                   ncrit, z1, z2)
     total = 0.0
     weighted_err = 0.0
     for i in range(n):
@@ -569,8 +574,25 @@ def kink_arclength(a, sigma1, c, J, r, rtol, ncrit, z1, z2):
     err = weighted_err / total
     if n == 4 or (kinds[0] == PATH_COSH and p0s[0] != 0.0):   # grazing z, or leaving it
         z, lam = saddle(sigma1, c, J, r, ncrit, z1, z2)
-        err += _saddle_noise(a if n == 2 else z, z, a, sigma1, c, J, r) / (lam * total)
+        err += ROUNDING_SAFETY * _saddle_noise(a if n == 2 else z, z, a, sigma1, c, J, r) \
+            / (lam * total)
+    else:
+        err += _path_noise(a, total, sigma1, c, J, r, ncrit, z1, z2)
     return total, max(err, EPS)
+
+
+@njit(**JIT)
+def _path_noise(a, total, sigma1, c, J, r, ncrit, z1, z2):
+    """Rounding terms of a kink path of arclength ``total`` without a segment about a
+    saddle: a maximum z of F ahead (sigma1 > 0, not close enough for its own segments)
+    still slows the path, and the rounding of G(z) moves it by about noise / lambda
+    (as in kink_arclength); a start next to a critical point, _start_noise."""
+    err = _start_noise(a, sigma1, c, J, r)
+    if sigma1 > 0.0 and ncrit > 0:
+        z, lam = saddle(sigma1, c, J, r, ncrit, z1, z2)
+        if a < z < 1.0 / r:
+            err += ROUNDING_SAFETY * _saddle_noise(z, z, a, sigma1, c, J, r) / (lam * total)
+    return err
 
 
 @njit(**JIT)
@@ -579,6 +601,20 @@ def _agreement_error(diff, accept):
     if diff <= accept:
         return max(diff ** (4.0 / 3.0), EPS)
     return diff
+
+
+@njit(**JIT)
+def _start_noise(a, sigma1, c, J, r):
+    """Relative rounding of the energy F(D) - F(k) that the start a = |D| sets: B(a) =
+    f(a)/(2a) is a small difference of O(1) terms where a lies next to a critical point
+    of F, and so is every B(k) of a narrow orbit next to a stable equilibrium, whose
+    ds/dk ~ B^(-1/2) carries half that rounding everywhere (the period was 1.04 times it
+    off at such a point of the mpmath sample). Twice the relative rounding of f(a), times
+    ROUNDING_SAFETY; a few EPS elsewhere. A start next to a maximum of F has its own,
+    smaller term (_segmented_period, kink_segments' cosh map)."""
+    sa = root_one_minus_sq(r * a)
+    fa = force(a, sa, sigma1, c, J, r)
+    return ROUNDING_SAFETY * 2.0 * EPS * force_scale(a, sa, sigma1, c, J, r) / max(abs(fa), 1e-300)
 
 
 @njit(**JIT)
@@ -596,7 +632,7 @@ def _turning_saddle_noise(a, k1, k2, sigma1, c, J, r, ncrit, z1, z2, T):
     if not z == z or k1 < z < k2:
         return 0.0
     end = k2 if z >= k2 else k1                  # the turning point next to z
-    return 2.0 * _saddle_noise(end, z, a, sigma1, c, J, r) / (lam * T)
+    return ROUNDING_SAFETY * 2.0 * _saddle_noise(end, z, a, sigma1, c, J, r) / (lam * T)
 
 
 @njit(**JIT)
@@ -620,7 +656,8 @@ def exact_point(D, sigma1, c, J, r, rtol, want_period, want_skink, ncrit, z1, z2
             out[0], out[4] = period(a, k1, k_hi, crossing, sigma1, c, J, r, rtol)
             if not crossing:
                 out[4] += _turning_saddle_noise(a, k1, k_hi, sigma1, c, J, r, ncrit, z1, z2,
-                                            out[0])
+                                                out[0])
+            out[4] += _start_noise(a, sigma1, c, J, r)
     elif regime == KINK and want_skink:
         out[1], out[4] = kink_arclength(a, sigma1, c, J, r, rtol, ncrit, z1, z2)
     elif regime == SEPARATRIX:
