@@ -24,6 +24,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import io
+import math
 import os
 import subprocess
 import sys
@@ -74,6 +75,8 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="the small benchmark grid")
     ap.add_argument("--rtol", type=float, default=None,
                     help="the exact method's rtol (default 1e-12)")
+    ap.add_argument("--json", default=None,
+                    help="also write the figures to this JSON file (for run_all.py)")
     args = ap.parse_args(argv)
     methods = [m.strip() for m in args.methods.split(",") if m.strip()]
     if args.rtol is not None and not (0.0 < args.rtol < 1.0):
@@ -93,13 +96,28 @@ def main(argv=None) -> int:
         sys.path.insert(0, tmp)
         numba.set_num_threads(args.threads)
         pts = C.benchmark_points(quick=args.quick)
-        cols = [np.ascontiguousarray(pts[k], dtype=float) for k in ("D", "sigma1", "c", "J", "r")]
-        family = np.asarray(pts["family"])
-        subset = np.asarray([s.split(" 1")[0] for s in pts["subset"]])
+        n_grid = pts["D"].size
+        # the c = 0.01 (sigma1, D) map of the headline figure, MAP_N x MAP_N of its points
+        _, c0, J0, r0, (s_lo, s_hi) = C.FAMILIES[0]
+        n_map = 60 if args.quick else MAP_N
+        SS, DD = np.meshgrid(np.linspace(s_lo, s_hi, n_map), np.linspace(0.01, 0.99, n_map) / r0,
+                             indexing="ij")
+        extra = {"D": DD.ravel(), "sigma1": SS.ravel(), "c": np.full(n_map ** 2, c0),
+                 "J": np.full(n_map ** 2, J0), "r": np.full(n_map ** 2, r0)}
+        cols = [np.ascontiguousarray(np.concatenate([pts[k], extra[k]]), dtype=float)
+                for k in ("D", "sigma1", "c", "J", "r")]
+        family = np.concatenate([np.asarray(pts["family"]), np.full(n_map ** 2, "")])
+        subset = np.concatenate([np.asarray([s.split(" 1")[0] for s in pts["subset"]]),
+                                 np.full(n_map ** 2, "")])
+        grid = np.arange(cols[0].size) < n_grid
+        groups = [("all", grid)]
+        groups += [(f, family == f) for f in np.unique(family[grid])]
+        groups += [(s, subset == s) for s in np.unique(subset[grid])]
+        groups += [(f"map c=0.01 {n_map}x{n_map}", ~grid)]
         everything = np.ones(cols[0].size, bool)
-        groups = [("all", everything)]
-        groups += [(f, family == f) for f in np.unique(family)]
-        groups += [(s, subset == s) for s in np.unique(subset)]
+        record = {"rev": args.rev, "parallel": args.parallel, "threads": args.threads,
+                  "repeats": args.repeats, "quick": args.quick,
+                  "load_average_before": list(os.getloadavg()), "methods": {}}
         kind = "threaded" if args.parallel else "serial"
         print(f"load average {os.getloadavg()[0]:.2f}; {kind} drivers, {args.threads} "
               f"thread(s), {args.repeats} repeats: working tree vs {args.rev}")
@@ -111,29 +129,79 @@ def main(argv=None) -> int:
             new = getattr(importlib.import_module(f"kinkmap._kernels.{module}"), driver)
             old = getattr(importlib.import_module(f"{name}._kernels.{module}"), driver)
 
-            def run(kernel, sel):
+            def run(kernel, sel, inner=1):
+                """Seconds per call of kernel on the points sel (mean of ``inner`` calls)."""
                 n = int(sel.sum())
                 out = [np.empty(n, dtype) for dtype in dtypes]
                 picked = [x[sel].copy() for x in cols]
                 t0 = time.perf_counter()
-                kernel(*picked, *options, *out)
-                return time.perf_counter() - t0
+                for _ in range(inner):
+                    kernel(*picked, *options, *out)
+                return (time.perf_counter() - t0) / inner
 
             for kernel in (old, new):          # compile outside the timings
                 run(kernel, everything)
             print(f"\n{method}: {driver}, options {options}")
             print(f"{'points':28s} {'n':>7s} {args.rev[:10]:>12s} {'new':>12s} {'new/old':>8s}")
-            for label, sel in groups:
+            rows = []
+            # per regime of the map: oscillation and kink points apart
+            reg = np.empty(cols[0].size, np.int8)
+            scratch = [np.empty(cols[0].size, dt) for dt in dtypes[1:]]
+            new(*cols, *options, reg, *scratch)
+            extra_groups = [("map: oscillation points", ~grid & (reg == 0)),
+                            ("map: kink points", ~grid & (reg == 1))]
+            for label, sel in groups + extra_groups:
+                # inner calls so that a sample lasts >= MIN_SAMPLE_S: a short sample on a
+                # shared machine is one scheduling slice, and its ratio noise
+                inner = max(1, math.ceil(MIN_SAMPLE_S / max(run(old, sel), 1e-6)))
                 t_old, t_new = [], []
                 for _ in range(args.repeats):
-                    t_old.append(run(old, sel))
-                    t_new.append(run(new, sel))
+                    t_old.append(run(old, sel, inner))
+                    t_new.append(run(new, sel, inner))
                 n = int(sel.sum())
                 ratio = float(np.median(np.asarray(t_new) / np.asarray(t_old)))
                 print(f"{label:28s} {n:7d} {np.median(t_old) / n * 1e6:9.2f} us "
                       f"{np.median(t_new) / n * 1e6:9.2f} us {ratio:8.2f}", flush=True)
+                rows.append({"points": label, "n": n, "old_s_per_point": float(np.median(t_old)) / n,
+                             "new_s_per_point": float(np.median(t_new)) / n,
+                             "new_over_old": ratio})
+            record["methods"][method] = {"driver": driver, "options": list(options), "rows": rows,
+                                         "accuracy": accuracy(method, old, new, options, dtypes,
+                                                              args.quick)}
+            acc = record["methods"][method]["accuracy"]
+            if acc:
+                print("against the mpmath reference sample: " + "; ".join(
+                    f"{k} omega max {v['max_omega']:.2g}, s_kink max {v['max_s_kink']:.2g}"
+                    + (f", error above max(rel_error, 1e-13) at {v['n_error_above_estimate_and_1e-13']}"
+                       if "n_error_above_estimate_and_1e-13" in v else "")
+                    for k, v in acc.items()))
+        record["load_average_after"] = list(os.getloadavg())
         print(f"\nload average {os.getloadavg()[0]:.2f}")
+        if args.json:
+            C.write_json(Path(args.json), record)
     return 0
+
+
+MAP_N = 300
+MIN_SAMPLE_S = 0.2
+
+
+def accuracy(method, old, new, options, dtypes, quick):
+    """Both kernels on the mpmath reference sample (reference_sample.py): their errors."""
+    import reference_sample as RS
+    ref = RS.study_reference(None, quick)
+    if ref is None or method != "exact":
+        return {}
+    S = RS.sample_arrays(ref)
+    n = S[0].size
+    out = {}
+    for name, kernel in (("old", old), ("new", new)):
+        res = [np.empty(n, dt) for dt in dtypes]
+        kernel(*S, *options, *res)
+        regime, omega, s_kink, _, _, rel = res
+        d = {"regime": regime, "omega": omega, "s_kink": s_kink, "rel_error": rel}
+        out[name] = RS.stats(ref, d, ref["trusted"], np.ones(n, bool))
+    return out
 
 
 if __name__ == "__main__":

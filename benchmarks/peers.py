@@ -74,6 +74,8 @@ S_MAX = 2000.0                  # arclength budget of the event runs (as ivp_poi
 MAIN_RTOL = 1e-10
 LADDER = (1e-6, 1e-8, 1e-10, 1e-12, 1e-13)
 EXACT_LADDER = (1e-6, 1e-8, 1e-10, 1e-12, 1e-14)
+RK4_LADDER = (1e-6, 1e-8, 1e-9, 1e-10, 1e-12)   # kinkmap's controlled RK4 (default 1e-9)
+QUICK_LADDER = (1e-6, 1e-10)
 MIN_SAMPLE_S = 0.2              # one timing sample lasts at least this long
 EXACT_TILE_POINTS = 200_000     # kinkmap exact: the points tiled to this batch
 
@@ -309,6 +311,24 @@ def diffrax_peers(pts, T2, rtols, with_known=True):
     return peers
 
 
+def rk4_peer(pts, rtols):
+    """kinkmap's controlled RK4 (Sundman time, step doubling), serial kernel, tiled as
+    exact_peer: the time-stepping method of kinkmap beside the peers."""
+    reps = max(1, (EXACT_TILE_POINTS // 10) // pts[0].size)
+    tiled = [np.ascontiguousarray(np.tile(x, reps)) for x in pts]
+    out = []
+    for rt in rtols:
+        def run(rt=rt):
+            res = C.run_method("rk4", *tiled, options={"rtol": rt},
+                               outputs=["regime", "omega", "s_kink"], parallel=False)
+            n = pts[0].size
+            return res["omega"][:n], res["s_kink"][:n], np.full(n, np.nan)
+        p = Peer("kinkmap rk4 controlled", rt, "kinkmap", run, family="kinkmap rk4 controlled")
+        p.points_per_call = tiled[0].size
+        out.append(p)
+    return out
+
+
 def exact_peer(pts, rtols):
     """kinkmap exact, serial kernel, the points tiled to EXACT_TILE_POINTS."""
     reps = max(1, EXACT_TILE_POINTS // pts[0].size)
@@ -407,10 +427,10 @@ def main(argv=None):
     info["one_thread_env"] = dict(_ONE_THREAD)
     info["peer_versions"] = _versions()
 
-    ref = RS.load_reference(out, args.quick)
+    ref = RS.study_reference(out, args.quick)
     if ref is None:
-        log(f"no complete reference in {out}: run benchmarks/reference_sample.py"
-            f"{' --quick' if args.quick else ''} first")
+        log("no complete mpmath reference sample (results/reference_sample.jsonl): run "
+            "`nice -n 19 python benchmarks/reference_sample.py` first")
         return 2
     rect = np.array([C.subset_kind(s) == "rectangle" for s in ref["subset"]])
     osc = rect & ref["trusted"] & (ref["regime"] == C.OSC) & np.isfinite(ref["omega"])
@@ -429,10 +449,10 @@ def main(argv=None):
         f"pinned to CPU {cpu} of {allowed}; load {os.getloadavg()[0]:.2f}")
     missing = {}
 
-    def build(setname, rtols, exact_rtols, with_known=True):
+    def build(setname, rtols, exact_rtols, with_known=True, rk4_rtols=()):
         s = sets[setname]
         pts, T2 = s["pts"], s["T2"]
-        peers = exact_peer(pts, exact_rtols) + scipy_peers(pts, rtols)
+        peers = exact_peer(pts, exact_rtols) + rk4_peer(pts, rk4_rtols) + scipy_peers(pts, rtols)
         for label, fn in (("CyRK (Numba)", lambda: cyrk_numba_peers(pts, T2, rtols)
                            if with_known else []),
                           ("CyRK pysolve_ivp", lambda: cyrk_pysolve_peers(pts, rtols)),
@@ -449,14 +469,17 @@ def main(argv=None):
     for setname, rtols, ex_rtols, with_known in (
             ("oscillation", (MAIN_RTOL,), (MAIN_RTOL, 1e-12), True),
             ("kink", (MAIN_RTOL,), (MAIN_RTOL, 1e-12), False),
-            ("oscillation ladder", LADDER, EXACT_LADDER, True)):
+            ("oscillation ladder", LADDER if not args.quick else QUICK_LADDER,
+             EXACT_LADDER if not args.quick else QUICK_LADDER, True)):
         base = setname.split()[0]
         s = sets[base]
         if s["idx"].size == 0:
             continue
         log(f"{setname}: {s['idx'].size} points, rtol {rtols}")
         load0 = os.getloadavg()
-        peers = build(base, rtols, ex_rtols, with_known)
+        peers = build(base, rtols, ex_rtols, with_known,
+                      () if setname != "oscillation ladder" else
+                      RK4_LADDER if not args.quick else QUICK_LADDER)
         rec = measure(peers, s["idx"].size, rounds, log)
         load1 = os.getloadavg()
         rows = []
@@ -694,7 +717,7 @@ def plot(lad, path, info):
                     if not (gx.size > 2 and gx.max() / gx.min() < 3 and gy.max() / gy.min() < 3):
                         items.append((x, y, lb, colors[f]))
                     all_pts.append((x, y))
-                    if r["mode"] != "exact":
+                    if not r["family"].startswith("kinkmap"):
                         peer_pts.append((x, y))
         # the fronts as the least time at an error up to x (a staircase to the right edge)
         xs_all = [x for x, _ in all_pts]

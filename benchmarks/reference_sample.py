@@ -304,6 +304,35 @@ def load_reference(out: Path, quick=False, P=None):
     return ref
 
 
+QUICK_STRIDE = 6              # --quick studies: every 6th sample point of each subset
+
+
+def study_reference(out: Path = None, quick=False):
+    """The reference sample for the other parts of the study (work_precision, peers,
+    rk4_study, kernels_ab): the full sample of the full benchmark grid, read from the
+    cache in ``out`` if that one is complete, else from results/. With ``quick`` every
+    QUICK_STRIDE-th point of each subset (deterministic), so that a smoke run measures
+    against the same mpmath values without computing any. None if no complete cache."""
+    P = C.benchmark_points(quick=False)
+    ref = None
+    for d in dict.fromkeys(p for p in (out, C.RESULTS) if p is not None):
+        ref = load_reference(Path(d), quick=False, P=P)
+        if ref is not None:
+            break
+    if ref is None or not quick:
+        return ref
+    keep = np.zeros(ref["regime"].size, bool)
+    for label in dict.fromkeys(ref["subset"]):
+        idx = np.flatnonzero(ref["subset"] == label)
+        keep[idx[::QUICK_STRIDE]] = True
+    return {k: v[keep] for k, v in ref.items()}
+
+
+def sample_arrays(ref):
+    """The five parameter arrays of a reference sample (contiguous float64)."""
+    return [np.ascontiguousarray(ref[k], dtype=float) for k in ("D", "sigma1", "c", "J", "r")]
+
+
 # ------------------------------------------------------------------ main
 def main(argv=None):
     ap = C.add_common_args(argparse.ArgumentParser(description=__doc__.split("\n")[0]))
@@ -311,11 +340,14 @@ def main(argv=None):
                     help="mpmath worker processes (default 2, at most 2 on the shared machine)")
     ap.add_argument("--no-compute", action="store_true",
                     help="only tabulate what the cache holds (no mpmath)")
+    ap.add_argument("--cache", default=None,
+                    help="the cache to read and extend, a file named reference_sample.jsonl "
+                         "(default OUT/reference_sample.jsonl)")
     args = ap.parse_args(argv)
     os.nice(max(0, 19 - os.nice(0)))            # the workers inherit it
     jobs = max(1, min(args.jobs, 2))
     out = C.out_dir(args)
-    cache_path = out / "reference_sample.jsonl"
+    cache_path = Path(args.cache) if args.cache else out / "reference_sample.jsonl"
     t_start = time.perf_counter()
 
     def log(msg):
@@ -346,7 +378,7 @@ def main(argv=None):
     t_mp = time.perf_counter() - t_mp
     cache = load_cache(cache_path)
 
-    ref = load_reference(out, args.quick, P)
+    ref = load_reference(cache_path.parent, args.quick, P)     # a reference_sample.jsonl
     if ref is None:
         missing = sum(1 for i in picks if cache.get(point_key(*(P[k][i] for k in keys5), DPS),
                                                     {}).get("status") != "ok")

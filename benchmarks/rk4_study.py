@@ -36,6 +36,7 @@ from scipy.stats import linregress
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import _common as C        # noqa: E402
 import hard_cases as HC    # noqa: E402
+import reference_sample as RS  # noqa: E402
 
 REF_RTOL = 1e-13
 TARGET = 1e-8
@@ -44,7 +45,7 @@ DEGENERATE = "+-1e-6"      # hard-case groups within 1e-6 of a degeneracy (targe
 
 def settings(quick):
     fixed = [0.1, 0.05, 0.02, 0.01] if quick else [0.2, 0.1, 0.05, 0.02, 0.01, 0.005]
-    controlled = [1e-6, 1e-8, 1e-10] if quick else [1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12]
+    controlled = [1e-7, 1e-9, 1e-11] if quick else [1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12]
     return fixed, controlled
 
 
@@ -64,7 +65,13 @@ def _steps(P, rtol):
     return steps
 
 
-def grid_study(P, ref, fixed, controlled, repeats, log):
+def sample_errors(mref, opts):
+    """Errors of one RK4 setting against the mpmath reference sample (all its points)."""
+    res = C.run_method("rk4", *RS.sample_arrays(mref), opts)
+    return RS.stats(mref, res, mref["trusted"], np.ones(mref["regime"].size, bool))
+
+
+def grid_study(P, ref, fixed, controlled, repeats, log, mref=None):
     rows = []
     n = P["D"].size
     for mode, ladder in (("fixed", fixed), ("controlled", controlled)):
@@ -86,6 +93,8 @@ def grid_study(P, ref, fixed, controlled, repeats, log):
                    "load_average_1min": [load0, load1]}
             if mode == "controlled":
                 row["mean_double_steps"] = float(np.mean(_steps(P, val)[valid]))
+            if mref is not None:
+                row["mpmath_sample"] = sample_errors(mref, opts)
             rows.append(row)
             log(f"  {mode:>10s} {row['setting']:>10s}: omega max {st['max_rel_error_omega']:.2e} "
                 f"med {st['median_rel_error_omega']:.2e}, s_kink max "
@@ -212,7 +221,23 @@ def write_md(path, info, rows, ords, hard, missed, ratios, default_rtol):
                  f"{r.get('mean_double_steps', math.nan):.0f} | {r['points_per_second']:,.0f} | "
                  f"{r['load_average_1min'][0]:.1f}-{r['load_average_1min'][1]:.1f} |")
     L += ["", f"{rows[0]['points']} points, {rows[0]['n_reference_untrusted']} of them without "
-          "a trusted reference value.", "", "## Convergence orders (least-squares slopes)", "",
+          "a trusted reference value.", ""]
+    if all("mpmath_sample" in r for r in rows):
+        n_s = rows[0]["mpmath_sample"]["n"]
+        L += ["## Against the mpmath reference sample", "",
+              f"The same settings on the {n_s} points of `reference_sample.py` (dps 60; every "
+              "regime, the kink-boundary and separatrix bands down to 1e-4):", "",
+              "| mode | setting | omega max | omega median | s_kink max | s_kink median | "
+              "wrong kink flags | regime differs | unresolved |",
+              "|---|---|---:|---:|---:|---:|---:|---:|---:|"]
+        for r in rows:
+            m = r["mpmath_sample"]
+            L.append(f"| {r['mode']} | {r['setting']} | {m['max_omega']:.2e} | "
+                     f"{m['median_omega']:.2e} | {m['max_s_kink']:.2e} | "
+                     f"{m['median_s_kink']:.2e} | {m['kink_flag_wrong']} | "
+                     f"{m['regime_mismatch']} | {m['unresolved']} |")
+        L.append("")
+    L += ["## Convergence orders (least-squares slopes)", "",
           "| fit | slope | r | points |", "|---|---:|---:|---:|"]
     for k, v in ords.items():
         L.append(f"| {k} | {v['slope']:.2f} | {v['r']:.4f} | {v['points']} |")
@@ -261,7 +286,8 @@ def main(argv=None):
     ref = C.run_method("exact", *_flat(P), {"rtol": REF_RTOL})
     ref["trusted"] = np.where(np.isfinite(ref["rel_error"]), ref["rel_error"], np.inf) \
         <= C.REF_TRUST
-    rows = grid_study(P, ref, fixed, controlled, 3 if args.quick else 5, log)
+    mref = RS.study_reference(out, args.quick)
+    rows = grid_study(P, ref, fixed, controlled, 3 if args.quick else 5, log, mref)
     ords = orders(rows)
     import kinkmap
     default_rtol = kinkmap.METHODS["rk4"].defaults["rtol"]

@@ -1,12 +1,26 @@
 """Run the whole kinkmap benchmark study and write results/benchmark_summary.md.
 
-    python benchmarks/run_all.py            # full study, about 15-20 min on 2 cores
-    python benchmarks/run_all.py --quick    # smoke run into results/quick/
+    python benchmarks/run_all.py            # the full study, about an hour on 2 shared cores
+    python benchmarks/run_all.py --quick    # smoke run into results/quick/ (a few minutes)
     python benchmarks/run_all.py --summary-only   # rebuild the summary from the JSON files
 
-Each part runs in its own process (work_precision.py, scaling.py, hard_cases.py; each
-also runs alone), so one failing part does not stop the others; the summary says which
-parts failed. Benchmarks are not tests: nothing here asserts, misses are reported.
+Each part runs in its own process, in this order (each also runs alone):
+
+* reference_sample.py: the mpmath reference on 2,175 stratified grid points (resumable:
+  a complete cache in results/ makes it a tabulation of kinkmap's errors against it;
+  with --quick only that tabulation, from results/reference_sample.jsonl);
+* peers.py: kinkmap beside CyRK, diffrax and scipy, one pinned CPU, side by side;
+* rk4_study.py: RK4's fixed step and controlled default on the grid and the hard cases;
+* work_precision.py: every method's time on the benchmark grid and its error against the
+  mpmath sample; the headline 1000 x 1000 map; work_precision.png (with the peers);
+* scaling.py: grid size, threads, memory, start-up;
+* hard_cases.py: every named hard case against mpmath, in worker processes;
+* kernels_ab.py REV: the exact kernels side by side with those of BASELINE_REV (before
+  issue 13's changes), one thread, paired ratios, and both against the mpmath sample.
+
+One failing part does not stop the others; the summary says which parts failed and
+tabulates each target: measured, pass or miss, by how much and the measured cause.
+Benchmarks are not tests: nothing here asserts.
 """
 
 from __future__ import annotations
@@ -14,6 +28,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import subprocess
 import sys
 import time
@@ -23,30 +38,58 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 import _common as C       # noqa: E402
 
-PARTS = ("work_precision", "scaling", "hard_cases")
+PARTS = ("reference_sample", "peers", "rk4_study", "work_precision", "scaling", "hard_cases",
+         "kernels_ab")
+BASELINE_REV = "4519cf6"   # the exact kernels when issue 13 was opened (its "2x faster")
+AB_RTOL = 1e-10
+TARGET_RK4 = 1e-8
+
+
+def part_command(part, out, quick):
+    cmd = [sys.executable, str(HERE / f"{part}.py")]
+    if part == "kernels_ab":
+        cmd += [BASELINE_REV, "--rtol", f"{AB_RTOL:g}", "--json", str(out / "kernels_ab.json")]
+        if quick:
+            cmd += ["--quick", "--repeats", "3"]
+        return cmd
+    cmd += ["--out", str(out)]
+    if part == "reference_sample" and quick:
+        # no mpmath in a smoke run: kinkmap's errors against the full sample's cache
+        return cmd + ["--no-compute", "--cache", str(C.RESULTS / "reference_sample.jsonl")]
+    if quick:
+        cmd.append("--quick")
+    return cmd
 
 
 def main(argv=None):
     ap = C.add_common_args(argparse.ArgumentParser(description=__doc__.split("\n")[0]))
-    ap.add_argument("--parts", nargs="+", choices=PARTS, default=list(PARTS),
+    ap.add_argument("--parts", nargs="+", choices=PARTS, default=None,
                     help="run only these parts (the summary uses whatever JSON is there)")
     ap.add_argument("--summary-only", action="store_true",
                     help="only rebuild benchmark_summary.md from the parts' JSON files")
     args = ap.parse_args(argv)
     out = C.out_dir(args)
+    parts = args.parts or list(PARTS)
     status = {}
     t0 = time.perf_counter()
     if not args.summary_only:
-        for part in args.parts:
-            cmd = [sys.executable, str(HERE / f"{part}.py"), "--out", str(out)]
-            if args.quick:
-                cmd.append("--quick")
-            print(f"=== {' '.join(cmd)}", flush=True)
+        for part in parts:
+            cmd = part_command(part, out, args.quick)
+            print(f"=== {' '.join(cmd)}  (load {os.getloadavg()[0]:.2f})", flush=True)
             t1 = time.perf_counter()
-            rc = subprocess.call(cmd, cwd=HERE.parent)
-            status[part] = {"rc": rc, "seconds": time.perf_counter() - t1}
+            if part == "kernels_ab":
+                with open(out / f"kernels_ab_{BASELINE_REV}.txt", "w") as fh:
+                    rc = subprocess.call(cmd, cwd=HERE.parent, stdout=fh)
+            else:
+                rc = subprocess.call(cmd, cwd=HERE.parent)
+            status[part] = {"rc": rc, "seconds": time.perf_counter() - t1,
+                            "load_average_after": os.getloadavg()[0]}
             print(f"=== {part}: rc {rc}, {status[part]['seconds']:.0f} s", flush=True)
-    path = write_summary(out, status, quick=args.quick, total=time.perf_counter() - t0)
+        C.write_json(out / "run_all_status.json", {"parts": status, "quick": args.quick,
+                                                   "total_s": time.perf_counter() - t0})
+    elif (out / "run_all_status.json").exists():
+        status = json.loads((out / "run_all_status.json").read_text())["parts"]
+    path = write_summary(out, status, quick=args.quick)
     print(f"=== wrote {path} (total {time.perf_counter() - t0:.0f} s)")
     return 0 if all(s["rc"] == 0 for s in status.values()) else 1
 
@@ -85,261 +128,351 @@ def _verdict(value, target, higher_is_better=True):
     return "**miss**", f"{value / target:.2f}x the limit"
 
 
-def write_summary(out: Path, status, quick=False, total=None) -> Path:
-    wp = _load(out, "work_precision")
-    sc = _load(out, "scaling")
-    hc = _load(out, "hard_cases")
-    machine = next((d["machine"] for d in (wp, sc, hc) if d), None)
-    L = ["# kinkmap benchmark summary", ""]
-    if quick or any(d and d.get("quick") for d in (wp, sc, hc)):
-        L += ["> **Quick smoke run** (`--quick`): small grids and few points; the figures "
-              "below are NOT the study's numbers (run `python benchmarks/run_all.py`).", ""]
-    if machine:
-        L += [C.machine_md(machine), ""]
-        loads = [d["machine"].get("load_average_at_start", [0])[0] for d in (wp, sc, hc) if d]
-        nproc = machine.get("nproc") or 1
-        if loads and max(loads) > 0.5 * nproc:
-            L += [f"> **The machine was busy**: 1-minute load average up to {max(loads):.1f} on "
-                  f"{nproc} CPUs when the parts started (other processes were running). Parallel "
-                  "timings are pessimistic; re-run on an idle machine for the final numbers.", ""]
-    L += ["Command: `python benchmarks/run_all.py` (parts: `python benchmarks/work_precision.py`, "
-          "`python benchmarks/scaling.py`, `python benchmarks/hard_cases.py`; `--quick` for a "
-          "smoke run). Warm timings: one untimed call first (its time is reported as the "
-          "first-call / compile time), then the median of >= 5 repeats. Details: "
-          "`work_precision.csv/.png/.json`, `work_precision_by_subset.csv`, "
-          "`reference_check.csv`, `scaling.csv/.md/.json`, `hard_cases.md/.json`.", ""]
-    if status:
-        bad = {k: v for k, v in status.items() if v["rc"] != 0}
-        L += [("Parts: " + ", ".join(f"{k} {v['seconds']:.0f} s (rc {v['rc']})"
-                                     for k, v in status.items()))
-              + (f"; total {total:.0f} s." if total else "."), ""]
-        if bad:
-            L += [f"> **Failed parts**: {', '.join(bad)}; their figures below are missing "
-                  "or stale.", ""]
+def _fx(x):
+    """'12.3x' style, 3 significant digits."""
+    return f"{x:.3g}x"
 
-    rows = []   # (target, measured, verdict, by how much / cause)
-    # ---- exact map
+
+def _err(x):
+    return "-" if x is None or not math.isfinite(x) else f"{x:.2g}"
+
+
+def _load_of(d):
+    """'load a-b' from a part's machine record (1-minute averages at start and end)."""
+    if not d or "machine" not in d:
+        return ""
+    m = d["machine"]
+    a = m.get("load_average_at_start", [math.nan])[0]
+    b = (m.get("load_average_at_end") or [math.nan])[0]
+    return f"load {a:.1f}-{b:.1f}"
+
+
+def target_rows(parts):
+    """(target, measured, verdict, by how much / measured cause) for every target."""
+    wp, sc, hc, pe, rk, rs, ab = (parts.get(k) for k in (
+        "work_precision", "scaling", "hard_cases", "peers", "rk4_study", "reference_sample",
+        "kernels_ab"))
+    rows = []
+    # ------------------------------------------------ issue 13: exact 2x faster
+    if ab and ab.get("methods", {}).get("exact"):
+        e = ab["methods"]["exact"]
+        g = {r["points"]: r for r in e["rows"]}
+        mp_ = next((k for k in g if k.startswith("map c=0.01")), None)
+        acc = e.get("accuracy") or {}
+        main_ = g.get(mp_) or g["all"]
+        speed = 1.0 / main_["new_over_old"]
+        same_acc = (not acc) or (acc["new"]["max_omega"] <= max(acc["old"]["max_omega"], 1e-12)
+                                 and acc["new"]["max_s_kink"] <= max(acc["old"]["max_s_kink"], 1e-12))
+        v, how = _verdict(speed, 2.0)
+        if v == "**pass**" and not same_acc:
+            v = "**miss**"
+        osc, kink = g.get("map: oscillation points"), g.get("map: kink points")
+        cause = how
+        if v != "**pass**":
+            cause += (f". Per oscillation point of the map {_fx(1 / osc['new_over_old'])} "
+                      f"({osc['old_s_per_point'] * 1e6:.2f} -> {osc['new_s_per_point'] * 1e6:.2f} us), "
+                      f"per kink point {_fx(1 / kink['new_over_old'])} ({kink['old_s_per_point'] * 1e6:.2f}"
+                      f" -> {kink['new_s_per_point'] * 1e6:.2f} us): the kink paths, "
+                      f"{kink['n'] / (osc['n'] + kink['n']):.0%} of the map's points, take "
+                      f"{kink['new_s_per_point'] * kink['n'] / (kink['new_s_per_point'] * kink['n'] + osc['new_s_per_point'] * osc['n']):.0%} "
+                      "of its time now (docs/benchmarks.md, \"Where the exact method's time goes\")"
+                      if osc and kink else "")
+        acc_s = (f"; against the mpmath sample: omega max {_err(acc['old']['max_omega'])} -> "
+                 f"{_err(acc['new']['max_omega'])}, s_kink max {_err(acc['old']['max_s_kink'])} -> "
+                 f"{_err(acc['new']['max_s_kink'])}, errors above max(rel_error, 1e-13) "
+                 f"{acc['old'].get('n_error_above_estimate_and_1e-13', '?')} -> "
+                 f"{acc['new'].get('n_error_above_estimate_and_1e-13', '?')}" if acc else "")
+        la = ab.get("load_average_before", [math.nan])[0], ab.get("load_average_after", [math.nan])[0]
+        rows.append((f"exact >= 2x faster at the same accuracy than the kernels of {ab['rev']} "
+                     f"(before issue 13), rtol {e['options'][0]:g}, one thread, side by side",
+                     f"{_fx(speed)} on the c = 0.01 map ({main_['n']:,} points, "
+                     f"{main_['old_s_per_point'] * 1e6:.2f} -> {main_['new_s_per_point'] * 1e6:.2f} us "
+                     f"per point), {_fx(1 / g['all']['new_over_old'])} over the benchmark grid"
+                     f"{acc_s}; load {la[0]:.1f}-{la[1]:.1f}", v, cause))
+    # ------------------------------------------------ issue 13: 100x the fastest compiled peer
+    if pe and pe["results"].get("oscillation ladder"):
+        lad = pe["results"]["oscillation ladder"]["rows"]
+        ex = next((r for r in lad if r["mode"] == "exact" and r["rtol"] == pe["main_rtol"]), None)
+        def paired(b):
+            return sorted(a / e_ for a, e_ in zip(b["samples"], ex["samples"]))[len(b["samples"]) // 2]
+        best, closest = None, None
+        for fam in dict.fromkeys(r["family"] for r in lad):
+            if fam.startswith("kinkmap") or "scipy" in fam or "pysolve" in fam:
+                continue            # compiled peers only (scipy and pysolve_ivp call Python)
+            fin = [r for r in lad if r["family"] == fam and r["omega_failed"] == 0
+                   and math.isfinite(r["max_omega"])]
+            sel = [r for r in fin if r["max_omega"] <= ex["max_omega"]]
+            if fin:
+                c_ = min(fin, key=lambda r: r["max_omega"])
+                if closest is None or c_["max_omega"] < closest["max_omega"]:
+                    closest = c_
+            if not sel:
+                continue
+            b = min(sel, key=lambda r: r["seconds_per_point"])
+            if best is None or paired(b) < best[0]:
+                best = (paired(b), b)
+        if best is None and closest is not None:
+            ratio = paired(closest)
+            v, how = _verdict(ratio, 100.0)
+            rows.append((">= 100x faster per oscillation point than the fastest compiled peer at "
+                         "equal or better error, one thread, side by side",
+                         f"no compiled peer reaches exact's max error {_err(ex['max_omega'])} in the "
+                         f"ladder; the most accurate, {closest['peer']} ({closest['mode']}) at rtol "
+                         f"{closest['rtol']:g}, max error {_err(closest['max_omega'])}, takes "
+                         f"{_fx(ratio)} exact's time; {_load_of(pe)}", v, how))
+        if best:
+            ratio, b = best
+            v, how = _verdict(ratio, 100.0)
+            at_main = next((r for r in lad if r["family"] == b["family"] and r["rtol"] == pe["main_rtol"]), None)
+            cause = how
+            if v != "**pass**":
+                cause += (f". The peer integrates one known half period ({b['steps_median']:.0f} "
+                          f"DOP853 steps, 12 right-hand sides each, ~{b['seconds_per_point'] / max(b['steps_median'] * 12, 1) * 1e9:.0f} "
+                          f"ns per right-hand side); exact costs {ex['seconds_per_point'] * 1e6:.2f} us per "
+                          "oscillation point, of which the classification (turning points by Brent) "
+                          "is a fixed part: docs/benchmarks.md, \"Against the compiled peers\"")
+            rows.append((f">= 100x faster per oscillation point than the fastest compiled peer "
+                         f"at equal or better error (max omega error over "
+                         f"{pe['results']['oscillation ladder']['n_points']} oscillation points), one "
+                         "thread, side by side",
+                         f"{_fx(ratio)}: {b['peer']} ({b['mode']}) needs rtol {b['rtol']:g} for max "
+                         f"error {_err(b['max_omega'])} <= exact's {_err(ex['max_omega'])} "
+                         f"(rtol {pe['main_rtol']:g}): {b['seconds_per_point'] * 1e6:.3g} us against "
+                         f"{ex['seconds_per_point'] * 1e6:.3g} us"
+                         + (f"; at rtol {pe['main_rtol']:g} it takes {at_main['seconds_per_point'] * 1e6:.3g} us "
+                            f"({_fx(1 / at_main['exact_over_peer'])} exact's time) with max error "
+                            f"{_err(at_main['max_omega'])}" if at_main and "exact_over_peer" in at_main else "")
+                         + f"; {_load_of(pe)}", v, cause))
+    # ------------------------------------------------ issue 13: the map at rtol 1e-10, 2e6 points/s
     if wp:
         m = wp["map"]
-        shape = "x".join(str(s) for s in m["shape"])
-        full = m["exact_full_default"]
-        e = full["omega_error_nondegenerate"]
+        shape = "x".join(str(x) for x in m["shape"])
         r10 = m["exact_full_rtol1e-10"]
         e10 = r10["omega_error_nondegenerate"]
         ko = m["exact_kink_only"]
         n = m["points"]
-        counts = m["regime_counts"]
-        n_osc = counts["oscillation"]
-        t_full = 1 / full["points_per_second"] * n
-        t_ko = 1 / ko["points_per_second"] * n
-        per_osc = (t_full - t_ko) / max(n_osc, 1)
-        settings_ = [(full["points_per_second"], e, "rtol=1e-12 (default)", full),
-                     (r10["points_per_second"], e10, "rtol=1e-10", r10)]
-        ok_set = [t for t in settings_ if t[0] >= 1e6 and t[1]["max"] <= 1e-10]
-        verdict = "**pass**" if ok_set else "**miss**"
-        thr = _thread_speedup(sc, "exact", "default outputs")
-        parts = []
-        if not ok_set:
-            best_speed = max(t[0] for t in settings_)
-            if best_speed < 1e6:
-                parts.append(f"speed {best_speed / 1e6:.2f} of the target "
-                             f"({1e6 / best_speed:.2f}x short) at the faster setting")
-            for rate, err, lab, d in settings_:
-                if err["max"] > 1e-10:
-                    w = d.get("worst_nondegenerate_point", {})
-                    parts.append(
-                        f"accuracy at {lab}: {err['n_above_1e-10']} of {err['n']:,} points above "
-                        f"1e-10, worst {err['max']:.2g} against the reference at D={w.get('D', math.nan):.4g}, "
-                        f"sigma1={w.get('sigma1', math.nan):.4g}; against mpmath there "
-                        f"{w.get('rel_error_vs_mpmath', math.nan):.2g} (the reference: "
-                        f"{w.get('reference_rel_error_vs_mpmath', math.nan):.2g})")
-            parts.append(f"measured cost split: classification (the kink-only map) "
-                         f"{t_ko / n * 1e6:.2f} us/point; period quadrature {per_osc * 1e6:.2f} us "
-                         f"per oscillation point ({n_osc:,} of {n:,} points oscillate)"
-                         + (f"; 2-thread / 1-thread throughput {thr:.2f}" if thr else ""))
-        cause = "; ".join(parts) + ("." if parts else "") + (_load_note(machine) if parts else "")
-        if m.get("n_reference_untrusted"):
-            cause += (f" {m['n_reference_untrusted']:,} oscillation points left out (the "
-                      f"reference's own error estimate exceeds {C.REF_TRUST:g}).")
-        if any(c.get("reference_inconsistent") for c in m.get("mp_checks", [])):
-            cause += f" mpmath where the candidate references disagree most: {_mp_inconsistent(m)}."
-        rows.append((f"exact: >= 1,000,000 points/s on a {shape} (sigma1, D) map with both regimes, "
-                     "omega rel. error <= 1e-10 on non-degenerate points",
-                     f"default (rtol=1e-12): {full['points_per_second']:,.0f} points/s, max omega "
-                     f"error {e['max']:.2g} (median {e['median']:.2g}); rtol=1e-10: "
-                     f"{r10['points_per_second']:,.0f} points/s, max error {e10['max']:.2g}; on "
-                     f"{e['n']:,} non-degenerate oscillation points ({counts['oscillation']:,} "
-                     f"oscillation, {counts['kink']:,} kink)", verdict, cause))
+        t10 = n / r10["points_per_second"]
+        tko = n / ko["points_per_second"]
+        rate = r10["points_per_second"]
+        v, how = _verdict(rate, 2e6)
+        if e10["max"] > 1e-10:
+            v = "**miss**"
+        thr = _thread_speedup(sc, "exact", "default outputs, rtol 1e-10")
+        cause = how
+        if v != "**pass**":
+            cause += (f". Measured split at rtol 1e-10: classification (the kink-only map) "
+                      f"{tko / n * 1e6:.3f} us per point, quadratures {(t10 - tko) / n * 1e6:.3f} us "
+                      f"per point, on {C.machine_md(wp['machine']).split(';')[0].split(': ')[1]}"
+                      + (f"; two threads give {thr:.2f}x one" if thr else "") + _load_note(wp["machine"]))
+        rows.append((f"exact: the {shape} (sigma1, D) map at rtol 1e-10 >= 2,000,000 points/s on "
+                     "the 2 cores, omega error <= 1e-10",
+                     f"{rate:,.0f} points/s, max omega error {_err(e10['max'])} against rtol 1e-15 "
+                     f"on {e10['n']:,} non-degenerate oscillation points; {_load_of(wp)}", v, cause))
+    # ------------------------------------------------ issue 13: RK4 controlled default
+    if rk:
+        grid = [r for r in rk["grid"] if r["mode"] == "controlled"]
+        dflt = next((r for r in grid if r["value"] == 1e-9), None)
+        hard = [e for e in rk["hard_cases"] if not e["degenerate"]]
+        herr = [(e["methods"][0]["rel_error"], e["name"]) for e in hard if e["methods"][0]["regime_ok"]]
+        hwrong = [e["name"] for e in hard if not e["methods"][0]["regime_ok"]]
+        hmax = max(herr) if herr else (math.nan, "-")
+        if dflt:
+            gmax = max(dflt["max_rel_error_omega"], dflt["max_rel_error_s_kink"])
+            ms = dflt.get("mpmath_sample", {})
+            smax = max(ms.get("max_omega", math.nan), ms.get("max_s_kink", math.nan))
+            rate = _best_rate(sc, "rk4", "default outputs (controlled)")
+            rate = rate[0] if rate else dflt["points_per_second"]
+            ok = (hmax[0] <= TARGET_RK4 and not hwrong and gmax <= TARGET_RK4
+                  and (not ms or smax <= TARGET_RK4) and dflt["kink_wrong"] == 0
+                  and dflt["unresolved"] == 0 and rate >= 1e5)
+            misses = []
+            if hmax[0] > TARGET_RK4 or hwrong:
+                misses.append(f"hard case {hmax[1]}: {_err(hmax[0])}" + (f"; wrong regime: {hwrong}" if hwrong else ""))
+            if gmax > TARGET_RK4:
+                misses.append(f"grid max {_err(gmax)} ({len(rk.get('default_misses', []))} points above "
+                              f"1e-8, rk4_study.md lists them with their condition numbers)")
+            if rate < 1e5:
+                misses.append(f"{rate:,.0f} points/s ({1e5 / rate:.2f}x short){_load_note(rk['machine'])}")
+            rows.append(("RK4 controlled default (rtol 1e-9): relative error <= 1e-8 on omega and "
+                         "s_kink on every named hard case not within 1e-6 of a degeneracy and on the "
+                         "benchmark grid, no wrong kink flag, no `unresolved`, >= 100,000 points/s on "
+                         "the 2 cores",
+                         f"hard cases: max {_err(hmax[0])} over {len(hard)}; grid ({dflt['points']:,} "
+                         f"points, against exact at rtol {rk['reference_rtol']:g}): omega max "
+                         f"{_err(dflt['max_rel_error_omega'])}, s_kink max {_err(dflt['max_rel_error_s_kink'])}"
+                         + (f"; mpmath sample ({ms['n']:,} points): omega max {_err(ms['max_omega'])}, "
+                            f"s_kink max {_err(ms['max_s_kink'])}" if ms else "")
+                         + f"; wrong kink flags {dflt['kink_wrong']}, unresolved {dflt['unresolved']}; "
+                         f"{rate:,.0f} points/s (scaling.py, 1e5-point map; {_load_of(sc or rk)})",
+                         "**pass**" if ok else "**miss**", "; ".join(misses)))
+    # ------------------------------------------------ issue 13: rel_error honest
+    if rs:
+        for e in rs["errors"]:
+            if e["group"] != "all" or not e["method"].startswith("exact") or \
+                    "n_error_above_estimate_and_1e-13" not in e:
+                continue
+            k = e["n_error_above_estimate_and_1e-13"]
+            rows.append((f"{e['method']}: `rel_error` bounds the error (error <= max(rel_error, "
+                         "1e-13)) on the mpmath sample",
+                         f"{k} of {e['n']:,} points above; largest error / estimate "
+                         f"{_err(e['max_error_over_estimate'])}; omega max {_err(e['max_omega'])}, "
+                         f"s_kink max {_err(e['max_s_kink'])}",
+                         "**pass**" if k == 0 else "**miss**", ""))
+    # ------------------------------------------------ earlier targets
+    if wp:
+        m = wp["map"]
+        full = m["exact_full_default"]
+        e = full["omega_error_nondegenerate"]
+        v, how = _verdict(full["points_per_second"], 1e6)
+        rows.append((f"exact at its default rtol 1e-12: >= 1,000,000 points/s on the {shape} map",
+                     f"{full['points_per_second']:,.0f} points/s, max omega error {_err(e['max'])}",
+                     v, how))
         ratio = wp.get("dop853_ratio") or {}
         if ratio:
             sp = ratio["speedup_same_points_default"]
             v, how = _verdict(sp, 1000)
-            rows.append(("exact >= 1000x faster per point than scipy DOP853 at rtol=1e-10 "
-                         "(same run)",
-                         f"{sp:,.0f}x on the same {ratio.get('n_points', '?')} "
-                         f"points (DOP853 {ratio['dop853_rtol1e-10_seconds_per_point'] * 1e3:.2f} ms/point, "
-                         f"exact {ratio['exact_default_same_points_seconds_per_point'] * 1e6:.2f} us/point); "
-                         f"{ratio['speedup_vs_map']:,.0f}x against the map's per-point time",
+            rows.append(("exact >= 1000x faster per point than scipy DOP853 at rtol=1e-10",
+                         f"{sp:,.0f}x on the same {ratio['n_points']} points (DOP853 "
+                         f"{ratio['dop853_rtol1e-10_seconds_per_point'] * 1e3:.2f} ms, exact "
+                         f"{ratio['exact_default_same_points_seconds_per_point'] * 1e6:.2f} us per point)",
                          v, how))
-        ebm_sweep = m["ebm_omega_only"]["points_per_second"]
-        ebm_flat = m["ebm_kernel_flat"]["points_per_second"]
-        ebm_def = m["ebm_default_outputs"]["points_per_second"]
         big = _best_rate(sc, "ebm", "regime, omega")
-        best_ebm = big[0] if big and big[1] >= m["points"] else ebm_sweep
-        v, how = _verdict(best_ebm, 3e7)
-        cause = ""
-        if v != "**pass**":
-            thr_e = _thread_speedup(sc, "ebm", "regime, omega")
-            if ebm_flat > 1.5 * ebm_sweep:
-                cause = (f"{how}. The kernel alone runs {ebm_flat:,.0f} points/s on the same "
-                         f"points (flat arrays): the sweep wrapper (broadcasting five float64 "
-                         f"inputs, xarray) costs the difference.")
-            else:
-                cause = (f"{how}. The kernel alone (flat arrays, no sweep wrapper) runs "
-                         f"{ebm_flat:,.0f} points/s on the same points: the kernel itself is the "
-                         f"limit" + (f"; 2-thread speed-up {thr_e:.2f}x" if thr_e else "") + ".")
-            cause += _load_note(machine)
-        rows.append(("EBM: >= 30,000,000 points/s",
-                     (f"sweep, outputs regime+omega: {big[0]:,.0f} points/s at {big[1]:,} "
-                      f"points (verdict), {ebm_sweep:,.0f} on the {shape} map"
-                      if big and big[1] >= m["points"] else
-                      f"sweep, outputs regime+omega: {ebm_sweep:,.0f} points/s ({shape})")
-                     + f"; default outputs (with ebm_status, i.e. an exact classification per "
-                       f"point): {ebm_def:,.0f}; kernel on flat arrays: {ebm_flat:,.0f}",
-                     v, cause))
+        ebm = big[0] if big and big[1] >= m["points"] else m["ebm_omega_only"]["points_per_second"]
+        v, how = _verdict(ebm, 3e7)
+        rows.append(("EBM >= 30,000,000 points/s",
+                     f"{ebm:,.0f} points/s" + (f" at {big[1]:,} points" if big else "")
+                     + f"; kernel on flat arrays {m['ebm_kernel_flat']['points_per_second']:,.0f}",
+                     v, how + (_load_note(wp["machine"]) if v != "**pass**" else "")))
         f1 = wp["fig1"]
         d = f1.get("h=0.05")
         if d:
-            v1, _ = _verdict(d["rel_error_vs_mpmath"], 1e-6, higher_is_better=False)
-            v2, how = _verdict(d["points_per_second"], 5e4)
-            verdict = "**pass**" if v1 == v2 == "**pass**" else "**miss**"
-            rows.append(("RK4 default (h=0.05): omega rel. error <= 1e-6 on the seed's Figure 1 "
-                         "point at >= 50,000 points/s",
-                         f"error {d['rel_error_vs_mpmath']:.2g} (vs mpmath); "
-                         f"{d['points_per_second']:,.0f} points/s on copies of the point; "
-                         f"{f1.get('rk4_default_grid_points_per_second', math.nan):,.0f} points/s on "
-                         "the benchmark grid",
-                         verdict, "" if verdict == "**pass**" else
-                         (how if v2 != "**pass**" else "accuracy")))
+            ok = d["rel_error_vs_mpmath"] <= 1e-6 and d["points_per_second"] >= 5e4
+            rows.append(("RK4 at the seed's h=0.05: omega error <= 1e-6 at the Figure 1 point at "
+                         ">= 50,000 points/s",
+                         f"error {_err(d['rel_error_vs_mpmath'])}, {d['points_per_second']:,.0f} "
+                         "points/s on copies of the point", "**pass**" if ok else "**miss**", ""))
         sp = m["kink_only_speedup"]
         v, how = _verdict(sp, 2.0)
-        rows.append(("kink-only map (outputs=[\"kink\"]) >= 2x faster than the full exact map",
-                     f"{sp:.2f}x ({ko['points_per_second']:,.0f} vs {full['points_per_second']:,.0f} "
-                     f"points/s; kink flags differing from the reference: "
-                     f"{ko['kink_mismatch_vs_reference']})", v, how))
+        rows.append(("kink-only map >= 2x faster than the full exact map",
+                     f"{sp:.2f}x ({m['exact_kink_only']['points_per_second']:,.0f} points/s; kink "
+                     f"flags differing from the reference {m['exact_kink_only']['kink_mismatch_vs_reference']})",
+                     v, how))
     if sc:
         mem = [r for r in sc["rows"] if r["study"] == "peak memory (1e8 target)"]
         if mem:
             r = mem[0]
             v, how = _verdict(r["peak_rss_MB"], sc["memory_limit_MB"], higher_is_better=False)
             if r["grid_points"] < 1e8:
-                v = v + " (not the 1e8 run)"
+                v += " (not the 1e8 run)"
             rows.append(("peak memory of the 1e8-point chunked sweep to netCDF < 1.5 GB",
-                         f"{_num(r['peak_rss_MB'])} MB for {r['grid_points']:,} points, outputs "
-                         f"[{r['outputs']}], {_num(r['seconds_median'])} s "
-                         f"({_num(r['points_per_second'])} points/s); {r['note']}", v, how))
+                         f"{_num(r['peak_rss_MB'])} MB for {r['grid_points']:,} points, "
+                         f"{_num(r['seconds_median'])} s", v, how))
         for state, limit in (("cold", 60.0), ("warm", 10.0)):
             cli = [r for r in sc["rows"] if r["study"] == "start-up" and r["method"] == "cli"
                    and state in r["outputs"]]
-            if cli:
-                r = cli[0]
-                val = r["seconds_median"]
-                if val is None or (isinstance(val, float) and not math.isfinite(val)):
-                    rows.append((f"`kinkmap run` from a {state} cache < {limit:g} s", "-",
-                                 "not measured", r["note"]))
-                else:
-                    v, how = _verdict(val, limit, higher_is_better=False)
-                    rows.append((f"`kinkmap run` from a {state} cache < {limit:g} s",
-                                 f"{val:.1f} s wall", v, how + ("" if v == "**pass**" else
-                                                               " " + r["note"])))
-            elif quick and state == "cold":
-                rows.append((f"`kinkmap run` from a {state} cache < {limit:g} s", "-",
-                             "not measured", "skipped in --quick"))
+            if cli and isinstance(cli[0]["seconds_median"], float) and math.isfinite(cli[0]["seconds_median"]):
+                v, how = _verdict(cli[0]["seconds_median"], limit, higher_is_better=False)
+                rows.append((f"`kinkmap run` from a {state} cache < {limit:g} s",
+                             f"{cli[0]['seconds_median']:.1f} s wall", v, how))
+    return rows
+
+
+def write_summary(out: Path, status, quick=False) -> Path:
+    names = ("work_precision", "scaling", "hard_cases", "peers", "rk4_study",
+             "reference_sample", "kernels_ab")
+    parts = {k: _load(out, k) for k in names}
+    if parts["reference_sample"] is None and out != C.RESULTS:
+        parts["reference_sample"] = _load(C.RESULTS, "reference_sample")
+    wp, sc, hc, pe = parts["work_precision"], parts["scaling"], parts["hard_cases"], parts["peers"]
+    machine = next((d["machine"] for d in parts.values() if d and "machine" in d), None)
+    L = ["# kinkmap benchmark summary", ""]
+    if quick or any(d and d.get("quick") for d in parts.values()):
+        L += ["> **Quick smoke run** (`--quick`): small grids, few points and rounds; the "
+              "figures below are NOT the study's numbers (run `python benchmarks/run_all.py`).", ""]
+    if machine:
+        L += [C.machine_md(machine), ""]
+    loads = {k: _load_of(d) for k, d in parts.items() if d and "machine" in d}
+    if loads:
+        L += ["1-minute load average at the start and end of each part (2 CPUs, shared with "
+              "other work; only the side-by-side ratios are insensitive to it): "
+              + "; ".join(f"{k} {v}" for k, v in loads.items()) + ".", ""]
+    L += ["Command: `python benchmarks/run_all.py` (parts: " + ", ".join(f"`{p}.py`" for p in PARTS)
+          + f"; `kernels_ab.py {BASELINE_REV} --rtol {AB_RTOL:g}`). Warm timings: one untimed call "
+          "first (its time is reported as the first-call / compile time), then the median of >= 5 "
+          "repeats (peers: 7 rotated rounds). Errors against the mpmath reference sample of "
+          "`reference_sample.py` unless a row says otherwise.", ""]
+    if status:
+        bad = {k: v for k, v in status.items() if v["rc"] != 0}
+        L += ["Parts: " + ", ".join(f"{k} {v['seconds']:.0f} s (rc {v['rc']})"
+                                    for k, v in status.items()) + ".", ""]
+        if bad:
+            L += [f"> **Failed parts**: {', '.join(bad)}; their figures below are missing or stale.", ""]
     L += ["## Target figures", "", "| target | measured | verdict | by how much / measured cause |",
           "|---|---|---|---|"]
-    for t, meas, v, cause in rows:
+    for t, meas, v, cause in target_rows(parts):
         L.append(f"| {t} | {meas} | {v} | {cause} |")
     L.append("")
+    rs = parts["reference_sample"]
+    if rs:
+        sc_ = rs["self_check"]
+        L += ["## The reference", "",
+              f"`reference_sample.py`: {rs['n_sample']:,} of the {rs['n_grid']:,} benchmark-grid "
+              f"points, stratified (every family's rectangle, every kink-boundary and separatrix "
+              f"band), by mpmath at dps {rs['dps']}; {sc_['n']} of them again at dps "
+              f"{sc_['dps'][1]}: largest relative difference {_err(sc_['max_rel_diff'])}, "
+              f"{sc_['regime_disagreements']} regime disagreements. Per subset: "
+              "`reference_sample.md`.", ""]
+    if wp:
+        L += ["## Work against precision", "",
+              f"Time per point: warm median on the {wp['grid_points']:,}-point benchmark grid, all "
+              f"cores (scipy: looped on {wp['dop853_ratio'].get('n_points', '?')} sample points). "
+              f"Errors: relative, on the {wp['reference']['points']:,}-point mpmath sample (omega "
+              "where both say oscillation, s_kink where both say kink); *kink wrong*, *regime*, "
+              "*unres.*: sample points. Figure: `work_precision.png`; per subset: "
+              "`work_precision_by_subset.csv`.", "",
+              "| method | setting | s/point | points/s | median omega err | max omega err | "
+              "max s_kink err | kink wrong | regime | unres. | first call s |",
+              "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+        for r in wp["rows"]:
+            L.append(f"| {r['method']} | {r['setting']} | {r['seconds_per_point']:.3g} | "
+                     f"{_num(r['points_per_second'])} | {_num(r['median_rel_error_omega'])} | "
+                     f"{_num(r['max_rel_error_omega'])} | {_num(r['max_rel_error_s_kink'])} | "
+                     f"{r['kink_wrong']} | {r['regime_mismatch']} | {r['unresolved']} | "
+                     f"{_num(r['first_call_seconds'])} |")
+        L.append("")
+    if pe and pe["results"].get("oscillation"):
+        res = pe["results"]["oscillation"]
+        L += ["## Side by side with the peers (one thread, per oscillation point)", "",
+              f"`peers.py`: {res['n_points']} oscillation points of the sample's rectangles, rtol "
+              f"{pe['main_rtol']:g}, one pinned CPU, {pe['rounds']} rotated rounds; load "
+              f"{res['load_average_before'][0]:.1f} before, {res['load_average_after'][0]:.1f} after. "
+              "*lower bound*: one known half period, no event search. Full tables and the "
+              "ladder: `peers.md`.", "",
+              "| method | mode | us / point | max omega error | x exact's time |", "|---|---|---:|---:|---:|"]
+        for r in res["rows"]:
+            ratio = r.get("exact_over_peer")
+            L.append(f"| {r['peer']} | {r['mode']} | {r['seconds_per_point'] * 1e6:.3g} | "
+                     f"{_err(r['max_omega'])} | {_fx(1 / ratio) if ratio else '-'} |")
+        L.append("")
     if sc:
         st = sc.get("startup", {})
-        cold = st.get("first calls cold")
-        warm = st.get("first calls warm")
+        cold, warm = st.get("first calls cold"), st.get("first calls warm")
         if cold or warm:
-            L += ["## Compile time (reported apart from the warm timings)", "",
+            L += ["## Compile time (apart from the warm timings)", "",
                   "A fresh process: `import kinkmap`, then the first call of each entry point "
-                  "(seconds; cold = empty NUMBA_CACHE_DIR, so the kernels compile; warm = the "
-                  "same cache reused).", "", "| step | cold s | warm s |", "|---|---:|---:|"]
-            keys = [k for k in (cold or warm) if k not in ("rc", "wall_s")]
-            for k in keys:
-                c_ = (cold or {}).get(k)
-                w_ = (warm or {}).get(k)
+                  "(seconds; cold = empty NUMBA_CACHE_DIR; warm = the same cache reused).", "",
+                  "| step | cold s | warm s |", "|---|---:|---:|"]
+            for k in [k for k in (cold or warm) if k not in ("rc", "wall_s")]:
+                c_, w_ = (cold or {}).get(k), (warm or {}).get(k)
                 L.append(f"| {k} | {_num(c_) if c_ is not None else '-'} | "
                          f"{_num(w_) if w_ is not None else '-'} |")
             L.append(f"| process wall time | {_num((cold or {}).get('wall_s'))} | "
                      f"{_num((warm or {}).get('wall_s'))} |")
             L.append("")
-
-    if wp:
-        chk = wp["reference_check"]
-        L += ["## The reference and its own error", "",
-              f"Reference: kinkmap's exact method at rtol = "
-              f"{' and '.join(f'{x:g}' for x in wp.get('reference_rtols', [1e-15]))}, per point "
-              f"the result with the smaller own error estimate (chosen: "
-              f"{wp.get('reference_choice', {})}). Checked against the independent "
-              f"mpmath computation (`benchmarks/_mpref.py`, dps = 30) on {chk['n']} points of the "
-              f"benchmark grid: regimes agree on {chk['regime_agreement']}/{chk.get('n_sample', chk['n'])}; "
-              f"on the {chk['n']} where the reference is trusted, max relative "
-              f"error of the reference: omega {_num(chk['max_ref_omega_rel_error'])}, s_kink "
-              f"{_num(chk['max_ref_s_kink_rel_error'])}; exact at its default rtol: omega "
-              f"{_num(chk['max_default_omega_rel_error'])}, s_kink "
-              f"{_num(chk['max_default_s_kink_rel_error'])}"
-              + (f"; on the {chk['n_untrusted_checked']} untrusted ones the reference is off by "
-                 f"up to {_num(chk['untrusted_max_ref_omega_rel_error'])} (omega) / "
-                 f"{_num(chk['untrusted_max_ref_s_kink_rel_error'])} (s_kink)"
-                 if chk.get("n_untrusted_checked") else "")
-              + " (per point: `reference_check.csv`). "
-              f"The map's reference was checked on "
-              f"{sum(not c.get('reference_inconsistent') for c in wp['map']['mp_checks'])} more "
-              f"random points: max error "
-              f"{_num(max((c['ref_rel_error'] for c in wp['map']['mp_checks'] if not c.get('reference_inconsistent')), default=math.nan))}. "
-              f"Value errors are taken only where the reference is trusted, i.e. its own error "
-              f"estimate is <= {C.REF_TRUST:g} (untrusted: {wp.get('reference_untrusted', '?')} "
-              f"grid points, {wp.get('reference_untrusted_by_subset', {})}; counted per row in "
-              f"`n_reference_untrusted`). The two candidate references differ by up to "
-              f"{_num(wp.get('reference_max_disagreement'))} (relative)."
-              + (f" At the {chk['n_inconsistent_checked']} points where they differ most, mpmath "
-                 f"gives: chosen reference off by up to "
-                 f"{_num(chk['inconsistent_max_ref_omega_rel_error'])} (omega) / "
-                 f"{_num(chk['inconsistent_max_ref_s_kink_rel_error'])} (s_kink), the other "
-                 f"candidate by {_num(chk['inconsistent_max_alt_omega_rel_error'])} / "
-                 f"{_num(chk['inconsistent_max_alt_s_kink_rel_error'])}."
-                 if chk.get("n_inconsistent_checked") else ""), ""]
-        L += ["## Work-precision (benchmark grid)", "",
-              f"{wp['grid_points']:,} points ({', '.join(f'{k}: {v:,}' for k, v in wp['grid_counts'].items())}) "
-              f"over {len(wp['families'])} (c, J, r) families; scipy on a random subsample. "
-              "Errors against the reference; `work_precision.png` plots them.", "",
-              "| method | setting | s/point | points/s | median omega err | max omega err | "
-              "max s_kink err | kink wrong | first call s |",
-              "|---|---|---:|---:|---:|---:|---:|---:|---:|"]
-        for r in wp["rows"]:
-            L.append(f"| {r['method']} | {r['setting']} | {r['seconds_per_point']:.3g} | "
-                     f"{_num(r['points_per_second'])} | {_num(r['median_rel_error_omega'])} | "
-                     f"{_num(r['max_rel_error_omega'])} | {_num(r['max_rel_error_s_kink'])} | "
-                     f"{_num(r['kink_misclassified_fraction'])} | {_num(r['first_call_seconds'])} |")
-        L.append("")
-    obs = observations(wp, sc, hc)
-    if obs:
-        L += ["## Observations (computed from the data above)", ""]
-        L += [f"* {o}" for o in obs]
-        L.append("")
     if hc:
         L += ["## Hard cases", "", "Full table: `hard_cases.md`.", "",
               "| method | stable | right regime | max rel. error | worst case |", "|---|---:|---:|---:|---|"]
-        labels = []
-        for e in hc["cases"]:
-            for mm in e["methods"]:
-                if mm["method"] not in labels:
-                    labels.append(mm["method"])
+        labels = list(dict.fromkeys(mm["method"] for e in hc["cases"] for mm in e["methods"]))
         for lab in labels:
             cells = [(e, mm) for e in hc["cases"] for mm in e["methods"] if mm["method"] == lab]
             errs = [(mm["rel_error"], e["name"]) for e, mm in cells
@@ -365,16 +498,6 @@ def _load_note(machine):
     return ""
 
 
-def _mp_inconsistent(m):
-    bad = [c for c in m.get("mp_checks", []) if c.get("reference_inconsistent")]
-    if not bad:
-        return "not checked"
-    return "; ".join(f"D={c['D']:.4g}, sigma1={c['sigma1']:.4g}: reference off by "
-                     f"{c['ref_rel_error']:.2g} ("
-                     + ", ".join(f"rtol={k}: {v:.2g}" for k, v in c["candidate_rel_errors"].items())
-                     + f"), default rtol off by {c['default_rel_error']:.2g}" for c in bad)
-
-
 def _thread_speedup(sc, method, outputs):
     if not sc:
         return None
@@ -397,66 +520,6 @@ def _best_rate(sc, method, outputs):
         return None
     r = max(rows, key=lambda r: r["grid_points"])
     return r["points_per_second"], r["grid_points"]
-
-
-def observations(wp, sc, hc):
-    """Statements that follow from the measured data (no hand-written claims)."""
-    obs = []
-    if wp:
-        for r in wp["rows"]:
-            if r["method"] not in ("exact", "rk4") or "[valid]" in r["setting"]:
-                continue
-            for key, wk in (("max_rel_error_omega", "worst_omega_point"),
-                            ("max_rel_error_s_kink", "worst_s_kink_point")):
-                v = r.get(key)
-                w = r.get(wk)
-                rtol = float(r["setting"].split("=")[1]) if r["method"] == "exact" else None
-                lim = 1e-2 if rtol is None else 10 * rtol
-                if isinstance(v, float) and math.isfinite(v) and v > lim and w:
-                    obs.append(f"{r['method']} {r['setting']}: max {key.split('error_')[1]} error "
-                               f"{v:.2g}" + (f" ({v / rtol:.0f}x its rtol)" if rtol else "")
-                               + f" at D={w['D']:.4g}, sigma1={w['sigma1']:.4g}, c={w['c']:g}, "
-                               f"J={w['J']:g}, r={w['r']:g} ({w['family']}, {w['subset']}).")
-        untrusted = max((r.get("n_reference_untrusted", 0) for r in wp["rows"]), default=0)
-        if untrusted:
-            obs.append(f"{untrusted} grid points were left out of the value errors because the "
-                       f"reference's own error estimate exceeds {C.REF_TRUST:g} there.")
-        m = wp["map"]
-        if m["n_degenerate_oscillation"]:
-            obs.append(f"map: {m['n_degenerate_oscillation']:,} oscillation points lie within 1e-6 "
-                       "(relative, in D) of a separatrix or the kink boundary and are counted as "
-                       "degenerate; the error over all oscillation points is "
-                       f"{_num(m['exact_full_default']['omega_error_all_oscillation']['max'])} (max).")
-    if sc:
-        d = {r["outputs"]: r for r in sc["rows"] if r["study"] == "dask output cost"}
-        if "regime" in d and "regime, kink" in d:
-            a, b = d["regime"]["seconds_median"], d["regime, kink"]["seconds_median"]
-            if a and b and math.isfinite(a) and math.isfinite(b):
-                obs.append(f"chunked (dask) sweep to netCDF: outputs [regime, kink] took {b:.2f} s, "
-                           f"[regime] {a:.2f} s ({b / a:.2f}x) for {d['regime']['grid_points']:,} "
-                           "points" + (": a second output variable costs almost a whole second "
-                                       "sweep (the kernel runs once per variable)" if b / a > 1.5
-                                       else ": a second output variable costs no second sweep")
-                           + ".")
-        for meth, outs in (("exact", "default outputs"), ("exact", "kink only"),
-                           ("ebm", "regime, omega"), ("rk4", "default outputs (h=0.05)")):
-            s = _thread_speedup(sc, meth, outs)
-            if s is not None:
-                obs.append(f"threads: {meth} ({outs}): 2-thread / 1-thread throughput {s:.2f}.")
-    if hc:
-        for e in hc["cases"]:
-            notes = []
-            for mm in e["methods"]:
-                if mm["method"].startswith("exact") and isinstance(mm["rel_error"], float) \
-                        and math.isfinite(mm["rel_error"]) and mm["rel_error"] > 1e-6:
-                    est = mm["result"].get("rel_error") if isinstance(mm["result"], dict) else None
-                    notes.append(f"{mm['method']} is off by {mm['rel_error']:.2g} against mpmath"
-                                 + (f" (its own error estimate {est:.2g})" if est is not None else ""))
-                if not mm["stable"]:
-                    notes.append(f"{mm['method']} unstable ({mm['reason']})")
-            if notes:
-                obs.append(f"hard case '{e['name']}': " + "; ".join(notes) + ".")
-    return obs
 
 
 if __name__ == "__main__":

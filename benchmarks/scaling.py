@@ -160,8 +160,10 @@ def main(argv=None):
     # ---- points per second against grid size
     sizes = [1e2, 1e3, 1e4, 1e5] if quick else [1e2, 1e3, 1e4, 1e5, 1e6, 1e7]
     cases = [("exact", "default outputs", {}, None),
+             ("exact", "default outputs, rtol 1e-10", {"rtol": 1e-10}, None),
              ("exact", "kink only", {"outputs": ["kink"]}, None),
              ("ebm", "regime, omega", {"outputs": ["regime", "omega"]}, None),
+             ("rk4", "default outputs (controlled)", {}, 1e4 if quick else 1e5),
              ("rk4", "default outputs (h=0.05)", {"h": 0.05}, 1e4 if quick else 1e5)]
     log(f"grid-size scaling at {numba.get_num_threads()} threads:")
     for size in sizes:

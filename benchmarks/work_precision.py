@@ -1,25 +1,34 @@
-"""Work-precision study of kinkmap's methods against scipy's solve_ivp.
+"""Work-precision study: kinkmap's methods, scipy and the compiled peers, against mpmath.
 
     python benchmarks/work_precision.py [--quick] [--out DIR]
 
 Writes to results/ (results/quick/ with --quick):
 
-* work_precision.csv   one row per method and setting (warm seconds per point, errors)
-* work_precision_by_subset.csv   the same errors split by part of the grid
-* work_precision.png   log time per point against log omega error, Pareto front
-* reference_check.csv  the reference (exact, rtol=1e-15) against mpmath (dps=30)
+* work_precision.csv   one row per method and setting: warm seconds per point on the
+  benchmark grid, errors against the mpmath reference sample
+* work_precision_by_subset.csv   the same errors per part of the sample (rectangles per
+  family, kink-boundary and separatrix bands per distance)
+* work_precision.png   time per point against the maximum error, with Pareto fronts: the
+  benchmark grid (kinkmap's methods on all cores, scipy looped) and, from peers.json, the
+  one-thread side-by-side run of kinkmap and the compiled peers (benchmarks/peers.py)
 * work_precision.json  every figure, for benchmark_summary.md (run_all.py)
 
 Protocol: every kinkmap call is made once untimed (its time is the first-call /
-compile column), then timed ``REPEATS`` times; the median is reported. Errors are
-relative to the exact method at rtol=1e-15 on the same points, whose own error is
-measured against the independent mpmath reference (_mpref.py).
+compile column), then timed ``REPEATS`` times on the whole benchmark grid; the median
+is reported. Errors: each setting is run again on the points of the stratified mpmath
+reference sample (``reference_sample.py``, dps 60; 2,175 points of the grid over every
+regime, the kink-boundary and the separatrix bands; with --quick every 6th of them), and
+compared there: omega where both call the point an oscillation, s_kink where both call
+it a kink. Nothing here compares a method with itself at a tighter tolerance, except the
+1000 x 1000 headline map, whose million points are checked against the exact method at
+rtol 1e-15 and, at a few of them, against mpmath.
 """
 
 from __future__ import annotations
 
 import argparse
 import csv
+import json
 import math
 import sys
 import time
@@ -29,30 +38,33 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import _common as C           # noqa: E402
+import _figures as F          # noqa: E402
 import _mpref                 # noqa: E402
+import reference_sample as RS  # noqa: E402
 
 FIG1 = dict(D=0.8, sigma1=1e-5, c=0.01, J=0.0, r=1.0)     # the seed's Figure 1 point
 MAP_FAMILY = C.FAMILIES[0]                                 # the seed's c = 0.01, J = 0, r = 1
 
 CSV_COLUMNS = ["method", "setting", "seconds_per_point", "median_rel_error_omega",
-               "max_rel_error_omega", "max_rel_error_s_kink", "kink_misclassified_fraction",
-               # extra columns (after the required ones)
-               "points_per_second", "first_call_seconds", "repeats", "n_points", "n_omega",
-               "n_s_kink", "n_reference_untrusted", "median_rel_error_s_kink",
-               "regime_mismatch_fraction", "error_domain", "points"]
+               "max_rel_error_omega", "median_rel_error_s_kink", "max_rel_error_s_kink",
+               "kink_wrong", "regime_mismatch", "unresolved", "points_per_second",
+               "first_call_seconds", "repeats", "timed_points", "n_sample", "n_omega",
+               "n_s_kink", "n_error_above_estimate_and_1e-13", "error_domain"]
 
 
 def settings(quick):
-    exact = [1e-4, 1e-6, 1e-8, 1e-9, 1e-10, 1e-12, 1e-14]
-    rk4 = [0.4, 0.2, 0.1, 0.05, 0.02, 0.01, 0.005]
+    exact = [1e-4, 1e-6, 1e-8, 1e-10, 1e-12, 1e-14]
+    rk4 = [0.2, 0.1, 0.05, 0.02, 0.01, 0.005]
+    rk4c = [1e-6, 1e-8, 1e-9, 1e-10, 1e-12]
     dop = [1e-6, 1e-8, 1e-10, 1e-12]
     rk45 = [1e-4, 1e-6, 1e-8]
     if quick:
         exact = [1e-6, 1e-10, 1e-12]
-        rk4 = [0.2, 0.05, 0.01]
+        rk4 = [0.2, 0.05]
+        rk4c = [1e-7, 1e-9]
         dop = [1e-6, 1e-10]
         rk45 = [1e-6]
-    return exact, rk4, dop, rk45
+    return exact, rk4, rk4c, dop, rk45
 
 
 def fmt(x, digits=3):
@@ -68,87 +80,21 @@ def fmt(x, digits=3):
 def flat(P, idx=None):
     keys = ("D", "sigma1", "c", "J", "r")
     if idx is None:
-        return [P[k] for k in keys]
+        return [np.ascontiguousarray(P[k]) for k in keys]
     return [np.ascontiguousarray(P[k][idx]) for k in keys]
 
 
-# ------------------------------------------------------------------ reference check
-def mp_check(P, ref, ref_default, n, rng, log, ref_alt=None, extra=()):
-    """The reference (and exact at its default) against mpmath on a stratified subset,
-    plus the ``extra`` points (those where the reference disagrees with itself)."""
-    kinds = np.array([C.subset_kind(s) for s in P["subset"]])
-    fams = np.unique(P["family"])
-    picks = []
-    per = max(1, n // (2 * len(fams)))
-    for fam in fams:
-        for want in ("osc", "kink"):
-            m = (P["family"] == fam) & (kinds == "rectangle") & \
-                (ref["regime"] == (C.OSC if want == "osc" else C.KINK))
-            cand = np.flatnonzero(m)
-            if cand.size:
-                picks += list(rng.choice(cand, min(per, cand.size), replace=False))
-    if len(picks) > n:
-        picks = list(rng.choice(picks, n, replace=False))
-    # a few from the hard bands
-    bands = ("kink boundary 1-0.01", "kink boundary 1+0.01", "kink boundary 1+0.0001",
-             "separatrix 1-0.001", "separatrix 1+0.001")
-    for label in bands[2:3] if n < 10 else bands:
-        cand = np.flatnonzero(P["subset"] == label)
-        if cand.size:
-            picks.append(int(rng.choice(cand)))
-    picks = [(int(i), "") for i in picks] + [(int(i), " [reference inconsistent]") for i in extra]
-    rows = []
-    for i, tag_extra in picks:
-        t0 = time.perf_counter()
-        mp = _mpref.reference(P["D"][i], P["sigma1"][i], P["c"][i], P["J"][i], P["r"][i])
-        dt = time.perf_counter() - t0
-        row = {"family": P["family"][i], "subset": P["subset"][i] + tag_extra, "D": P["D"][i],
-               "sigma1": P["sigma1"][i], "c": P["c"][i], "J": P["J"][i], "r": P["r"][i],
-               "mp_regime": mp["regime"], "mp_omega": mp["omega"], "mp_s_kink": mp["s_kink"],
-               "mp_quad_error": mp["quad_error"], "mp_seconds": dt,
-               "ref_own_error_estimate": float(ref["rel_error"][i]),
-               "ref_trusted": bool(ref["trusted"][i]) if "trusted" in ref else True}
-        for tag, res in (("ref", ref), ("default", ref_default),
-                         *((("alt", ref_alt),) if ref_alt is not None else ())):
-            code = int(res["regime"][i])
-            row[f"{tag}_regime"] = ("oscillation", "kink", "equilibrium", "separatrix",
-                                    "unresolved", "invalid")[code]
-            row[f"{tag}_omega_rel_error"] = (abs(res["omega"][i] - mp["omega"]) / mp["omega"]
-                                             if mp["regime"] == "oscillation" else math.nan)
-            row[f"{tag}_s_kink_rel_error"] = (abs(res["s_kink"][i] - mp["s_kink"]) / mp["s_kink"]
-                                              if mp["regime"] == "kink" else math.nan)
-        rows.append(row)
-        log(f"  mpmath {P['family'][i]:>22s} {row['subset']:>22s} {mp['regime']:>11s} "
-            f"ref err {fmt(row['ref_omega_rel_error'] if mp['regime'] == 'oscillation' else row['ref_s_kink_rel_error'])}"
-            f" ({dt:.1f}s)")
-    return rows
-
-
-def summarize_check(all_rows):
-    sample = [r for r in all_rows if "inconsistent" not in r["subset"]]
-    rows = [r for r in sample if r["ref_trusted"]]
-    untrusted = [r for r in sample if not r["ref_trusted"]]
-    bad = [r for r in all_rows if "inconsistent" in r["subset"]]
-
-    def mx(key, rr=None):
-        v = [r[key] for r in (rows if rr is None else rr) if key in r and np.isfinite(r[key])]
-        return max(v) if v else math.nan
-    return {"n": len(rows), "n_untrusted_checked": len(untrusted),
-            "untrusted_max_ref_omega_rel_error": mx("ref_omega_rel_error", untrusted),
-            "untrusted_max_ref_s_kink_rel_error": mx("ref_s_kink_rel_error", untrusted),
-            "n_inconsistent_checked": len(bad),
-            "inconsistent_max_ref_omega_rel_error": mx("ref_omega_rel_error", bad),
-            "inconsistent_max_alt_omega_rel_error": mx("alt_omega_rel_error", bad),
-            "inconsistent_max_ref_s_kink_rel_error": mx("ref_s_kink_rel_error", bad),
-            "inconsistent_max_alt_s_kink_rel_error": mx("alt_s_kink_rel_error", bad),
-            "regime_agreement": sum(r["mp_regime"] == r["ref_regime"] for r in sample),
-            "n_sample": len(sample),
-            "max_ref_omega_rel_error": mx("ref_omega_rel_error"),
-            "max_ref_s_kink_rel_error": mx("ref_s_kink_rel_error"),
-            "max_default_omega_rel_error": mx("default_omega_rel_error"),
-            "max_default_s_kink_rel_error": mx("default_s_kink_rel_error"),
-            "max_mp_quad_error": mx("mp_quad_error"),
-            "mp_seconds_total": sum(r["mp_seconds"] for r in rows)}
+def worst_point(ref, res, key, code):
+    """The sample point of the largest error of ``key`` (omega or s_kink), as a dict."""
+    m = ref["trusted"] & (ref["regime"] == code) & (res["regime"] == code) \
+        & np.isfinite(res[key]) & np.isfinite(ref[key])
+    if not m.any():
+        return None
+    e = C.rel_error(res[key][m], ref[key][m])
+    i = int(np.flatnonzero(m)[np.argmax(e)])
+    return {"D": float(ref["D"][i]), "sigma1": float(ref["sigma1"][i]), "c": float(ref["c"][i]),
+            "J": float(ref["J"][i]), "r": float(ref["r"][i]), "family": str(ref["family"][i]),
+            "subset": str(ref["subset"][i]), "rel_error": float(np.max(e))}
 
 
 # ------------------------------------------------------------------ the headline map
@@ -277,8 +223,14 @@ def headline_map(quick, repeats, log):
 # ------------------------------------------------------------------ main study
 def main(argv=None):
     ap = C.add_common_args(argparse.ArgumentParser(description=__doc__.split("\n")[0]))
+    ap.add_argument("--figure-only", action="store_true",
+                    help="only redraw work_precision.png from work_precision.json and peers.json")
     args = ap.parse_args(argv)
     out = C.out_dir(args)
+    if args.figure_only:
+        wp = json.loads((out / "work_precision.json").read_text())
+        plot(wp, load_peers(out), out / "work_precision.png")
+        return 0
     quick = args.quick
     repeats = 5
     t_start = time.perf_counter()
@@ -293,156 +245,150 @@ def main(argv=None):
     n = P["D"].size
     kinds = np.array([C.subset_kind(s) for s in P["subset"]])
     log(f"benchmark grid: {n} points ({', '.join(f'{k}: {np.sum(kinds == k)}' for k in np.unique(kinds))})")
-
-    # reference: exact at the rtols of C.REF_RTOLS, per point the one with the smallest
-    # own error estimate; value errors only where that estimate is <= C.REF_TRUST
-    t0 = time.perf_counter()
-    cands = [C.run_method("exact", *flat(P), options={"rtol": rt}) for rt in C.REF_RTOLS]
-    ref, disagreement = C.best_reference(cands)
-    ref_seconds = time.perf_counter() - t0
-    ref_default = C.run_method("exact", *flat(P))
-    trusted = ref["trusted"]
-    counts = {nm: int(np.sum(ref["regime"] == code)) for code, nm in
-              enumerate(("oscillation", "kink", "equilibrium", "separatrix", "unresolved",
-                         "invalid"))}
-    n_untrusted = int(np.sum(~trusted))
-    log(f"reference exact rtol in {C.REF_RTOLS} (per point the better converged): {counts}; "
-        f"untrusted (own estimate > {C.REF_TRUST:g}): {n_untrusted}; chosen: "
-        f"{ {f'{rt:g}': int(np.sum(ref['choice'] == k)) for k, rt in enumerate(C.REF_RTOLS)} }")
-    rng = np.random.default_rng(2024)
-    worst = np.argsort(-np.where(np.isfinite(disagreement), disagreement, 1.0))
-    extra = [int(i) for i in worst[: (1 if quick else 3)] if disagreement[i] > C.REF_TRUST]
-    ref_alt = {k: np.stack([c[k] for c in cands])[1 - np.minimum(ref["choice"], 1),
-                                                  np.arange(n)]
-               for k in ("regime", "omega", "s_kink")}     # the candidate not chosen
-    log("reference check against mpmath (dps=30):")
-    check_rows = mp_check(P, ref, ref_default, 4 if quick else 26, rng, log, ref_alt, extra)
-    check = summarize_check(check_rows)
-    with open(out / "reference_check.csv", "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(check_rows[0].keys()))
-        w.writeheader()
-        for row in check_rows:
-            w.writerow({k: (fmt(v, 6) if isinstance(v, float) else v) for k, v in row.items()})
-    log(f"reference vs mpmath: {check}")
+    ref = RS.study_reference(out, quick)
+    if ref is None:
+        log("no complete mpmath reference sample (results/reference_sample.jsonl): run "
+            "`nice -n 19 python benchmarks/reference_sample.py` first")
+        return 2
+    S = RS.sample_arrays(ref)
+    ns = ref["regime"].size
+    G = RS.groups(ref["family"], ref["subset"])
+    counts = {nm: int(np.sum(ref["regime"] == code)) for nm, code in RS.CODE.items()}
+    log(f"mpmath reference sample: {ns} points ({ {k: v for k, v in counts.items() if v} }), "
+        f"{int(np.sum(~ref['trusted']))} without a trusted value")
 
     rows, subset_rows = [], []
-    exact_l, rk4_l, dop_l, rk45_l = settings(quick)
-    subsets = {"all": np.ones(n, bool), **{k: kinds == k for k in np.unique(kinds)}}
+    exact_l, rk4_l, rk4c_l, dop_l, rk45_l = settings(quick)
 
-    def record(method, setting, tm, res, nfev=None, mask=None, domain="all points",
-               npts=None, extra_subsets=True):
-        st = C.error_stats(ref if mask is None else ref, res, mask)
-        npts = npts if npts is not None else n
-        for key in ("worst_omega_index", "worst_s_kink_index"):
-            i = st.pop(key, -1)
-            if i is not None and i >= 0:
-                st[key.replace("_index", "_point")] = {
-                    "D": float(P["D"][i]), "sigma1": float(P["sigma1"][i]), "c": float(P["c"][i]),
-                    "J": float(P["J"][i]), "r": float(P["r"][i]), "subset": str(P["subset"][i]),
-                    "family": str(P["family"][i])}
+    def record(method, setting, tm, res, npts, domain, mask=None, by_subset=True):
+        """A row: timing (tm over npts points) and the errors of res (on the sample)."""
+        m_all = np.ones(ns, bool) if mask is None else mask
+        st = RS.stats(ref, res, ref["trusted"], m_all)
         row = {"method": method, "setting": setting, "seconds_per_point": tm.median / npts,
                "points_per_second": npts / tm.median, "first_call_seconds": tm.first,
-               "repeats": tm.repeats, "error_domain": domain, "points": npts, **st}
+               "repeats": tm.repeats, "timed_points": npts, "error_domain": domain,
+               "n_sample": st["n"], "n_omega": st["n_omega"], "n_s_kink": st["n_s_kink"],
+               "median_rel_error_omega": st["median_omega"], "max_rel_error_omega": st["max_omega"],
+               "median_rel_error_s_kink": st["median_s_kink"],
+               "max_rel_error_s_kink": st["max_s_kink"], "kink_wrong": st["kink_flag_wrong"],
+               "regime_mismatch": st["regime_mismatch"], "unresolved": st["unresolved"],
+               "worst_omega_point": worst_point(ref, {**res, "regime": np.where(m_all, res["regime"], -1)},
+                                                "omega", C.OSC),
+               "worst_s_kink_point": worst_point(ref, {**res, "regime": np.where(m_all, res["regime"], -1)},
+                                                 "s_kink", C.KINK)}
+        for k in ("n_error_above_estimate", "n_error_above_estimate_and_1e-13",
+                  "max_error_over_estimate"):
+            if k in st:
+                row[k] = st[k]
         rows.append(row)
-        if extra_subsets:
-            for sname, sm in subsets.items():
-                s2 = C.error_stats(ref, res, sm if mask is None else (sm & mask))
-                s2.pop("worst_omega_index", None)
-                s2.pop("worst_s_kink_index", None)
-                subset_rows.append({"method": method, "setting": setting, "subset": sname, **s2})
-        log(f"  {method:>6s} {setting:>22s}: {npts / tm.median:12,.0f} pts/s  "
-            f"omega med {fmt(st['median_rel_error_omega'])} max {fmt(st['max_rel_error_omega'])}"
-            f"  s_kink max {fmt(st['max_rel_error_s_kink'])}  kink wrong "
-            f"{fmt(st['kink_misclassified_fraction'])}")
+        if by_subset:
+            for g, gm in G.items():
+                subset_rows.append({"method": method, "setting": setting, "subset": g,
+                                    **RS.stats(ref, res, ref["trusted"], gm & m_all)})
+        log(f"  {method:>12s} {setting:>24s}: {npts / tm.median:12,.0f} pts/s  omega med "
+            f"{fmt(st['median_omega'])} max {fmt(st['max_omega'])}  s_kink max "
+            f"{fmt(st['max_s_kink'])}  kink wrong {st['kink_flag_wrong']}")
         return row
 
-    log("kinkmap methods on the benchmark grid (warm, median of repeats):")
-    for rtol in exact_l:
-        tm, res = C.time_warm(lambda rtol=rtol: C.run_method("exact", *flat(P), {"rtol": rtol}),
-                              repeats=repeats)
-        record("exact", f"rtol={rtol:g}", tm, res)
-    for h in rk4_l:
-        tm, res = C.time_warm(lambda h=h: C.run_method("rk4", *flat(P), {"h": h}),
-                              repeats=repeats, budget=60)
-        record("rk4", f"h={h:g}" + (" (default)" if h == 0.05 else ""), tm, res)
-    for variant in ("consistent", "published"):
-        tm, res = C.time_warm(lambda v=variant: C.run_method(
-            "ebm", *flat(P), {"variant": v}, outputs=["regime", "kink", "omega"]), repeats=repeats)
-        res = {**res, "s_kink": np.full(n, np.nan)}
-        record("ebm", f"variant={variant}", tm, res)
-        full = C.run_method("ebm", *flat(P), {"variant": variant})
-        valid = full["ebm_status"] == 0
-        record("ebm", f"variant={variant} [valid]", tm, res, mask=valid,
-               domain="ebm_status == valid only (zero-crossing orbits, J = 0)",
-               extra_subsets=False)
+    def kinkmap_setting(method, opts, outputs=None, budget=None):
+        tm, _ = C.time_warm(lambda: C.run_method(method, *flat(P), opts, outputs=outputs),
+                            repeats=repeats, budget=budget)
+        res = C.run_method(method, *S, opts, outputs=outputs)
+        if "s_kink" not in res:
+            res["s_kink"] = np.full(ns, np.nan)
+        return tm, res
 
-    # scipy peer on a random subsample of the rectangles
+    log(f"kinkmap methods: timed on the {n}-point grid, errors on the {ns}-point sample")
+    import kinkmap
+    rk4_rtol = kinkmap.METHODS["rk4"].defaults["rtol"]
+    for rtol in exact_l:
+        tm, res = kinkmap_setting("exact", {"rtol": rtol})
+        record("exact", f"rtol={rtol:g}" + (" (default)" if rtol == 1e-12 else ""), tm, res, n,
+               "reference sample")
+    for rtol in rk4c_l:
+        tm, res = kinkmap_setting("rk4", {"rtol": rtol}, budget=60)
+        record("rk4 controlled", f"rtol={rtol:g}" + (" (default)" if rtol == rk4_rtol else ""),
+               tm, res, n, "reference sample")
+    for h in rk4_l:
+        tm, res = kinkmap_setting("rk4", {"h": h}, budget=60)
+        record("rk4 fixed step", f"h={h:g}" + (" (the seed's)" if h == 0.05 else ""), tm, res,
+               n, "reference sample")
+    for variant in ("consistent", "published"):
+        tm, res = kinkmap_setting("ebm", {"variant": variant},
+                                  outputs=["regime", "kink", "omega"])
+        record("ebm", f"variant={variant}", tm, res, n, "reference sample")
+        full = C.run_method("ebm", *S, {"variant": variant})
+        record("ebm", f"variant={variant} [valid]", tm, res, n,
+               "sample points with ebm_status == valid (zero-crossing orbits, J = 0)",
+               mask=full["ebm_status"] == 0, by_subset=False)
+
+    # scipy on a random subsample of the sample's rectangle points
+    rng = np.random.default_rng(2024)
     n_ivp = 20 if quick else 200
-    rect = np.flatnonzero(kinds == "rectangle")
-    idx = np.sort(rng.choice(rect, n_ivp, replace=False))
-    sub_mask = np.zeros(n, bool)
+    rect = np.flatnonzero(np.array([C.subset_kind(x) == "rectangle" for x in ref["subset"]])
+                          & ref["trusted"])
+    idx = np.sort(rng.choice(rect, min(n_ivp, rect.size), replace=False))
+    n_ivp = idx.size
+    sub_mask = np.zeros(ns, bool)
     sub_mask[idx] = True
-    fl_sub = flat(P, idx)
-    ref_sub = {k: v[idx] for k, v in ref.items()}
-    log(f"scipy solve_ivp on {n_ivp} random rectangle points (looped, one call per point):")
+    S_sub = [x[idx] for x in S]
+    log(f"scipy solve_ivp on {n_ivp} random rectangle points of the sample (looped):")
     ivp_rows = {}
     for meth, ladder in (("DOP853", dop_l), ("RK45", rk45_l)):
         for rtol in ladder:
-            C.ivp_batch(*(x[:1] for x in fl_sub), meth, rtol)         # warm (imports)
+            C.ivp_batch(*(x[:1] for x in S_sub), meth, rtol)         # warm (imports)
             samples = []
             reps = repeats if not quick else 3
             for _ in range(reps):
                 t0 = time.perf_counter()
-                res, nfev = C.ivp_batch(*fl_sub, meth, rtol)
+                res, nfev = C.ivp_batch(*S_sub, meth, rtol)
                 samples.append(time.perf_counter() - t0)
             tm = C.Timing(math.nan, float(np.median(samples)), min(samples), reps, samples)
-            full = {"regime": np.full(n, C.INVALID, np.int8), "omega": np.full(n, np.nan),
-                    "s_kink": np.full(n, np.nan)}
+            full = {"regime": np.full(ns, C.INVALID, np.int8), "omega": np.full(ns, np.nan),
+                    "s_kink": np.full(ns, np.nan)}
             for k in full:
                 full[k][idx] = res[k]
-            st_row = record(f"scipy {meth}", f"rtol={rtol:g}, atol=1e-3*rtol", tm,
-                            full, mask=sub_mask, domain=f"{n_ivp} random rectangle points",
-                            npts=n_ivp, extra_subsets=False)
-            st_row["median_nfev"] = float(np.median(nfev))
-            ivp_rows[(meth, rtol)] = st_row
+            row = record(f"scipy {meth}", f"rtol={rtol:g}, atol=1e-3*rtol", tm, full, n_ivp,
+                         f"{n_ivp} random rectangle points of the sample", mask=sub_mask,
+                         by_subset=False)
+            row["median_nfev"] = float(np.median(nfev))
+            ivp_rows[(meth, rtol)] = row
     # kinkmap exact on exactly the same points, tiled to a batch (side by side)
     reps_tile = max(1, (20_000 if quick else 200_000) // n_ivp)
-    tiled = [np.ascontiguousarray(np.tile(x, reps_tile)) for x in fl_sub]
+    tiled = [np.ascontiguousarray(np.tile(x, reps_tile)) for x in S_sub]
     side = {}
     for rtol in (1e-10, 1e-12):
         tm, res = C.time_warm(lambda rtol=rtol: C.run_method("exact", *tiled, {"rtol": rtol}),
                               repeats=repeats)
-        side[rtol] = {"seconds_per_point": tm.median / tiled[0].size,
-                      "first_call_s": tm.first, "repeats": tm.repeats,
-                      "points": tiled[0].size}
-        res_one = {k: v[:n_ivp] for k, v in res.items()}
-        st = C.error_stats(ref_sub, res_one)
-        side[rtol].update(st)
+        side[rtol] = {"seconds_per_point": tm.median / tiled[0].size, "first_call_s": tm.first,
+                      "repeats": tm.repeats, "points": tiled[0].size}
         log(f"  exact rtol={rtol:g} on the same {n_ivp} points tiled x{reps_tile}: "
             f"{tiled[0].size / tm.median:,.0f} pts/s")
 
     # RK4 on the seed's Figure 1 point
     log("RK4 on the seed's Figure 1 point (D=0.8, sigma1=1e-5, c=0.01, J=0, r=1):")
-    import kinkmap
     mp_fig1 = _mpref.reference(**FIG1)
     fig1 = {"mp_omega": mp_fig1["omega"], "exact_default_omega": kinkmap.orbit(
         FIG1["D"], FIG1["sigma1"], c=FIG1["c"]).omega}
     n_fig = 10_000 if quick else 100_000
     fl_fig = [np.full(n_fig, FIG1[k]) for k in ("D", "sigma1", "c", "J", "r")]
-    for h in ([0.05] if quick else [0.2, 0.1, 0.05, 0.02]):
-        tm, res = C.time_warm(lambda h=h: C.run_method("rk4", *fl_fig, {"h": h}), repeats=repeats)
-        om = kinkmap.orbit(FIG1["D"], FIG1["sigma1"], c=FIG1["c"], method="rk4", h=h).omega
-        fig1[f"h={h:g}"] = {"omega": om, "rel_error_vs_mpmath": abs(om - mp_fig1["omega"]) / mp_fig1["omega"],
-                            "points_per_second": n_fig / tm.median, **tm.as_dict()}
-        log(f"  h={h:g}: omega rel error {fig1[f'h={h:g}']['rel_error_vs_mpmath']:.3g}, "
+    for label, opts in ([("h=0.05", {"h": 0.05}), ("controlled", {})] if quick else
+                        [("h=0.2", {"h": 0.2}), ("h=0.1", {"h": 0.1}), ("h=0.05", {"h": 0.05}),
+                         ("h=0.02", {"h": 0.02}), ("controlled", {})]):
+        tm, res = C.time_warm(lambda o=opts: C.run_method("rk4", *fl_fig, o), repeats=repeats)
+        om = kinkmap.orbit(FIG1["D"], FIG1["sigma1"], c=FIG1["c"], method="rk4", **opts).omega
+        fig1[label] = {"omega": om, "rel_error_vs_mpmath": abs(om - mp_fig1["omega"]) / mp_fig1["omega"],
+                       "points_per_second": n_fig / tm.median, **tm.as_dict()}
+        log(f"  {label}: omega rel error {fig1[label]['rel_error_vs_mpmath']:.3g}, "
             f"{n_fig / tm.median:,.0f} pts/s on {n_fig} copies")
     for variant in ("consistent", "published"):
         om = kinkmap.orbit(FIG1["D"], FIG1["sigma1"], c=FIG1["c"], method="ebm", variant=variant).omega
         fig1[f"ebm_{variant}_rel_error"] = abs(om - mp_fig1["omega"]) / mp_fig1["omega"]
-    rk4_default_row = next(rw for rw in rows if rw["method"] == "rk4" and "default" in rw["setting"]) \
-        if any(rw["method"] == "rk4" and "default" in rw["setting"] for rw in rows) else None
-    fig1["rk4_default_grid_points_per_second"] = (rk4_default_row["points_per_second"]
-                                                  if rk4_default_row else math.nan)
+    grid_rate = {r["method"] + " " + r["setting"]: r["points_per_second"] for r in rows}
+    fig1["rk4_default_grid_points_per_second"] = grid_rate.get(
+        f"rk4 controlled rtol={rk4_rtol:g} (default)", math.nan)
+    fig1["rk4_h0.05_grid_points_per_second"] = grid_rate.get("rk4 fixed step h=0.05 (the seed's)",
+                                                             math.nan)
 
     log("the headline (sigma1, D) map:")
     hmap = headline_map(quick, repeats, log)
@@ -468,86 +414,208 @@ def main(argv=None):
         w.writeheader()
         for row in rows:
             w.writerow({k: (fmt(v, 4) if isinstance(v, float) else v) for k, v in row.items()})
-    sub_cols = ["method", "setting", "subset", "n_points", "n_omega", "median_rel_error_omega",
-                "max_rel_error_omega", "n_s_kink", "max_rel_error_s_kink",
-                "kink_misclassified_fraction", "regime_mismatch_fraction", "nan_in_oscillation"]
+    sub_cols = ["method", "setting", "subset", "n", "n_omega", "median_omega", "max_omega",
+                "n_s_kink", "median_s_kink", "max_s_kink", "kink_flag_wrong", "regime_mismatch",
+                "unresolved", "n_error_above_estimate_and_1e-13"]
     with open(out / "work_precision_by_subset.csv", "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=sub_cols, extrasaction="ignore")
         w.writeheader()
         for row in subset_rows:
             w.writerow({k: (fmt(v, 4) if isinstance(v, float) else v) for k, v in row.items()})
-    plot(rows, out / "work_precision.png", info, n, n_ivp)
     info["load_average_at_end"] = list(__import__("os").getloadavg())
-    C.write_json(out / "work_precision.json", {
+    summary = {
         "machine": info, "quick": quick, "grid_points": n,
         "grid_counts": {k: int(np.sum(kinds == k)) for k in np.unique(kinds)},
         "families": [list(f) for f in C.FAMILIES],
-        "reference_counts": counts, "reference_seconds": ref_seconds,
-        "reference_rtols": list(C.REF_RTOLS),
-        "reference_choice": {f"{rt:g}": int(np.sum(ref["choice"] == k))
-                             for k, rt in enumerate(C.REF_RTOLS)},
-        "reference_untrusted": n_untrusted,
-        "reference_untrusted_by_subset": {k: int(np.sum(~trusted & (kinds == k)))
-                                          for k in np.unique(kinds)},
-        "reference_max_disagreement": float(np.max(disagreement[np.isfinite(disagreement)]))
-        if np.any(np.isfinite(disagreement)) else math.nan,
-        "reference_check": check, "rows": rows, "side_by_side": {str(k): v for k, v in side.items()},
+        "reference": {"kind": "mpmath sample (reference_sample.py)", "dps": RS.DPS,
+                      "points": ns, "regimes": counts,
+                      "untrusted": int(np.sum(~ref["trusted"])),
+                      "groups": {g: int(m.sum()) for g, m in G.items()}},
+        "rows": rows, "side_by_side": {str(k): v for k, v in side.items()},
         "dop853_ratio": ratio, "fig1": fig1, "map": hmap,
-        "elapsed_s": time.perf_counter() - t_start})
-    log(f"wrote {out / 'work_precision.csv'}, .png, .json, reference_check.csv "
+        "elapsed_s": time.perf_counter() - t_start}
+    C.write_json(out / "work_precision.json", summary)
+    plot(json.loads((out / "work_precision.json").read_text()), load_peers(out),
+         out / "work_precision.png")
+    log(f"wrote {out / 'work_precision.csv'}, .png, .json, work_precision_by_subset.csv "
         f"in {time.perf_counter() - t_start:.0f} s")
+    return 0
 
 
-def plot(rows, path, info, n, n_ivp):
+# ------------------------------------------------------------------ figure
+def load_peers(out):
+    """peers.json of the same output directory (None if peers.py has not run)."""
+    p = Path(out) / "peers.json"
+    try:
+        return json.loads(p.read_text())
+    except (OSError, json.JSONDecodeError):
+        return None
+
+
+STYLES = {   # method of a work_precision row: (legend name, colour, marker)
+    "exact": ("kinkmap exact", "C0", "o"), "rk4 controlled": ("kinkmap rk4 controlled", "C1", "s"),
+    "rk4 fixed step": ("kinkmap rk4 fixed step", "C5", "D"), "ebm": ("kinkmap ebm", "C2", "P"),
+    "scipy DOP853": ("scipy DOP853 (events)", "C3", "^"),
+    "scipy RK45": ("scipy RK45 (events)", "C4", "v"),
+}
+PEER_STYLES = {   # a peers.py line (by the start of its name): (colour, marker)
+    "kinkmap exact": ("C0", "o"), "kinkmap rk4": ("C1", "s"), "scipy DOP853": ("C3", "^"),
+    "CyRK nbsolve_ivp": ("C6", "<"), "CyRK nbsolve2_ivp": ("C7", ">"),
+    "CyRK pysolve_ivp": ("C8", "h"), "diffrax": ("C9", "*"),
+}
+
+
+def _peer_style(fam):
+    for key, st in PEER_STYLES.items():
+        if fam.startswith(key):
+            if key == "diffrax" and "lower bound" in fam:
+                return "navy", "p"
+            return st
+    return "k", "x"
+
+
+def _max_error(r):
+    """The largest relative error of a row: omega and, where the method has it, s_kink."""
+    vals = [r.get("max_rel_error_omega"), r.get("max_rel_error_s_kink")]
+    vals = [v for v in vals if isinstance(v, (int, float)) and math.isfinite(v)]
+    return max(vals) if vals else math.nan
+
+
+def _label(setting):
+    lab = setting.replace(", atol=1e-3*rtol", "").replace(" (default)", "*")
+    lab = lab.replace(" (the seed's)", "*").replace("variant=", "").replace("rtol=", "")
+    return lab.replace("e-0", "e-")
+
+
+def _panel(ax, series, xlabel, title, peer_front=False):
+    """series: list of (family, colour, marker, dashed, [(x, y, label, is_peer)]).
+    Draws lines, labels (no overlaps) and the Pareto fronts; returns nothing."""
+    items, lines, all_pts, peer_pts = [], [], [], []
+    for fam, col, mk, dashed, pts in series:
+        pts = [p for p in pts if math.isfinite(p[0]) and math.isfinite(p[1])]
+        if not pts:
+            continue
+        xs = np.array([max(p[0], 1e-17) for p in pts])
+        ys = np.array([p[1] for p in pts])
+        ax.plot(xs, ys, marker=mk, color=col, ls="--" if dashed else "-", lw=1.2, ms=5,
+                label=fam)
+        lines.append((xs, ys))
+        tight = xs.size > 2 and xs.max() / xs.min() < 3 and ys.max() / ys.min() < 3
+        if tight:          # a cluster (exact: the error hardly moves with rtol): one label
+            i = int(np.argmin(ys))
+            items.append((xs[i], ys[i], f"{pts[-1][2]} .. {pts[0][2]}", col))
+        else:
+            items += [(x, y, p[2], col) for x, y, p in zip(xs, ys, pts)]
+        all_pts += list(zip(xs, ys))
+        peer_pts += [(x, y) for x, y, p in zip(xs, ys, pts) if p[3]]
+    xs_all = [x for x, _ in all_pts]
+    lo, hi = math.log10(min(xs_all)), math.log10(max(xs_all))
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlim(10 ** (lo - 0.1 * (hi - lo) - 0.2), 10 ** (hi + 0.1 * (hi - lo) + 0.2))
+    xmax = ax.get_xlim()[1]
+    fronts = [(all_pts, "Pareto front, all", "k", ":")]
+    if peer_pts:
+        fronts.append((peer_pts, "Pareto front of the peers", "0.45", "-."))
+    for pts, lab, col, ls in fronts:
+        fr = F.pareto_front(pts)
+        if fr:
+            fx, fy = zip(*(fr + [(xmax, fr[-1][1])]))
+            ax.step(fx, fy, where="post", color=col, ls=ls, lw=1.0, alpha=0.8, label=lab)
+            lines.append((np.array(fx), np.array(fy)))
+    ax.set_xlabel(xlabel)
+    ax.set_title(title, fontsize=10)
+    ax.grid(True, which="major", alpha=0.3)
+    ax.margins(y=0.12)
+    return items, lines
+
+
+def plot(wp, peers, path):
+    """work_precision.png: left the benchmark grid (all cores; scipy looped on a
+    subsample), right the one-thread side-by-side run of peers.py (if it ran)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, axes = plt.subplots(1, 2, figsize=(13, 5.2), sharey=True)
-    styles = {"exact": ("C0", "o"), "rk4": ("C1", "s"), "ebm": ("C2", "D"),
-              "scipy DOP853": ("C3", "^"), "scipy RK45": ("C4", "v")}
-    for ax, key, title in ((axes[0], "median_rel_error_omega", "median"),
-                           (axes[1], "max_rel_error_omega", "maximum")):
-        pts = []
-        for method, (col, mk) in styles.items():
-            sel = [r for r in rows if r["method"] == method and r["error_domain"] == "all points"
-                   or (r["method"] == method and method.startswith("scipy"))]
-            xs = np.array([max(r[key], 1e-17) for r in sel])
-            ys = np.array([r["seconds_per_point"] for r in sel])
-            ok = np.isfinite(xs) & np.isfinite(ys)
-            if not ok.any():
-                continue
-            ax.plot(xs[ok], ys[ok], marker=mk, color=col, label=method, lw=1.2)
-            for r, x, y in zip(sel, xs, ys):
-                if np.isfinite(x):
-                    lab = r["setting"].replace(", atol=1e-3*rtol", "").replace(" (default)", "*")
-                    lab = lab.replace("variant=", "")
-                    dy = -9 if lab == "published" else 3
-                    ax.annotate(lab, (x, y), fontsize=6, xytext=(3, dy), textcoords="offset points")
-                    pts.append((x, y))
-        # Pareto front: points no other point beats in both time and error
-        pts = sorted(set(pts))
-        front, best = [], math.inf
-        for x, y in pts:
-            if y < best:
-                front.append((x, y))
-                best = y
-        if front:
-            fx, fy = zip(*front)
-            ax.step(fx, fy, where="post", color="k", ls="--", lw=0.8, alpha=0.6,
-                    label="Pareto front")
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        ax.set_xlabel(f"{title} relative error of omega (vs the reference; 0 drawn at 1e-17)")
-        ax.grid(True, which="both", alpha=0.3)
-        ax.set_title(f"{title} error")
-    axes[0].set_ylabel("warm seconds per grid point")
-    axes[0].legend(fontsize=8, loc="center right")
-    fig.suptitle(f"kinkmap work-precision: {n} grid points (scipy: {n_ivp}-point subsample, "
-                 f"looped); {info['nproc']} CPUs, {info['cpu_model']}", fontsize=9)
-    fig.tight_layout()
+    rows = [r for r in wp["rows"] if "[valid]" not in r["setting"]]
+    lad = (peers or {}).get("results", {}).get("oscillation ladder")
+    ncols = 2 if lad else 1
+    fig, axes = plt.subplots(1, ncols, figsize=(7.2 * ncols, 7.4), squeeze=False)
+    axes = axes[0]
+    series = []
+    for fam, (name, col, mk) in STYLES.items():
+        sel = [r for r in rows if r["method"] == fam]
+        if fam == "ebm":         # the two variants are settings, not a ladder: markers only
+            for r in sel:
+                series.append((f"{name} {_label(r['setting'])}", col, mk if "consistent" in
+                               r["setting"] else "X", False,
+                               [(_max_error(r), r["seconds_per_point"], _label(r["setting"]),
+                                 False)]))
+            continue
+        sel.sort(key=lambda r: -_max_error(r) if math.isfinite(_max_error(r)) else 0)
+        series.append((name, col, mk, False,
+                       [(_max_error(r), r["seconds_per_point"], _label(r["setting"]),
+                         fam.startswith("scipy")) for r in sel]))
+    m = wp["machine"]
+    la = m["load_average_at_start"][0], m.get("load_average_at_end", [math.nan])[0]
+    n_ivp = (wp.get("dop853_ratio") or {}).get("n_points", "?")
+    drawn = [(axes[0], *_panel(
+        axes[0], series, "maximum relative error against mpmath (omega, and s_kink where "
+        "computed)", f"benchmark grid: {wp['grid_points']:,} points, all {m['nproc']} cores "
+        f"(scipy: looped on {n_ivp});\nerrors on the {wp['reference']['points']:,}-point "
+        f"mpmath sample; load average {la[0]:.1f} before, {la[1]:.1f} after"))]
+    axes[0].set_ylabel("warm seconds per point")
+    if lad:
+        pr = lad["rows"]
+        fams = list(dict.fromkeys(r["family"] for r in pr))
+        keep = _fastest_diffrax(pr, fams)
+        series = []
+        for fam in (f for f in fams if f in keep):
+            sel = sorted((r for r in pr if r["family"] == fam), key=lambda r: -r["rtol"])
+            col, mk = _peer_style(fam)
+            series.append((fam, col, mk, "lower bound" in fam,
+                           [(r["max_omega"], r["seconds_per_point"],
+                             f"{r['rtol']:.0e}".replace("e-0", "e-"),
+                             not r["family"].startswith("kinkmap")) for r in sel]))
+        pm = peers["machine"]
+        drawn.append((axes[1], *_panel(
+            axes[1], series, "maximum relative error of omega against mpmath",
+            f"side by side, one thread: {lad['n_points']} oscillation points of the sample\n"
+            f"load average {lad['load_average_before'][0]:.1f} before, "
+            f"{lad['load_average_after'][0]:.1f} after (peers.py, {pm['date_utc'][:10]})",
+            peer_front=True)))
+        axes[1].set_ylabel("warm seconds per oscillation point (one thread)")
+    hs, labs = [], []
+    for ax in axes:
+        for h, lab in zip(*ax.get_legend_handles_labels()):
+            if lab not in labs:
+                hs.append(h)
+                labs.append(lab)
+    fig.legend(hs, labs, loc="lower center", ncol=4 if ncols == 2 else 2, fontsize=8,
+               frameon=False)
+    fig.suptitle("Work against precision: kinkmap and its peers. Point labels: rtol or step h "
+                 "(* the default, or the seed's step); dashed: one known half period, no event "
+                 "search (a lower bound on the peer's work)\n" + f"{m['nproc']} CPUs "
+                 f"({m['cpu_model']}), kinkmap {m['git_commit']}, {m['date_utc'][:10]}",
+                 fontsize=9)
+    nrows = math.ceil(len(hs) / (4 if ncols == 2 else 2))
+    fig.tight_layout(rect=(0, 0.03 * nrows + 0.02, 1, 1))
+    for ax, items, lines in drawn:
+        F.place_labels(ax, items, lines)
     fig.savefig(path, dpi=130)
     plt.close(fig)
 
 
+def _fastest_diffrax(rows, fams):
+    """Every line but, for diffrax, only the faster batching (vmap or lax.map) per mode."""
+    keep = []
+    for mode in ("events", "lower bound"):
+        dx = [f for f in fams if f.startswith("diffrax") and mode in f]
+        t = {f: min((r["seconds_per_point"] for r in rows if r["family"] == f), default=math.inf)
+             for f in dx}
+        if dx:
+            keep.append(min(dx, key=t.get))
+    return [f for f in fams if not f.startswith("diffrax") or f in keep]
+
+
 if __name__ == "__main__":
-    main()
+    sys.exit(main())
