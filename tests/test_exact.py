@@ -272,3 +272,32 @@ def test_rel_error_bounds_the_rounding_error(p, rtol):
     actual = rel_err(value, float(ref["period"] if res.regime == "oscillation" else ref["s_kink"]))
     assert actual <= max(res.rel_error, 1e-14), (actual, res.rel_error)
     assert res.rel_error <= 1e-10          # and it is not made up: still small
+
+
+def test_kink_path_integrand_is_the_general_one():
+    """The common kink path's integrand (one sine, three divisions a node) is ds/dt of the
+    general phi path with delta = -phi0, to rounding, over the whole domain of t, from
+    a next to 0 to a next to 1/r, with traction of both signs and J > 0: to 64 EPS, and
+    to the rounding of B(k) where B is a small difference of its terms (both forms
+    evaluate it in their own order; ds/dt ~ B^(-1/2) carries half of it)."""
+    from kinkmap._kernels import _exact, _model
+    rng = np.random.default_rng(20261215)
+    worst = 0.0
+    for _ in range(400):
+        r = float(rng.choice([0.5, 1.0, 2.0]))
+        a = float(rng.uniform(1.0 / 16, 1 - 1e-6)) / r
+        sigma1, c = float(rng.uniform(-0.1, 0.3)), float(rng.uniform(-0.2, 0.2))
+        J = float(rng.choice([0.0, 0.01]))
+        sa = math.sqrt((1 - r * a) * (1 + r * a))
+        phi0 = math.atan2(sa, r * a)
+        for t in np.concatenate([rng.uniform(0, 1, 8), [1e-7, 0.5, 0.97, 0.999999]]):
+            old = _exact._phi_integrand(t, a, sa, phi0, -phi0, sigma1, c, J, r)
+            new = _exact._kink_phi_integrand(t, a, sa, phi0, phi0 / math.sqrt(r), sigma1, c, J, r)
+            if math.isfinite(old) and old > 0:
+                k = math.cos(phi0 * (1 - t * t)) / r
+                sk = math.sin(phi0 * (1 - t * t))
+                b = _model.energy_bracket(k, sk, a, sa, sigma1, c, J, r)
+                scale = _model.energy_bracket_scale(k, sk, a, sa, sigma1, c, J, r)
+                tol = 64 * _model.EPS * (1 + scale / abs(b))
+                worst = max(worst, abs(new - old) / old / tol)
+    assert worst < 1.0, worst

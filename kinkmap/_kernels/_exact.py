@@ -34,8 +34,8 @@ from ._classify import (
     ROOT_B_PHI, brent, classify, critical_points, in_domain, saddle,
 )
 from ._model import (
-    EPS, JIT, energy_bracket, energy_bracket_cusp, energy_bracket_scale, energy_gap, force,
-    force_scale, root_one_minus_sq,
+    EPS, JIT, TWO_PI, energy_bracket, energy_bracket_cusp, energy_bracket_scale, energy_gap,
+    force, force_scale, log1p_ratio, root_one_minus_sq,
 )
 from ._quadrature import GL_LEVELS, GL_NODES, GL_OFFSETS, GL_WEIGHTS
 
@@ -240,6 +240,51 @@ def _phi_integrand(t, a, sa, phi0, delta, sigma1, c, J, r):
     if den <= 0.0:
         den = 1e-300
     return (2.0 * span * sk / r) / math.sqrt(den)
+
+
+@njit(**JIT)
+def _kink_phi_integrand(t, a, sa, phi0, scale, sigma1, c, J, r):
+    """_phi_integrand on the kink path (delta = -phi0: from the turning point a, where
+    cos(phi0) = r a and sin(phi0) = sa, up to 1/r), with B(k) of _model.energy_bracket
+    written out so that one sine and three divisions serve a node (the general form takes
+    three sines and eight divisions, whose latency is most of a node's time).
+
+    phi = phi0 - 2x, x = phi0 t^2 / 2: cos(phi), sin(phi) and sin(mid) = sin(phi0 - x)
+    follow from sin(x), cos(x) by the addition theorems (sin(phi) cancels as phi -> 0,
+    relative rounding ~ EPS phi0 / phi: below phi0 / 16 it is taken directly). With
+    P = sin(mid) sin(x) (a + k) = r (k - a)(k + a) / 2 > 0, free of cancellation,
+    log1p's argument of B is y = 2 r P / ((sa + sk)(1 + sk)) and its traction term
+    2 pi sigma1 r log1p(y) / (y (sa + sk)(1 + sk)) = pi sigma1 log1p(y) / P; and
+    ds/dt = (phi0 / sqrt(r)) t sin(phi) / sqrt(P |B|), ``scale`` = phi0 / sqrt(r).
+    """
+    ra = r * a
+    x = 0.5 * phi0 * t * t
+    sin_x = math.sin(x)
+    cos2_x = (1.0 - sin_x) * (1.0 + sin_x)
+    cos_x = math.sqrt(cos2_x)
+    sin_2x = 2.0 * sin_x * cos_x
+    cos_2x = cos2_x - sin_x * sin_x
+    rk = ra * cos_2x + sa * sin_2x                   # cos(phi) = r k
+    if phi0 - 2.0 * x < 0.0625 * phi0:
+        sk = math.sin(phi0 - 2.0 * x)
+    else:
+        sk = sa * cos_2x - ra * sin_2x
+    k = rk / r
+    sin_mid = sa * cos_x - ra * sin_x                # sin(phi0 - x), phi0 - x >= phi0 / 2
+    P = sin_mid * sin_x * (a + k)
+    den = (sa + sk) * (1.0 + sk)
+    y = 2.0 * r * P / den
+    if y < 1e-4:
+        trac = TWO_PI * sigma1 * r * log1p_ratio(y) / den
+    else:
+        trac = math.pi * sigma1 * math.log1p(y) / P
+    b = -0.5 * c + 0.125 * (a * a + k * k) - trac
+    if J != 0.0:
+        b -= 0.5 * J * J / (a * a * k * k)
+    g = P * abs(b)
+    if g <= 0.0:
+        g = 1e-300
+    return scale * t * sk / math.sqrt(g)
 
 
 @njit(**JIT)
@@ -518,9 +563,14 @@ def _gl_converged(kind, hi, a, sa, p0, p1, sigma1, c, J, r, accept):
     half = 0.5 * hi
     even = kind == PATH_T2
     first = 1 if kind == PATH_PHI and accept < PHI_FIRST_ACCEPT else 0
+    scale = p0 / math.sqrt(r)
     for lev in range(first, GL_LEVELS.size):
         total = 0.0
-        if kind == PATH_PHI:     # the common kink path: called directly, for speed
+        if kind == PATH_PHI and p1 == -p0:     # the common kink path, for speed
+            for j in range(GL_OFFSETS[lev], GL_OFFSETS[lev + 1]):
+                total += GL_WEIGHTS[j] * _kink_phi_integrand(GL_NODES[j], a, sa, p0, scale,
+                                                             sigma1, c, J, r)
+        elif kind == PATH_PHI:
             for j in range(GL_OFFSETS[lev], GL_OFFSETS[lev + 1]):
                 total += GL_WEIGHTS[j] * _phi_integrand(GL_NODES[j], a, sa, p0, p1,
                                                         sigma1, c, J, r)
