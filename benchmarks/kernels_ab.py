@@ -2,7 +2,7 @@
 
     python benchmarks/kernels_ab.py REV [--methods exact,rk4,ebm] [--parallel]
                                         [--repeats N] [--threads T] [--quick]
-                                        [--rtol RTOL]
+                                        [--rtol RTOL] [--new-rtol RTOL] [--json FILE]
 
 REV's ``kinkmap/_kernels`` and ``_codes.py`` are exported (``git archive``) into a
 temporary package and imported beside the working tree's; both run each method's batch
@@ -75,6 +75,9 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="the small benchmark grid")
     ap.add_argument("--rtol", type=float, default=None,
                     help="the exact method's rtol (default 1e-12)")
+    ap.add_argument("--new-rtol", type=float, default=None,
+                    help="the working tree's exact rtol, if not --rtol (to compare the two at "
+                         "equal accuracy: both are measured against the mpmath sample)")
     ap.add_argument("--json", default=None,
                     help="also write the figures to this JSON file (for run_all.py)")
     args = ap.parse_args(argv)
@@ -125,6 +128,9 @@ def main(argv=None) -> int:
             module, driver, options, dtypes = KERNELS[method]
             if method == "exact" and args.rtol is not None:
                 options = (args.rtol,) + options[1:]
+            new_options = options
+            if method == "exact" and args.new_rtol is not None:
+                new_options = (args.new_rtol,) + options[1:]
             driver = driver if args.parallel else driver + "_serial"
             new = getattr(importlib.import_module(f"kinkmap._kernels.{module}"), driver)
             old = getattr(importlib.import_module(f"{name}._kernels.{module}"), driver)
@@ -134,20 +140,22 @@ def main(argv=None) -> int:
                 n = int(sel.sum())
                 out = [np.empty(n, dtype) for dtype in dtypes]
                 picked = [x[sel].copy() for x in cols]
+                opts = new_options if kernel is new else options
                 t0 = time.perf_counter()
                 for _ in range(inner):
-                    kernel(*picked, *options, *out)
+                    kernel(*picked, *opts, *out)
                 return (time.perf_counter() - t0) / inner
 
             for kernel in (old, new):          # compile outside the timings
                 run(kernel, everything)
-            print(f"\n{method}: {driver}, options {options}")
+            print(f"\n{method}: {driver}, options {options}"
+                  + (f" ({args.rev}), {new_options} (new)" if new_options != options else ""))
             print(f"{'points':28s} {'n':>7s} {args.rev[:10]:>12s} {'new':>12s} {'new/old':>8s}")
             rows = []
             # per regime of the map: oscillation and kink points apart
             reg = np.empty(cols[0].size, np.int8)
             scratch = [np.empty(cols[0].size, dt) for dt in dtypes[1:]]
-            new(*cols, *options, reg, *scratch)
+            new(*cols, *new_options, reg, *scratch)
             extra_groups = [("map: oscillation points", ~grid & (reg == 0)),
                             ("map: kink points", ~grid & (reg == 1))]
             for label, sel in groups + extra_groups:
@@ -165,9 +173,10 @@ def main(argv=None) -> int:
                 rows.append({"points": label, "n": n, "old_s_per_point": float(np.median(t_old)) / n,
                              "new_s_per_point": float(np.median(t_new)) / n,
                              "new_over_old": ratio})
-            record["methods"][method] = {"driver": driver, "options": list(options), "rows": rows,
-                                         "accuracy": accuracy(method, old, new, options, dtypes,
-                                                              args.quick)}
+            record["methods"][method] = {"driver": driver, "options": list(options),
+                                         "new_options": list(new_options), "rows": rows,
+                                         "accuracy": accuracy(method, old, new, options,
+                                                              new_options, dtypes, args.quick)}
             acc = record["methods"][method]["accuracy"]
             if acc:
                 print("against the mpmath reference sample: " + "; ".join(
@@ -186,7 +195,7 @@ MAP_N = 300
 MIN_SAMPLE_S = 0.2
 
 
-def accuracy(method, old, new, options, dtypes, quick):
+def accuracy(method, old, new, options, new_options, dtypes, quick):
     """Both kernels on the mpmath reference sample (reference_sample.py): their errors."""
     import reference_sample as RS
     ref = RS.study_reference(None, quick)
@@ -195,9 +204,9 @@ def accuracy(method, old, new, options, dtypes, quick):
     S = RS.sample_arrays(ref)
     n = S[0].size
     out = {}
-    for name, kernel in (("old", old), ("new", new)):
+    for name, kernel, opts in (("old", old, options), ("new", new, new_options)):
         res = [np.empty(n, dt) for dt in dtypes]
-        kernel(*S, *options, *res)
+        kernel(*S, *opts, *res)
         regime, omega, s_kink, _, _, rel = res
         d = {"regime": regime, "omega": omega, "s_kink": s_kink, "rel_error": rel}
         out[name] = RS.stats(ref, d, ref["trusted"], np.ones(n, bool))

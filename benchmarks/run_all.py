@@ -169,7 +169,8 @@ def target_rows(parts):
         osc, kink = g.get("map: oscillation points"), g.get("map: kink points")
         cause = how
         if v != "**pass**":
-            cause += (f". Per oscillation point of the map {_fx(1 / osc['new_over_old'])} "
+            cause += (". The paired ratio itself moves with the load (other processes share the "
+                      "caches): docs/benchmarks.md. Per oscillation point of the map {_fx(1 / osc['new_over_old'])} "
                       f"({osc['old_s_per_point'] * 1e6:.2f} -> {osc['new_s_per_point'] * 1e6:.2f} us), "
                       f"per kink point {_fx(1 / kink['new_over_old'])} ({kink['old_s_per_point'] * 1e6:.2f}"
                       f" -> {kink['new_s_per_point'] * 1e6:.2f} us): the kink paths, "
@@ -226,11 +227,11 @@ def target_rows(parts):
             at_main = next((r for r in lad if r["family"] == b["family"] and r["rtol"] == pe["main_rtol"]), None)
             cause = how
             if v != "**pass**":
-                cause += (f". The peer integrates one known half period ({b['steps_median']:.0f} "
-                          f"DOP853 steps, 12 right-hand sides each, ~{b['seconds_per_point'] / max(b['steps_median'] * 12, 1) * 1e9:.0f} "
-                          f"ns per right-hand side); exact costs {ex['seconds_per_point'] * 1e6:.2f} us per "
-                          "oscillation point, of which the classification (turning points by Brent) "
-                          "is a fixed part: docs/benchmarks.md, \"Against the compiled peers\"")
+                cause += (f". For 100x exact would have to take {b['seconds_per_point'] / 100 * 1e6:.2f} us "
+                          f"per oscillation point against {ex['seconds_per_point'] * 1e6:.2f} us; the "
+                          f"peer takes {b['steps_median']:.0f} steps of a 12-stage method over one known "
+                          "half period; exact's classification and quadrature: docs/benchmarks.md, "
+                          "\"Against the compiled peers\"")
             rows.append((f">= 100x faster per oscillation point than the fastest compiled peer "
                          f"at equal or better error (max omega error over "
                          f"{pe['results']['oscillation ladder']['n_points']} oscillation points), one "
@@ -260,10 +261,12 @@ def target_rows(parts):
         thr = _thread_speedup(sc, "exact", "default outputs, rtol 1e-10")
         cause = how
         if v != "**pass**":
-            cause += (f". Measured split at rtol 1e-10: classification (the kink-only map) "
-                      f"{tko / n * 1e6:.3f} us per point, quadratures {(t10 - tko) / n * 1e6:.3f} us "
-                      f"per point, on {C.machine_md(wp['machine']).split(';')[0].split(': ')[1]}"
-                      + (f"; two threads give {thr:.2f}x one" if thr else "") + _load_note(wp["machine"]))
+            cause += (f". Measured split at rtol 1e-10, wall time per point on both cores: "
+                      f"classification (the kink-only map) {tko / n * 1e6:.3f} us, quadratures "
+                      f"{(t10 - tko) / n * 1e6:.3f} us"
+                      + (f"; two threads give {thr:.2f}x one (scaling.py)" if thr else "")
+                      + _load_note(wp["machine"]) + " docs/benchmarks.md, \"Where the exact "
+                      "method's time goes\"")
         rows.append((f"exact: the {shape} (sigma1, D) map at rtol 1e-10 >= 2,000,000 points/s on "
                      "the 2 cores, omega error <= 1e-10",
                      f"{rate:,.0f} points/s, max omega error {_err(e10['max'])} against rtol 1e-15 "

@@ -482,9 +482,13 @@ def _max_error(r):
 
 
 def _label(setting):
+    """'rtol=0.0001 (default)' -> '1e-4*': the value alone, * for a default."""
     lab = setting.replace(", atol=1e-3*rtol", "").replace(" (default)", "*")
-    lab = lab.replace(" (the seed's)", "*").replace("variant=", "").replace("rtol=", "")
-    return lab.replace("e-0", "e-")
+    lab = lab.replace(" (the seed's)", "*").replace("variant=", "")
+    if lab.startswith("rtol="):
+        star = "*" if lab.endswith("*") else ""
+        lab = f"{float(lab[5:].rstrip('*')):.0e}".replace("e-0", "e-") + star
+    return lab
 
 
 def _panel(ax, series, xlabel, title, peer_front=False):
