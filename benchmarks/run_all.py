@@ -170,7 +170,7 @@ def target_rows(parts):
         cause = how
         if v != "**pass**":
             cause += (". The paired ratio itself moves with the load (other processes share the "
-                      "caches): docs/benchmarks.md. Per oscillation point of the map {_fx(1 / osc['new_over_old'])} "
+                      f"caches): docs/benchmarks.md. Per oscillation point of the map {_fx(1 / osc['new_over_old'])} "
                       f"({osc['old_s_per_point'] * 1e6:.2f} -> {osc['new_s_per_point'] * 1e6:.2f} us), "
                       f"per kink point {_fx(1 / kink['new_over_old'])} ({kink['old_s_per_point'] * 1e6:.2f}"
                       f" -> {kink['new_s_per_point'] * 1e6:.2f} us): the kink paths, "
@@ -294,6 +294,8 @@ def target_rows(parts):
             if gmax > TARGET_RK4:
                 misses.append(f"grid max {_err(gmax)} ({len(rk.get('default_misses', []))} points above "
                               f"1e-8, rk4_study.md lists them with their condition numbers)")
+            if ms and smax > TARGET_RK4:
+                misses.append(f"mpmath sample max {_err(smax)}: docs/rk4.md, \"Where it still misses\"")
             if rate < 1e5:
                 misses.append(f"{rate:,.0f} points/s ({1e5 / rate:.2f}x short){_load_note(rk['machine'])}")
             rows.append(("RK4 controlled default (rtol 1e-9): relative error <= 1e-8 on omega and "
