@@ -1,7 +1,7 @@
 """Run the whole kinkmap benchmark study and write results/benchmark_summary.md.
 
-    python benchmarks/run_all.py            # the full study, about an hour on 2 shared cores
-    python benchmarks/run_all.py --quick    # smoke run into results/quick/ (a few minutes)
+    python benchmarks/run_all.py            # the full study, 13-21 min on 2 shared cores
+    python benchmarks/run_all.py --quick    # smoke run into results/quick/ (3-6 minutes)
     python benchmarks/run_all.py --summary-only   # rebuild the summary from the JSON files
 
 Each part runs in its own process, in this order (each also runs alone):
