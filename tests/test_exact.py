@@ -247,3 +247,57 @@ def test_exact_separatrix():
     assert_close(ds["kappa"].values, 0.5 / np.cosh(0.25 * s), atol=1e-9, what="sech orbit")
     neg = kinkmap.orbit(-0.5, 0.0, c=0.0625, method="exact")
     assert neg.regime == "separatrix" and (neg.kappa_min, neg.kappa_max) == (-0.5, -0.0)
+
+
+@pytest.mark.parametrize("p", [
+    # a narrow orbit next to the bottom of a well: every B(k) is a small difference
+    (0.5346464646464646, 0.033030303030303035, 0.01, 0.0, 1.0),
+    (1.0098989898989899, 0.25858585858585864, 0.01, 0.0, 0.5),
+    # 1e-4 below a J > 0 kink boundary: the far turning point next to a maximum of F
+    (0.7846938775510204, 0.04120540210204134, 0.05, 0.01, 1.0),
+    # 1e-4 above kink boundaries: a single phi path slowed by a maximum of F ahead
+    (1.4959183673469387, 0.3908648172974194, 0.01, 0.0, 0.5),
+    (0.7295918367346939, 0.057974403120788776, -0.05, 0.0, 1.0),
+])
+@pytest.mark.parametrize("rtol", [1e-10, 1e-12])
+def test_rel_error_bounds_the_rounding_error(p, rtol):
+    """Points of the stratified mpmath sample (benchmarks/reference_sample.py) where the
+    quadratures converge but rounding in F(D) - F(k) leaves 1e-13..3e-12: rel_error
+    counts that rounding (it claimed 2e-16..3e-12 there, up to 490 times too little)."""
+    D, sigma1, c, J, r = p
+    ref = mp_reference(*p, dps=50)
+    res = kinkmap.orbit(D, sigma1, c=c, J=J, r=r, method="exact", rtol=rtol)
+    assert res.regime == ref["regime"]
+    value = res.period if res.regime == "oscillation" else res.s_kink
+    actual = rel_err(value, float(ref["period"] if res.regime == "oscillation" else ref["s_kink"]))
+    assert actual <= max(res.rel_error, 1e-14), (actual, res.rel_error)
+    assert res.rel_error <= 1e-10          # and it is not made up: still small
+
+
+def test_kink_path_integrand_is_the_general_one():
+    """The common kink path's integrand (one sine, three divisions a node) is ds/dt of the
+    general phi path with delta = -phi0, to rounding, over the whole domain of t, from
+    a next to 0 to a next to 1/r, with traction of both signs and J > 0: to 64 EPS, and
+    to the rounding of B(k) where B is a small difference of its terms (both forms
+    evaluate it in their own order; ds/dt ~ B^(-1/2) carries half of it)."""
+    from kinkmap._kernels import _exact, _model
+    rng = np.random.default_rng(20261215)
+    worst = 0.0
+    for _ in range(400):
+        r = float(rng.choice([0.5, 1.0, 2.0]))
+        a = float(rng.uniform(1.0 / 16, 1 - 1e-6)) / r
+        sigma1, c = float(rng.uniform(-0.1, 0.3)), float(rng.uniform(-0.2, 0.2))
+        J = float(rng.choice([0.0, 0.01]))
+        sa = math.sqrt((1 - r * a) * (1 + r * a))
+        phi0 = math.atan2(sa, r * a)
+        for t in np.concatenate([rng.uniform(0, 1, 8), [1e-7, 0.5, 0.97, 0.999999]]):
+            old = _exact._phi_integrand(t, a, sa, phi0, -phi0, sigma1, c, J, r)
+            new = _exact._kink_phi_integrand(t, a, sa, phi0, phi0 / math.sqrt(r), sigma1, c, J, r)
+            if math.isfinite(old) and old > 0:
+                k = math.cos(phi0 * (1 - t * t)) / r
+                sk = math.sin(phi0 * (1 - t * t))
+                b = _model.energy_bracket(k, sk, a, sa, sigma1, c, J, r)
+                scale = _model.energy_bracket_scale(k, sk, a, sa, sigma1, c, J, r)
+                tol = 64 * _model.EPS * (1 + scale / abs(b))
+                worst = max(worst, abs(new - old) / old / tol)
+    assert worst < 1.0, worst
