@@ -14,6 +14,7 @@ write.
 
 from __future__ import annotations
 
+import contextlib
 import sys
 import time
 from importlib import resources
@@ -95,13 +96,23 @@ def _estimate(args, kwargs: dict):
     from ..budget import estimate_sweep
 
     target = args.output or Path(args.config).with_suffix(".nc").name
-    try:
+    with _config_errors(args.config):
         est = estimate_sweep(kwargs, output=target, chunk_points=args.chunk_points,
                              scheduler=args.scheduler, pilot=True, plot=bool(args.plot))
         est.check()
-    except ValueError as exc:
-        raise ValueError(f"{args.config}: {exc}") from exc
     return est
+
+
+@contextlib.contextmanager
+def _config_errors(config, passthrough=()):
+    """A bad value in the config raises prefixed with the config's name; a refusal of an
+    output (and the `passthrough` errors: a checkpoint's) names its own path instead."""
+    try:
+        yield
+    except (OutputExistsError, *passthrough):
+        raise
+    except ValueError as exc:
+        raise ValueError(f"{config}: {exc}") from exc
 
 
 def _check_outputs(args, kwargs: dict, name: str) -> str:
@@ -115,7 +126,7 @@ def _check_outputs(args, kwargs: dict, name: str) -> str:
     except ImportError:
         check_sweep_output = None
         CheckpointError = ()  # noqa: N806 - nothing to except without the module
-    try:
+    with _config_errors(args.config, (CheckpointError,) if CheckpointError else ()):
         if check_sweep_output is not None:
             job = check_sweep_output(kwargs, name, overwrite=args.force, fresh=args.fresh,
                                      parameter="-o", how="--force")
@@ -123,12 +134,6 @@ def _check_outputs(args, kwargs: dict, name: str) -> str:
             job = map_job(sweep(**{**kwargs, "chunks": {}}))
             check_output(name, directory=is_zarr_path(name), overwrite=args.force, job=job,
                          parameter="-o", how="--force")
-    except OutputExistsError:
-        raise
-    except CheckpointError:
-        raise
-    except ValueError as exc:               # a bad value in the config: say which file
-        raise ValueError(f"{args.config}: {exc}") from exc
     if args.plot:
         check_output(args.plot, overwrite=args.force, job=plot_job(job),
                      parameter="--plot", how="--force")
@@ -175,31 +180,26 @@ def execute(args, ui: UI) -> int:
     bar = ProgressBar(enabled=None if not ui.quiet else False, methods=_methods(kwargs))
     t0 = time.perf_counter()
     try:
-        if sweep_to_file is not None:
-            def progress(done, total, what=None, *rest):
-                if isinstance(what, str) and what.startswith("resuming"):
-                    bar.close()
-                    ui.note(what)
-                bar(done, total, what, *rest)
+        with _config_errors(args.config, (CheckpointError,) if CheckpointError else ()):
+            if sweep_to_file is not None:
+                def progress(done, total, what=None, *rest):
+                    if isinstance(what, str) and what.startswith("resuming"):
+                        bar.close()
+                        ui.note(what)
+                    bar(done, total, what, *rest)
 
-            cluster = {"scheduler": args.scheduler} if args.scheduler else {}
-            sweep_to_file(dict(kwargs), out, chunk_points=args.chunk_points,
-                          progress=progress, quiet=ui.quiet, fresh=args.fresh,
-                          overwrite=args.force, **cluster)
-        else:
-            if args.chunk_points is not None or args.fresh or args.scheduler:
-                ui.note("checkpointing is not available in this version; --chunk-points, "
-                        "--fresh and --scheduler are ignored")
-            ds = sweep(**kwargs, progress=bar)
-            lazy = any(v.chunks is not None for v in ds.data_vars.values())
-            save_map(ds, out, overwrite=args.force,
-                     progress=(lambda f: bar(f * total, total, "write")) if lazy else None)
-    except OutputExistsError:
-        raise
-    except CheckpointError:
-        raise
-    except ValueError as exc:  # a bad value in the config: say which file
-        raise ValueError(f"{args.config}: {exc}") from exc
+                cluster = {"scheduler": args.scheduler} if args.scheduler else {}
+                sweep_to_file(dict(kwargs), out, chunk_points=args.chunk_points,
+                              progress=progress, quiet=ui.quiet, fresh=args.fresh,
+                              overwrite=args.force, **cluster)
+            else:
+                if args.chunk_points is not None or args.fresh or args.scheduler:
+                    ui.note("checkpointing is not available in this version; --chunk-points, "
+                            "--fresh and --scheduler are ignored")
+                ds = sweep(**kwargs, progress=bar)
+                lazy = any(v.chunks is not None for v in ds.data_vars.values())
+                save_map(ds, out, overwrite=args.force,
+                         progress=(lambda f: bar(f * total, total, "write")) if lazy else None)
     finally:
         bar.close()
     ds = open_map(out, chunks={})          # lazy: the summary reads the map chunk by chunk
