@@ -236,9 +236,27 @@ def test_toml_file_too_big_to_read(monkeypatch, tmp_path):
 
 # -- the real CLI, in a subprocess ----------------------------------------------------------
 
+# ``python -m kinkmap`` that records its own peak RSS (VmHWM of its own memory map) at exit:
+# the ru_maxrss of wait4 would include the pytest process the child was forked from.
+_CHILD = """
+import atexit, os, sys
+
+def _peak():
+    with open("/proc/self/status") as fh:
+        kib = next(line.split()[1] for line in fh if line.startswith("VmHWM:"))
+    with open(os.environ["KINKMAP_TEST_PEAK"], "w") as fh:
+        fh.write(kib)
+
+atexit.register(_peak)
+from kinkmap.cli import main
+sys.exit(main(sys.argv[1:]))
+"""
+
+
 def _run(args, cwd, *, address_space=None, timeout=300):
     """(exit status, stdout, stderr, peak RSS in bytes, seconds) of ``python -m kinkmap``."""
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join(
+    peak = cwd / ".peak"
+    env = {**os.environ, "KINKMAP_TEST_PEAK": str(peak), "PYTHONPATH": os.pathsep.join(
         [str(ROOT), os.environ.get("PYTHONPATH", "")])}
 
     def limit():
@@ -247,24 +265,20 @@ def _run(args, cwd, *, address_space=None, timeout=300):
     out, err = cwd / ".stdout", cwd / ".stderr"
     t0 = time.monotonic()
     with open(out, "w") as fo, open(err, "w") as fe:
-        proc = subprocess.Popen([sys.executable, "-m", "kinkmap", *map(str, args)], cwd=cwd,
+        proc = subprocess.Popen([sys.executable, "-c", _CHILD, *map(str, args)], cwd=cwd,
                                 stdout=fo, stderr=fe, env=env, preexec_fn=limit)
-        deadline = time.monotonic() + timeout
-        while True:
-            pid, status, usage = os.wait4(proc.pid, os.WNOHANG)
-            if pid:
-                break
-            if time.monotonic() > deadline:
-                proc.kill()
-                pid, status, usage = os.wait4(proc.pid, 0)
-                break
-            time.sleep(0.02)
-        proc.returncode = os.waitstatus_to_exitcode(status)
+        try:
+            proc.wait(timeout)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
     seconds = time.monotonic() - t0
     text = out.read_text(), err.read_text()
     out.unlink()
     err.unlink()
-    return proc.returncode, text[0], text[1], usage.ru_maxrss * 1024, seconds
+    rss = int(peak.read_text()) * 1024 if peak.exists() else 1 << 62  # no report: fail
+    peak.unlink(missing_ok=True)
+    return proc.returncode, text[0], text[1], rss, seconds
 
 
 def test_cli_refuses_a_1e9_point_toml_axis_at_once(tmp_path):

@@ -41,9 +41,15 @@ def test_kernels_cached_after_the_drivers_ran():
     assert solvers.kernels_cached()
 
 
-@pytest.mark.parametrize("warm", [True, False])
-def test_run_says_it_compiles_only_when_it_does(warm, tmp_path, capsys, monkeypatch):
-    monkeypatch.setattr("kinkmap.cli.run.kernels_cached", lambda: warm)
+@pytest.mark.parametrize("cached, compiled, before, after", [
+    (True, 0, False, False),     # warm: nothing said
+    (False, 5, True, False),     # cold: said before, not again after
+    (True, 3, False, True),      # a driver's first use in a warm cache: said after the run
+])
+def test_run_says_it_compiles_only_when_it_does(cached, compiled, before, after, tmp_path,
+                                                capsys, monkeypatch):
+    monkeypatch.setattr("kinkmap.cli.run.kernels_cached", lambda: cached)
+    monkeypatch.setattr("kinkmap.cli.run.kernels_compiled", lambda: compiled)
     scene = tmp_path / "tiny.toml"
     scene.write_text('title = "tiny"\n[maps.tiny]\nD = [0.3, 0.5]\nsigma1 = [0.1, 0.2]\n'
                      'c = 0.01\n')
@@ -51,8 +57,9 @@ def test_run_says_it_compiles_only_when_it_does(warm, tmp_path, capsys, monkeypa
     status = cli.main(["run", "--scene", str(scene), "-o", "out"])
     captured = capsys.readouterr()
     assert status == 0, captured.err
-    said = "compiling" in captured.out + captured.err
-    assert said is (not warm)
+    lines = captured.out.splitlines()
+    assert any("not in the on-disk cache yet" in line for line in lines) is before
+    assert ("compiling 3 Numba kernels" in lines[-1]) is after
 
 
 def test_info_shows_a_swept_salt_parameter_as_swept(tmp_path):
