@@ -70,8 +70,8 @@ from ._version import __version__
 from .budget import Estimate, checked_plan
 from .io import (ZARR_COMPLETE, ZARR_DONE, ZARR_SWEEP, is_zarr_path, mark_complete,
                  zarr_encoding)
-from .io import (JOB_ATTR, OutputExistsError, array_digest, check_output, check_replace, describe_existing,
-                 file_job, map_job)
+from .io import (JOB_ATTR, OutputExistsError, array_digest, check_output, check_replace,
+                 describe_existing, file_job, map_job)
 from .sweep import SweepPlan
 
 try:                                    # POSIX advisory locks; absent on Windows
@@ -779,7 +779,10 @@ def sweep_to_file(sweep_kwargs: dict, path, *, chunk_points: int | None = None,
         Replace a map or file at `path` that another job wrote, and discard another
         config's checkpoint (a netCDF map is still replaced only once the new one is
         complete). A directory where the file goes, or a file where a store goes, is
-        refused even so.
+        refused even so. Without it the check is made again before the finished map is
+        renamed onto `path`: a file that appeared there meanwhile is refused
+        (OutputExistsError), the chunks are kept, and a rerun with ``overwrite=True``
+        resumes and replaces it.
     estimate : callable, optional
         ``estimate(kinkmap.budget.Estimate)``, called once before anything is written,
         with the sweep's points, peak memory (bytes), disk (bytes: the checkpoint store
@@ -862,7 +865,7 @@ def sweep_to_file(sweep_kwargs: dict, path, *, chunk_points: int | None = None,
         lock.acquire()
         try:
             _run(plan, template, parts, fingerprint, path, partial, layout_request, fresh,
-                 report, warn, lock, state, sweep_kwargs, scheduler)
+                 report, warn, lock, state, sweep_kwargs, scheduler, overwrite)
         finally:
             # a .zarr output's checkpoint is the store itself: its lock directory goes
             lock.release(remove_file=is_zarr_path(path))
@@ -915,7 +918,7 @@ def _restore_sigterm(installed):
 
 
 def _run(plan, template, parts, fingerprint, path, partial, layout_request, fresh, report,
-         warn, lock, state, sweep_kwargs, scheduler):
+         warn, lock, state, sweep_kwargs, scheduler, overwrite=False):
     total = plan.size
     store = store_path(path)
     to_zarr = store == path
@@ -1040,7 +1043,7 @@ def _run(plan, template, parts, fingerprint, path, partial, layout_request, fres
             mark_complete(store)
             break
         try:
-            _save(template, plan, layout, store, dtypes, path, total, report)
+            _save(template, plan, layout, store, dtypes, path, total, report, overwrite)
             break
         except _ChunkGone as gone:
             if attempt == _RETRIES - 1:
@@ -1129,8 +1132,14 @@ def _temp_of_dead(p: pathlib.Path, prefix: str) -> bool:
     return pid.isdigit() and int(pid) != os.getpid() and not _pid_alive(int(pid))
 
 
-def _save(template, plan, layout, store, dtypes, path, total, report):
-    """The map from the store, streamed by dask into :func:`kinkmap.save_map`."""
+def _save(template, plan, layout, store, dtypes, path, total, report, overwrite):
+    """The map from the store, streamed by dask into :func:`kinkmap.save_map`.
+
+    Without `overwrite` the map replaces only what this job's key allows (nothing, or
+    its own earlier map), as decided at the start; :func:`kinkmap.save_map` checks again
+    just before its rename, so a file that appeared at `path` during a long sweep is
+    refused, not replaced, and the finished chunks stay for a rerun with
+    ``overwrite=True`` (``--force``)."""
     import dask
     import dask.array as da
     import xarray as xr
@@ -1158,7 +1167,7 @@ def _save(template, plan, layout, store, dtypes, path, total, report):
             last[0] = pct
             report(total, total, f"writing {path.name} ({pct}%)")
     try:
-        save_map(ds, path, overwrite=True, progress=fraction)  # decided before any work
+        save_map(ds, path, overwrite=overwrite, progress=fraction)
     except _ChunkGone:
         raise
     except Exception as exc:

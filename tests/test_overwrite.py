@@ -557,3 +557,28 @@ def test_committed_results_carry_their_scenes_keys(scene, names):
             pytest.skip(f"{path} is not in this checkout")
         assert file_job(path) == keys[path], name
     check_scene_outputs(load_scene(scene), results)         # nothing refused
+
+
+def test_a_file_appearing_during_a_sweep_is_refused_not_replaced(tmp_path):
+    """The decision made at the start is checked again before the map's rename: a file
+    someone puts at the output while the chunks are computed is kept, the chunks too,
+    and a rerun with overwrite=True resumes and replaces it."""
+    out = tmp_path / "m.nc"
+    grid = dict(D=np.linspace(0.1, 0.9, 9), sigma1=[0.0, 0.05, 0.1], c=0.01,
+                outputs=["regime", "kink"])
+
+    def someone_writes(done, total, message=""):
+        if str(message).startswith("computed chunk") and not out.exists():
+            out.write_bytes(b"a user's notes")
+
+    with pytest.raises(OutputExistsError, match="this job did not write it"):
+        sweep_to_file(grid, out, chunk_points=9, progress=someone_writes)
+    assert out.read_bytes() == b"a user's notes"
+    assert checkpoint_dir(out).exists()                     # the finished chunks are kept
+    resumed = []
+    sweep_to_file(grid, out, chunk_points=9, overwrite=True,
+                  progress=lambda done, total, message="": resumed.append(str(message)))
+    assert not any(m.startswith("computed chunk") for m in resumed)  # nothing recomputed
+    ds = kinkmap.open_map(out)
+    eager = kinkmap.sweep(**grid)
+    assert np.array_equal(ds.regime.values, eager.regime.values)
