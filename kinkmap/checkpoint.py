@@ -66,6 +66,7 @@ from typing import Any
 
 import numpy as np
 
+from . import checks
 from ._version import __version__
 from .budget import Estimate, checked_plan
 from .io import (ZARR_COMPLETE, ZARR_DONE, ZARR_SWEEP, is_zarr_path, mark_complete,
@@ -816,15 +817,10 @@ def sweep_to_file(sweep_kwargs: dict, path, *, chunk_points: int | None = None,
     OSError
         The files cannot be written.
     """
-    if progress is not None and not callable(progress):
-        raise ValueError(f"progress must be a callable(done, total, message) or None, "
-                         f"got {progress!r}")
-    if estimate is not None and not callable(estimate):
-        raise ValueError(f"estimate must be a callable(kinkmap.budget.Estimate) or None, "
-                         f"got {estimate!r}")
-    for name, flag in (("quiet", quiet), ("fresh", fresh)):
-        if not isinstance(flag, bool):
-            raise ValueError(f"{name} must be True or False, got {flag!r}")
+    checks.callback("progress", progress)
+    checks.callback("estimate", estimate)
+    checks.flag("quiet", quiet)
+    checks.flag("fresh", fresh)
     if chunk_points is not None and (isinstance(chunk_points, (bool, np.bool_))
                                      or not isinstance(chunk_points, (int, np.integer))
                                      or chunk_points < 1):

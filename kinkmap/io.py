@@ -538,11 +538,10 @@ def check_replace(path: str | os.PathLike, *, overwrite: bool = False,
     OutputExistsError
         If `path` exists and none of the above holds; the message names the path, what
         is there and `how`.
-    TypeError
-        If `overwrite` is not a bool.
+    kinkmap.checks.KinkmapTypeError
+        (a TypeError) If `overwrite` is not a bool.
     """
-    if not isinstance(overwrite, (bool, np.bool_)):
-        raise TypeError(f"overwrite must be True or False, got {overwrite!r}")
+    overwrite = checks.flag("overwrite", overwrite)   # the one type rule
     path = os.fspath(path)
     if overwrite or not os.path.lexists(path):
         return
@@ -577,11 +576,10 @@ def check_output(path: str | os.PathLike, *, directory: bool = False,
     OutputExistsError
         If something is in the way (see above); the message names `path` and what is
         there.
-    TypeError
-        If `overwrite` is not a bool.
+    kinkmap.checks.KinkmapTypeError
+        (a TypeError) If `overwrite` is not a bool.
     """
-    if not isinstance(overwrite, (bool, np.bool_)):
-        raise TypeError(f"overwrite must be True or False, got {overwrite!r}")
+    overwrite = checks.flag("overwrite", overwrite)   # the one type rule
     path = os.fspath(path)
     if not path or path.endswith(("/", os.sep)) and not directory:
         raise OutputExistsError(f"{parameter} {path!r}: give a file name, not a directory")
@@ -701,8 +699,8 @@ def save_map(ds: xr.Dataset, path: str | os.PathLike, *, overwrite: bool = False
     ValueError
         If `ds` is not an xarray.Dataset following the map schema, `compute` or
         `progress` has the wrong type, or the directory of `path` does not exist.
-    TypeError
-        If `overwrite` is not a bool.
+    kinkmap.checks.KinkmapTypeError
+        (a TypeError) If `overwrite` is not a bool.
     OSError
         If the file cannot be written.
 
@@ -725,11 +723,8 @@ def save_map(ds: xr.Dataset, path: str | os.PathLike, *, overwrite: bool = False
     problems = _schema_problems(ds, reading=False)
     if problems:
         raise ValueError("ds is not a valid kinkmap map: " + "; ".join(problems))
-    if not isinstance(compute, bool):
-        raise ValueError(f"compute must be True or False, got {compute!r}")
-    if progress is not None and not callable(progress):
-        raise ValueError(f"progress must be a callable(done_fraction) or None, "
-                         f"got {progress!r}")
+    checks.flag("compute", compute)
+    checks.callback("progress", progress)
     given = os.fspath(path)
     directory = is_zarr_path(given)
     job = map_job(ds)
