@@ -116,11 +116,8 @@ def salt_lines(attrs) -> list[str]:
         head = "salt model"
     elif isinstance(model, SaltModel):
         # illustrative: a default gamma_max or K that the sweep did not replace
-        defaults = SaltModel()
-        illustrative = model.calibration is None and any(
-            getattr(model, name) == getattr(defaults, name) and name not in swept
-            for name in ("gamma_max", "K"))
-        head = ("salt model (Eq. 12, illustrative parameters)" if illustrative
+        head = ("salt model (Eq. 12, illustrative parameters)"
+                if model.illustrative_apart_from(swept)
                 else "salt model (Eq. 12, Szyszkowski)")
     else:
         head = f"salt model ({model.label()})"

@@ -491,6 +491,11 @@ class SaltLaw:
         """True if the law rests on kinkmap's illustrative defaults rather than on values
         the user gave or fitted (only :class:`SaltModel`'s gamma_max and K have such
         defaults)."""
+        return self.illustrative_apart_from(())
+
+    def illustrative_apart_from(self, swept) -> bool:
+        """:attr:`illustrative`, not counting the parameters named in `swept` (a map
+        that sweeps them replaces their values, default or not)."""
         return False
 
     def label(self) -> str:
@@ -735,12 +740,12 @@ class SaltModel(SaltLaw):
                             why=", so that 1 + K*eta > 0 for every eta >= 0"),
         }
 
-    @property
-    def illustrative(self) -> bool:
+    def illustrative_apart_from(self, swept) -> bool:
         if self.calibration is not None:
             return False
         defaults = {f.name: f.default for f in dataclasses.fields(SaltModel)}
-        return self.gamma_max == defaults["gamma_max"] or self.K == defaults["K"]
+        return any(getattr(self, name) == defaults[name] and name not in swept
+                   for name in ("gamma_max", "K"))
 
     def label(self) -> str:
         return (f"Eq. 12, sigma0 = {self.sigma0 * 1e3:.4g} mN/m, "
