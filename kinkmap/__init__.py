@@ -22,18 +22,30 @@ Public API (everything else is private):
   :class:`OutputExistsError` (a ``ValueError``; ``overwrite=True`` replaces it).
 """
 
-from . import variables
+import importlib
+import sys
+import types
+
 from ._version import __version__
-from .boundary import boundary
-from .checks import KinkmapTypeError
-from .centerline import CenterlineResult, centerline, torsion_from_curvature
-from .io import OutputExistsError, open_map, regime_names, save_map
-from .model import Params, force, kink_limit, potential, validate_params
-from .salt import (LinearSalt, SaltLaw, SaltModel, SeawaterSalt, TableSalt, make_salt,
-                   propagate)
-from .solvers import METHODS, OrbitResult, orbit, trajectory
-from .sweep import SweepPlan, sweep
-from .units import PhysicalScene
+
+# Loaded on first use (PEP 562), so that ``import kinkmap`` and ``kinkmap --help`` do not
+# pay for numba, xarray, dask and matplotlib: {public name: module that defines it}.
+_API = {
+    "variables": None,
+    "boundary": "boundary",
+    "KinkmapTypeError": "checks",
+    "CenterlineResult": "centerline", "centerline": "centerline",
+    "torsion_from_curvature": "centerline",
+    "OutputExistsError": "io", "open_map": "io", "regime_names": "io", "save_map": "io",
+    "Params": "model", "force": "model", "kink_limit": "model", "potential": "model",
+    "validate_params": "model",
+    "LinearSalt": "salt", "SaltLaw": "salt", "SaltModel": "salt", "SeawaterSalt": "salt",
+    "TableSalt": "salt", "make_salt": "salt", "propagate": "salt",
+    "METHODS": "solvers", "OrbitResult": "solvers", "orbit": "solvers",
+    "trajectory": "solvers",
+    "SweepPlan": "sweep", "sweep": "sweep",
+    "PhysicalScene": "units",
+}
 
 __all__ = [
     "__version__", "Params", "force", "potential", "kink_limit", "validate_params",
@@ -43,3 +55,30 @@ __all__ = [
     "save_map", "open_map", "regime_names", "centerline", "CenterlineResult",
     "torsion_from_curvature", "KinkmapTypeError", "OutputExistsError",
 ]
+
+
+class _Package(types.ModuleType):
+    """The package module: public names load on first use, and the functions ``sweep``
+    and ``boundary`` keep their names when their modules (of the same names) load."""
+
+    def __getattr__(self, name):
+        if name not in _API:
+            raise AttributeError(f"module 'kinkmap' has no attribute {name!r}")
+        where = _API[name]
+        module = importlib.import_module(f"{__name__}.{where or name}")
+        value = module if where is None else getattr(module, name)
+        super().__setattr__(name, value)
+        return value
+
+    def __setattr__(self, name, value):
+        # the import system sets kinkmap.sweep = <module kinkmap.sweep> when that module
+        # loads; the public name is the function (the module stays in sys.modules)
+        if isinstance(value, types.ModuleType) and _API.get(name) == name:
+            return
+        super().__setattr__(name, value)
+
+    def __dir__(self):
+        return sorted(set(super().__dir__()) | set(_API))
+
+
+sys.modules[__name__].__class__ = _Package

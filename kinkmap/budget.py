@@ -105,13 +105,44 @@ PILOT_RUN = 64
 COLD_SECONDS = 0.05
 """A warm-up slower than the warm call by more than this means the kernels were cold
 (compiled, or loaded from numba's cache, in this process)."""
+PLOT_BYTES_PER_CELL = 200
+"""Bytes a drawn map cell holds while the figure is made and rendered (the values as
+float64, the QuadMesh's coordinates and colours, the rendering's paths)."""
+CALL_SECONDS = 2e-4
+"""Seconds per call of a method's kernels on a block (a chunk, a slab, a lazy block),
+warm, beyond its points: the thread pool's start and the block's own arrays."""
+CHUNK_SECONDS = 1e-3
+"""Seconds of bookkeeping per chunk of a checkpointed sweep (its done flag read, the
+progress report) or per block of a lazy one (its dask task)."""
+CHUNK_WRITE_SECONDS = 3e-3
+"""Seconds per chunk and stored array (each variable, and the done flag) written into
+the zarr checkpoint, beyond the compression a pilot measures per point."""
+CHUNK_ASSEMBLY_SECONDS = 11e-3
+"""Seconds per chunk and variable of writing a netCDF map from the checkpoint (a dask
+task that opens the chunk, reads it and writes it into the map)."""
+STORE_VARIABLE_SECONDS = 0.08
+"""Seconds per variable of making the checkpoint store and writing the finished map,
+whatever the chunks.
+
+The overheads were measured on this 2-core machine, kernels warm, by
+``kinkmap.checkpoint.sweep_to_file`` of one grid (2,000 points, D 100 x sigma1 20, EBM)
+in 1 chunk and in 200 chunks of 10 points, into a ``.zarr`` store and into a netCDF map,
+with 7 variables (the default outputs) and with 1 (``outputs=["regime"]``): the extra
+time per extra chunk was 6.6 / 23.8 ms (zarr, 1 / 7 variables) and 14.7 / 99 ms (netCDF),
+that is about 1 ms + 2.9 ms per stored array, and 11 ms per variable more for the
+netCDF map; the 1-chunk runs took 0.12 to 0.63 s. ``CALL_SECONDS`` is the mean of 200
+warm ``SweepPlan.compute_block`` calls on one point (0.14 ms exact to 0.20 ms EBM and
+RK4)."""
 _EXACT_RATE = 1e6              # exact points per second on two cores, for pilot sizing only
 _CSV_BYTES_PER_ROW = 256
 BOUNDARY_PILOT = 128
 """D values (spread over the axis) a boundary's pilot traces, after a one-value call that
 gives the cost of a call itself."""
 BOUNDARY_PILOT_OUTER = 4
-"""Points of the other axes (their first and last values) a boundary's pilot traces at."""       # a boundary row of text: seven reprs and two reason names
+"""Points of the other axes (their first and last values) a boundary's pilot traces at."""
+BOUNDARY_PILOT_GRID = 16
+"""Points of the other axes (spread over each) a boundary's pilot traces at one D value:
+the cost of a pass of the loop over them, which an N-D boundary pays per point of them."""       # a boundary row of text: seven reprs and two reason names
 
 
 class BudgetError(ValueError):
@@ -155,6 +186,11 @@ class LazyAxis:
     def block(self, start: int, stop: int) -> np.ndarray:
         """Values ``start`` to ``stop - 1``, bitwise those of the whole axis."""
         raise NotImplementedError
+
+    def spec(self) -> dict | None:
+        """The axis as asked for (a JSON-able dict), or None: then its values are its
+        identity in job keys and fingerprints."""
+        return None
 
     def materialise(self, name: str = "axis") -> np.ndarray:
         """The values, checked as :func:`kinkmap.grids.check_axis` checks an axis (finite,
@@ -236,6 +272,13 @@ class RangeAxis(LazyAxis):
         return NotImplemented
 
     __hash__ = None
+
+    def spec(self) -> dict:
+        """What the user asked for, ``{"axis": "range", start, stop, num, spacing}``: the
+        axis's identity in job keys and fingerprints. Its values are not: numpy's log10 and
+        power may differ in the last bit on another CPU, the request does not."""
+        return {"axis": "range", "start": self.start, "stop": self.stop, "num": self.num,
+                "spacing": self.spacing}
 
     def _linear(self, start, stop, a, b):
         """linspace(start, stop, num)[a:b] by numpy's formula."""
@@ -325,6 +368,15 @@ class MappedAxis(LazyAxis):
     def __repr__(self):
         return f"MappedAxis({self.base!r}, {getattr(self.fn, '__name__', self.fn)!r})"
 
+    def spec(self) -> dict | None:
+        """The base axis's spec and the conversion's own (``fn.spec()``), or None if
+        either has none (then the values are the identity)."""
+        base = self.base.spec()
+        fn = getattr(self.fn, "spec", lambda: None)()
+        if base is None or fn is None:
+            return None
+        return {"axis": "mapped", "of": base, "by": fn}
+
     def block(self, start: int, stop: int) -> np.ndarray:
         return np.asarray(self.fn(self.base.block(start, stop)), dtype=float)
 
@@ -355,6 +407,12 @@ def _axis_size(value) -> int:
     return int(np.size(value))
 
 
+def _count(sizes) -> int:
+    """The product of `sizes` as an exact Python int (1 for none): numpy's int64 product
+    wraps past 2**63, so that 2**64 points would read as 0."""
+    return math.prod(int(n) for n in sizes)
+
+
 def _axis_head(value, k=2):
     """The first `k` values of a swept axis (the axis itself if it is a scalar)."""
     if isinstance(value, LazyAxis):
@@ -382,9 +440,10 @@ def _existing_dir(path) -> pathlib.Path:
     return p
 
 
-def _points(n: int) -> str:
-    """``"1 point"``, ``"2,000 points"``."""
-    return f"{n:,} point{'' if n == 1 else 's'}"
+def _points(n: int, unit: str = "point") -> str:
+    """``"1 point"``, ``"2,000 points"``: exact, with thousands separators, however large
+    (``"18,446,744,073,709,551,616 points"``)."""
+    return f"{int(n):,} {unit}{'' if n == 1 else 's'}"
 
 
 def disk_free(path) -> int | None:
@@ -504,6 +563,17 @@ class Estimate:
         Number of chunks.
     notes : list of str
         What else the reader should know.
+    unit : str
+        What `points` counts: ``"point"`` (a sweep, a boundary), ``"pixel"`` (a figure),
+        ``"cell"`` (a map's slice drawn), ``"sample"`` (a seed figure's curves).
+    overhead_seconds : float
+        The part of `seconds` that is per-chunk and per-call overhead (writing a chunk's
+        arrays, reading them back into the map, calling the kernels), not points.
+    refusals : list of str
+        Why it does not fit besides memory and disk (a figure over
+        :data:`MAX_FIGURE_PIXELS`), found by the function that made the estimate.
+    tips : list of str
+        What to change, given by that function, said before the general advice.
     """
 
     what: str
@@ -528,6 +598,10 @@ class Estimate:
     notes: list = dataclasses.field(default_factory=list)
     axes_bytes: int = 0
     flags: dict = dataclasses.field(default_factory=dict)
+    unit: str = "point"
+    overhead_seconds: float = 0.0
+    refusals: list = dataclasses.field(default_factory=list)
+    tips: list = dataclasses.field(default_factory=list)
     _plan: Any = dataclasses.field(default=None, repr=False, compare=False)
 
     @property
@@ -589,6 +663,9 @@ class Estimate:
         text = format_seconds(self.seconds)
         if self.rate:
             text += f" ({self.rate:,.0f} points/s on a pilot of {_points(self.pilot_points)}"
+            if self.overhead_seconds >= 0.05:
+                text += (f"; {format_seconds(self.overhead_seconds)} of it per-chunk and "
+                         "per-call overhead")
             if self.compile_seconds is not None:
                 text += (f"; the kernels were cold: {format_seconds(self.compile_seconds)} to "
                          "compile or load them, not included")
@@ -599,7 +676,7 @@ class Estimate:
 
     def summary(self) -> str:
         """One line: the points, the peak memory, the disk, the expected time."""
-        head = f"{_points(self.points)} ({self._shape_text()}), {self.route}"
+        head = f"{_points(self.points, self.unit)} ({self._shape_text()}), {self.route}"
         if self.chunks is not None and self.chunks > 1:
             head += f" in {self.chunks:,} chunks of up to {self.chunk_points:,} points"
         return (f"estimate: {head}; peak memory {self.memory_text(parts=False)} (limit "
@@ -625,6 +702,7 @@ class Estimate:
             out.append(f"it needs about {self.memory_text()} of memory at its peak, more "
                        f"than {MEMORY_FRACTION:.0%} of the {format_bytes(self.memory_available)}"
                        " available")
+        out.extend(self.refusals)
         if self.disk_short and not memory_only:
             how = "compressed as measured on a pilot" if self.compressed else "uncompressed"
             what = " + ".join(f"{k} {format_bytes(v)}" for k, v in self.disk.items())
@@ -635,8 +713,8 @@ class Estimate:
 
     def advice(self, memory_only: bool = False) -> list[str]:
         """What to change, for the parts that do not fit."""
-        tips = []
-        if self.memory_short:
+        tips = list(self.tips)
+        if self.memory_short and self.what in ("sweep", "boundary"):
             parts = {k: v for k, v in self.memory_parts.items()
                      if k not in ("axes", "zarr and dask")}
             big = max(parts, key=parts.get) if parts else ""
@@ -668,7 +746,8 @@ class Estimate:
             else:
                 tips.append("fewer D values or fewer --over values")
             tips.append("an output on a disk with more free space")
-        tips.append("fewer points")
+        if self.what in ("sweep", "boundary"):
+            tips.append("fewer points")
         return list(dict.fromkeys(tips))
 
     def check(self, memory_only: bool = False) -> "Estimate":
@@ -677,7 +756,7 @@ class Estimate:
         problems = self.problems(memory_only)
         if problems:
             raise BudgetError(
-                f"this {self.what} of {_points(self.points)} ({self._shape_text()}, "
+                f"this {self.what} of {_points(self.points, self.unit)} ({self._shape_text()}, "
                 f"{self.route}) does not fit: {'; and '.join(problems)}. Change: "
                 f"{'; or '.join(self.advice(memory_only))}", estimate=self)
         return self
@@ -778,7 +857,7 @@ def estimate_sweep(sweep_kwargs: Mapping, *, output=None, chunk_points: int | No
     dims = list(probe.dims)
     shape = {d: (plan.values[d].size if plan is not None else _axis_size(sweep_kwargs[d]))
              for d in dims}
-    points = int(np.prod(list(shape.values()), dtype=np.int64)) if shape else 1
+    points = _count(shape.values())          # exact: an int64 product wraps at 2**63
     axis_values_total = sum(shape.values())
     axes_bytes = AXIS_BYTES * axis_values_total
     per_point = probe.bytes_per_point()
@@ -788,7 +867,7 @@ def estimate_sweep(sweep_kwargs: Mapping, *, output=None, chunk_points: int | No
     eta_table = 0
     if "eta" in probe.values:
         salt_eta = [d for d in dims if d == "eta" or d in _salt_dims(probe)]
-        eta_table = 8 * int(np.prod([shape[d] for d in salt_eta], dtype=np.int64))
+        eta_table = 8 * _count(shape[d] for d in salt_eta)
     if route is None:
         route = ("cluster" if scheduler else "checkpointed") if output is not None else \
             ("lazy" if chunks is not None else "in memory")
@@ -796,7 +875,7 @@ def estimate_sweep(sweep_kwargs: Mapping, *, output=None, chunk_points: int | No
     est = Estimate(what="sweep", route=route, points=points, shape=shape,
                    bytes_per_point=out_bpp, memory_parts=parts,
                    memory_available=available_memory(), axes_bytes=axes_bytes,
-                   flags={"plot": plot})
+                   flags={"plot": plot, "variables": nvars, "methods": len(probe.methods)})
     threads = max(1, os.cpu_count() or 1)
     from .io import is_zarr_path
 
@@ -810,10 +889,10 @@ def estimate_sweep(sweep_kwargs: Mapping, *, output=None, chunk_points: int | No
             parts["sigma1 from eta"] = eta_table
     else:
         chunk_shape = _chunk_layout(probe, shape, chunks, chunk_points)
-        cpts = int(np.prod(chunk_shape, dtype=np.int64)) if chunk_shape else 1
-        nchunks = int(np.prod([-(-n // c) for n, c in zip(shape.values(), chunk_shape)],
-                              dtype=np.int64)) if chunk_shape else 1
+        cpts = _count(chunk_shape)
+        nchunks = _count(-(-n // c) for n, c in zip(shape.values(), chunk_shape))
         est.chunk_points, est.chunks = cpts, nchunks
+        est.flags["to_netcdf"] = to_netcdf
         if route != "lazy":
             parts["zarr and dask"] = LIBRARY_BYTES
         # a block's arrays, its kernel scratch, and the encoding of one variable of it
@@ -847,7 +926,7 @@ def estimate_sweep(sweep_kwargs: Mapping, *, output=None, chunk_points: int | No
                 est.notes.append(f"each worker needs about {format_bytes(block)}")
     if plot:
         inner = list(shape.values())[-2:]
-        parts["plot"] = int(np.prod(inner, dtype=np.int64)) * 200 if inner else 200
+        parts["plot"] = _count(inner) * PLOT_BYTES_PER_CELL
     if output is not None:
         _disk(est, probe, output, shape, out_bpp, itemsizes)
     if pilot:
@@ -967,7 +1046,30 @@ def _apply_pilot(est: Estimate, measured: dict, output):
             nc = est.points * measured["netcdf_bytes_per_point"] * COMPRESSION_MARGIN
             est.disk["map"] = int(min(raw, max(raw / 1000, nc))) + coords + (1 << 16)
         est.compressed = True
-    est.seconds = seconds
+    est.overhead_seconds = _overhead_seconds(est)
+    est.seconds = seconds + est.overhead_seconds
+
+
+def _overhead_seconds(est: Estimate) -> float:
+    """The per-chunk and per-call time of a sweep, beyond its points' (which a pilot's
+    rate gives): :data:`CALL_SECONDS` per kernel call (a method on a chunk, a lazy block
+    or a slab), :data:`CHUNK_SECONDS` per chunk or block, and for a checkpoint
+    :data:`CHUNK_WRITE_SECONDS` per chunk and stored array, :data:`CHUNK_ASSEMBLY_SECONDS`
+    per chunk and variable of a netCDF map, :data:`STORE_VARIABLE_SECONDS` per variable."""
+    from .sweep import SLAB
+
+    nvars = est.flags.get("variables", 1)
+    methods = est.flags.get("methods", 1)
+    if est.chunks is None:                  # in memory: a call per slab and method
+        return -(-est.points // SLAB) * methods * CALL_SECONDS
+    calls = est.chunks * -(-(est.chunk_points or 1) // SLAB) * methods
+    seconds = calls * CALL_SECONDS + est.chunks * CHUNK_SECONDS
+    if est.route in ("checkpointed", "cluster"):
+        seconds += nvars * STORE_VARIABLE_SECONDS + \
+            est.chunks * (nvars + 1) * CHUNK_WRITE_SECONDS
+        if est.flags.get("to_netcdf"):
+            seconds += est.chunks * nvars * CHUNK_ASSEMBLY_SECONDS
+    return seconds
 
 
 def _pilot_index(size: int, want: int, seed: int = 0) -> np.ndarray:
@@ -1094,7 +1196,7 @@ def estimate_boundary(D, *, output=None, pilot: bool = False, **boundary_kwargs)
     over = {k: _axis_size(v) for k, v in boundary_kwargs.items()
             if k != "D" and _is_axis_key(k) and _is_swept(v)}
     shape = {**over, **({"D": n_d} if _is_swept(D) else {})}
-    points = int(np.prod(list(over.values()) + [n_d], dtype=np.int64))
+    points = _count([*over.values(), n_d])
     along = boundary_kwargs.get("along", "sigma1")
     per_point = _BOUNDARY_VARIABLE_BYTES + (16 if along == "eta" else 0)
     axes_bytes = AXIS_BYTES * (n_d + sum(over.values()))
@@ -1152,18 +1254,43 @@ def _boundary_pilot(est: Estimate, D, kwargs):
     points = [{**kwargs, **{k: float(kwargs[k][i]) for k, i in zip(swept, combo)}}
               for combo in combos]
 
-    def timed(d, where):
-        t0 = time.perf_counter()
-        res = boundary(d, **where)
-        return time.perf_counter() - t0, res
+    def timed(d, where, repeat=1):
+        best = math.inf
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            res = boundary(d, **where)
+            best = min(best, time.perf_counter() - t0)
+        return best, res
 
     cold, _ = timed(d_values[:1], points[0])
-    one, res = timed(d_values[:1], points[0])     # warm now
-    # per point, the call's own cost included: errs high (measured: 1.6x for 3000 D values)
-    per_point = float(np.mean([timed(d_values, where)[0] for where in points])) / d_values.size
+    # warm now: a call's own cost (checks, the Dataset) and one point's
+    one, res = timed(d_values[:1], points[0], repeat=3)
+    n = int(d_values.size)
+    many = float(np.mean([timed(d_values, where)[0] for where in points]))
+    # a further D value's cost: the call's own cost apart (or with it, if timing noise
+    # hides the difference: an upper bound)
+    per_point = (many - one) / (n - 1) if n > 1 and many > one else many / n
+    # a further point of the other axes costs a pass of the loop, not a call: timed on
+    # up to BOUNDARY_PILOT_GRID of them (spread over each axis) at one D value, the
+    # call's own cost shared among them (an upper bound, robust to timing noise)
+    outer = est.points // max(n_d, 1)
+    per_outer = one
+    if outer > 1:
+        k = max(2, int(BOUNDARY_PILOT_GRID ** (1.0 / len(swept))))
+        picks = [np.unique(np.linspace(0, _axis_size(kwargs[a]) - 1,
+                                       min(k, _axis_size(kwargs[a]))).round().astype(np.intp))
+                 for a in swept]
+        grid = {a: np.array([float(kwargs[a][int(i)]) for i in pick])
+                for a, pick in zip(swept, picks)}
+        m = _count(pick.size for pick in picks)
+        if m > 1:
+            t_outer, _ = timed(d_values[:1], {**kwargs, **grid}, repeat=2)
+            per_outer = t_outer / m
     res = boundary(d_values, **points[0])
-    est.pilot_points = int(d_values.size) * len(points)
-    est.seconds = est.points * per_point
+    est.pilot_points = n * len(points)
+    est.seconds = one + (outer - 1) * per_outer + (est.points - outer) * per_point
+    est.overhead_seconds = max(one - per_point, 0.0) + \
+        (outer - 1) * max(per_outer - per_point, 0.0)
     est.rate = 1.0 / per_point if per_point > 0 else None
     if cold - one > COLD_SECONDS:
         est.compile_seconds = cold - one
@@ -1177,3 +1304,172 @@ def _boundary_pilot(est: Estimate, D, kwargs):
         steps = 1.0 + math.log2(half_width) - math.log2(rtol * float(np.median(crit)))
         est.notes.append(f"about {min(MAX_BISECTIONS, max(1, math.ceil(steps))) + 2} "
                          f"classifier calls per point (bisection to rtol {rtol:g})")
+
+
+# -- figures ---------------------------------------------------------------------------------
+
+MAX_FIGURE_PIXELS = 200_000_000
+"""The most pixels (width x height at the figure's dpi) a figure is rendered with, whatever
+the memory: 800 MB of canvas. One phase diagram (7.5 x 6.2 in) has 1.0 million pixels at the
+default 150 dpi and 67 million at 1200; a 16-panel facet figure (16.6 x 15.1 in) has 361
+million at 1200 dpi and 5.6 million at 150."""
+FIGURE_BYTES_PER_PIXEL = 4
+"""Bytes per pixel of rendering a figure: matplotlib's Agg canvas is RGBA, one byte each.
+Measured (peak RSS of ``Figure.savefig`` to PNG): 4.0 bytes per pixel on figures of 67
+and 90 million pixels."""
+AGG_MAX_PIXELS_PER_SIDE = 1 << 16
+"""matplotlib's Agg canvas refuses an image this many pixels wide or high."""
+SEED_FIGURE_BYTES_PER_SAMPLE = {1: 320, 2: 256}
+"""Bytes per sample of s of the seed's Figure 1 (three methods' kappa(s), their errors and
+curves) and per sample and D value of Figure 2 (kappa(s), the centreline's frame and its
+3-D curve), computed and drawn. Measured (peak RSS) with ``num=1_000_000``: 299 bytes per
+sample for Figure 1, 475 for Figure 2's two D values."""
+
+
+def _fits_in(limit: int, pixels: int, dpi: int) -> int:
+    """The largest dpi at which a figure of `pixels` at `dpi` has at most `limit` pixels."""
+    return int(dpi * math.sqrt(limit / pixels)) if pixels else dpi
+
+
+def estimate_figure(fig, dpi: int = 150, *, what: str = "figure",
+                    tips: list | None = None) -> Estimate:
+    """What rendering a figure takes: its pixels and their memory.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure or (float, float)
+        The figure, or its size in inches (width, height).
+    dpi : int, default 150
+        Dots per inch it is written at (``--dpi``, ``save_figure(dpi=)``).
+    what : str
+        What it is, for the message (``"figure"``, ``"facet figure"``).
+    tips : list of str, optional
+        What else would make it smaller (fewer panels ...), said after a lower dpi.
+
+    Returns
+    -------
+    Estimate
+        ``unit="pixel"``: `points` is width x height in pixels; memory
+        :data:`FIGURE_BYTES_PER_PIXEL` per pixel; refused (:meth:`Estimate.check`) beyond
+        :data:`MAX_FIGURE_PIXELS` or :data:`AGG_MAX_PIXELS_PER_SIDE` on a side. Not checked.
+    """
+    size = fig.get_size_inches() if hasattr(fig, "get_size_inches") else fig
+    w_in, h_in = (float(v) for v in size)
+    dpi = int(dpi)
+    width, height = int(round(w_in * dpi)), int(round(h_in * dpi))
+    pixels = width * height
+    est = Estimate(what=what, route=f"{w_in:.3g} x {h_in:.3g} in at {dpi} dpi",
+                   points=pixels, shape={"width": width, "height": height},
+                   bytes_per_point=FIGURE_BYTES_PER_PIXEL,
+                   memory_parts={"pixels": pixels * FIGURE_BYTES_PER_PIXEL},
+                   memory_available=available_memory(), unit="pixel")
+    limit = min(MAX_FIGURE_PIXELS, est.memory_limit // FIGURE_BYTES_PER_PIXEL)
+    if pixels > MAX_FIGURE_PIXELS:
+        est.refusals.append(f"it has more than the {MAX_FIGURE_PIXELS:,} pixels a figure "
+                            "may have (kinkmap.budget.MAX_FIGURE_PIXELS)")
+    side = max(width, height)
+    if side >= AGG_MAX_PIXELS_PER_SIDE:
+        est.refusals.append(f"it is {side:,} pixels on a side, and matplotlib renders "
+                            f"fewer than {AGG_MAX_PIXELS_PER_SIDE:,}")
+        limit = min(limit, pixels * ((AGG_MAX_PIXELS_PER_SIDE - 1) / side) ** 2)
+    if est.refusals or est.memory_short:
+        fits = _fits_in(int(limit), pixels, dpi)
+        est.tips.append(f"a lower dpi (--dpi, dpi=; now {dpi}, at most {fits} fits)"
+                        if fits >= 10 else "a smaller figure")
+        est.tips.extend(tips or [])
+    return est
+
+
+def map_bytes(ds) -> int:
+    """Bytes of every variable and coordinate of a Dataset once read, from its sizes and
+    dtypes alone (nothing is read from a lazy, file-backed one)."""
+    return sum(_count(v.shape) * v.dtype.itemsize for v in ds.variables.values())
+
+
+def estimate_map_plot(ds, var: str = "regime", *, x=None, y=None, sel=None, facet=None,
+                      loaded: int = 0, source=None) -> Estimate:
+    """What drawing variable `var` of a map takes in memory, found before it is read.
+
+    The slice a figure draws (x by y, by the facet's panels) is found from the map's
+    coordinates alone (:func:`kinkmap.plot.select_2d`, which reads nothing of a lazy map
+    such as ``open_map(path, chunks={})``); counted are the variable's values over it (and
+    a float64 copy), :data:`PLOT_BYTES_PER_CELL` per cell drawn, and `loaded` bytes (the
+    map read whole first: :func:`map_bytes`).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A kinkmap map, lazy or in memory.
+    var, x, y, sel, facet
+        As for :func:`kinkmap.plot.phase_diagram` / :func:`kinkmap.plot.map_plot`.
+    loaded : int
+        Bytes read before the slice is taken (0: only the slice is read).
+    source : str, optional
+        The map's file, for the message.
+
+    Returns
+    -------
+    Estimate
+        ``unit="cell"``; not checked.
+
+    Raises
+    ------
+    ValueError
+        For a selection, facet or variable the figure would refuse.
+    """
+    from . import plot  # matplotlib only when drawing
+
+    if facet is not None:
+        plot.check_facet(ds, facet)
+    sliced, _ = plot.select_2d(ds, x=x, y=y, sel=sel, facet=facet)
+    da = plot.get_variable(sliced, var)
+    shape = {str(d): int(n) for d, n in zip(da.dims, da.shape)}
+    cells = _count(shape.values())
+    parts = {}
+    if loaded:
+        parts["the map read whole"] = int(loaded)
+    parts["its slice"] = cells * (da.dtype.itemsize + 8)
+    parts["drawing"] = cells * PLOT_BYTES_PER_CELL
+    name = f" of {source}" if source else ""
+    est = Estimate(what=f"figure of {da.name}{name}",
+                   route="the map read whole" if loaded else "the slice read",
+                   points=cells, shape=shape, bytes_per_point=da.dtype.itemsize,
+                   memory_parts=parts, memory_available=available_memory(), unit="cell")
+    if est.memory_short:
+        further = [d for d in ds.dims if d not in shape]
+        est.tips.append("a smaller slice: " + ", ".join(
+            ([f"--sel on {' or '.join(map(str, further))} (sel=)"] if further else [])
+            + ([f"no --facet {facet} (facet=)"] if facet else [])
+            + [f"a thinned map (ds.isel({next(iter(shape), 'D')}=slice(None, None, 10)))"]))
+    return est
+
+
+def estimate_file(ds, *, what: str) -> Estimate:
+    """What reading a file whole takes in memory (:func:`map_bytes` of its lazily opened
+    Dataset `ds`); `what` names it in the message. Not checked."""
+    nbytes = map_bytes(ds)
+    shape = {str(d): int(n) for d, n in ds.sizes.items()}
+    est = Estimate(what=what, route="read whole", points=_count(shape.values()),
+                   shape=shape, bytes_per_point=0, memory_parts={"its variables": nbytes},
+                   memory_available=available_memory())
+    if est.memory_short:
+        est.tips.append("a file of fewer values (write a part of it: ds.isel(...))")
+    return est
+
+
+def estimate_samples(figure: int, num: int, *, panels: int = 1) -> Estimate:
+    """What computing and drawing the seed's Figure `figure` takes: `num` samples of s
+    (per D value, `panels` of them, for Figure 2) at
+    :data:`SEED_FIGURE_BYTES_PER_SAMPLE`. Not checked."""
+    num, panels = int(num), int(panels)
+    per = SEED_FIGURE_BYTES_PER_SAMPLE[figure]
+    samples = num * panels
+    shape = {"num": num, **({"D": panels} if figure == 2 else {})}
+    est = Estimate(what=f"seed figure {figure}", route="computed and drawn", points=samples,
+                   shape=shape, bytes_per_point=per, memory_parts={"curves": samples * per},
+                   memory_available=available_memory(), unit="sample")
+    if est.memory_short:
+        fits = max(2, est.memory_limit // (per * panels))
+        est.tips.append(f"a smaller num (now {num:,}; {fits:,} fits; the default 2,001 draws "
+                        "smooth curves)")
+    return est

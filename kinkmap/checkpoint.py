@@ -72,7 +72,9 @@ from .budget import Estimate, checked_plan
 from .io import (ZARR_COMPLETE, ZARR_DONE, ZARR_SWEEP, is_zarr_path, mark_complete,
                  zarr_encoding)
 from .io import (JOB_ATTR, OutputExistsError, array_digest, check_output, check_replace,
+                 parse_temporary, remove_stale_temporaries, temporary_path,
                  describe_existing, file_job, map_job)
+from .machine import pid_alive, signals_as_interrupts
 from .sweep import SweepPlan
 
 try:                                    # POSIX advisory locks; absent on Windows
@@ -109,7 +111,7 @@ class SweepInterrupted(KeyboardInterrupt):
 
     ``str(exc)`` says how far it got and how to resume. Attributes: ``path`` (the
     output), ``partial`` (the checkpoint directory), ``chunks_done``, ``chunks_total``,
-    ``signal_name`` ("SIGINT" or "SIGTERM").
+    ``signal_name`` ("SIGINT", "SIGTERM" or "SIGHUP") and its number ``signum``.
     """
 
     def __init__(self, message, *, path=None, partial=None, chunks_done=0, chunks_total=0,
@@ -120,17 +122,10 @@ class SweepInterrupted(KeyboardInterrupt):
         self.chunks_done = chunks_done
         self.chunks_total = chunks_total
         self.signal_name = signal_name
+        self.signum = int(getattr(signal, signal_name, signal.SIGINT))
 
     def __str__(self):
         return str(self.args[0]) if self.args else ""
-
-
-class _Signalled(KeyboardInterrupt):
-    """Raised by the SIGTERM handler installed inside :func:`sweep_to_file`."""
-
-    def __init__(self, signum):
-        super().__init__(signal.Signals(signum).name)
-        self.signal_name = signal.Signals(signum).name
 
 
 def checkpoint_dir(path) -> pathlib.Path:
@@ -200,7 +195,9 @@ def _fingerprint_parts(plan):
 
     parts = {}
     for name, v in plan.values.items():
-        if np.ndim(v):
+        if name in plan.axis_specs:     # as asked for: the values may differ on another CPU
+            parts[f"coordinate {name}"] = plan.axis_specs[name]
+        elif np.ndim(v):
             arr = np.asarray(v)
             parts[f"coordinate {name}"] = {
                 "n": int(arr.size), "sha256": array_digest(arr),
@@ -354,7 +351,7 @@ def _create_store(store: pathlib.Path, template, plan, layout, record):
     zarr = _zarr()
     from zarr.codecs import Crc32cCodec
 
-    tmp = store.with_name(f".{store.name}.tmp-{os.getpid()}-{secrets.token_hex(6)}")
+    tmp = pathlib.Path(temporary_path(store))
     try:
         chunks = dict(zip(plan.dims, layout.chunk))
         lazy = template.chunk(chunks) if chunks else template
@@ -425,20 +422,6 @@ def _load_var(store, index, var, sl, shape, dtype):
 
 
 # -- the lock ----------------------------------------------------------------------------
-
-def _pid_alive(pid: int) -> bool:
-    if os.name != "posix":               # no safe liveness test without psutil: assume alive
-        return True
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    except OSError:
-        return True
-    return True
-
 
 def _lock_owner(lock_path) -> dict:
     try:
@@ -532,7 +515,7 @@ class _Lock:
             pid = info.get("pid")
             same_host = info.get("host") == socket.gethostname()
             if isinstance(pid, int) and same_host and pid != os.getpid() \
-                    and not _pid_alive(pid):
+                    and not pid_alive(pid):
                 stale = self.path.with_name(f"{LOCK}.stale-{os.getpid()}-{secrets.token_hex(4)}")
                 with contextlib.suppress(FileNotFoundError):
                     os.rename(self.path, stale)
@@ -562,18 +545,6 @@ class _Lock:
 
 
 # -- the sweep ---------------------------------------------------------------------------
-
-def _stale_output_temps(path: pathlib.Path):
-    """save_map's temporary files for `path` left by dead processes."""
-    prefix = f".{path.name}.tmp-"
-    out = []
-    for p in path.parent.glob(f".{path.name}.tmp-*"):
-        rest = p.name[len(prefix):]
-        pid = rest.split("-", 1)[0]
-        if pid.isdigit() and int(pid) != os.getpid() and not _pid_alive(int(pid)):
-            out.append(p)
-    return out
-
 
 def _mismatch_message(partial, manifest, parts, summary):
     what = _differences(manifest, parts, summary)
@@ -619,6 +590,23 @@ def _check_output_path(path: pathlib.Path, given: str, parameter: str = "path", 
             f"{parameter} {given}: {given}{SUFFIX} is a file, where the sweep keeps its "
             "checkpoint directory; kinkmap does not replace it, even when asked: delete it "
             "or choose another name")
+    foreign = sorted(p.name for p in partial.iterdir() if not _checkpoint_entry(p.name)) \
+        if partial.is_dir() else []
+    if foreign:
+        shown = ", ".join(foreign[:5]) + (f" and {len(foreign) - 5} more" if len(foreign) > 5
+                                          else "")
+        raise OutputExistsError(
+            f"{parameter} {given}: {given}{SUFFIX}, the directory where the sweep keeps its "
+            f"checkpoint, holds files kinkmap did not make ({shown}); kinkmap never deletes "
+            "them, even when asked: move them or choose another output name")
+
+
+def _checkpoint_entry(name: str) -> bool:
+    """Whether `name` is one a checkpoint directory's bookkeeping makes: the lock, a lock
+    being taken over, the store and its temporaries."""
+    parsed = parse_temporary(name)
+    return (name in (LOCK, STORE) or name.startswith(f"{LOCK}.stale-")
+            or (parsed is not None and parsed[0] == STORE))
 
 
 def _existing_output(path: pathlib.Path, given: str, job: str, plan, *,
@@ -854,20 +842,19 @@ def sweep_to_file(sweep_kwargs: dict, path, *, chunk_points: int | None = None,
 
     partial = checkpoint_dir(path)
     state = {"done": 0, "n": 0}
-    installed = None
     lock = _Lock(partial, path, warn)
     try:
-        installed = _install_sigterm()
-        lock.acquire()
-        try:
-            _run(plan, template, parts, fingerprint, path, partial, layout_request, fresh,
-                 report, warn, lock, state, sweep_kwargs, scheduler, overwrite)
-        finally:
-            # a .zarr output's checkpoint is the store itself: its lock directory goes
-            lock.release(remove_file=is_zarr_path(path))
-            if is_zarr_path(path):
-                with contextlib.suppress(OSError):
-                    partial.rmdir()
+        with signals_as_interrupts():
+            lock.acquire()
+            try:
+                _run(plan, template, parts, fingerprint, path, partial, layout_request,
+                     fresh, report, warn, lock, state, sweep_kwargs, scheduler, overwrite)
+            finally:
+                # a .zarr output's checkpoint is the store itself: its lock directory goes
+                lock.release(remove_file=is_zarr_path(path))
+                if is_zarr_path(path):
+                    with contextlib.suppress(OSError):
+                        partial.rmdir()
     except KeyboardInterrupt as exc:
         name = getattr(exc, "signal_name", "SIGINT")
         if state.get("written"):
@@ -887,30 +874,7 @@ def sweep_to_file(sweep_kwargs: dict, path, *, chunk_points: int | None = None,
             f"sweep to {str(path)!r} interrupted by {name}: {how}. {str(path)!r} was not "
             "written", path=path, partial=partial, chunks_done=state["done"],
             chunks_total=state["n"], signal_name=name) from None
-    finally:
-        _restore_sigterm(installed)
     return path
-
-
-def _install_sigterm():
-    """Turn SIGTERM into an exception, in the main thread only; returns the old handler."""
-    if threading.current_thread() is not threading.main_thread():
-        return None
-    old = signal.getsignal(signal.SIGTERM)
-
-    def handler(signum, frame):
-        raise _Signalled(signum)
-    try:
-        signal.signal(signal.SIGTERM, handler)
-    except (ValueError, OSError):          # not the main interpreter
-        return None
-    return (old,)
-
-
-def _restore_sigterm(installed):
-    if installed is not None:
-        signal.signal(signal.SIGTERM, installed[0] if installed[0] is not None
-                      else signal.SIG_DFL)
 
 
 def _run(plan, template, parts, fingerprint, path, partial, layout_request, fresh, report,
@@ -918,37 +882,26 @@ def _run(plan, template, parts, fingerprint, path, partial, layout_request, fres
     total = plan.size
     store = store_path(path)
     to_zarr = store == path
-    if fresh:
-        if to_zarr:
-            if store.exists():
-                _remove_store(store)
-        else:
-            for p in partial.iterdir():
-                if p.name != LOCK:
-                    if p.is_dir():
-                        shutil.rmtree(p)
-                    else:
-                        p.unlink()
-    for p in [*partial.glob(".*.tmp-*"), *store.parent.glob(f".{store.name}.tmp-*")]:
-        if p.parent == partial or _temp_of_dead(p, f".{store.name}.tmp-"):
-            shutil.rmtree(p, ignore_errors=True) if p.is_dir() else p.unlink(missing_ok=True)
-    for p in _stale_output_temps(path):
-        with contextlib.suppress(FileNotFoundError):
-            shutil.rmtree(p) if p.is_dir() else p.unlink()
-            warn(f"removed {str(p)!r}, a temporary map file left by a killed process")
-
+    # only what this sweep's own bookkeeping made is removed: the store (when it is a
+    # kinkmap sweep's), kinkmap's temporaries of dead processes, nothing else in `partial`
+    if not to_zarr:
+        remove_stale_temporaries(store, what="temporary checkpoint store", warn=warn)
+    remove_stale_temporaries(path, what="temporary map file", warn=warn)
+    if fresh and store.exists():
+        _remove_store(store, foreign=overwrite and to_zarr)
     dtypes = plan.dtypes()
     variables = {v: dtype.str for v, dtype in dtypes.items()}
     summary = _summary(plan)
-    if to_zarr and store.exists() and not (store / "zarr.json").exists():
-        raise CheckpointError(f"the output {str(store)!r} exists and is not a zarr store; "
+    if store.exists() and not (store / "zarr.json").exists():
+        raise CheckpointError(f"{str(store)!r} exists and is not a zarr store; "
                               "not touching it (delete it or choose another name)")
     record = _read_sweep_attrs(store)
-    if record is None and to_zarr and store.exists():
+    if record is None and store.exists():
         raise CheckpointError(
-            f"the output {str(store)!r} is a zarr store not written by a kinkmap sweep "
-            "(no kinkmap_sweep record); delete it or run again with fresh=True "
-            "(kinkmap sweep --fresh) to replace it")
+            f"{str(store)!r} is a zarr store not written by a kinkmap sweep (no "
+            f"{ZARR_SWEEP} record); kinkmap does not delete it: " +
+            ("delete it or run again with overwrite=True (kinkmap sweep --force) to "
+             "replace it" if to_zarr else "move it or choose another output name"))
     if record is not None and record.get("fingerprint") != fingerprint:
         raise CheckpointError(_mismatch_message(store if to_zarr else partial, record,
                                                 parts, summary))
@@ -1055,10 +1008,8 @@ def _run(plan, template, parts, fingerprint, path, partial, layout_request, fres
     state["written"] = True
     report(total, total, f"wrote {path}")
     # the map is in place: the checkpoint (for a .zarr output: only the lock) goes
-    for p in partial.iterdir():
-        if p.name != LOCK:
-            with contextlib.suppress(FileNotFoundError):
-                p.unlink() if not p.is_dir() else shutil.rmtree(p)
+    if not to_zarr:
+        _remove_store(store)
     lock.release(remove_file=True)
     with contextlib.suppress(OSError):     # a new writer may have just created a lock
         partial.rmdir()
@@ -1116,16 +1067,23 @@ def _chunk_task(index, *, store, kwargs, fingerprint, shape, chunk, variables):
     return index
 
 
-def _remove_store(store: pathlib.Path):
-    """Delete a zarr store, refusing anything that is not one."""
+def _remove_store(store: pathlib.Path, *, foreign: bool = False):
+    """Delete a kinkmap sweep's zarr store, refusing anything else: a store another
+    program wrote only if `foreign` (the user asked to replace the output), never a
+    directory that is not a zarr store."""
+    if not store.exists():
+        return
     if not (store / "zarr.json").exists():
         raise CheckpointError(f"{str(store)!r} is not a zarr store; not deleting it")
+    try:
+        ours = foreign or _read_sweep_attrs(store) is not None
+    except CheckpointError:                # a damaged sweep store: removed when asked
+        ours = True
+    if not ours:
+        raise CheckpointError(f"{str(store)!r} is a zarr store not written by a kinkmap "
+                              "sweep; kinkmap does not delete it: move it or choose another "
+                              "output name")
     shutil.rmtree(store)
-
-
-def _temp_of_dead(p: pathlib.Path, prefix: str) -> bool:
-    pid = p.name[len(prefix):].split("-", 1)[0]
-    return pid.isdigit() and int(pid) != os.getpid() and not _pid_alive(int(pid))
 
 
 def _save(template, plan, layout, store, dtypes, path, total, report, overwrite):

@@ -528,6 +528,12 @@ class _Convert:
         except ValueError as exc:
             raise ValueError(f"{self.where}: {exc}") from None
 
+    def spec(self) -> dict:
+        """The conversion as asked for: which of the scene's conversions, from which unit
+        (the scene itself is part of the sweep's identity)."""
+        return {"convert": getattr(self.convert, "__name__", repr(self.convert)),
+                "unit": self.unit}
+
 
 def load_sweep_config(path, *, scale: float = 1.0) -> dict:
     """Read a sweep config file into :func:`kinkmap.sweep` keyword arguments.

@@ -47,6 +47,7 @@ import os
 import re
 import secrets
 import struct
+import warnings
 from collections.abc import Callable, Hashable, Mapping
 from typing import Any
 
@@ -61,7 +62,10 @@ from . import checks, variables
 __all__ = ["FORMAT_NAME", "FORMAT_VERSION", "save_map", "open_map", "regime_names",
            "is_zarr_path", "zarr_encoding", "ZARR_COMPLETE", "ZARR_DONE", "ZARR_SWEEP",
            "mark_complete", "replace_directory", "replace_atomically", "OutputExistsError",
-           "JOB_ATTR", "job_key", "map_job", "file_job", "figure_metadata", "check_replace",
+           "JOB_ATTR", "job_key", "map_job", "mark_job", "special_file", "check_distinct",
+           "FIGURE_FORMATS", "figure_format",
+           "temporary_path", "parse_temporary", "stale_temporaries", "remove_stale_temporaries",
+           "KinkmapFileWarning", "file_job", "figure_metadata", "check_replace",
            "check_output", "write_output", "describe_existing", "array_digest", "HASH_BLOCK"]
 
 FORMAT_NAME = "kinkmap-map"
@@ -191,7 +195,11 @@ def _jsonable(value: Any) -> Any:
     if isinstance(value, np.ndarray):
         return {"dtype": value.dtype.str, "shape": list(value.shape),
                 "values": value.tolist()}
-    if hasattr(value, "block") and hasattr(value, "shape"):  # a lazy axis: as its values
+    if hasattr(value, "block") and hasattr(value, "shape"):
+        # a lazy axis: as asked for (its values may differ in the last bit on another CPU)
+        spec = value.spec()
+        if spec is not None:
+            return spec
         return {"dtype": "<f8", "shape": list(value.shape), "sha256": array_digest(value)}
     if isinstance(value, np.generic):
         return value.item()
@@ -275,19 +283,60 @@ def _coordinate_identity(var: xr.DataArray):
     return values
 
 
+def _map_identity(ds: xr.Dataset, axes: Mapping | None = None, *,
+                  values: bool = True) -> dict:
+    """What decides a map's content (see :func:`map_job`); `axes` gives the identity of
+    some coordinates (an axis's spec) in place of their values; ``values=False`` leaves
+    every coordinate's values out (the map's structure alone)."""
+    axes = axes or {}
+
+    def coordinate(name, var):
+        if not values:
+            return list(var.shape)
+        return axes[name] if name in axes else _coordinate_identity(var)
+
+    return {
+        "coords": {str(name): [list(map(str, var.dims)), var.dtype.str,
+                               coordinate(str(name), var)]
+                   for name, var in ds.coords.items()},
+        "variables": {str(name): [list(map(str, var.dims)), var.dtype.str]
+                      for name, var in ds.data_vars.items()},
+        "attrs": {str(k): v for k, v in ds.attrs.items() if k not in _NOT_IDENTITY},
+    }
+
+
+_JOB_OF = JOB_ATTR + "_of"     # encoding: the structure the key in encoding was made for
+
+
+def mark_job(ds: xr.Dataset, job: str | None = None, *, axes: Mapping | None = None
+             ) -> xr.Dataset:
+    """Record in ``ds.encoding`` the job key of `ds` as it stands: `job` (the key of the
+    file it was read from) or, without one, the key of a map whose coordinates in `axes`
+    are known by what was asked for (an axis's spec, not its values). The key is tied to
+    the map's structure (coordinates' sizes, variables, attributes): xarray carries
+    ``encoding`` through ``isel``, ``sel`` and the like, and a subset is not the same job,
+    so :func:`map_job` uses the key only while the structure is unchanged."""
+    if job is None:
+        job = job_key("map", _map_identity(ds, axes))
+    ds.encoding[JOB_ATTR] = job
+    ds.encoding[_JOB_OF] = job_key("structure", _map_identity(ds, values=False))
+    return ds
+
+
 def map_job(ds: xr.Dataset) -> str:
     """The job key of a map (or a boundary): the key :func:`save_map` writes into its file.
 
-    ``ds.attrs["kinkmap_job"]`` when set, else ``ds.encoding["kinkmap_job"]`` (where
-    :func:`open_map` puts the key of the file it read), else a digest of what decides the
-    map's content: its coordinates (names, dims,
-    dtypes and every value, numbers by :func:`array_digest`, so the key costs no memory
-    that grows with the axes), its data variables' names, dims and dtypes, and its global
-    attributes (methods, method options, salt model, physical scene) other than
-    ``history``, ``kinkmap_version`` and the prose ones (``title``, ``comment``,
-    ``Conventions``). Data values are not read, so the key of a lazy
-    sweep (``kinkmap.sweep(..., chunks={})``) is known before anything is computed, and
-    equals that of the eager sweep of the same arguments.
+    ``ds.attrs["kinkmap_job"]`` when set, else the key :func:`mark_job` recorded in
+    ``ds.encoding`` (a sweep's result: a key of its request; a map read by
+    :func:`open_map`: the key of its file) while the map's structure is the one it was
+    recorded for, else a digest of what decides the map's content: its coordinates
+    (names, dims, dtypes and every value, numbers by :func:`array_digest`, so the key
+    costs no memory that grows with the axes), its data variables' names, dims and
+    dtypes, and its global attributes (methods, method options, salt model, physical
+    scene) other than ``history``, ``kinkmap_version`` and the prose ones (``title``,
+    ``comment``, ``Conventions``). Data values are not read, so the key of a lazy sweep
+    (``kinkmap.sweep(..., chunks={})``) is known before anything is computed, and equals
+    that of the eager sweep of the same arguments.
 
     Parameters
     ----------
@@ -298,18 +347,14 @@ def map_job(ds: xr.Dataset) -> str:
     str
         ``"map:<hex>"`` (or the key stored in the attributes).
     """
-    for value in (ds.attrs.get(JOB_ATTR), ds.encoding.get(JOB_ATTR)):
-        if isinstance(value, str) and value:
-            return value
-    identity = {
-        "coords": {str(name): [list(map(str, var.dims)), var.dtype.str,
-                               _coordinate_identity(var)]
-                   for name, var in ds.coords.items()},
-        "variables": {str(name): [list(map(str, var.dims)), var.dtype.str]
-                      for name, var in ds.data_vars.items()},
-        "attrs": {str(k): v for k, v in ds.attrs.items() if k not in _NOT_IDENTITY},
-    }
-    return job_key("map", identity)
+    value = ds.attrs.get(JOB_ATTR)
+    if isinstance(value, str) and value:
+        return value
+    value = ds.encoding.get(JOB_ATTR)
+    if isinstance(value, str) and value and ds.encoding.get(_JOB_OF) == job_key(
+            "structure", _map_identity(ds, values=False)):
+        return value
+    return job_key("map", _map_identity(ds))
 
 
 def figure_metadata(fmt: str, job: str | None) -> dict:
@@ -552,6 +597,80 @@ def check_replace(path: str | os.PathLike, *, overwrite: bool = False,
         f"not write it; pass {how} to replace it, or choose another name")
 
 
+FIGURE_FORMATS = ("eps", "jpeg", "jpg", "pdf", "png", "ps", "raw", "rgba", "svg", "svgz",
+                  "tif", "tiff", "webp")
+"""Figure file formats (suffixes) kinkmap writes: matplotlib's Agg, PDF, PS and SVG
+canvases (pgf needs LaTeX and is not offered)."""
+
+
+def figure_format(path: str | os.PathLike, parameter: str = "path") -> str:
+    """The format of figure file `path` from its suffix, checked before any work.
+
+    Raises
+    ------
+    ValueError
+        For a suffix that is not one of :data:`FIGURE_FORMATS`, naming `parameter`.
+    """
+    suffix = os.path.splitext(os.fspath(path))[1]
+    fmt = suffix.lstrip(".").lower()
+    if fmt not in FIGURE_FORMATS:
+        raise ValueError(f"{parameter} {os.fspath(path)}: unknown figure format "
+                         f"{suffix or '(no suffix)'!r}; use one of "
+                         f"{', '.join('.' + k for k in FIGURE_FORMATS)}")
+    return fmt
+
+
+def special_file(path: str | os.PathLike) -> str | None:
+    """What `path` is if it is neither a regular file nor a directory (following a
+    symlink): ``"FIFO"``, ``"character device"``, ``"block device"`` or ``"socket"``;
+    None otherwise (also for a missing path or a dangling symlink)."""
+    import stat
+
+    try:
+        mode = os.stat(path).st_mode
+    except OSError:
+        return None
+    for test, name in ((stat.S_ISFIFO, "FIFO"), (stat.S_ISCHR, "character device"),
+                       (stat.S_ISBLK, "block device"), (stat.S_ISSOCK, "socket")):
+        if test(mode):
+            return name
+    return None
+
+
+def check_distinct(outputs: Mapping[str, Any]) -> None:
+    """Refuse, before any work, two outputs of one job that fall on the same path.
+
+    Parameters
+    ----------
+    outputs : mapping of str to path or None
+        ``{parameter as the user gave it (e.g. "-o", "--plot"): path}``; None entries are
+        skipped. Paths are compared after resolving ``.``, ``..`` and symlinks of their
+        directories, and by device and inode where both exist (hard links, a case-folding
+        file system).
+
+    Raises
+    ------
+    OutputExistsError
+        Naming both parameters and the path.
+    """
+    seen: dict[str, tuple[str, str]] = {}
+    for parameter, path in outputs.items():
+        if path is None:
+            continue
+        path = os.fspath(path)
+        real = os.path.join(os.path.realpath(os.path.dirname(os.path.abspath(path))),
+                            os.path.basename(path.rstrip("/" + os.sep)))
+        for other, (other_path, other_real) in seen.items():
+            same = real == other_real
+            if not same and os.path.exists(real) and os.path.exists(other_real):
+                same = os.path.samefile(real, other_real)
+            if same:
+                raise OutputExistsError(
+                    f"{parameter} {path} and {other} {other_path} are the same path: one "
+                    "job's two outputs would overwrite each other; give different names")
+        seen[parameter] = (path, real)
+
+
 def check_output(path: str | os.PathLike, *, directory: bool = False,
                  overwrite: bool = False, job: str | None = None, parameter: str = "path",
                  how: str = "overwrite=True") -> None:
@@ -593,6 +712,13 @@ def check_output(path: str | os.PathLike, *, directory: bool = False,
         raise OutputExistsError(f"{parameter} {path}: {ancestor} is a file, not a directory")
     if not os.path.lexists(path):
         return
+    kind = special_file(path)
+    if kind:
+        # never opened: reading a FIFO for its job key would wait for a writer
+        raise OutputExistsError(
+            f"{parameter} {path}: a {kind} is there; kinkmap writes only regular files "
+            "and zarr directories and does not replace it, even when asked: choose "
+            "another name")
     store = os.path.isdir(path) and (os.path.isfile(os.path.join(path, "zarr.json"))
                                      or os.path.isfile(os.path.join(path, ".zgroup")))
     if directory and not os.path.isdir(path):
@@ -761,6 +887,105 @@ def _save_atomic(box: _Opaque, path: str, progress: Callable[[float], Any] | Non
         replace_atomically(path, lambda tmp: _write(box.ds, tmp, progress), check=check)
 
 
+# -- kinkmap's own temporary names -------------------------------------------------------
+# One builder and one reader: ".NAME.tmp-PID-HEX" (being written) and ".NAME.old-PID-HEX"
+# (a zarr store being replaced, renamed aside), beside NAME.
+
+_TEMP_NAME = re.compile(r"^\.(?P<name>.+)\.(?P<kind>tmp|old)-(?P<pid>\d+)-(?P<hex>[0-9a-f]{12})$")
+
+
+def temporary_path(path: str | os.PathLike, kind: str = "tmp") -> str:
+    """A new temporary name beside `path`: ``.{name}.{kind}-{pid}-{12 hex digits}``."""
+    directory, name = os.path.split(os.fspath(path))
+    return os.path.join(directory, f".{name}.{kind}-{os.getpid()}-{secrets.token_hex(6)}")
+
+
+def parse_temporary(name: str) -> tuple[str, str, int] | None:
+    """``(name it stands for, kind, pid)`` of a :func:`temporary_path` base name, or None.
+
+    >>> parse_temporary(".map.nc.tmp-123-0a1b2c3d4e5f")
+    ('map.nc', 'tmp', 123)
+    """
+    m = _TEMP_NAME.match(name)
+    return (m["name"], m["kind"], int(m["pid"])) if m else None
+
+
+_MAGIC = (b"\x89HDF\r\n\x1a\n", b"CDF\x01", b"CDF\x02", b"CDF\x05", b"\x89PNG\r\n\x1a\n",
+          b"%PDF", b"<?xml", b"<svg")
+
+
+def _looks_written_by_us(p: str) -> bool:
+    """Whether the temporary `p` holds what kinkmap writes there: a file that is empty or
+    starts as a netCDF/HDF5, PNG, PDF or SVG file does, a directory whose entries are a
+    zarr store's (``zarr.json`` and arrays) does; anything else may be the user's."""
+    if os.path.islink(p):
+        return False
+    if os.path.isdir(p):
+        return all(e == "zarr.json" or os.path.isdir(os.path.join(p, e))
+                   for e in os.listdir(p))
+    if not os.path.isfile(p):
+        return False
+    with open(p, "rb") as fh:
+        head = fh.read(16)
+    return not head or head.startswith(_MAGIC)
+
+
+def stale_temporaries(path: str | os.PathLike) -> list[str]:
+    """kinkmap's temporaries beside `path` that a dead process left behind.
+
+    Only names :func:`temporary_path` makes for `path`, of a process of this machine that
+    is no longer alive (:func:`kinkmap.machine.pid_alive`), holding what kinkmap writes
+    (:func:`_looks_written_by_us`): a file of the user's that happens to look like one is
+    never listed.
+    """
+    from .machine import pid_alive
+
+    directory, name = os.path.split(os.path.abspath(os.fspath(path)))
+    out = []
+    with contextlib.suppress(OSError):
+        for entry in sorted(os.listdir(directory)):
+            parsed = parse_temporary(entry)
+            if parsed is None or parsed[0] != name or parsed[2] == os.getpid() \
+                    or pid_alive(parsed[2]):
+                continue
+            full = os.path.join(directory, entry)
+            if _looks_written_by_us(full):
+                out.append(full)
+    return out
+
+
+def remove_stale_temporaries(path: str | os.PathLike, *, what: str = "temporary file",
+                             warn: Callable[[str], Any] | None = None) -> list[str]:
+    """Remove :func:`stale_temporaries` of `path`, saying so for each (``warn(message)``,
+    by default a :class:`KinkmapFileWarning`; `what` names the file in the message); a
+    store renamed aside (``.old-``) while `path` is missing is put back instead.
+    Returns what was removed or restored."""
+    import shutil
+
+    if warn is None:
+        def warn(message):
+            warnings.warn(message, KinkmapFileWarning, stacklevel=4)
+    done = []
+    for p in stale_temporaries(path):
+        parsed = parse_temporary(os.path.basename(p))
+        try:
+            if parsed[1] == "old" and not os.path.lexists(path):
+                os.rename(p, path)
+                warn(f"restored {os.fspath(path)!r} from {p!r}, where a killed kinkmap "
+                     "process had moved it aside while replacing it")
+            else:
+                shutil.rmtree(p) if os.path.isdir(p) else os.remove(p)
+                warn(f"removed {p!r}, a {what} left by a killed kinkmap process")
+        except FileNotFoundError:       # another process cleaned it meanwhile
+            continue
+        done.append(p)
+    return done
+
+
+class KinkmapFileWarning(UserWarning):
+    """kinkmap removed or restored a file of its own (a killed process's temporary)."""
+
+
 def replace_atomically(path: str | os.PathLike, write: Callable[[str], Any], *,
                        check: Callable[[], Any] | None = None) -> None:
     """``write(tmp)`` a file at a temporary name beside `path`, fsync it, os.replace it
@@ -770,8 +995,9 @@ def replace_atomically(path: str | os.PathLike, write: Callable[[str], Any], *,
     ``check()``, if given, runs just before the replacement; if it raises (e.g.
     :func:`check_output` finding a file that appeared meanwhile), nothing is replaced.
     It decides nothing by itself: use :func:`write_output` for a checked write."""
-    directory, name = os.path.split(os.fspath(path))
-    tmp = os.path.join(directory, f".{name}.tmp-{os.getpid()}-{secrets.token_hex(6)}")
+    directory = os.path.dirname(os.fspath(path))
+    remove_stale_temporaries(path)
+    tmp = temporary_path(path)
     try:
         write(tmp)
         with open(tmp, "r+b") as f:  # r+ because Windows refuses fsync on read-only
@@ -970,10 +1196,10 @@ def replace_directory(path: str | os.PathLike, write: Callable[[str], Any], *,
                                       os.path.exists(os.path.join(path, "zarr.json"))):
         raise ValueError(f"{path!r} exists and is not a zarr store; not replacing it "
                          "(delete it or choose another name)")
-    directory, name = os.path.split(path)
-    token = f"{os.getpid()}-{secrets.token_hex(6)}"
-    tmp = os.path.join(directory, f".{name}.tmp-{token}")
-    old = os.path.join(directory, f".{name}.old-{token}")
+    directory = os.path.dirname(path)
+    remove_stale_temporaries(path)
+    tmp = temporary_path(path)
+    old = temporary_path(path, "old")
     try:
         write(tmp)
         _fsync_tree(tmp)
@@ -1127,7 +1353,7 @@ def open_map(path: str | os.PathLike, *, chunks=None) -> xr.Dataset:
     _read_legacy_units(ds)
     job = ds.attrs.pop(JOB_ATTR, None)     # the attributes as they were given to save_map
     if isinstance(job, str) and job:
-        ds.encoding[JOB_ATTR] = job
+        mark_job(ds, job)
     return ds
 
 

@@ -25,7 +25,8 @@ import xarray as xr
 
 from . import checks, variables
 from ._version import __version__
-from .budget import MEMORY_FRACTION, axis_values, checked_plan  # noqa: F401 (old home)
+from .budget import MEMORY_FRACTION, LazyAxis, axis_values, checked_plan  # noqa: F401 (old home)
+from .io import mark_job
 from .checks import KinkmapTypeError, suggest
 from .model import validate_model
 from .salt import SaltLaw, SaltModel
@@ -210,6 +211,10 @@ class SweepPlan:
         self.outputs = _outputs(self.methods, outputs)
         given = {"D": D, "c": c, "J": J, "r": r, **salt_axes}
         given["sigma1" if eta is None else "eta"] = sigma1 if eta is None else eta
+        # an axis asked for as {start, stop, num, spacing} is known by that, not by values
+        # that may differ in the last bit on another CPU (job keys, fingerprints)
+        self.axis_specs = {k: v.spec() for k, v in given.items()
+                           if isinstance(v, LazyAxis) and v.spec() is not None}
         values = {k: axis_values(k, v) for k, v in given.items()}
         # scalars outside the domain are user errors; array points outside are 'invalid'
         scal = {k: v for k, v in values.items() if np.ndim(v) == 0}
@@ -625,7 +630,7 @@ class SweepPlan:
             arr = da.blockwise(_pick, index, blocks, index, var=v, dtype=dtypes[v],
                                meta=np.empty((0,) * ndim, dtypes[v]))
             data[v] = (self.dims, arr, self.variable_attrs(v))
-        return xr.Dataset(data, coords=coords, attrs=attrs)
+        return mark_job(xr.Dataset(data, coords=coords, attrs=attrs), axes=self.axis_specs)
 
 
 def _gather(params, shape, flat):
@@ -802,4 +807,4 @@ def sweep(*, D, sigma1=None, eta=None, salt=None, c=0.0, J=0.0, r=None, method="
     blocks = {d: np.asarray(plan.values[d]) for d in plan.dims}
     data = plan.compute_block(blocks, parallel=True, progress=progress)
     out = {v: (plan.dims, data[v], plan.variable_attrs(v)) for v in plan.output_names()}
-    return xr.Dataset(out, coords=plan.coords(), attrs=attrs)
+    return mark_job(xr.Dataset(out, coords=plan.coords(), attrs=attrs), axes=plan.axis_specs)

@@ -34,16 +34,18 @@ import numpy as np
 
 from .._version import __version__
 from ..config import AXIS_KEYS
+from ..machine import signals_as_interrupts
 from .progress import ProgressBar
 
 __all__ = ["main", "build_parser", "COMMANDS", "EXIT_OK", "EXIT_BUG", "EXIT_USAGE",
-           "EXIT_INTERRUPTED", "UI", "ProgressBar", "output_path", "error_line", "axes_text",
+           "EXIT_INTERRUPTED", "EXIT_BROKEN_PIPE", "UI", "ProgressBar", "output_path", "error_line", "axes_text",
            "user_path"]
 
 EXIT_OK = 0
 EXIT_BUG = 1            # an unexpected exception: a bug in kinkmap (one line; --debug)
 EXIT_USAGE = 2          # bad input of any kind
-EXIT_INTERRUPTED = 130  # 128 + SIGINT
+EXIT_INTERRUPTED = 130  # 128 + SIGINT (128 + its number for SIGTERM, SIGHUP)
+EXIT_BROKEN_PIPE = 141  # 128 + SIGPIPE: the reader of stdout went away
 
 COMMANDS = ("run", "reproduce", "sweep", "plot", "info", "orbit", "boundary", "convert")
 """The commands, in the order ``kinkmap --help`` lists them; each is a module here."""
@@ -210,8 +212,37 @@ def main(argv=None) -> int:
     -------
     int
         0 on success, 2 for bad input (one line on stderr), 1 for an unexpected exception
-        (a bug in kinkmap: one line, the traceback with --debug), 130 if interrupted.
+        (a bug in kinkmap: one line, the traceback with --debug), 130 if interrupted by Ctrl-C
+        (143 by SIGTERM, 129 by SIGHUP; whatever was being written is cleaned up first), 141 (silently)
+        if stdout is a pipe whose reader has gone.
     """
+    try:
+        with signals_as_interrupts():
+            return _main(argv)
+    except KeyboardInterrupt as exc:       # at any moment: one line, status 130 (143 ...)
+        if "--debug" in (sys.argv[1:] if argv is None else argv):
+            raise
+        detail = error_line(exc) if str(exc) else ""
+        print(f"kinkmap: interrupted{': ' + detail if detail else ''}", file=sys.stderr)
+        return 128 + getattr(exc, "signum", 2)     # 130 for Ctrl-C, 143 for SIGTERM
+    except BrokenPipeError:                # `kinkmap info MAP | head`: silent, like Unix tools
+        _silence_stdout()
+        return EXIT_BROKEN_PIPE
+
+
+def _silence_stdout() -> None:
+    """Point stdout at /dev/null, so that the interpreter's last flush of a closed pipe
+    does not print an error of its own."""
+    import os
+
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError):
+        pass
+
+
+def _main(argv) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
@@ -231,12 +262,8 @@ def main(argv=None) -> int:
         with warnings.catch_warnings():
             warnings.showwarning = _show_warning
             return int(args.func(args, ui) or EXIT_OK)
-    except KeyboardInterrupt as exc:
-        if args.debug:
-            raise
-        detail = error_line(exc) if str(exc) else ""
-        print(f"kinkmap: interrupted{': ' + detail if detail else ''}", file=sys.stderr)
-        return EXIT_INTERRUPTED
+    except (KeyboardInterrupt, BrokenPipeError):
+        raise                              # main's: the same line at any moment
     except (ValueError, OSError, tomllib.TOMLDecodeError, MemoryError) as exc:
         # ValueError includes kinkmap's TypeError (checks.KinkmapTypeError)
         if args.debug:

@@ -16,7 +16,8 @@ from ..budget import estimate_boundary
 from ..config import parse_axis_text
 from ..describe import format_number as g
 from ..describe import text_table
-from ..io import JOB_ATTR, OutputExistsError, check_output, job_key, write_output
+from ..io import (JOB_ATTR, OutputExistsError, check_distinct, check_output, figure_format,
+                  job_key, write_output)
 from ..solvers import METHODS
 from . import EXIT_OK, UI, output_path
 from .progress import ProgressBar
@@ -163,6 +164,9 @@ def _check_outputs(args, D, kwargs) -> tuple[str, str]:
     (without ``--force``); returns the job keys of the boundary and of its figure."""
     job = job_key("boundary", {"D": D, **kwargs})
     figure_job = job_key("figure", {"boundary": job})
+    check_distinct({"-o": args.output, "--plot": args.plot})
+    if args.plot:
+        figure_format(args.plot, "--plot")
     if args.output:
         suffix = Path(args.output).suffix.lower().lstrip(".")
         if suffix not in ("nc", "csv"):

@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..describe import shape_text
-from ..io import check_output, is_zarr_path, map_job, open_map, save_map
+from ..io import check_distinct, check_output, is_zarr_path, map_job, open_map, save_map
 from . import EXIT_OK, UI
 
 __all__ = ["add_parser", "execute"]
@@ -29,8 +29,7 @@ def add_parser(subparsers, common) -> None:
 def execute(args, ui: UI) -> int:
     """Copy ``args.source`` into ``args.destination``."""
     src, dst = Path(args.source), Path(args.destination)
-    if src.resolve() == dst.resolve():
-        raise ValueError(f"A and B are the same path {str(src)!r}; give another destination")
+    check_distinct({"A": src, "B": dst})
     ds = open_map(src, chunks={})          # lazy: streamed chunk by chunk
     try:
         # B carries A's job key: converting A again rewrites it, another map is refused

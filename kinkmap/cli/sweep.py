@@ -24,7 +24,8 @@ import numpy as np
 
 from ..config import AXIS_KEYS, load_sweep_config
 from ..describe import shape_text
-from ..io import OutputExistsError, check_output, is_zarr_path, map_job, open_map, save_map
+from ..io import (OutputExistsError, check_distinct, check_output, figure_format, is_zarr_path,
+                  map_job, open_map, save_map)
 from . import EXIT_OK, UI, axes_text, output_path
 from .options import SCALE_HELP, positive_int, scale
 from .plot import draw_map, plot_job
@@ -158,12 +159,15 @@ def execute(args, ui: UI) -> int:
                                                 else outputs):
         kwargs["outputs"] = ["regime"] + ([outputs] if isinstance(outputs, str) else outputs)
         ui.note("added 'regime' to outputs: every map file holds it")
+    name = args.output or Path(args.config).with_suffix(".nc").name
+    check_distinct({"-o": name, "--plot": args.plot})      # formats and clashes first
+    if args.plot:
+        figure_format(args.plot, "--plot")
     est = _estimate(args, kwargs)         # before any directory or file is made
     if args.dry_run:
         ui.out(f"kinkmap sweep: {args.config}: {est.summary()}")
         ui.out("dry run: nothing computed or written")
         return EXIT_OK
-    name = args.output or Path(args.config).with_suffix(".nc").name
     job = _check_outputs(args, kwargs, name)                    # before any work
     out = Path(name) if is_zarr_path(name) else output_path(name)  # a store is a directory
     out.parent.mkdir(parents=True, exist_ok=True)
