@@ -8,7 +8,8 @@ Public API (everything else is private):
 * :func:`boundary` - the kink boundary traced by root-finding on the exact classifier;
 * salt laws, concentration (mol/L) to sigma (N/m) and sigma1, all :class:`SaltLaw`:
   :class:`SaltModel` (the seed's Eq. 12 with a signed surface excess), :class:`LinearSalt`,
-  :class:`TableSalt` (measured data), :class:`SeawaterSalt` (a published correlation),
+  :class:`TableSalt` (measured data), :class:`SeawaterSalt` (Nayar et al. 2014's seawater
+  correlation; :class:`SharqawySeawaterSalt` the older one of Sharqawy et al. 2010),
   :func:`make_salt` (from a TOML-style table), :func:`propagate` (a fit's uncertainty);
 * :func:`save_map`, :func:`open_map` - atomic netCDF maps, checked on reading;
 * :func:`centerline` - the rod's centreline from curvature and torsion (Frenet-Serret);
@@ -40,6 +41,7 @@ _API = {
     "Params": "model", "force": "model", "kink_limit": "model", "potential": "model",
     "validate_params": "model",
     "LinearSalt": "salt", "SaltLaw": "salt", "SaltModel": "salt", "SeawaterSalt": "salt",
+    "SharqawySeawaterSalt": "salt",
     "TableSalt": "salt", "make_salt": "salt", "propagate": "salt",
     "METHODS": "solvers", "OrbitResult": "solvers", "orbit": "solvers",
     "trajectory": "solvers",
@@ -50,7 +52,8 @@ _API = {
 __all__ = [
     "__version__", "Params", "force", "potential", "kink_limit", "validate_params",
     "METHODS", "OrbitResult", "orbit", "trajectory", "sweep", "SweepPlan", "boundary",
-    "SaltLaw", "SaltModel", "LinearSalt", "TableSalt", "SeawaterSalt", "make_salt",
+    "SaltLaw", "SaltModel", "LinearSalt", "TableSalt", "SeawaterSalt",
+    "SharqawySeawaterSalt", "make_salt",
     "propagate", "PhysicalScene", "variables",
     "save_map", "open_map", "regime_names", "centerline", "CenterlineResult",
     "torsion_from_curvature", "KinkmapTypeError", "OutputExistsError",

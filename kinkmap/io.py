@@ -58,6 +58,7 @@ import xarray as xr
 from dask.callbacks import Callback
 
 from . import checks, variables
+from .solvers import METHODS
 
 __all__ = ["FORMAT_NAME", "FORMAT_VERSION", "save_map", "open_map", "regime_names",
            "is_zarr_path", "zarr_encoding", "ZARR_COMPLETE", "ZARR_DONE", "ZARR_SWEEP",
@@ -102,6 +103,11 @@ def _is_regime(name: Hashable) -> bool:
     return v is not None and v.flags == variables.REGIME_FLAGS
 
 
+def _is_kink(name: Hashable) -> bool:
+    v = _typed(name)
+    return v is not None and v.name == "kink"
+
+
 def _schema_problems(ds: xr.Dataset, *, reading: bool) -> list[str]:
     """Every way ``ds`` departs from the map schema (empty list if it conforms)."""
     attrs = ds.attrs
@@ -123,9 +129,21 @@ def _schema_problems(ds: xr.Dataset, *, reading: bool) -> list[str]:
         problems.append(f"global attribute kinkmap_version must be a str, got "
                         f"{attrs.get('kinkmap_version')!r}")
 
-    if not any(_is_regime(name) for name in ds.data_vars):
-        problems.append("no regime variable (a data variable named 'regime' or "
-                        f"'regime_*'); data variables are {sorted(map(str, ds.data_vars))}")
+    methods = attrs.get("methods")
+    if methods is not None:
+        unknown = [m for m in str(methods).split() if m not in METHODS]
+        if not isinstance(methods, str) or not str(methods).split():
+            problems.append(f"global attribute methods must name the methods, got {methods!r}")
+        elif unknown:
+            problems.append(f"global attribute methods names {', '.join(map(repr, unknown))}, "
+                            f"not a method of this kinkmap ({', '.join(METHODS)}): written by "
+                            "a newer kinkmap, or edited")
+    problems += _coordinate_problems(ds)
+    # an outcome per point: the regime, or the kink flag alone (the fastest route)
+    if not any(_is_regime(name) or _is_kink(name) for name in ds.data_vars):
+        problems.append("no regime variable and no kink variable (a data variable named "
+                        "'regime', 'regime_*', 'kink' or 'kink_*'); data variables are "
+                        f"{sorted(map(str, ds.data_vars))}")
     for name, var in ds.data_vars.items():
         typed = _typed(name)
         if typed is not None and typed.flags is not None:
@@ -135,6 +153,27 @@ def _schema_problems(ds: xr.Dataset, *, reading: bool) -> list[str]:
                 problems.append(f"variable {name!r} must be bool, got {var.dtype}")
         elif var.dtype != np.float64:
             problems.append(f"variable {name!r} must be float64, got {var.dtype}")
+    return problems
+
+
+def _coordinate_problems(ds: xr.Dataset) -> list[str]:
+    """An empty map, and coordinates no sweep makes: NaN or infinite values, a dimension
+    coordinate that is not strictly monotonic (its figure would misplace columns)."""
+    problems = []
+    empty = [f"{d} has 0 points" for d, n in ds.sizes.items() if n == 0]
+    if empty:
+        problems.append("the map is empty: " + ", ".join(map(str, empty)))
+    for name, var in ds.coords.items():
+        if var.dtype.kind != "f" or var.ndim > 1:
+            continue
+        values = np.asarray(var.values)
+        if not np.all(np.isfinite(values)):
+            problems.append(f"coordinate {name!r} holds NaN or infinite values")
+        elif var.ndim == 1 and values.size > 1 and name in ds.dims:
+            step = np.diff(values)
+            if not (np.all(step > 0) or np.all(step < 0)):
+                problems.append(f"coordinate {name!r} is not strictly monotonic (a repeated "
+                                "or out-of-order value)")
     return problems
 
 

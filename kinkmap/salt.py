@@ -16,8 +16,10 @@ it dimensionless, see docs/model.md). The laws share one interface (``sigma``,
 * :class:`LinearSalt` - the linear increment law ``sigma0 + (d sigma/d eta) eta``;
 * :class:`TableSalt` - measured (eta, sigma) pairs, monotone cubic (PCHIP) interpolation,
   no extrapolation unless asked for;
-* :class:`SeawaterSalt` - the published seawater correlation of Sharqawy, Lienhard and
-  Zubair (2010), shipped as package data (``kinkmap/data/salts/``).
+* :class:`SeawaterSalt` - the reference correlation for seawater of Nayar, Panchanathan,
+  McKinley and Lienhard (2014), the default, and :class:`SharqawySeawaterSalt`, the
+  older one of Sharqawy, Lienhard and Zubair (2010), both shipped as package data
+  (``kinkmap/data/salts/``).
 
 Calibration from measurements: :meth:`SaltModel.fit` and :meth:`LinearSalt.fit`
 (scipy.optimize.curve_fit) return a model that carries its :class:`Calibration`
@@ -54,8 +56,8 @@ from .checks import KinkmapTypeError, suggest
 
 __all__ = [
     "GAS_CONSTANT", "BOLTZMANN", "SaltLaw", "SaltModel", "LinearSalt", "TableSalt",
-    "SeawaterSalt", "SEAWATER", "DEFAULT_SALT", "LAWS", "make_salt", "Calibration",
-    "Propagation", "propagate", "SaltFitWarning", "SaltExtrapolationWarning",
+    "SeawaterSalt", "SharqawySeawaterSalt", "SEAWATER", "DEFAULT_SALT", "LAWS", "make_salt",
+    "Calibration", "Propagation", "propagate", "SaltFitWarning", "SaltExtrapolationWarning",
     "ionic_strength", "osf_persistence_length", "OSF_CONSTANT",
 ]
 
@@ -160,6 +162,48 @@ def _vector(name: str, values: Any, unit: str) -> np.ndarray:
         i = int(np.flatnonzero(bad)[0])
         raise ValueError(f"{name} must be finite ({unit}); {name}[{i}] = {float(arr[i])!r}")
     return arr
+
+
+# Plausible magnitudes, PhysicalScene's (kinkmap.units): no liquid has a surface tension of
+# 1 N/m (water 0.072, mercury 0.49), and no salt solution reaches 30 mol/L. A value beyond
+# them is a unit slip (mN/m read as N/m, mmol/L as mol/L), refused naming the likely value.
+_TENSION_LIMIT = 1.0          # N/m, on |sigma|
+_CONCENTRATION_LIMIT = 30.0   # mol/L
+
+
+def _plausible_tensions(values, where: Callable[[int], str], fix: str) -> None:
+    """ValueError naming the first of `values` (N/m) beyond +-1 N/m and the likely slip.
+
+    ``where(i)`` names value i in the message ("sigma0", "sigma_points[2]"); `fix` says
+    how to give the value right ("sigma0 is in N/m", "pass sigma_unit='mN/m'").
+    """
+    arr = np.atleast_1d(np.asarray(values, dtype=float))
+    bad = np.abs(arr) > _TENSION_LIMIT
+    if not bad.any():
+        return
+    i = int(np.flatnonzero(bad)[0])
+    v = float(arr[i])
+    slip = (f"did you mean {v / 1e3:g} N/m, i.e. {v:g} mN/m? {fix}"
+            if abs(v) / 1e3 <= _TENSION_LIMIT else f"tensions are in N/m; {fix}")
+    raise ValueError(f"{where(i)} = {v:g} N/m is implausible for a surface tension (at most "
+                     f"{_TENSION_LIMIT:g} N/m in magnitude; water against air is 0.072 N/m): "
+                     f"{slip}")
+
+
+def _plausible_concentrations(values, where: Callable[[int], str], fix: str) -> None:
+    """ValueError naming the first of `values` (mol/L) above 30 mol/L and the likely slip
+    (mmol/L read as mol/L); `where` and `fix` as for :func:`_plausible_tensions`."""
+    arr = np.atleast_1d(np.asarray(values, dtype=float))
+    bad = arr > _CONCENTRATION_LIMIT
+    if not bad.any():
+        return
+    i = int(np.flatnonzero(bad)[0])
+    v = float(arr[i])
+    slip = (f"did you mean {v / 1e3:g} mol/L, i.e. {v:g} mmol/L? {fix}"
+            if v / 1e3 <= _CONCENTRATION_LIMIT else f"concentrations are in mol/L; {fix}")
+    raise ValueError(f"{where(i)} = {v:g} mol/L is implausible for a salt concentration (at "
+                     f"most {_CONCENTRATION_LIMIT:g} mol/L; saturated NaCl is 6.1 mol/L): "
+                     f"{slip}")
 
 
 def _mechanics(model) -> dict[str, float]:
@@ -586,7 +630,10 @@ class SaltLaw:
         """Rebuild a model from :meth:`attrs` output (e.g. a map's ``ds.attrs``).
 
         ``salt_law`` says which model wrote them; attributes without it (maps of
-        kinkmap 0.1.0) are read as a :class:`SaltModel`. Called on :class:`SaltLaw`,
+        kinkmap 0.1.0) are read as a :class:`SaltModel`, and ``salt_law = "seawater"``
+        without ``salt_correlation`` (maps of the versions before Nayar et al. 2014
+        became the seawater law) as a :class:`SharqawySeawaterSalt`, the law that
+        computed them. Called on :class:`SaltLaw`,
         any model is returned; called on a model class, the attributes must be of
         that model.
 
@@ -608,10 +655,18 @@ class SaltLaw:
         """
         law = attrs.get(_ATTR_PREFIX + "law", SaltModel.law)
         law = law.item() if isinstance(law, np.generic) else law
+        correlation = attrs.get(_ATTR_PREFIX + "correlation")
+        if law == SeawaterSalt.law and correlation is None:
+            # written when kinkmap's one seawater law was Sharqawy et al. (2010)
+            law = SharqawySeawaterSalt.law
         if law not in LAWS:
             raise ValueError(f"unknown salt_law {law!r}{suggest(law, LAWS)}; "
                              f"known: {', '.join(LAWS)}")
         target = LAWS[law]
+        if correlation is not None and str(correlation) != getattr(target, "correlation",
+                                                                   None):
+            raise ValueError(f"salt_correlation {str(correlation)!r} does not belong to "
+                             f"salt_law {law!r}; the attributes are inconsistent")
         if cls is not SaltLaw and target is not cls:
             raise ValueError(f"the attributes describe a {law!r} salt model (salt_law), "
                              f"not a {cls.law!r} one; read them with SaltLaw.from_attrs")
@@ -665,8 +720,8 @@ class SaltModel(SaltLaw):
     The surface excess is signed (Gibbs): ``gamma_max > 0`` is a surfactant, adsorbed at
     the interface, and the tension falls with eta; ``gamma_max < 0`` is a salt depleted
     from the interface (NaCl, MgCl2, ZnCl2 at air-water), and the tension rises. The
-    seawater correlation (:class:`SeawaterSalt`) has this form with
-    ``gamma_max = -4.4e-7 mol/m^2`` and ``K = 1.93 L/mol`` at 25 C.
+    seawater correlation of Sharqawy et al. 2010 (:class:`SharqawySeawaterSalt`) has
+    this form with ``gamma_max = -4.4e-7 mol/m^2`` and ``K = 1.93 L/mol`` at 25 C.
 
     All defaults are ILLUSTRATIVE orders of magnitude: the seed gives no values and
     its source (Xiao, Huang, Wang 2014, J. Biol. Phys. 40:179-192) was not available.
@@ -674,8 +729,9 @@ class SaltModel(SaltLaw):
     Parameters
     ----------
     sigma0 : float, default 0.072
-        Interfacial tension of the pure solvent, N/m (any finite real). Default: water
-        at 25 C (0.0720 N/m).
+        Interfacial tension of the pure solvent, N/m, finite, ``|sigma0| <= 1`` N/m
+        (a larger value is a tension in mN/m read as N/m, and is refused naming the
+        slip). Default: water at 25 C (0.0720 N/m).
     gamma_max : float, default 1e-6
         Saturation surface excess Gamma_max, mol/m^2, any finite real (sign as above).
         Default: an order of magnitude for a saturated adsorbed monolayer (about
@@ -731,8 +787,10 @@ class SaltModel(SaltLaw):
     units = _SZ_UNITS
 
     def _checked(self, temperature):
+        sigma0 = _parameter("sigma0", self.sigma0, "N/m")
+        _plausible_tensions(sigma0, lambda i: "sigma0", "sigma0 is in N/m")
         return {
-            "sigma0": _parameter("sigma0", self.sigma0, "N/m"),
+            "sigma0": sigma0,
             "gamma_max": _parameter("gamma_max", self.gamma_max,
                                     "mol/m^2; > 0 for a surfactant, < 0 for a salt that "
                                     "raises the tension"),
@@ -807,9 +865,10 @@ class SaltModel(SaltLaw):
         ----------
         eta : array_like
             Concentrations, mol/L, 1-D, finite, ``>= 0``, at least 3 distinct values
-            and one ``> 0``.
+            and one ``> 0``, at most 30 mol/L (a larger value is mmol/L read as mol/L).
         sigma : array_like
-            Measured tensions, N/m, same length, finite.
+            Measured tensions, N/m, same length, finite, ``|sigma| <= 1`` N/m (a larger
+            value is mN/m read as N/m, refused naming the slip).
         sigma_err : float or array_like, optional
             One-standard-deviation errors of `sigma`, N/m, ``> 0``. Without it the
             points are weighted equally and the noise is estimated from the residuals.
@@ -941,7 +1000,8 @@ class LinearSalt(SaltLaw):
     Parameters
     ----------
     sigma0 : float, default 0.072
-        Tension at eta = 0, N/m (any finite real). Default: water at 25 C.
+        Tension at eta = 0, N/m, finite, ``|sigma0| <= 1`` N/m (as for
+        :class:`SaltModel`). Default: water at 25 C.
     increment : float
         Surface tension increment d sigma / d eta, N/m per mol/L (N L m^-1 mol^-1), any
         finite real. Required: kinkmap ships no value for any salt.
@@ -975,7 +1035,9 @@ class LinearSalt(SaltLaw):
     units = "sigma0 N/m; increment N/m per mol/L; " + _MECHANICS_UNITS + "; eta mol/L"
 
     def _checked(self, temperature):
-        return {"sigma0": _parameter("sigma0", self.sigma0, "N/m"),
+        sigma0 = _parameter("sigma0", self.sigma0, "N/m")
+        _plausible_tensions(sigma0, lambda i: "sigma0", "sigma0 is in N/m")
+        return {"sigma0": sigma0,
                 "increment": _parameter("increment", self.increment, "N/m per mol/L")}
 
     @property
@@ -1045,6 +1107,40 @@ class LinearSalt(SaltLaw):
 
 # -- measured data ---------------------------------------------------------------------------
 
+def _check_table(eta: np.ndarray, sigma: np.ndarray, point: Callable[[str, int], str],
+                 names: tuple[str, str], fixes: tuple[str, str]) -> None:
+    """The checks of a salt table's finite, equally long columns, shared by
+    :class:`TableSalt` and :meth:`TableSalt.from_csv`: eta >= 0, plausible magnitudes (no
+    unit slip), eta strictly increasing, sigma strictly monotone.
+
+    ``point(column, i)`` names value i of column "eta" or "sigma" in a message
+    ("eta_points[3]", "eta (line 5)"); `names` are the columns' names and `fixes` say how
+    to give each in the right unit.
+    """
+    if np.any(eta < 0):
+        i = int(np.flatnonzero(eta < 0)[0])
+        raise ValueError(f"{names[0]} must be >= 0 (mol/L), got {point('eta', i)} = "
+                         f"{float(eta[i])!r}")
+    _plausible_concentrations(eta, lambda i: point("eta", i), fixes[0])
+    step = np.diff(eta)
+    if np.any(step <= 0):
+        i = int(np.flatnonzero(step <= 0)[0]) + 1
+        why = ("the same concentration twice: merge or drop one" if eta[i] == eta[i - 1]
+               else "sort the points by concentration")
+        raise ValueError(f"{names[0]} must be strictly increasing; {point('eta', i)} = "
+                         f"{float(eta[i])!r} follows {point('eta', i - 1)} = "
+                         f"{float(eta[i - 1])!r} ({why})")
+    _plausible_tensions(sigma, lambda i: point("sigma", i), fixes[1])
+    d = np.sign(np.diff(sigma))
+    if np.any(d == 0) or np.any(d != d[0]):
+        i = int(np.flatnonzero((d == 0) | (d != d[0]))[0]) + 1
+        raise ValueError(
+            f"{names[1]} must be strictly monotone in eta (its inverse gives the kink "
+            f"boundary); {point('sigma', i)} = {float(sigma[i])!r} N/m after "
+            f"{point('sigma', i - 1)} = {float(sigma[i - 1])!r} breaks the trend; smooth "
+            "the data or fit a law (SaltModel.fit, LinearSalt.fit)")
+
+
 @checks.checked_class
 @dataclasses.dataclass(frozen=True)
 class TableSalt(SaltLaw):
@@ -1065,9 +1161,12 @@ class TableSalt(SaltLaw):
     Parameters
     ----------
     eta_points : sequence of float
-        Concentrations, mol/L, finite, ``>= 0``, strictly increasing, at least 2.
+        Concentrations, mol/L, finite, ``>= 0``, strictly increasing, at least 2, at most
+        30 mol/L (a larger value is mmol/L read as mol/L, refused naming the slip).
     sigma_points : sequence of float
-        Tensions at `eta_points`, N/m, finite, strictly monotone (rising or falling).
+        Tensions at `eta_points`, N/m, finite, strictly monotone (rising or falling),
+        ``|sigma| <= 1`` N/m (a larger value is mN/m read as N/m, refused naming the
+        slip).
     extrapolate : bool, default False
         Allow eta outside [eta_points[0], eta_points[-1]] (with a warning).
     source : str, default ""
@@ -1113,24 +1212,9 @@ class TableSalt(SaltLaw):
         if sigma.size != eta.size:
             raise ValueError(f"eta_points and sigma_points must have the same length, got "
                              f"{eta.size} and {sigma.size}")
-        if eta[0] < 0:
-            raise ValueError(f"eta_points must be >= 0 (mol/L), got eta_points[0] = "
-                             f"{float(eta[0])!r}")
-        step = np.diff(eta)
-        if np.any(step <= 0):
-            i = int(np.flatnonzero(step <= 0)[0]) + 1
-            raise ValueError(f"eta_points must be strictly increasing; eta_points[{i}] = "
-                             f"{float(eta[i])!r} follows eta_points[{i - 1}] = "
-                             f"{float(eta[i - 1])!r}")
-        d = np.sign(np.diff(sigma))
-        if np.any(d == 0) or np.any(d != d[0]):
-            i = int(np.flatnonzero((d == 0) | (d != d[0]))[0]) + 1
-            raise ValueError(
-                f"sigma_points must be strictly monotone in eta (its inverse gives the "
-                f"kink boundary); sigma_points[{i}] = {float(sigma[i])!r} N/m after "
-                f"sigma_points[{i - 1}] = "
-                f"{float(sigma[i - 1])!r} breaks the trend; smooth the data or fit a law "
-                "(SaltModel.fit, LinearSalt.fit)")
+        _check_table(eta, sigma, lambda column, i: f"{column}_points[{i}]",
+                     ("eta_points", "sigma_points"),
+                     ("give eta_points in mol/L", "give sigma_points in N/m"))
         if not isinstance(self.source, str):
             raise KinkmapTypeError(f"source must be a str (a citation), got "
                                    f"source={checks.shown(self.source)}")
@@ -1238,7 +1322,9 @@ class TableSalt(SaltLaw):
         Parameters
         ----------
         path : str or path-like
-            The file; lines starting with ``#`` are comments.
+            The file, UTF-8 text (a byte-order mark is allowed): a header line naming
+            the two columns, then one line ``eta,sigma`` per point. Blank lines, lines
+            starting with ``#`` and anything after a ``#`` are comments.
         eta_unit : {"mol/L", "mmol/L"}
             Unit of the first column.
         sigma_unit : {"N/m", "mN/m"}
@@ -1249,7 +1335,12 @@ class TableSalt(SaltLaw):
         Raises
         ------
         ValueError
-            On an unknown unit or a malformed file.
+            On an unknown unit, or a file that is not such a table, naming the file and
+            the line: not UTF-8, empty, no header line (the first line holds numbers),
+            no data, a line of more or fewer than 2 columns, a value that is not a
+            finite number, or values the table refuses (see :class:`TableSalt`; a
+            tension beyond 1 N/m or a concentration beyond 30 mol/L names the unit
+            slip and the ``sigma_unit`` / ``eta_unit`` to pass).
         """
         eta_scale = {"mol/L": 1.0, "mmol/L": 1e-3}
         sigma_scale = {"N/m": 1.0, "mN/m": 1e-3}
@@ -1258,31 +1349,332 @@ class TableSalt(SaltLaw):
         checks.name("sigma_unit", sigma_unit, list(sigma_scale))
         if os.path.isdir(path):
             raise ValueError(f"{path}: is a directory, not a CSV table")
-        with open(path, encoding="utf-8") as fh:
-            lines = [ln for ln in fh if ln.strip() and not ln.lstrip().startswith("#")]
+        lines, rows = _csv_rows(path)
+        eta = rows[:, 0] * eta_scale[eta_unit]
+        sigma = rows[:, 1] * sigma_scale[sigma_unit]
+        other = {"mol/L": "mmol/L", "mmol/L": "mol/L", "N/m": "mN/m", "mN/m": "N/m"}
+        fixes = (f"pass eta_unit={other[eta_unit]!r} if the file is in {other[eta_unit]}"
+                 if eta_unit == "mol/L" else "check the file's eta column",
+                 f"pass sigma_unit={other[sigma_unit]!r} if the file is in "
+                 f"{other[sigma_unit]}" if sigma_unit == "N/m"
+                 else "check the file's sigma column")
         try:
-            data = np.loadtxt(lines[1:], delimiter=",", ndmin=2)
+            _check_table(eta, sigma, lambda column, i: f"{column} (line {lines[i]})",
+                         ("eta", "sigma"), fixes)
         except ValueError as exc:
-            raise ValueError(f"{path}: not a two-column numeric CSV table after its header "
-                             f"line ({exc})") from None
-        if data.shape[1] != 2:
-            raise ValueError(f"{path}: expected 2 columns (eta, sigma), got {data.shape[1]}")
-        return cls(tuple(data[:, 0] * eta_scale[eta_unit]),
-                   tuple(data[:, 1] * sigma_scale[sigma_unit]), **kwargs)
+            raise ValueError(f"{path}: {exc}") from None
+        try:
+            return cls(tuple(eta), tuple(sigma), **kwargs)
+        except KinkmapTypeError:
+            raise                                   # a keyword's type: not the file's
+        except ValueError as exc:
+            raise ValueError(f"{path}: {exc}") from None
 
 
-# -- seawater, shipped correlation -------------------------------------------------------
+def _csv_rows(path: str) -> tuple[list[int], np.ndarray]:
+    """The data of a two-column CSV salt table: (line numbers, array of shape (n, 2)).
+
+    Parsed here rather than by numpy.loadtxt so that every refusal names the file and
+    the line (loadtxt counts rows from the first data line and reads a file of one
+    numeric line as a header plus nothing).
+    """
+    with open(path, "rb") as fh:
+        raw = fh.read()
+    if b"\0" in raw:
+        raise ValueError(f"{path}: a binary file (it holds NUL bytes), not a CSV text table")
+    try:
+        text = raw.decode("utf-8-sig")          # -sig: a spreadsheet's byte-order mark
+    except UnicodeDecodeError as exc:
+        line = raw[:exc.start].count(b"\n") + 1
+        raise ValueError(f"{path}: not UTF-8 text (byte {raw[exc.start]:#04x} on line "
+                         f"{line}); save the table as UTF-8 CSV") from None
+    content = [(n, ln.split("#", 1)[0].strip())
+               for n, ln in enumerate(text.splitlines(), start=1)]
+    content = [(n, ln) for n, ln in content if ln]
+    expected = ("a salt table is a header line naming its 2 columns (e.g. 'eta,sigma') "
+                "and one line 'eta,sigma' per point")
+    if not content:
+        raise ValueError(f"{path}: no header and no data: {expected}")
+    (n0, header), data = content[0], content[1:]
+    fields = [f.strip() for f in header.split(",")]
+    if len(fields) == 2 and all(_is_float(f) for f in fields):
+        raise ValueError(f"{path}, line {n0}: {header!r} holds numbers, not a header: "
+                         f"{expected}; add a header line (the first line is not read as "
+                         "data)")
+    if len(fields) != 2:
+        raise ValueError(f"{path}, line {n0}: expected 2 columns (eta, sigma), got "
+                         f"{len(fields)}{_separator_hint(header, fields)} in the header "
+                         f"{header!r}")
+    if not data:
+        raise ValueError(f"{path}: no data after the header line {header!r}: {expected}")
+    lines, rows = [], []
+    for n, ln in data:
+        fields = [f.strip() for f in ln.split(",")]
+        if len(fields) != 2:
+            raise ValueError(f"{path}, line {n}: expected 2 columns (eta, sigma), got "
+                             f"{len(fields)}{_separator_hint(ln, fields)}: {ln!r}")
+        for column, f in zip(("eta", "sigma"), fields):
+            if not _is_float(f):
+                raise ValueError(f"{path}, line {n}: {column} = {f!r} is not a number "
+                                 "(expected a numeric two-column table after the header)")
+            if not math.isfinite(float(f)):
+                raise ValueError(f"{path}, line {n}: {column} = {f} is not finite")
+        lines.append(n)
+        rows.append([float(f) for f in fields])
+    if len(rows) < 2:
+        raise ValueError(f"{path}: only one data line (line {lines[0]}); a salt table needs "
+                         "at least 2 points")
+    return lines, np.array(rows, dtype=float)
+
+
+def _separator_hint(line: str, fields: list[str]) -> str:
+    """Why a CSV line may not have 2 columns, if a common cause shows."""
+    if len(fields) > 2 and fields[-1] == "":
+        return " (a trailing comma?)"
+    if len(fields) == 1 and any(c in line for c in ";\t "):
+        return " (the columns must be separated by a comma)"
+    return ""
+
+
+def _is_float(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+# -- seawater, shipped correlations ------------------------------------------------------
 
 @functools.cache
-def _seawater_data() -> dict:
-    path = resources.files("kinkmap").joinpath("data", "salts", "seawater_sharqawy2010.toml")
+def _seawater_data(correlation: str) -> dict:
+    """The package data of a seawater correlation (coefficients, validity, citation):
+    ``kinkmap/data/salts/seawater_<correlation>.toml``."""
+    path = resources.files("kinkmap").joinpath("data", "salts", f"seawater_{correlation}.toml")
     return tomllib.loads(path.read_text(encoding="utf-8"))
+
+
+class _Seawater(SaltLaw):
+    """What kinkmap's seawater correlations share: ``sigma_sw = sigma_w(T) x (a factor of
+    t and S)``, the IAPWS pure-water tension sigma_w, the salinity ``S = eta M / rho``
+    and the validity range, all read from the correlation's package data.
+
+    A subclass is a frozen dataclass with the fields ``temperature``, ``density``,
+    ``molar_mass``, ``extrapolate`` and the mechanics; it names its data file
+    (``correlation``) and implements ``_coefficient`` and the law.
+    """
+
+    correlation: ClassVar[str] = ""   # seawater_<correlation>.toml; salt_correlation
+
+    @property
+    def _data(self) -> dict:
+        return _seawater_data(self.correlation)
+
+    def _checked(self, temperature):
+        out = {"density": _parameter("density", self.density, "kg/L", positive=True),
+               "molar_mass": _parameter("molar_mass", self.molar_mass, "g/mol", positive=True),
+               "extrapolate": _flag("extrapolate", self.extrapolate)}
+        data = self._data
+        lo, hi = data["validity"]["temperature_min"], data["validity"]["temperature_max"]
+        if not lo <= temperature <= hi:
+            msg = (f"temperature = {temperature!r} K is outside the seawater correlation's "
+                   f"({data['short_citation']}) validity range {lo:g}-{hi:g} K "
+                   f"({lo - 273.15:.4g}-{hi - 273.15:.4g} C)")
+            if not out["extrapolate"]:
+                raise ValueError(msg + "; pass extrapolate=True to use it anyway")
+            if not temperature < data["pure_water"]["critical_temperature"]:
+                raise ValueError(msg + " and not below water's critical temperature")
+            warnings.warn(msg + "; extrapolating, as asked by extrapolate=True",
+                          SaltExtrapolationWarning, stacklevel=4)
+        return out
+
+    def label(self) -> str:
+        return f"seawater ({self._data['short_citation']}), T = {self.temperature:.5g} K"
+
+    @property
+    def citation(self) -> str:
+        """The correlation's source, with its DOI."""
+        return f"{self._data['citation']}, doi:{self._data['doi']}"
+
+    @property
+    def sigma_water(self) -> float:
+        """Pure-water tension sigma_w(T) of the IAPWS release, N/m."""
+        w = self._data["pure_water"]
+        tau = 1.0 - self.temperature / w["critical_temperature"]
+        return w["B"] * tau ** w["mu"] * (1.0 + w["b"] * tau)
+
+    @property
+    def _coefficient(self) -> float:
+        """The correlation's salinity factor at this temperature (see each law)."""
+        raise NotImplementedError
+
+    @property
+    def _salinity_per_eta(self) -> float:
+        """M / rho, g/kg per mol/L: S = eta M / rho."""
+        return self.molar_mass / self.density
+
+    def salinity(self, eta):
+        """Salinity S = eta M / rho, g/kg, of concentrations `eta` (mol/L)."""
+        eta, scalar, _ = _argument("eta", eta, "mol/L", nonnegative=True)
+        return _result(eta * self._salinity_per_eta, scalar)
+
+    @property
+    def eta_valid(self):
+        v = self._data["validity"]
+        return (v["salinity_min"] / self._salinity_per_eta,
+                v["salinity_max"] / self._salinity_per_eta)
+
+    def _range_reason(self):
+        return (f"salinity S <= {self._data['validity']['salinity_max']:g} g/kg, the "
+                "correlation's validity range")
+
+    @property
+    def direction(self) -> int:
+        return int(np.sign(self._coefficient))
+
+    def _valid_inverse(self, sigma1, eta, keep):
+        """`eta` where `keep`, NaN elsewhere and, unless extrapolate=True, above the
+        validity bound. The bound is compared in sigma1, computed as :meth:`sigma1`
+        computes it, so that the top salinity itself round-trips (in eta, rounding
+        would put it a few ulps above)."""
+        if not self.extrapolate:
+            top = self.eta_valid[1]
+            keep = keep & (sigma1 <= float(self._sigma(np.asarray(top))) * self.scale)
+            eta = np.minimum(eta, top)
+        return _where(keep, eta)
+
+    def attrs(self) -> dict[str, Any]:
+        # salt_correlation tells the two seawater laws apart in maps of kinkmap
+        # versions whose only seawater law was Sharqawy et al. (2010) (SaltLaw.from_attrs)
+        out = super().attrs()
+        out[_ATTR_PREFIX + "correlation"] = self.correlation
+        return out
+
+
+_SEAWATER_UNITS = "density kg/L; molar_mass g/mol; " + _MECHANICS_UNITS + "; eta mol/L"
 
 
 @checks.checked_class
 @dataclasses.dataclass(frozen=True)
-class SeawaterSalt(SaltLaw):
-    r"""Surface tension of seawater against air (Sharqawy, Lienhard and Zubair 2010).
+class SeawaterSalt(_Seawater):
+    r"""Surface tension of seawater against air: the reference correlation of Nayar,
+    Panchanathan, McKinley and Lienhard (2014), kinkmap's default seawater law.
+
+    .. math::
+
+        \sigma_{sw} = \sigma_w(T)\,(1 + b_1 S + b_2 S t),\qquad
+        \sigma_w = B\,\tau^{\mu}(1 + b\,\tau),\ \tau = 1 - T/T_c
+
+    K. G. Nayar, D. Panchanathan, G. H. McKinley and J. H. Lienhard V, "Surface tension
+    of seawater", J. Phys. Chem. Ref. Data 43 (2014) 043103, doi:10.1063/1.4899037
+    (adopted as IAPWS Guideline G14-19); sigma_w is the IAPWS pure-water tension
+    (R1-76(2014), the same equation as the 1994 release). ``t`` in degrees C,
+    ``T = t + 273.15`` K, ``S`` the absolute salinity in g/kg; b1 = 3.766e-4 kg/g,
+    b2 = 2.347e-6 kg/(g C), B = 0.2358 N/m, b = -0.625, mu = 1.256, Tc = 647.096 K
+    (package data ``kinkmap/data/salts/seawater_nayar2014.toml``). Valid for 1-92 C
+    and 0 <= S <= 131 g/kg (measured 20-131 g/kg, pure water at S = 0); mean absolute
+    deviation from the data 0.19 %, largest 0.60 %.
+
+    In eta the law is linear: it is the :class:`LinearSalt` given by :meth:`linear`,
+    ``sigma0 = sigma_w``, ``increment = sigma_w (b1 + b2 t) M / rho``. The older
+    correlation of Sharqawy, Lienhard and Zubair (2010) is
+    :class:`SharqawySeawaterSalt` (``model = "seawater_sharqawy2010"``); docs/salt.md
+    compares the two.
+
+    Concentration: ``eta = S rho / M`` (mol/L), i.e. ``S = eta M / rho``, treating sea
+    salt as one solute of molar mass M (default 58.443 g/mol: NaCl-equivalent
+    moles, NaCl being the main salt) in a solution of constant density rho (default
+    1.0 kg/L; seawater's density is 0.99-1.03 kg/L up to S = 40 g/kg, so the
+    conversion is good to about 3 % there, and rises to about 1.1 kg/L at 131 g/kg:
+    pass `density` for brines). The validity bound S <= 131 g/kg is
+    ``eta <= 131 rho / M`` = 2.24 mol/L at the defaults.
+
+    Parameters
+    ----------
+    temperature : float, default 298.15
+        K, within 274.15-365.15 (1-92 C).
+    density : float, default 1.0
+        Solution density rho for the conversion, kg/L, ``> 0``.
+    molar_mass : float, default 58.443
+        Molar mass M of the salt counted by eta, g/mol, ``> 0``.
+    extrapolate : bool, default False
+        Allow temperatures and salinities outside the validity range, with a
+        :class:`SaltExtrapolationWarning` instead of a ValueError (temperatures at or
+        above water's critical point are still refused).
+    bending_stiffness, persistence_length, length_unit
+        As for :class:`SaltModel` (J m, m, m).
+
+    Raises
+    ------
+    ValueError
+        If a parameter is invalid, or the temperature is outside 1-92 C without
+        `extrapolate`.
+
+    Examples
+    --------
+    >>> sw = SeawaterSalt(temperature=298.15)
+    >>> round(sw.sigma(0.0) * 1e3, 2)      # pure water at 25 C, mN/m
+    71.97
+    >>> round(sw.sigma(0.6) * 1e3, 2)      # S = 35.07 g/kg
+    73.07
+    """
+
+    temperature: float = 298.15
+    density: float = 1.0
+    molar_mass: float = 58.443
+    extrapolate: bool = False
+    bending_stiffness: float | None = None
+    persistence_length: float | None = None
+    length_unit: float = 1e-9
+
+    law = "seawater"
+    correlation = "nayar2014"
+    description = ("seawater against air, Nayar, Panchanathan, McKinley and Lienhard 2014 "
+                   "(J. Phys. Chem. Ref. Data 43:043103, doi:10.1063/1.4899037): "
+                   "sigma = sigma_w(T)*(1 + b1*S + b2*S*t), S = eta*molar_mass/density "
+                   "g/kg, sigma_w IAPWS; valid 1-92 C, S <= 131 g/kg, 0.19 % mean "
+                   "deviation; sigma1 = sigma*length_unit**3/bending_stiffness (seed Eq. 9)")
+    units = _SEAWATER_UNITS
+
+    @property
+    def _coefficient(self) -> float:
+        """b1 + b2 t (t in degrees C), kg/g: sigma_sw / sigma_w = 1 + (b1 + b2 t) S."""
+        c = self._data["coefficients"]
+        return c["b1"] + c["b2"] * (self.temperature - 273.15)
+
+    @property
+    def _slope(self) -> float:
+        """d sigma / d eta = sigma_w (b1 + b2 t) M / rho, N/m per mol/L."""
+        return self.sigma_water * self._coefficient * self._salinity_per_eta
+
+    def _sigma(self, eta):
+        return self.sigma_water * (1.0 + self._coefficient * self._salinity_per_eta * eta)
+
+    def _dsigma_deta(self, eta):
+        return np.full(np.shape(eta), self._slope)
+
+    def _eta_for_sigma1(self, sigma1):
+        """The linear law solved for eta; NaN below sigma1(0) (no eta >= 0) and above
+        the validity bound unless extrapolate=True."""
+        s_w = self.sigma_water * self.scale
+        eta = (sigma1 - s_w) / (s_w * self._coefficient * self._salinity_per_eta)
+        return self._valid_inverse(sigma1, eta, eta >= 0)
+
+    def linear(self) -> LinearSalt:
+        """The equal :class:`LinearSalt` at this temperature (without the validity range):
+        ``sigma0 = sigma_w(T)``, ``increment = sigma_w (b1 + b2 t) M / rho`` (N/m per
+        mol/L); same mechanics."""
+        return LinearSalt(sigma0=self.sigma_water, increment=self._slope,
+                          temperature=self.temperature,
+                          bending_stiffness=self.bending_stiffness,
+                          length_unit=self.length_unit)
+
+
+@checks.checked_class
+@dataclasses.dataclass(frozen=True)
+class SharqawySeawaterSalt(_Seawater):
+    r"""Surface tension of seawater against air, the older correlation of Sharqawy,
+    Lienhard and Zubair (2010) (``model = "seawater_sharqawy2010"``).
 
     .. math::
 
@@ -1296,33 +1688,26 @@ class SeawaterSalt(SaltLaw):
     salinity in g/kg; a1 = 2.2637334337e-4 /C, a2 = 9.4579521377e-3,
     a3 = 3.3104954843e-2 kg/g, B = 0.2358 N/m, b = -0.625, mu = 1.256,
     Tc = 647.096 K (package data ``kinkmap/data/salts/seawater_sharqawy2010.toml``).
-    Valid for 0-40 C and 0 <= S <= 40 g/kg, to 0.2 %.
+    Valid for 0-40 C and 0 <= S <= 40 g/kg, to 0.2 %. kinkmap's seawater law before
+    :class:`SeawaterSalt` (Nayar et al. 2014) replaced it as the default; a map
+    written then (``salt_law = "seawater"`` without ``salt_correlation``) is read back
+    as this law.
 
     It is Eq. 12's form with a negative surface excess (sea salt raises the tension):
     :meth:`szyszkowski` gives the equal :class:`SaltModel`, with
     ``sigma0 = sigma_w``, ``Gamma_max R T = -sigma_w (a1 t + a2)`` and
     ``K = a3 M / rho``.
 
-    Concentration: ``eta = S rho / M`` (mol/L), i.e. ``S = eta M / rho``, treating sea
-    salt as one solute of molar mass M (default 58.443 g/mol: NaCl-equivalent
-    moles, NaCl being the main salt) in a solution of constant density rho (default
-    1.0 kg/L; seawater's density is 0.992-1.032 kg/L over the validity range, so the
-    conversion is good to about 3 %). The validity bound S <= 40 g/kg is
-    ``eta <= 40 rho / M`` = 0.684 mol/L at the defaults.
+    Concentration as for :class:`SeawaterSalt` (``S = eta M / rho``; the constant
+    density is good to about 3 % within this law's range). The validity bound
+    S <= 40 g/kg is ``eta <= 40 rho / M`` = 0.684 mol/L at the defaults.
 
     Parameters
     ----------
     temperature : float, default 298.15
         K, within 273.15-313.15 (0-40 C).
-    density : float, default 1.0
-        Solution density rho for the conversion, kg/L, ``> 0``.
-    molar_mass : float, default 58.443
-        Molar mass M of the salt counted by eta, g/mol, ``> 0``.
-    extrapolate : bool, default False
-        Allow temperatures and salinities outside the validity range, with a
-        :class:`SaltExtrapolationWarning` instead of a ValueError.
-    bending_stiffness, persistence_length, length_unit
-        As for :class:`SaltModel` (J m, m, m).
+    density, molar_mass, extrapolate, bending_stiffness, persistence_length, length_unit
+        As for :class:`SeawaterSalt`.
 
     Raises
     ------
@@ -1332,9 +1717,9 @@ class SeawaterSalt(SaltLaw):
 
     Examples
     --------
-    >>> sw = SeawaterSalt(temperature=298.15)
-    >>> round(sw.sigma(0.0) * 1e3, 2)      # pure water at 25 C, mN/m
-    71.97
+    >>> sw = SharqawySeawaterSalt(temperature=298.15)
+    >>> round(sw.sigma(0.0) * 1e3, 2), round(sw.sigma(0.5) * 1e3, 2)      # mN/m
+    (71.97, 72.71)
     """
 
     temperature: float = 298.15
@@ -1345,75 +1730,25 @@ class SeawaterSalt(SaltLaw):
     persistence_length: float | None = None
     length_unit: float = 1e-9
 
-    law = "seawater"
+    law = "seawater_sharqawy2010"
+    correlation = "sharqawy2010"
     description = ("seawater against air, Sharqawy, Lienhard and Zubair 2010 (Desalination "
                    "and Water Treatment 16:354, Eq. 28, doi:10.5004/dwt.2010.1079): "
                    "sigma = sigma_w(T)*(1 + (a1*t + a2)*ln(1 + a3*S)), S = eta*molar_mass/"
                    "density g/kg; valid 0-40 C, S <= 40 g/kg, 0.2 %; "
                    "sigma1 = sigma*length_unit**3/bending_stiffness (seed Eq. 9)")
-    units = "density kg/L; molar_mass g/mol; " + _MECHANICS_UNITS + "; eta mol/L"
-
-    def _checked(self, temperature):
-        out = {"density": _parameter("density", self.density, "kg/L", positive=True),
-               "molar_mass": _parameter("molar_mass", self.molar_mass, "g/mol", positive=True),
-               "extrapolate": _flag("extrapolate", self.extrapolate)}
-        v = _seawater_data()["validity"]
-        if not v["temperature_min"] <= temperature <= v["temperature_max"]:
-            msg = (f"temperature = {temperature!r} K is outside the seawater correlation's "
-                   f"validity range {v['temperature_min']}-{v['temperature_max']} K (0-40 C)")
-            if not out["extrapolate"]:
-                raise ValueError(msg + "; pass extrapolate=True to use it anyway")
-            if not temperature < _seawater_data()["pure_water"]["critical_temperature"]:
-                raise ValueError(msg + " and not below water's critical temperature")
-            warnings.warn(msg + "; extrapolating, as asked by extrapolate=True",
-                          SaltExtrapolationWarning, stacklevel=4)
-        return out
-
-    def label(self) -> str:
-        return (f"seawater (Sharqawy, Lienhard and Zubair 2010), "
-                f"T = {self.temperature:.5g} K")
-
-    @property
-    def citation(self) -> str:
-        """The correlation's source, with its DOI."""
-        data = _seawater_data()
-        return f"{data['citation']}, doi:{data['doi']}"
-
-    @property
-    def sigma_water(self) -> float:
-        """Pure-water tension sigma_w(T) (IAPWS 1994), N/m."""
-        w = _seawater_data()["pure_water"]
-        tau = 1.0 - self.temperature / w["critical_temperature"]
-        return w["B"] * tau ** w["mu"] * (1.0 + w["b"] * tau)
+    units = _SEAWATER_UNITS
 
     @property
     def _coefficient(self) -> float:
         """a1 t + a2 (t in degrees C), the factor of ln(1 + a3 S)."""
-        c = _seawater_data()["coefficients"]
+        c = self._data["coefficients"]
         return c["a1"] * (self.temperature - 273.15) + c["a2"]
 
     @property
     def _k(self) -> float:
         """a3 M / rho, L/mol: a3 S = K eta."""
-        return _seawater_data()["coefficients"]["a3"] * self.molar_mass / self.density
-
-    def salinity(self, eta):
-        """Salinity S = eta M / rho, g/kg, of concentrations `eta` (mol/L)."""
-        eta, scalar, _ = _argument("eta", eta, "mol/L", nonnegative=True)
-        return _result(eta * self.molar_mass / self.density, scalar)
-
-    @property
-    def eta_valid(self):
-        v = _seawater_data()["validity"]
-        return (v["salinity_min"] * self.density / self.molar_mass,
-                v["salinity_max"] * self.density / self.molar_mass)
-
-    def _range_reason(self):
-        return "salinity S <= 40 g/kg, the correlation's validity range"
-
-    @property
-    def direction(self) -> int:
-        return int(np.sign(self._coefficient))
+        return self._data["coefficients"]["a3"] * self._salinity_per_eta
 
     def _sigma(self, eta):
         return self.sigma_water * (1.0 + self._coefficient * np.log1p(self._k * eta))
@@ -1428,10 +1763,7 @@ class SeawaterSalt(SaltLaw):
         x = (sigma1 - s_w) / (s_w * self._coefficient)
         with np.errstate(over="ignore"):
             eta = np.expm1(x) / self._k
-        keep = x >= 0
-        if not self.extrapolate:
-            keep = keep & (eta <= self.eta_valid[1])
-        return _where(keep, eta)
+        return self._valid_inverse(sigma1, eta, x >= 0)
 
     def szyszkowski(self) -> SaltModel:
         """The equal :class:`SaltModel` at this temperature (without the validity range).
@@ -1448,7 +1780,8 @@ class SeawaterSalt(SaltLaw):
 
 
 SEAWATER = SeawaterSalt()
-"""Seawater against air at 25 C (:class:`SeawaterSalt` with its defaults)."""
+"""Seawater against air at 25 C (:class:`SeawaterSalt`, Nayar et al. 2014, with its
+defaults)."""
 
 
 @checks.checked
@@ -1459,8 +1792,9 @@ def make_salt(spec: Mapping) -> SaltLaw:
     ----------
     spec : mapping
         ``model`` (a key of :data:`LAWS`: "szyszkowski", "linear", "table",
-        "seawater"; default "szyszkowski", so that tables of SaltModel keywords keep
-        working) and that model's keyword arguments. A "table" takes ``eta`` and
+        "seawater" (Nayar et al. 2014), "seawater_sharqawy2010"; default
+        "szyszkowski", so that tables of SaltModel keywords keep working) and that
+        model's keyword arguments. A "table" takes ``eta`` and
         ``sigma`` lists (or ``eta_points``, ``sigma_points``), or ``file`` (a CSV path
         for :meth:`TableSalt.from_csv`, with
         optional ``eta_unit`` and ``sigma_unit``).
@@ -1531,6 +1865,11 @@ def _fit_data(cls, eta, sigma, sigma_err, absolute_sigma, n_params):
     if np.any(eta < 0):
         i = int(np.flatnonzero(eta < 0)[0])
         raise ValueError(f"{name}: eta must be >= 0 (mol/L); eta[{i}] = {float(eta[i])!r}")
+    try:            # measured values in mN/m or mmol/L, read as N/m or mol/L
+        _plausible_concentrations(eta, lambda i: f"eta[{i}]", "give eta in mol/L")
+        _plausible_tensions(sigma, lambda i: f"sigma[{i}]", "give sigma in N/m")
+    except ValueError as exc:
+        raise ValueError(f"{name}: {exc}") from None
     if sigma_err is None:
         err = np.ones_like(sigma)
     else:

@@ -400,7 +400,7 @@ def case_62(tmp, capsys):
 
 
 def case_63(tmp, capsys):
-    kinkmap.sweep(D=0.5, eta=[0.0, 1.0], salt=kinkmap.SeawaterSalt())
+    kinkmap.sweep(D=0.5, eta=[0.0, 3.0], salt=kinkmap.SeawaterSalt())
 
 
 def case_64(tmp, capsys):
@@ -408,7 +408,7 @@ def case_64(tmp, capsys):
 
 
 def case_65(tmp, capsys):
-    kinkmap.boundary(0.5, along="eta", salt=kinkmap.SeawaterSalt(), eta_range=(0.0, 2.0))
+    kinkmap.boundary(0.5, along="eta", salt=kinkmap.SeawaterSalt(), eta_range=(0.0, 3.0))
 
 
 def case_66(tmp, capsys):

@@ -335,7 +335,7 @@ def test_default_eta_range_clipped_to_the_law():
     b = boundary([0.5], along="eta", c=0.01, salt=sw)
     assert b.attrs["search_eta_high"] == pytest.approx(sw.eta_valid[1])
     with pytest.raises(ValueError, match="outside the seawater salt model's range"):
-        boundary([0.5], along="eta", c=0.01, salt=sw, eta_range=(0.0, 2.0))
+        boundary([0.5], along="eta", c=0.01, salt=sw, eta_range=(0.0, 3.0))
 
 
 def test_eta_critical_stderr_against_sampling():
@@ -396,3 +396,49 @@ def test_boundary_over_several_parameters_equals_separate_calls():
 def test_bad_salt_and_model_axes(kwargs, match):
     with pytest.raises(ValueError, match=match):
         boundary([0.5], **kwargs)
+
+
+# -- big N-D boundaries and boundary files: estimated, exact, refused before work --------------
+
+def test_nd_boundary_count_is_exact_past_int64():
+    from kinkmap.budget import BudgetError, RangeAxis, estimate_boundary
+
+    # 2**16 values along D, c, J and r: 2**64 points, which an int64 product reads as 0;
+    # along eta with a salt axis, 2**64 + 2**32 (2**32 x (2**32 + 1))
+    axes = dict(c=RangeAxis(0.0, 0.02, 2 ** 16), J=RangeAxis(0.0, 1e-3, 2 ** 16),
+                r=RangeAxis(0.5, 1.0, 2 ** 16))
+    with pytest.raises(BudgetError) as info:
+        boundary(RangeAxis(0.05, 0.95, 2 ** 16), **axes)
+    assert "this boundary of 18,446,744,073,709,551,616 points (c 65,536 x J 65,536 x " \
+           "r 65,536 x D 65,536, boundary)" in str(info.value)
+    assert info.value.estimate.points == 2 ** 64
+    est = estimate_boundary(RangeAxis(0.05, 0.95, 2 ** 32), along="eta",
+                            sigma0=RangeAxis(0.06, 0.08, 2 ** 32 + 1))
+    assert est.points == 2 ** 64 + 2 ** 32 and est.memory > 2 ** 64
+
+
+def test_open_boundary_refused_before_reading_what_does_not_fit(tmp_path, monkeypatch,
+                                                                capsys):
+    import sys
+
+    from kinkmap.budget import BudgetError
+    from kinkmap.cli import main
+
+    boundary_module = sys.modules["kinkmap.boundary"]      # kinkmap.boundary is the function
+    path = tmp_path / "b.nc"
+    boundary(np.linspace(0.1, 0.9, 50), c=np.linspace(0.0, 0.02, 40)).to_netcdf(
+        path, engine="netcdf4")
+    read = []
+    real = boundary_module.xr.load_dataset
+    monkeypatch.setattr(boundary_module.xr, "load_dataset",
+                        lambda *a, **k: read.append(a) or real(*a, **k))
+    # its 2,000 values of 6 variables need about 54 KB; half of 20 KB is available
+    monkeypatch.setattr(sys.modules["kinkmap.sweep"], "_available_memory", lambda: 20_000)
+    with pytest.raises(BudgetError, match=r"this boundary file '.*b.nc' of 2,000 points "
+                                          r"\(c 40 x D 50, read whole\) does not fit"):
+        boundary_module.open_boundary(path)
+    assert main(["plot", str(path), "-o", str(tmp_path / "b.png")]) == 2
+    assert "does not fit" in capsys.readouterr().err and not read
+    assert not (tmp_path / "b.png").exists()
+    monkeypatch.undo()
+    assert boundary_module.open_boundary(path).sigma1_critical.shape == (40, 50)

@@ -370,7 +370,9 @@ def _mutants(good):
         return ds, "kinkmap_format_version must be an int"
 
     def no_regime(ds):
-        return ds.drop_vars([v for v in ds.data_vars if str(v).startswith("regime")]), \
+        return ds.drop_vars([v for v in ds.data_vars
+                             if str(v).startswith(("regime", "kink_exact", "kink_rk4",
+                                                   "kink_ebm")) or v == "kink"]), \
             "no regime variable"
 
     def float_regime(ds):

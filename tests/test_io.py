@@ -296,7 +296,7 @@ BAD_MAPS = {
     "version bool": (lambda ds: ds.assign_attrs(kinkmap_format_version=True), "must be an int"),
     "no kinkmap_version": (lambda ds: ds.drop_attrs(deep=False).assign_attrs(
         kinkmap_format="kinkmap-map", kinkmap_format_version=1), "kinkmap_version"),
-    "no regime": (lambda ds: ds.drop_vars("regime"), "no regime variable"),
+    "no regime": (lambda ds: ds.drop_vars(["regime", "kink"]), "no regime variable"),
     "regime float": (lambda ds: ds.assign(regime=ds["regime"].astype(float)), "int8"),
     "regime int32": (lambda ds: ds.assign(regime=ds["regime"].astype(np.int32)), "int8"),
     "no flag_meanings": (lambda ds: _drop_attr(ds, "regime", "flag_meanings"), "flag_meanings"),
@@ -374,7 +374,7 @@ def hostile(kind, tmp_path):
         write_plain(make_map().assign_attrs(kinkmap_format_version=99), path)
         return path, "newer than the supported version 1"
     if kind == "no_regime":
-        write_plain(make_map().drop_vars("regime"), path)
+        write_plain(make_map().drop_vars(["regime", "kink"]), path)
         return path, "no regime variable"
     if kind == "no_flag_attrs":
         ds = make_map()

@@ -333,8 +333,8 @@ from scipy.interpolate import CubicSpline  # noqa: E402
 import kinkmap  # noqa: E402
 from kinkmap.salt import (  # noqa: E402
     LAWS, SEAWATER, Calibration, LinearSalt, SaltExtrapolationWarning, SaltFitWarning,
-    SaltLaw, SeawaterSalt, TableSalt, ionic_strength, make_salt, osf_persistence_length,
-    propagate)
+    SaltLaw, SeawaterSalt, SharqawySeawaterSalt, TableSalt, ionic_strength, make_salt,
+    osf_persistence_length, propagate)
 
 RT25 = R * 298.15
 
@@ -414,7 +414,8 @@ def test_check_sigma_positive_names_the_first_negative_eta():
 
 
 def test_every_law_is_a_saltlaw_and_registered():
-    assert set(LAWS) == {"szyszkowski", "linear", "table", "seawater"}
+    assert set(LAWS) == {"szyszkowski", "linear", "table", "seawater",
+                         "seawater_sharqawy2010"}
     for cls in LAWS.values():
         assert issubclass(cls, SaltLaw) and LAWS[cls.law] is cls
     assert isinstance(DEFAULT_SALT, SaltLaw) and isinstance(SEAWATER, SaltLaw)
@@ -582,21 +583,24 @@ def sigma_water(T):
 
 def test_seawater_pure_water_against_iapws_table():
     # IAPWS (1994) tabulates 71.97 mN/m at 25 C and 75.65 mN/m at 0.01 C.
+    assert round(SharqawySeawaterSalt(temperature=298.15).sigma(0.0) * 1e3, 2) == 71.97
+    assert round(SharqawySeawaterSalt(temperature=273.16).sigma(0.0) * 1e3, 2) == 75.65
+    # (and at 25 C and 50 C for the default law, Nayar et al., whose range starts at 1 C)
     assert round(SeawaterSalt(temperature=298.15).sigma(0.0) * 1e3, 2) == 71.97
-    assert round(SeawaterSalt(temperature=273.16).sigma(0.0) * 1e3, 2) == 75.65
+    assert round(SeawaterSalt(temperature=323.15).sigma(0.0) * 1e3, 2) == 67.94
 
 
 @pytest.mark.parametrize("T, eta", [(298.15, 0.6), (273.15, 0.1), (313.15, 0.3), (290.0, 0.0)])
 def test_seawater_eq28_by_hand(T, eta):
     S = eta * 58.443 / 1.0                                       # g/kg
     ref = sigma_water(T) * (1 + (A1 * (T - 273.15) + A2) * math.log(1 + A3 * S))
-    m = SeawaterSalt(temperature=T)
+    m = SharqawySeawaterSalt(temperature=T)
     assert close(m.sigma(eta), ref, rtol=8 * EPS)
     assert close(m.salinity(eta), S, rtol=EPS)
 
 
 def test_seawater_is_eq12_with_negative_excess():
-    sw = SeawaterSalt()
+    sw = SharqawySeawaterSalt()
     sz = sw.szyszkowski()
     assert isinstance(sz, SaltModel)
     assert close(sz.gamma_max, -sigma_water(298.15) * (A1 * 25 + A2) / RT25, rtol=1e-12)
@@ -608,44 +612,46 @@ def test_seawater_is_eq12_with_negative_excess():
 
 
 def test_seawater_validity_range():
-    sw = SeawaterSalt()
+    sw = SharqawySeawaterSalt()
     assert close(sw.eta_valid[1], 40.0 / 58.443, rtol=EPS)
     sw.sigma(40.0 / 58.443)
     with pytest.raises(ValueError, match=r"eta = 0\.7 mol/L is outside .*S <= 40 g/kg"):
         sw.sigma([0.1, 0.7])
     for T in (272.0, 314.0, 25.0):
         with pytest.raises(ValueError, match=r"temperature = .* K is outside .*0-40 C"):
-            SeawaterSalt(temperature=T)
+            SharqawySeawaterSalt(temperature=T)
     with pytest.warns(SaltExtrapolationWarning, match="temperature"):
-        hot = SeawaterSalt(temperature=330.0, extrapolate=True)
+        hot = SharqawySeawaterSalt(temperature=330.0, extrapolate=True)
     with pytest.warns(SaltExtrapolationWarning, match="eta"):
         hot.sigma(1.0)
     with pytest.raises(ValueError, match="critical temperature"):
-        SeawaterSalt(temperature=700.0, extrapolate=True)
-    for name in ("density", "molar_mass"):
-        with pytest.raises(ValueError, match=name):
-            SeawaterSalt(**{name: 0.0})
+        SharqawySeawaterSalt(temperature=700.0, extrapolate=True)
+    for cls in (SeawaterSalt, SharqawySeawaterSalt):
+        for name in ("density", "molar_mass"):
+            with pytest.raises(ValueError, match=name):
+                cls(**{name: 0.0})
 
 
-def test_seawater_inverse():
-    sw = SeawaterSalt()
-    eta = np.linspace(0.0, 0.68, 18)
+@pytest.mark.parametrize("cls", [SeawaterSalt, SharqawySeawaterSalt])
+def test_seawater_inverse(cls):
+    sw = cls()
+    eta = np.linspace(0.0, sw.eta_valid[1], 18)
     assert close(sw.eta_for_sigma1(sw.sigma1(eta)), eta, rtol=1e-11, atol=1e-13)
     top = sw.sigma1(sw.eta_valid[1])
-    assert math.isnan(sw.eta_for_sigma1(top * 1.0001))         # beyond S = 40 g/kg
+    assert math.isnan(sw.eta_for_sigma1(top * 1.0001))         # beyond the top salinity
     assert math.isnan(sw.eta_for_sigma1(sw.sigma1(0.0) * 0.999))
-    wide = SeawaterSalt(extrapolate=True)
+    wide = cls(extrapolate=True)
     assert math.isfinite(wide.eta_for_sigma1(top * 1.0001))
 
 
 def test_seawater_package_data_is_the_published_correlation():
     from kinkmap.salt import _seawater_data
 
-    data = _seawater_data()
+    data = _seawater_data("sharqawy2010")
     assert data["coefficients"] == {"a1": A1, "a2": A2, "a3": A3}
     assert data["doi"] == "10.5004/dwt.2010.1079" and "Eq. 28" in data["citation"]
     assert data["validity"]["salinity_max"] == 40.0
-    assert "10.5004/dwt.2010.1079" in SeawaterSalt().citation
+    assert "10.5004/dwt.2010.1079" in SharqawySeawaterSalt().citation
     assert SEAWATER == SeawaterSalt() and SEAWATER.law == "seawater"
 
 
@@ -863,7 +869,8 @@ def test_propagate_bad_input():
 @pytest.mark.parametrize("model", [
     SaltModel(gamma_max=-4.4e-7, K=1.93), LinearSalt(increment=1.6e-3, length_unit=2e-9),
     TableSalt(STEP_ETA, STEP_SIGMA, source="made-up test data", extrapolate=True),
-    SeawaterSalt(temperature=283.15, density=1.02), SEAWATER])
+    SeawaterSalt(temperature=283.15, density=1.02), SEAWATER,
+    SharqawySeawaterSalt(temperature=283.15, density=1.02)])
 def test_every_model_round_trips_through_attrs_and_netcdf(model, tmp_path):
     attrs = model.attrs()
     assert attrs["salt_law"] == model.law and "salt_model" in attrs and "salt_units" in attrs
@@ -913,7 +920,8 @@ def test_make_salt_from_csv(tmp_path):
     ({"model": "linear"}, "needs increment"),
     ({"model": "table", "eta": [0, 1]}, "needs eta and sigma"),
     ({"model": "table", "eta": [0, 1], "eta_points": [0, 1], "sigma": [1, 2]}, "not both"),
-    ({"model": "seawater", "temperature": 350.0}, "temperature"),
+    ({"model": "seawater", "temperature": 370.0}, "temperature"),            # > 92 C
+    ({"model": "seawater_sharqawy2010", "temperature": 350.0}, "temperature"),  # > 40 C
     ({"gama_max": 1e-6}, "did you mean 'gamma_max'"),
     ([1, 2], "table of parameters"),
 ])

@@ -13,6 +13,7 @@ from kinkmap import LinearSalt, SaltModel, SeawaterSalt, TableSalt
 from kinkmap.boundary import open_boundary
 from kinkmap.cli import main
 from kinkmap.config import load_sweep_config, salt_model, sweep_kwargs
+from kinkmap.salt import SharqawySeawaterSalt
 
 PNG = b"\x89PNG\r\n\x1a\n"
 
@@ -29,6 +30,8 @@ def run(capsys, *argv):
      SaltModel(gamma_max=-4.4e-7, K=1.93)),
     ({"model": "linear", "increment": 1.6e-3}, LinearSalt(increment=1.6e-3)),
     ({"model": "seawater", "temperature": 293.15}, SeawaterSalt(temperature=293.15)),
+    ({"model": "seawater_sharqawy2010", "temperature": 293.15},
+     SharqawySeawaterSalt(temperature=293.15)),
     ({"model": "table", "eta": [0.0, 0.5, 1.0], "sigma": [0.072, 0.0728, 0.0736],
       "source": "made up"},
      TableSalt([0.0, 0.5, 1.0], [0.072, 0.0728, 0.0736], source="made up")),
@@ -93,20 +96,30 @@ def test_info_names_the_law_and_a_calibration(tmp_path, capsys):
     assert status == 0
     assert "salt model (Eq. 12, Szyszkowski)" in text and "illustrative" not in text
     assert "calibration (fitted):" in text and "gamma_max = " in text and "+-" in text
-    ds = kinkmap.sweep(D=[0.3, 0.6], eta=[0.01, 0.1], salt=SeawaterSalt(), outputs=["regime"])
+    ds = kinkmap.sweep(D=[0.3, 0.6], eta=[0.01, 0.1], salt=SharqawySeawaterSalt(),
+                       outputs=["regime"])
     kinkmap.save_map(ds, tmp_path / "s.nc")
     status, text, _ = run(capsys, "info", tmp_path / "s.nc")
     assert "salt model (seawater (Sharqawy, Lienhard and Zubair 2010)" in text
+    assert "tension rises with eta: kinks above" in text
+    ds = kinkmap.sweep(D=[0.3, 0.6], eta=[0.01, 0.1], salt=SeawaterSalt(), outputs=["regime"])
+    kinkmap.save_map(ds, tmp_path / "n.nc")
+    status, text, _ = run(capsys, "info", tmp_path / "n.nc")
+    assert "salt model (seawater (Nayar, Panchanathan, McKinley and Lienhard 2014)" in text
     assert "tension rises with eta: kinks above" in text
 
 
 def test_plot_title_names_the_salt_law():
     from kinkmap.plot import phase_diagram
 
-    ds = kinkmap.sweep(D=np.linspace(0.2, 0.8, 4), eta=[0.0, 0.1, 0.3], salt=SeawaterSalt())
+    ds = kinkmap.sweep(D=np.linspace(0.2, 0.8, 4), eta=[0.0, 0.1, 0.3],
+                       salt=SharqawySeawaterSalt())
     title = phase_diagram(ds).axes[0].get_title()
     assert "salt: seawater (Sharqawy, Lienhard and Zubair 2010)" in title
     assert "illustrative" not in title
+    ds = kinkmap.sweep(D=np.linspace(0.2, 0.8, 4), eta=[0.0, 0.1, 0.3], salt=SeawaterSalt())
+    title = phase_diagram(ds).axes[0].get_title()
+    assert "salt: seawater (Nayar, Panchanathan, McKinley and Lienhard 2014)" in title
     default = kinkmap.sweep(D=np.linspace(0.2, 0.8, 4), eta=[0.0, 0.1], salt=SaltModel())
     assert "illustrative" in phase_diagram(default).axes[0].get_title()
 
@@ -147,8 +160,9 @@ def test_salt_scenes_render_both_directions(tmp_path):
 
 def test_cli_boundary_over_a_salt_parameter(tmp_path, capsys):
     out = tmp_path / "o.nc"
+    # (sigma0 is swept by --over, so --salt does not give it: giving both is refused)
     status, _, err = run(capsys, "boundary", "--D", "0.3,0.6", "--c", 0.01, "--along", "eta",
-                         "--salt", "sigma0=0.01", "--salt", "K=10", "--salt", "gamma_max=1e-6",
+                         "--salt", "K=10", "--salt", "gamma_max=1e-6",
                          "--over", "sigma0=0.009,0.01,0.011", "--eta-range", "0,1", "-o", out,
                          "--plot", tmp_path / "o.png")
     assert status == 0, err
@@ -197,7 +211,9 @@ def test_orbit_and_trajectory_take_eta_with_a_salt_law():
     (dict(eta=0.1, salt="seawater"), "eta needs a salt model"),
     (dict(sigma1=0.1, salt=kinkmap.SaltModel()), "salt is used only with eta"),
     (dict(eta=[0.1, 0.2], salt=kinkmap.SaltModel()), "eta must be one number"),
-    (dict(eta=2.0, salt=kinkmap.SeawaterSalt()), "outside the seawater salt model's range"),
+    (dict(eta=3.0, salt=kinkmap.SeawaterSalt()), "outside the seawater salt model's range"),
+    (dict(eta=2.0, salt=SharqawySeawaterSalt()),
+     "outside the seawater_sharqawy2010 salt model's range"),
 ])
 def test_orbit_refuses_a_muddled_concentration(kwargs, match):
     with pytest.raises(ValueError, match=match):

@@ -348,3 +348,114 @@ def test_J_scales_as_inverse_length_cubed():
     # sigma1 = sigma / A: (N/m) / (N m^2) = 1/m^3, hence sigma1 = sigma l^3 / A in units of l
     N, meter = sp.symbols("N meter", positive=True)
     assert sp.simplify((N / meter) / (N * meter ** 2) * meter ** 3) == 1
+
+
+# -- the text around the equations -----------------------------------------------------------
+# (docs/slips.md, "Slips of the text": the seed's own words are quoted there)
+
+def test_kinks_need_a_large_sigma1_not_a_small_one():
+    """The seed: 'Equation 11 shows that some pieces of a rod with a small interfacial
+    energy factor may lead to equilibrium configuration with a large curvature'. Its Eqs. 9
+    and 11 say the opposite: raising sigma1 raises F(D) - F(k) on the way to the kink
+    limit (so the kink set {F(k) < F(D) on (D, 1/r]} grows with sigma1), and lowers the
+    EBM's omega^2 (Eq. 11) towards its kink criterion omega^2 <= 0."""
+    kk = sp.Symbol("kk", positive=True)
+    gap = potential(D) - potential(kk)                        # F(D) - F(k)
+    d_gap = sp.diff(gap, sigma1)
+    assert is_zero(d_gap - 2 * sp.pi / r * (sp.log(1 + sp.sqrt(1 - r ** 2 * D ** 2))
+                                           - sp.log(1 + sp.sqrt(1 - r ** 2 * kk ** 2))))
+    rho = sp.log((1 + sp.sqrt(1 - r ** 2 * D ** 2)) / (1 + sp.sqrt(1 - r ** 2 * D ** 2 / 2)))
+    omega2 = (2 / D) ** 2 * (-J ** 2 / (2 * D ** 2) - c * D ** 2 / 4 + 3 * D ** 4 / 32
+                             + 2 * sp.pi * sigma1 / r * rho)              # Eq. 11 squared
+    d_omega2 = sp.diff(omega2, sigma1)
+    # signs over 0 < D < kk <= 1/r (r = 1 and r = 2), sampled: d gap > 0, d omega^2 < 0
+    for rr in (1, 2):
+        for x in (0.05, 0.3, 0.6, 0.9, 0.99):
+            Dv = x / rr
+            assert float(d_omega2.subs({r: rr, D: Dv})) < 0
+            for y in (0.2, 0.5, 0.8, 1.0):
+                kv = Dv + y * (1 / rr - Dv)
+                assert float(d_gap.subs({r: rr, D: Dv, kk: kv})) > 0
+
+
+def test_kinks_at_figure1_appear_above_a_sigma1_threshold():
+    """Independent of kinkmap's solvers: at Figure 1's D = 0.8, c = 0.01, J = 0, r = 1 the
+    orbit from rest at D reaches kappa = 1/r iff F(k) < F(D) on (D, 1/r] (F even), which
+    holds for large sigma1 and not for the figure's small one; kinkmap's exact classifier
+    agrees on both sides."""
+    import numpy as np
+
+    import kinkmap
+
+    f_pot = sp.lambdify((k, sigma1), potential(k).subs({J: 0, c: sp.Rational(1, 100), r: 1}),
+                        "numpy")
+    grid = np.linspace(0.8, 1.0, 4001)[1:]
+
+    def reaches_the_limit(s1):
+        return bool(np.all(f_pot(grid, s1) < f_pot(0.8, s1)))
+
+    for s1, kinks in ((1e-5, False), (1e-3, False), (0.04, False), (0.06, True), (0.5, True)):
+        assert reaches_the_limit(s1) is kinks, s1
+        assert (kinkmap.orbit(0.8, s1, c=0.01, J=0.0, r=1.0).regime == "kink") is kinks
+
+
+def test_a_falling_tension_kinks_below_a_critical_concentration():
+    """The seed reads Eq. 12 as decreasing in eta ('a decreasing function of the
+    concentration') and concludes that kinks appear above a critical concentration. With
+    kinks at large sigma1 (above) a decreasing sigma(eta) makes them appear below it: the
+    chain rule d(F(D) - F(k))/d eta = (d sigma1/d eta) (2 pi / r) ln(...) < 0."""
+    gamma, R, T, K, eta, A_ = sp.symbols("Gamma_max R T K eta A", positive=True)
+    sigma_eq12 = sigma - gamma * R * T * sp.log(1 + K * eta)   # seed Eq. 12, Gamma > 0
+    dsigma1 = sp.diff(sigma_eq12 / A_, eta)                    # sigma1 = sigma / A
+    assert is_zero(dsigma1 + gamma * R * T * K / (A_ * (1 + K * eta)))
+    assert dsigma1.is_negative                                 # for every positive symbol
+
+
+def test_eq6_drops_the_half_C_omega3_squared_of_eq4():
+    """Eq. 4 as printed gives F3 = H - |zeta|^2/2 - C omega3^2/2 (A = 1); Eq. 6 writes
+    F3 = H - |xi|^2/2. The dropped term is a constant (omega3 is), so it only renames H:
+    b -> b - C omega3^2/2, and c = b - a^2/4 shifts by the same constant."""
+    force, _ = kirchhoff()
+    (t1, t2), g = traction()
+    zeta = w1 + I * w2
+    k2 = w1 ** 2 + w2 ** 2
+    F = F1 + I * F2
+    derived = F.diff(s) + I * w3 * F - I * F3 * zeta + t1 + I * t2    # Eq. 1, lines 1 + i 2
+    assert is_zero(sp.expand((force[0] + I * force[1]).subs({f1: t1, f2: t2})) - derived)
+    F3_eq4 = H - k2 / 2 - C * w3 ** 2 / 2                              # Eq. 4 as printed
+    printed_eq6 = (F.diff(s) + I * w3 * F - I * (H - k2 / 2) * zeta
+                   + I * 2 * sp.pi * sigma / r * g * zeta / k2)        # (zeta/|zeta|^2 fixed)
+    assert nonzero(derived.subs(F3, F3_eq4) - printed_eq6)
+    assert is_zero(derived.subs(F3, F3_eq4) - printed_eq6.subs(H, H - C * w3 ** 2 / 2))
+    # the constant carries through Eq. 7 to c = b - a^2/4 and nowhere else
+    b_eq4 = w3 ** 2 - C * w3 * Delta / A + (H - C * w3 ** 2 / 2)
+    shift = (b_eq4 - a ** 2 / 4) - (b - a ** 2 / 4)
+    assert is_zero(shift + C * w3 ** 2 / 2)
+    assert shift.diff(s) == 0                                          # a constant
+
+
+def test_gamma_max_is_a_surface_excess_not_a_concentration():
+    """Eq. 12, sigma = sigma0 - Gamma_max R T ln(1 + K eta), needs Gamma_max R T in N/m:
+    with R T in J/mol that makes Gamma_max mol/m^2, a surface excess, not the 'maximum
+    concentration' the seed calls it (a concentration, mol/m^3, would give N/m^2)."""
+    N, meter, mol, K_ = sp.symbols("N meter mol kelvin", positive=True)
+    J_ = N * meter
+    RT = J_ / (mol * K_) * K_
+    tension = N / meter
+    assert sp.simplify(tension / RT) == mol / meter ** 2
+    assert sp.simplify(mol / meter ** 3 * RT / tension) != 1          # not a concentration
+    assert sp.simplify(mol / meter ** 2 * RT / tension) == 1
+
+
+def test_p_stands_for_pi_in_I_and_J():
+    """The seed: 'I = pr^4/4 and J = pr^4/2'. The second moment of area of a disc of
+    radius r about a diameter and its polar moment are pi r^4/4 and pi r^4/2: the 'p' is
+    pi (and J here is not Eq. 9's J)."""
+    rho_, phi, R_ = sp.symbols("rho phi R", positive=True)
+    second = sp.integrate(sp.integrate((rho_ * sp.sin(phi)) ** 2 * rho_, (rho_, 0, R_)),
+                          (phi, 0, 2 * sp.pi))
+    polar = sp.integrate(sp.integrate(rho_ ** 2 * rho_, (rho_, 0, R_)), (phi, 0, 2 * sp.pi))
+    assert is_zero(second - sp.pi * R_ ** 4 / 4) and is_zero(polar - sp.pi * R_ ** 4 / 2)
+    p = sp.Symbol("p", positive=True)
+    assert sp.solve(sp.Eq(p * R_ ** 4 / 4, second), p) == [sp.pi]
+    assert sp.solve(sp.Eq(p * R_ ** 4 / 2, polar), p) == [sp.pi]

@@ -560,7 +560,7 @@ def test_salt_axis_must_be_a_parameter_of_the_model():
 def test_eta_outside_the_law_fails_when_the_sweep_is_built():
     from kinkmap import SeawaterSalt, TableSalt
     table = TableSalt([0.0, 0.5, 1.0], [0.0720, 0.0728, 0.0736])
-    for salt, eta in ((SeawaterSalt(), [0.0, 1.0]), (table, [0.5, 2.0])):
+    for salt, eta in ((SeawaterSalt(), [0.0, 3.0]), (table, [0.5, 2.0])):
         with pytest.raises(ValueError, match="outside the"):
             sweep(D=[0.3], eta=eta, salt=salt, chunks={"D": 1})     # lazy: nothing computed
 

@@ -21,7 +21,7 @@ from ..io import (JOB_ATTR, OutputExistsError, check_distinct, check_output, fig
 from ..solvers import METHODS
 from . import EXIT_OK, UI, output_path
 from .progress import ProgressBar
-from .options import (key_value, model_options, number, option_help, pair, salt_from_pairs,
+from .options import (check_clashes, key_value, model_options, number, option_help, pair, salt_from_pairs,
                       salt_option)
 
 __all__ = ["add_parser", "execute"]
@@ -78,6 +78,7 @@ def execute(args, ui: UI) -> int:
         if args.salt:
             raise ValueError("--salt needs --along eta")
         kwargs["sigma1_range"] = args.sigma1_range
+    check_clashes(args, args.over)
     for name, text in args.over:
         kwargs[name] = parse_axis_text(name, text)
     if args.over and not (args.output and Path(args.output).suffix.lower() == ".nc"):

@@ -20,7 +20,7 @@ import math
 from ..config import salt_model
 from ..solvers import METHODS
 
-__all__ = ["number", "number_in", "integer", "positive_int", "dpi", "scale", "pair",
+__all__ = ["StoreGiven", "check_clashes", "number", "number_in", "integer", "positive_int", "dpi", "scale", "pair",
            "key_value",
            "SCALE_HELP", "MAX_COUNT", "DPI_RANGE", "model_options", "salt_option",
            "salt_from_pairs", "method_flags", "method_options", "method_option_values",
@@ -134,14 +134,41 @@ def key_value(text: str) -> tuple[str, str]:
     return key.strip(), value.strip()
 
 
+class StoreGiven(argparse.Action):
+    """``store``, also recording the flag in ``namespace.given`` ({dest: flag}), so that
+    a command can tell a value the user gave from a default (see :func:`check_clashes`)."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        setattr(namespace, self.dest, values)
+        given = dict(getattr(namespace, "given", None) or {})
+        given[self.dest] = option_string
+        namespace.given = given
+
+
+def check_clashes(args, over) -> None:
+    """Refuse a parameter given twice: as a flag (``--c``, or a ``--salt`` key) and as an
+    ``--over`` axis, or twice as an ``--over`` axis; `over` is the (name, text) pairs."""
+    flags = dict(getattr(args, "given", None) or {})
+    flags.update({key: f"--salt {key}=..." for key, _ in getattr(args, "salt", None) or []})
+    seen = {}
+    for name, text in over:
+        if name in seen:
+            raise ValueError(f"--over {name}={seen[name]} and --over {name}={text} both give "
+                             f"{name}: give one --over per parameter")
+        if name in flags:
+            raise ValueError(f"{flags[name]} and --over {name}={text} both give {name}: a "
+                             "parameter is either fixed or swept; drop one")
+        seen[name] = text
+
+
 def model_options(p: argparse.ArgumentParser) -> None:
     """--c, --J and --r: Eq. 9's integration constants and the cross-section radius."""
-    p.add_argument("--c", type=number, default=0.0, metavar="C",
+    p.add_argument("--c", type=number, default=0.0, metavar="C", action=StoreGiven,
                    help="integration constant c (1/l^2; default 0; the seed's is 0.01)")
     p.add_argument("--J", type=number_in(0.0, name="J"), default=0.0, metavar="J",
-                   help="integration constant J >= 0 (1/l^3; default 0)")
+                   action=StoreGiven, help="integration constant J >= 0 (1/l^3; default 0)")
     p.add_argument("--r", type=number_in(0.0, open_low=True, name="r"), default=1.0,
-                   metavar="R",
+                   metavar="R", action=StoreGiven,
                    help="cross-section radius r > 0 (l; default 1)")
 
 
@@ -151,7 +178,8 @@ def salt_option(p: argparse.ArgumentParser) -> None:
     p.add_argument("--salt", type=key_value, action="append", default=[],
                    metavar="KEY=VALUE",
                    help="the salt model for eta (repeatable): model=szyszkowski (default, "
-                        "Eq. 12), linear, table or seawater, and its parameters, e.g. "
+                        "Eq. 12), linear, table, seawater (Nayar et al. 2014) or "
+                        "seawater_sharqawy2010, and its parameters, e.g. "
                         "sigma0 (N/m), gamma_max (mol/m^2, < 0 raises the tension), "
                         "temperature (K), K (L/mol), increment (N/m per mol/L), "
                         "file (a table's CSV), bending_stiffness (J m), "

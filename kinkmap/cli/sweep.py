@@ -155,10 +155,10 @@ def execute(args, ui: UI) -> int:
                          "'kinkmap sweep --example' for one to start from")
     kwargs = load_sweep_config(args.config, scale=args.scale)
     outputs = kwargs.get("outputs")
-    if outputs is not None and "regime" not in ([outputs] if isinstance(outputs, str)
-                                                else outputs):
-        kwargs["outputs"] = ["regime"] + ([outputs] if isinstance(outputs, str) else outputs)
-        ui.note("added 'regime' to outputs: every map file holds it")
+    outputs = [outputs] if isinstance(outputs, str) else outputs
+    if outputs is not None and not {"regime", "kink"} & set(outputs):
+        kwargs["outputs"] = ["regime"] + list(outputs)
+        ui.note("added 'regime' to outputs: every map file holds a regime or a kink flag")
     name = args.output or Path(args.config).with_suffix(".nc").name
     check_distinct({"-o": name, "--plot": args.plot})      # formats and clashes first
     if args.plot:
