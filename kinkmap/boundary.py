@@ -22,7 +22,7 @@ import xarray as xr
 from . import checks, variables
 from ._kernels import _boundary
 from ._version import __version__
-from .budget import axis_values, estimate_boundary
+from .budget import axis_values, estimate_boundary, estimate_file
 from .checks import KinkmapTypeError
 from .model import validate_model
 from .salt import SaltLaw, SaltModel
@@ -322,7 +322,7 @@ def boundary(D, *, along="sigma1", c=0.0, J=0.0, r=None, salt=None, sigma1_range
     stderr = None
     directions, s_lo, s_hi, e_lo_all, e_hi_all = set(), math.inf, -math.inf, math.inf, -math.inf
     code = ebm.variant_code(ebm_variant)
-    total = n * int(np.prod(outer_shape, dtype=np.int64))
+    total = n * math.prod(outer_shape)          # exact: an int64 product wraps
     for count, idx in enumerate(itertools.product(*[range(k) for k in outer_shape])):
         def report(k, what="sigma1", base=count * n):
             if progress is not None:
@@ -416,6 +416,9 @@ def open_boundary(path) -> xr.Dataset:
     ------
     FileNotFoundError
         If `path` does not exist.
+    kinkmap.budget.BudgetError
+        (a ValueError) If its variables need more than half the memory available
+        (:func:`kinkmap.budget.estimate_file`), before they are read.
     ValueError
         If it cannot be read as netCDF or is not a kinkmap boundary.
     """
@@ -424,6 +427,13 @@ def open_boundary(path) -> xr.Dataset:
     path = os.fspath(path)
     if not os.path.exists(path):
         raise FileNotFoundError(f"kinkmap boundary file {path!r} does not exist")
+    try:
+        with xr.open_dataset(path, engine="netcdf4") as peek:     # its sizes, nothing read
+            est = estimate_file(peek, what=f"boundary file {path!r}")
+    except Exception as exc:
+        raise ValueError(f"{path!r} cannot be read as netCDF: {type(exc).__name__}: "
+                         f"{exc}") from exc
+    est.check()          # BudgetError (a ValueError) before anything of its size is read
     try:
         ds = xr.load_dataset(path, engine="netcdf4")
     except Exception as exc:

@@ -11,6 +11,15 @@ the work does not fit in the memory available (at most :data:`MEMORY_FRACTION` o
 on the disk of its output (at most :data:`DISK_FRACTION` of the free space), with the
 numbers and what to change.
 
+The other big routes are estimated here too, before their work: drawing a map
+(:func:`estimate_map_plot`: the slice a figure reads and draws, and the map read whole
+by ``kinkmap plot``), rendering a figure (:func:`estimate_figure`: its pixels, at most
+:data:`MAX_FIGURE_PIXELS`), reading a boundary file (:func:`estimate_file`) and the seed's
+figures (:func:`estimate_samples`, through :func:`kinkmap.seed.estimate_seed_figure`).
+Counts and sizes are exact Python ints: numpy's int64 products wrap past 2**63, and a
+2**64-point grid must not read as 0 points. Expected times include the per-chunk and
+per-call overheads (:data:`CHUNK_WRITE_SECONDS` and the constants beside it).
+
 An estimate is made from the sizes of the axes and the variable registry alone, so that
 a grid too big to exist is refused without being made: a ``{start, stop, num}`` axis of a
 config is a :class:`RangeAxis` (or a :class:`MappedAxis` of one, for a ``[physical]``
@@ -64,7 +73,8 @@ __all__ = ["BudgetError", "Estimate", "LazyAxis", "RangeAxis", "MappedAxis", "ax
            "estimate_sweep", "checked_plan", "estimate_boundary", "measure_sweep",
            "available_memory",
            "disk_free", "MEMORY_FRACTION", "DISK_FRACTION", "AXIS_BYTES", "format_bytes",
-           "format_seconds"]
+           "format_seconds", "estimate_figure", "estimate_map_plot", "estimate_file",
+           "estimate_samples", "map_bytes", "MAX_FIGURE_PIXELS"]
 
 MEMORY_FRACTION = 0.5
 """Big work may plan for at most this share of the available memory."""
@@ -107,7 +117,10 @@ COLD_SECONDS = 0.05
 (compiled, or loaded from numba's cache, in this process)."""
 PLOT_BYTES_PER_CELL = 200
 """Bytes a drawn map cell holds while the figure is made and rendered (the values as
-float64, the QuadMesh's coordinates and colours, the rendering's paths)."""
+float64, the QuadMesh's coordinates and colours, the rendering's paths). Measured (peak
+RSS of drawing and saving, at 50 dpi): 110 bytes per cell for phase diagrams of 1000 x
+1000 and 2000 x 2000 cells, 120 for a 1500 x 1500 colour map of omega; counted with a
+margin."""
 CALL_SECONDS = 2e-4
 """Seconds per call of a method's kernels on a block (a chunk, a slab, a lazy block),
 warm, beyond its points: the thread pool's start and the block's own arrays."""
@@ -139,10 +152,10 @@ BOUNDARY_PILOT = 128
 """D values (spread over the axis) a boundary's pilot traces, after a one-value call that
 gives the cost of a call itself."""
 BOUNDARY_PILOT_OUTER = 4
-"""Points of the other axes (their first and last values) a boundary's pilot traces at."""
+"""Points of the other axes (their first and last values) a boundary's pilot traces at."""       # a boundary row of text: seven reprs and two reason names
 BOUNDARY_PILOT_GRID = 16
 """Points of the other axes (spread over each) a boundary's pilot traces at one D value:
-the cost of a pass of the loop over them, which an N-D boundary pays per point of them."""       # a boundary row of text: seven reprs and two reason names
+the cost of a pass of the loop over them, which an N-D boundary pays per point of them."""
 
 
 class BudgetError(ValueError):
@@ -1055,13 +1068,15 @@ def _overhead_seconds(est: Estimate) -> float:
     rate gives): :data:`CALL_SECONDS` per kernel call (a method on a chunk, a lazy block
     or a slab), :data:`CHUNK_SECONDS` per chunk or block, and for a checkpoint
     :data:`CHUNK_WRITE_SECONDS` per chunk and stored array, :data:`CHUNK_ASSEMBLY_SECONDS`
-    per chunk and variable of a netCDF map, :data:`STORE_VARIABLE_SECONDS` per variable."""
+    per chunk and variable of a netCDF map, :data:`STORE_VARIABLE_SECONDS` per variable.
+    Nothing for a sweep in memory: a call per slab of :data:`kinkmap.sweep.SLAB` points, like
+    the pilot's own."""
     from .sweep import SLAB
 
     nvars = est.flags.get("variables", 1)
     methods = est.flags.get("methods", 1)
-    if est.chunks is None:                  # in memory: a call per slab and method
-        return -(-est.points // SLAB) * methods * CALL_SECONDS
+    if est.chunks is None:                  # in memory: the pilot's one call is the sweep's
+        return 0.0
     calls = est.chunks * -(-(est.chunk_points or 1) // SLAB) * methods
     seconds = calls * CALL_SECONDS + est.chunks * CHUNK_SECONDS
     if est.route in ("checkpointed", "cluster"):
@@ -1356,7 +1371,7 @@ def estimate_figure(fig, dpi: int = 150, *, what: str = "figure",
     size = fig.get_size_inches() if hasattr(fig, "get_size_inches") else fig
     w_in, h_in = (float(v) for v in size)
     dpi = int(dpi)
-    width, height = int(round(w_in * dpi)), int(round(h_in * dpi))
+    width, height = round(w_in * dpi), round(h_in * dpi)
     pixels = width * height
     est = Estimate(what=what, route=f"{w_in:.3g} x {h_in:.3g} in at {dpi} dpi",
                    points=pixels, shape={"width": width, "height": height},

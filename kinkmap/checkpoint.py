@@ -59,7 +59,6 @@ import secrets
 import shutil
 import signal
 import socket
-import threading
 import warnings
 from collections.abc import Callable, Mapping
 from typing import Any
@@ -75,7 +74,7 @@ from .io import (JOB_ATTR, OutputExistsError, array_digest, check_output, check_
                  parse_temporary, remove_stale_temporaries, temporary_path,
                  describe_existing, file_job, map_job)
 from .machine import pid_alive, signals_as_interrupts
-from .sweep import SweepPlan
+from .sweep import SweepPlan, history_time
 
 try:                                    # POSIX advisory locks; absent on Windows
     import fcntl
@@ -284,7 +283,7 @@ class _Layout:
         self.shape = tuple(int(s) for s in shape)
         self.chunk = tuple(int(c) for c in chunk)
         self.grid = tuple(-(-s // c) for s, c in zip(self.shape, self.chunk))
-        self.n = int(np.prod(self.grid, dtype=np.int64))
+        self.n = math.prod(int(g) for g in self.grid)
 
     def slices(self, index):
         pos = np.unravel_index(index, self.grid) if self.grid else ()
@@ -295,7 +294,7 @@ class _Layout:
         return tuple(sl.stop - sl.start for sl in self.slices(index))
 
     def points(self, index):
-        return int(np.prod(self.block_shape(index), dtype=np.int64))
+        return math.prod(self.block_shape(index))
 
 
 # -- the store ---------------------------------------------------------------------------
@@ -888,7 +887,9 @@ def _run(plan, template, parts, fingerprint, path, partial, layout_request, fres
         remove_stale_temporaries(store, what="temporary checkpoint store", warn=warn)
     remove_stale_temporaries(path, what="temporary map file", warn=warn)
     if fresh and store.exists():
-        _remove_store(store, foreign=overwrite and to_zarr)
+        # a .zarr output's replacement was decided by the replace rule (_existing_output);
+        # a checkpoint's store is removed only if it is a kinkmap sweep's
+        _remove_store(store, foreign=to_zarr)
     dtypes = plan.dtypes()
     variables = {v: dtype.str for v, dtype in dtypes.items()}
     summary = _summary(plan)
@@ -918,7 +919,7 @@ def _run(plan, template, parts, fingerprint, path, partial, layout_request, fres
             "dims": list(plan.dims), "shape": list(layout.shape),
             "chunk_shape": list(layout.chunk), "chunks": layout.n, "total_points": total,
             "variables": variables,
-            "created": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+            "created": history_time(),    # SOURCE_DATE_EPOCH if set: reproducible stores
         }
         _create_store(store, template, plan, layout, record)
         resumed = False
@@ -967,7 +968,7 @@ def _run(plan, template, parts, fingerprint, path, partial, layout_request, fres
                                    f"{len(done)} of {layout.n} chunks already done")
     else:
         report(0, total, f"starting {layout.n} chunks of up to "
-                         f"{int(np.prod(layout.chunk, dtype=np.int64))} points")
+                         f"{math.prod(layout.chunk)} points")
 
     counter = {"points": done_points}
 
@@ -1107,7 +1108,10 @@ def _save(template, plan, layout, store, dtypes, path, total, report, overwrite)
             shape = layout.block_shape(index)
             task = dask.delayed(_load_var, pure=True)(
                 str(store), index, v, layout.slices(index), shape, dtype,
-                dask_key_name=f"kinkmap-chunk-{v}-{index}-{secrets.token_hex(4)}")
+                # a key of what is read, not a random one: dask orders tasks by their
+                # keys, and the file's layout follows the order
+                dask_key_name=f"kinkmap-chunk-{v}-{index}-"
+                              f"{dask.base.tokenize(str(store), v, index)}")
             pos = np.unravel_index(index, layout.grid) if layout.grid else ()
             blocks[pos] = da.from_delayed(task, shape=shape, dtype=dtype)
         arr = blocks[()] if not layout.grid else da.block(blocks.tolist())
@@ -1121,7 +1125,10 @@ def _save(template, plan, layout, store, dtypes, path, total, report, overwrite)
             last[0] = pct
             report(total, total, f"writing {path.name} ({pct}%)")
     try:
-        save_map(ds, path, overwrite=overwrite, progress=fraction)
+        # chunks read from the store are cheap: written one by one, in order, so that the
+        # file's layout (and with SOURCE_DATE_EPOCH its every byte) is the same each run
+        with dask.config.set(scheduler="synchronous"):
+            save_map(ds, path, overwrite=overwrite, progress=fraction)
     except _ChunkGone:
         raise
     except Exception as exc:

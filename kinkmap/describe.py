@@ -11,6 +11,8 @@ every number a person reads is written the same way.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import xarray as xr
 
@@ -18,7 +20,8 @@ from .grids import spacing
 from .salt import SaltLaw, SaltModel
 from .variables import label
 
-__all__ = ["describe_map", "describe_boundary", "salt_lines", "physical_lines", "format_number", "text_table", "shape_text"]
+__all__ = ["describe_map", "describe_boundary", "salt_lines", "physical_lines", "format_number",
+           "spacing_text", "text_table", "shape_text"]
 
 
 def format_number(x, digits: int = 6) -> str:
@@ -31,6 +34,19 @@ def format_number(x, digits: int = 6) -> str:
     except (TypeError, ValueError):
         return str(x)
     return f"{x:.{digits}g}"
+
+
+def spacing_text(values) -> str:
+    """A coordinate's spacing and order for people: ``"log"``, ``"linear, descending"``
+    (stored from its largest value down), ``"not monotonic"`` (e.g. after an ``isel`` in
+    another order, or with a repeated value); see :func:`kinkmap.grids.spacing`."""
+    v = np.asarray(values, dtype=float)
+    steps = np.diff(v)
+    if v.size > 1 and np.all(steps < 0):
+        return f"{spacing(v)}, descending"
+    if v.size > 1 and not np.all(steps > 0):
+        return "not monotonic"
+    return spacing(v)
 
 
 def text_table(rows, header) -> list[str]:
@@ -163,12 +179,12 @@ def describe_map(ds: xr.Dataset, source: str = "") -> list[str]:
     if a.get("title"):
         lines.append(f"  {a['title']}")
     lines.append("")
-    lines.append(f"dimensions ({shape_text(ds)}, {int(np.prod(list(ds.sizes.values()))):,}"
+    lines.append(f"dimensions ({shape_text(ds)}, {math.prod(ds.sizes.values()):,}"
                  " points):")
     rows = []
     for d in ds.dims:
         v = np.asarray(ds[d].values, float)
-        rows.append([d, ds.sizes[d], f"{g(v.min())} .. {g(v.max())}", spacing(v),
+        rows.append([d, ds.sizes[d], f"{g(v.min())} .. {g(v.max())}", spacing_text(v),
                      label(str(d), ds[d].attrs, tex=False)])
     lines += ["  " + s for s in text_table(rows, ["name", "size", "range", "spacing",
                                                   "axis"])]
@@ -254,7 +270,7 @@ def describe_boundary(ds: xr.Dataset, source: str = "") -> list[str]:
     rows = []
     for d in ds.dims:
         v = np.asarray(ds[d].values, float)
-        rows.append([d, ds.sizes[d], f"{g(v.min())} .. {g(v.max())}", spacing(v),
+        rows.append([d, ds.sizes[d], f"{g(v.min())} .. {g(v.max())}", spacing_text(v),
                      label(str(d), ds[d].attrs, tex=False)])
     lines += ["  " + s for s in text_table(rows, ["name", "size", "range", "spacing",
                                                   "axis"])]

@@ -64,7 +64,7 @@ __all__ = ["FORMAT_NAME", "FORMAT_VERSION", "save_map", "open_map", "regime_name
            "is_zarr_path", "zarr_encoding", "ZARR_COMPLETE", "ZARR_DONE", "ZARR_SWEEP",
            "mark_complete", "replace_directory", "replace_atomically", "OutputExistsError",
            "JOB_ATTR", "job_key", "map_job", "mark_job", "special_file", "check_distinct",
-           "FIGURE_FORMATS", "figure_format",
+           "FIGURE_FORMATS", "figure_format", "KEYED_FORMATS",
            "temporary_path", "parse_temporary", "stale_temporaries", "remove_stale_temporaries",
            "KinkmapFileWarning", "file_job", "figure_metadata", "check_replace",
            "check_output", "write_output", "describe_existing", "array_digest", "HASH_BLOCK"]
@@ -631,9 +631,21 @@ def check_replace(path: str | os.PathLike, *, overwrite: bool = False,
         return
     if job is not None and file_job(path) == job:
         return
+    suffix = os.path.splitext(path.rstrip("/" + os.sep))[1].lower().lstrip(".")
+    if suffix not in KEYED_FORMATS and not os.path.isdir(path):
+        # not "this job did not write it": the file cannot say which job wrote it
+        raise OutputExistsError(
+            f"{parameter} {path}: {describe_existing(path)} is already there, and a "
+            f"{'.' + suffix if suffix else 'suffix-less'} file cannot record which job "
+            f"wrote it, so replacing one always needs {how} (or choose another name)")
     raise OutputExistsError(
         f"{parameter} {path}: {describe_existing(path)} is already there and this job did "
         f"not write it; pass {how} to replace it, or choose another name")
+
+
+KEYED_FORMATS = ("nc", "zarr", "png", "pdf", "svg")
+"""Output formats that carry their job key (:func:`figure_metadata`, :data:`JOB_ATTR`), so
+that the same job may replace its own file without being asked."""
 
 
 FIGURE_FORMATS = ("eps", "jpeg", "jpg", "pdf", "png", "ps", "raw", "rgba", "svg", "svgz",
@@ -653,8 +665,8 @@ def figure_format(path: str | os.PathLike, parameter: str = "path") -> str:
     suffix = os.path.splitext(os.fspath(path))[1]
     fmt = suffix.lstrip(".").lower()
     if fmt not in FIGURE_FORMATS:
-        raise ValueError(f"{parameter} {os.fspath(path)}: unknown figure format "
-                         f"{suffix or '(no suffix)'!r}; use one of "
+        raise ValueError(f"{parameter} {os.fspath(path)}: cannot write a figure there: "
+                         f"unknown format {suffix or '(no suffix)'!r}; use one of "
                          f"{', '.join('.' + k for k in FIGURE_FORMATS)}")
     return fmt
 
@@ -1080,10 +1092,45 @@ def _write(ds: xr.Dataset, target: str, progress: Callable[[float], Any] | None)
         to_netcdf(compute=False).compute()
     else:
         # Threads, whatever the global scheduler (a "processes" scheduler cannot share
-        # the HDF5 handle); xarray picks its lock from the scheduler active at the call.
-        with dask.config.set(scheduler="threads"), _Progress(report):
-            to_netcdf(compute=False).compute()
+        # the HDF5 handle), unless the caller asked for the synchronous one (chunks in
+        # order: the same file layout every run); xarray picks its lock from the
+        # scheduler active at the call.
+        if dask.config.get("scheduler", None) in ("synchronous", "sync", "single-threaded"):
+            _write_in_order(ds, target, to_netcdf, report)
+        else:
+            with dask.config.set(scheduler="threads"), _Progress(report):
+                to_netcdf(compute=False).compute()
     report(1.0)
+
+
+def _write_in_order(ds: xr.Dataset, target: str, to_netcdf, report) -> None:
+    """The dask-backed variables of `ds` written one block at a time, variable by
+    variable in name order and each in C order of its blocks: the same HDF5 layout on
+    every run (dask's task order, and so the threaded write's layout, follows random
+    task names). xarray writes the metadata and the numpy-backed variables first."""
+    import netCDF4
+
+    to_netcdf(compute=False)               # the file, its coordinates; data still to write
+    lazy = sorted(str(n) for n, v in ds.data_vars.items() if v.chunks is not None)
+    blocks = sum(int(np.prod(ds[n].data.numblocks)) for n in lazy)
+    done = 0
+    with netCDF4.Dataset(target, "r+") as nc:
+        for name in lazy:
+            data = ds[name].data
+            target_var = nc.variables[name]
+            target_var.set_auto_maskandscale(False)    # codes and bools as stored
+            starts = [np.cumsum((0,) + c[:-1]) for c in data.chunks]
+            for index in np.ndindex(*data.numblocks):
+                piece = data.blocks[index] if data.ndim else data
+                block = np.asarray(piece.compute(scheduler="synchronous"))
+                region = tuple(slice(int(s[i]), int(s[i]) + n)
+                               for s, i, n in zip(starts, index, block.shape))
+                if data.ndim:
+                    target_var[region] = block.astype(target_var.dtype, copy=False)
+                else:
+                    target_var.assignValue(block.astype(target_var.dtype))
+                done += 1
+                report(done / max(blocks, 1))
 
 
 class _Progress(Callback):

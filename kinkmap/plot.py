@@ -6,7 +6,8 @@
   ``ebm_error``, flags ...) with the boundaries overlaid;
 * :func:`facet_figure` - one panel per value of a third dimension, on one shared colour
   scale (also ``phase_diagram(..., facet=DIM)`` and ``map_plot(..., facet=DIM)``);
-* :func:`select_2d` - the slice of an N-D map a figure shows;
+* :func:`select_2d` - the slice of an N-D map a figure shows; :func:`why_empty` - why a
+  figure of a slice shows nothing (if it does not);
 * :func:`seed_figure1`, :func:`seed_figure2` - the seed's Figures 1 and 2 from the data
   built by :func:`kinkmap.seed.seed_figure1_data` and
   :func:`kinkmap.seed.seed_figure2_data`;
@@ -26,7 +27,14 @@ A figure shows what the data are, or refuses with a ``ValueError`` that says why
 
 * a slice of an N-D map names every fixed coordinate in its title, with its value, its
   units and how it was chosen (the first value by default, a selection, the grid value
-  nearest to a selection between grid points, or a facet);
+  nearest to a selection between grid points, or a facet); a title of the caller's own
+  replaces only the first line, the slice and parameters stay below it;
+* every cell is drawn where its coordinate says: each axis in ascending order of its
+  coordinate, whatever the map's order (descending, shuffled by ``isel``); a coordinate
+  with NaN or repeated values is refused;
+* an empty figure says why on its axes (no point at all, every point invalid, no value
+  anywhere, with the variable's ``nan_reason`` and the points' regimes):
+  :func:`why_empty` gives the same sentence;
 * a selection outside the grid is refused (it names the dimension, the value and the
   grid's range); between grid points the nearest grid value is used and the title says
   which (:func:`select_2d`);
@@ -63,12 +71,13 @@ from . import _codes, variables
 from . import checks
 from .checks import suggest
 from .grids import spacing
-from .io import figure_metadata, write_output
+from .budget import estimate_figure
+from .io import figure_format, figure_metadata, write_output
 from .solvers import METHODS, orbit, reference_method
 
 __all__ = [
     "REGIME_COLORS", "regime_colormap", "axis_label", "has_variable", "get_variable",
-    "variable_names", "select_2d", "phase_diagram", "map_plot", "facet_figure",
+    "variable_names", "select_2d", "phase_diagram", "map_plot", "facet_figure", "why_empty",
     "check_facet", "seed_figure1", "seed_figure2", "orbit_figure", "orbit_samples", "boundary_plot",
     "save_figure", "MAX_FACETS", "MIN_SAMPLES_PER_PERIOD", "ORBIT_SAMPLES_PER_PERIOD",
     "ORBIT_MAX_SAMPLES",
@@ -520,6 +529,137 @@ def _title_context(da: xr.DataArray, xname, yname, attrs: Mapping | None = None,
     return text
 
 
+def _titled(title: str | None, default: str, context: str) -> str:
+    """The title a figure shows: its `default` or the caller's `title`, followed in
+    either case by `context` (the lines of :func:`_title_context`: the slice, the
+    parameters, the salt law), so that a title of one's own never hides which slice is
+    drawn."""
+    head = default if title is None else title
+    return head + context if head else context.lstrip("\n")
+
+
+# where sweep marks a point invalid (kinkmap._kernels._classify.in_domain)
+_DOMAIN = "outside the model's domain r > 0, 0 < |D| < 1/r, J >= 0, all finite"
+
+
+def _regimes_of(ds: xr.Dataset, da: xr.DataArray) -> list[xr.DataArray]:
+    """The regime variables that say why `da` has no value: its own method's (the
+    reference's if it names none), and the reference's too for a comparison with it."""
+    method = da.attrs.get("method") or variables.split_name(da.name)[1]
+    base = variables.VARIABLES.get(variables.split_name(da.name)[0])
+    names = [variables.variable_name("regime", method, single=False)] if method else []
+    if not names or (base is not None and base.kind in ("comparison", "derived")):
+        names.append(_lookup(ds, "regime"))
+    out = []
+    for name in dict.fromkeys(names):
+        if name in ds.data_vars and set(ds[name].dims) == set(da.dims):
+            out.append(ds[name])
+    if not out and "regime" in ds.data_vars and set(ds["regime"].dims) == set(da.dims):
+        out.append(ds["regime"])
+    return out
+
+
+def _regime_shares(regime: xr.DataArray) -> str:
+    """``"regime_exact: kink 60%, oscillation 40%"``: the regimes of a map's points."""
+    codes = np.asarray(regime.values).ravel()
+    names = str(regime.attrs.get("flag_meanings", _codes.FLAG_MEANINGS)).split()
+    counts = np.bincount(codes[(codes >= 0) & (codes < len(names))].astype(int),
+                         minlength=len(names))
+    parts = [f"{names[i]} {_percent(counts[i], codes.size)}"
+             for i in np.argsort(-counts, kind="stable") if counts[i]]
+    return f"{regime.name}: {', '.join(parts)}"
+
+
+def _empty_text(ds: xr.Dataset, da: xr.DataArray, values) -> str | None:
+    """Why a figure of `da` (a variable of the slice `ds`) shows nothing, or None if it
+    shows something: no point at all (a dimension without values), every point
+    invalid, or (a number) no point with a value, with the variable's ``nan_reason``
+    and the regimes of its points."""
+    values = np.asarray(values)
+    if values.size == 0:
+        none = [str(d) for d, n in da.sizes.items() if n == 0]
+        return (f"no points to draw: {' and '.join(none)} "
+                f"{'has' if len(none) == 1 else 'have'} no values (an empty selection)")
+    regimes = _regimes_of(ds, da)
+    if regimes and all(np.all(np.asarray(r.values) == _codes.INVALID) for r in regimes):
+        return f"every point is invalid: {_DOMAIN}"
+    if _categories(da) is not None or not np.all(np.isnan(values.astype(float))):
+        return None
+    reason = da.attrs.get("nan_reason") or "undefined"
+    shares = "; ".join(_regime_shares(r) for r in regimes)
+    return (f"no value at any of the {values.size:,} points: {reason}"
+            + (f" ({shares})" if shares else ""))
+
+
+def _say_empty(ax, text: str | None, width: int = 60) -> None:
+    """Write `text` (why the axes show nothing) across the middle of `ax`."""
+    import re
+    import textwrap
+
+    if text:
+        # no line break inside "0 < |D| < 1/r" (non-breaking spaces while wrapping)
+        kept = re.sub(r" ([<>]=?|=) ", "\xa0\\1\xa0", text)
+        lines = textwrap.fill(kept, width).replace("\xa0", " ")
+        ax.text(0.5, 0.5, lines, ha="center", va="center",
+                transform=ax.transAxes, fontsize=10, color="0.15", zorder=10,
+                bbox={"boxstyle": "round", "facecolor": "white", "alpha": 0.9,
+                      "edgecolor": "0.6"})
+
+
+@checks.checked
+def why_empty(ds: xr.Dataset, var: str = "regime", *, facet: str | None = None
+              ) -> str | None:
+    """Why a figure of `var` of the map (or slice) `ds` shows nothing, as the figure's
+    own axes say it; None if it shows something.
+
+    A figure is empty when the map has no point (a dimension without values, e.g. an
+    empty ``sel``), when every point is invalid (outside the model's domain), or, for a
+    number, when no point has a value (all NaN: the sentence gives the variable's
+    ``nan_reason`` and the regimes of the points). With `facet`, each panel is judged
+    on its own.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        The map or the slice drawn (e.g. from :func:`select_2d`).
+    var : str, default "regime"
+        As for :func:`map_plot`.
+    facet : str, optional
+        The dimension a :func:`facet_figure` spreads over panels.
+
+    Returns
+    -------
+    str or None
+        ``"the figure is empty: ..."``, ``"2 of 3 panels are empty: c = 0, 0.01: ..."``,
+        or None.
+    """
+    _check_arguments(ds, var=var, dims=(("facet", facet),))
+    if facet is None:
+        da = get_variable(ds, var)
+        reason = _empty_text(ds, da, da.values)
+        return None if reason is None else f"the figure is empty: {reason}"
+    facet = _check_dim(ds, facet, "facet")
+    n = ds.sizes[facet]
+    if n == 0:
+        return (f"the figure is empty: no points to draw: {facet} has no values (an empty "
+                "selection)")
+    by_reason = {}
+    for i in range(n):
+        panel = ds.isel({facet: i})
+        pda = get_variable(panel, var)
+        reason = _empty_text(panel, pda, pda.values)
+        if reason is not None:
+            by_reason.setdefault(reason, []).append(_number(float(panel[facet].values)))
+    empty = sum(map(len, by_reason.values()))
+    if not empty:
+        return None
+    if empty == n and len(by_reason) == 1:
+        return f"the figure is empty: {next(iter(by_reason))}"
+    return (f"{empty} of {n} panels are empty: "
+            + "; ".join(f"{facet} = {', '.join(at)}: {reason}"
+                        for reason, at in by_reason.items()))
+
+
 def _new_axes(ax, figsize=_FIGSIZE):
     if ax is not None:
         return ax.figure, ax
@@ -527,9 +667,46 @@ def _new_axes(ax, figsize=_FIGSIZE):
     return fig, fig.add_subplot()
 
 
+def _ascending(da: xr.DataArray, dims) -> xr.DataArray:
+    """`da` (a DataArray or Dataset) in ascending order of each dimension in `dims`, so
+    that every cell is drawn where its coordinate says: cell edges are midpoints between
+    neighbours, and a coordinate out of order (e.g. after ``isel`` with a list) would
+    put cells between the wrong edges, over each other; a descending one (e.g. a file
+    written with a reversed axis) is drawn ascending like any other.
+
+    Raises
+    ------
+    ValueError
+        If a coordinate of `dims` holds NaN or an infinity, or repeats a value (two
+        cells cannot be drawn at one coordinate).
+    """
+    for d in dims:
+        if d is None or d not in da.coords:
+            continue
+        v = np.asarray(da[d].values, dtype=float)
+        bad = ~np.isfinite(v)
+        if bad.any():
+            raise ValueError(f"coordinate {d} has {int(bad.sum())} value(s) that are not "
+                             f"finite ({', '.join(map(str, np.unique(v[bad])))}); a figure "
+                             f"cannot place their cells: drop them first "
+                             f"(ds.isel({d}=np.isfinite(ds.{d})))")
+        order = np.argsort(v, kind="stable")
+        ranked = v[order]
+        if np.any(ranked[1:] == ranked[:-1]):
+            twice = ranked[1:][ranked[1:] == ranked[:-1]][0]
+            raise ValueError(f"coordinate {d} repeats the value {_number(float(twice))}; a "
+                             f"figure cannot draw two cells at one coordinate: drop the "
+                             f"repeats first (ds.drop_duplicates({d!r}))")
+        if np.any(np.diff(order) != 1):
+            da = da.isel({d: order})
+    return da
+
+
 def _grid(da: xr.DataArray, x, y):
-    """(x name, y name or None, x values, y values, 2-D values in (y, x) order)."""
+    """(x name, y name or None, x values, y values, 2-D values in (y, x) order), each
+    axis in ascending order of its coordinate (:func:`_ascending`)."""
     x, y = _plot_dims(da.dims, x, y)
+    da = _ascending(da, (x, y))
     if y is None:
         values = np.asarray(da.transpose(x).values)[None, :]
         return x, None, np.asarray(da[x].values, float), None, values
@@ -566,7 +743,10 @@ class _Frame:
 
 def _axis_cells(name: str, v: np.ndarray):
     """(edges, log, limits) of one axis. One value gets a narrow cell in the middle of
-    limits four times as wide: its position is its one tick, no range is implied."""
+    limits four times as wide: its position is its one tick, no range is implied. No
+    value (an empty selection) gets no cell and no tick."""
+    if v.size == 0:
+        return np.array([0.0, 1.0]), False, (0.0, 1.0)
     if v.size == 1:
         c = float(v[0])
         w = 0.05 * abs(c) if c != 0 else 0.05
@@ -587,6 +767,12 @@ def _frame(xname, yname, xv, yv, nrows: int = 1, rows=None) -> _Frame:
 
 def _cells(ax, frame: _Frame, values, **kw):
     """pcolormesh of `values` (rows along y) on the frame's cell edges."""
+    if np.size(values) == 0:         # no point: one masked cell, hidden
+        mesh = ax.pcolormesh(frame.xe, frame.ye, np.ma.masked_all((len(frame.ye) - 1,
+                                                                  len(frame.xe) - 1)),
+                             shading="flat", **kw)
+        mesh.set_visible(False)
+        return mesh
     return ax.pcolormesh(frame.xe, frame.ye, values, shading="flat", rasterized=True, **kw)
 
 
@@ -600,7 +786,10 @@ def _dress(ax, frame: _Frame, *, xlabel: bool = True, ylabel: bool = True) -> No
     ax.set_ylim(*frame.ylim)
     single = frame.single
     if xlabel:
-        ax.set_xlabel(axis_label(frame.xname) + (" (one value)" if "x" in single else ""))
+        ax.set_xlabel(axis_label(frame.xname) + (" (one value)" if "x" in single else
+                                                 " (no value)" if not frame.xv.size else ""))
+    if not frame.xv.size:
+        ax.set_xticks([])
     if "x" in single:
         ax.set_xticks([single["x"]], [_number(single["x"])])
         ax.xaxis.set_minor_locator(NullLocator())
@@ -612,7 +801,11 @@ def _dress(ax, frame: _Frame, *, xlabel: bool = True, ylabel: bool = True) -> No
             ax.set_yticks([])
     else:
         if ylabel:
-            ax.set_ylabel(axis_label(frame.yname) + (" (one value)" if "y" in single else ""))
+            ax.set_ylabel(axis_label(frame.yname) + (" (one value)" if "y" in single else
+                                                     " (no value)" if not frame.yv.size
+                                                     else ""))
+        if not frame.yv.size:
+            ax.set_yticks([])
         if "y" in single:
             ax.set_yticks([single["y"]], [_number(single["y"])])
             ax.yaxis.set_minor_locator(NullLocator())
@@ -662,7 +855,7 @@ _BOUNDARY_MARKERS = {"exact": {"marker": "o"}, "ebm": {"marker": "s", "hollow": 
 def _overlay_boundary(ax, boundary, frame: _Frame, da: xr.DataArray | None = None) -> list:
     """Draw the traced boundaries; returns legend handles: one per boundary drawn (inside
     the axes), or a note saying why a given boundary is not drawn."""
-    if boundary is None or frame.yname is None:
+    if boundary is None or frame.yname is None or not frame.xv.size or not frame.yv.size:
         return []
     along = str(boundary.attrs.get("along", "sigma1"))
     xname, yname = frame.xname, frame.yname
@@ -686,10 +879,11 @@ def _overlay_boundary(ax, boundary, frame: _Frame, da: xr.DataArray | None = Non
         return [_note_handle(f"kink boundary not drawn: the map has one "
                              f"{variables.short_label(along)} value")]
     xlim, ylim = ax.get_xlim(), ax.get_ylim()
-    D = np.asarray(boundary["D"].values, float)
+    order = np.argsort(np.asarray(boundary["D"].values, float), kind="stable")
+    D = np.asarray(boundary["D"].values, float)[order]      # a line in order of D
     handles = []
     for kind, var, label in kinds:
-        crit = np.asarray(boundary[var].values, float).copy()
+        crit = np.asarray(boundary[var].values, float)[order]
         if ax.get_yscale() == "log" and yname == along or \
                 ax.get_xscale() == "log" and xname == along:
             crit[~(crit > 0)] = np.nan
@@ -1021,7 +1215,8 @@ def phase_diagram(ds: xr.Dataset, var: str = "regime", *, x: str | None = None,
     if yname is None:   # a 1-D map: one strip per method (all of them for "regime")
         group = [da] if var != "regime" else \
             [v for v in ds.data_vars.values() if variables.is_regime(v) and v.dims == da.dims]
-        codes = np.stack([np.asarray(v.values) for v in group])
+        codes = np.stack([np.asarray(_ascending(v, (xname,)).transpose(xname).values)
+                          for v in group])
         rows = [_method_text(v).strip(" ()") or str(v.name) for v in group]
     own = ax is None
     fig, ax = _new_axes(ax, figsize=_FIGSIZE if rows is None else
@@ -1033,10 +1228,10 @@ def phase_diagram(ds: xr.Dataset, var: str = "regime", *, x: str | None = None,
     handles = _category_handles(counts, names, colors, shares=not (rows and len(rows) > 1))
     handles += _overlay_boundary(ax, _resolve_boundary(boundary, ds), frame, da)
     _legend(ax, handles, own=own)
-    if title is None:
-        title = f"{variables.title('regime')}{_method_text(da) if rows is None else ''}"
-        title += _title_context(da, xname, yname, ds.attrs)
-    ax.set_title(title, fontsize=11)
+    _say_empty(ax, _empty_text(ds, da, codes))
+    default = f"{variables.title('regime')}{_method_text(da) if rows is None else ''}"
+    ax.set_title(_titled(title, default, _title_context(da, xname, yname, ds.attrs)),
+                 fontsize=11)
     return fig
 
 
@@ -1133,15 +1328,12 @@ def map_plot(ds: xr.Dataset, var: str, *, x: str | None = None, y: str | None = 
         _colorbar(fig, mesh, scale, da, ax)
         drawn = values.size - sum(counts.values())
         handles = _numeric_handles(counts, values.size, scale, da, drawn)
-        if not drawn:
-            ax.text(0.5, 0.5, f"no value at any of the {values.size} points", ha="center",
-                    va="center", transform=ax.transAxes, fontsize=10, color="0.3")
     _dress(ax, frame)
     handles += _overlay_boundary(ax, _resolve_boundary(boundary, ds), frame, da)
     _legend(ax, handles, own=own)
-    if title is None:
-        title = _map_title(da) + _title_context(da, xname, yname, ds.attrs)
-    ax.set_title(title, fontsize=11)
+    _say_empty(ax, _empty_text(ds, da, values))
+    ax.set_title(_titled(title, _map_title(da), _title_context(da, xname, yname, ds.attrs)),
+                 fontsize=11)
     return fig
 
 
@@ -1238,15 +1430,27 @@ def facet_figure(ds: xr.Dataset, var: str = "regime", *, facet: str, x: str | No
         raise ValueError(f"facet {facet!r} is also the plot's "
                          f"{'x' if facet == x else 'y'} dimension; facet over another one")
     da = get_variable(ds, var)
-    panels = [_mark(ds.isel({facet: i}), facet, i, n, "facet") for i in range(n)]
     rest = [str(d) for d in da.dims if d != facet]
     xname, yname = _plot_dims(rest, x, y)
+    what = (variables.title("regime") + _method_text(da)) if variables.is_regime(da) \
+        else _map_title(da)
+    title = _titled(title, f"{what}: one panel per {variables.short_label(facet)}",
+                    _title_context(da, xname, yname, ds.attrs, skip=(facet,)))
+    if n == 0:                        # an empty selection: one panel that says so
+        fig = Figure(figsize=_FIGSIZE, layout="constrained")
+        _refuse_panel(fig.add_subplot(), _empty_text(ds, da, da.values))
+        fig.suptitle(title, fontsize=11)
+        return fig
+    ds = _ascending(ds, (facet,))     # panels in ascending order of the facet
+    panels = [_mark(ds.isel({facet: i}), facet, i, n, "facet") for i in range(n)]
     grids = [_grid(get_variable(p, var), xname, yname) for p in panels]
     every = np.stack([g[4] for g in grids])
     cats, scale = _field(da, every, log=log, cmap=cmap, var=var)
     ncols = math.ceil(math.sqrt(n))
     nrows = math.ceil(n / ncols)
-    fig = Figure(figsize=(1.0 + 3.9 * ncols, 1.9 + 3.3 * nrows), layout="constrained")
+    # a panel of a 1-D slice is one strip of cells: a short panel, no invented height
+    fig = Figure(figsize=(1.0 + 3.9 * ncols, 1.9 + (3.3 if yname else 1.3) * nrows),
+                 layout="constrained")
     axes = fig.subplots(nrows, ncols, sharex=True, sharey=True, squeeze=False)
     totals = None
     handles_by_label = {}
@@ -1267,8 +1471,11 @@ def facet_figure(ds: xr.Dataset, var: str = "regime", *, facet: str, x: str | No
         if bottom:
             ax.xaxis.set_tick_params(labelbottom=True)
         pda = get_variable(panel, var)
-        for h in _overlay_boundary(ax, _panel_boundary(boundary, panel, facet), frame, pda):
+        # a strip has no boundary to draw: no boundary traced for it either
+        bnd = _panel_boundary(boundary, panel, facet) if yname is not None else None
+        for h in _overlay_boundary(ax, bnd, frame, pda):
             handles_by_label.setdefault(h.get_label(), h)
+        _say_empty(ax, _empty_text(panel, pda, values), width=40)
         ax.set_title(_value_text(facet, float(panel[facet].values), panel[facet].attrs),
                      fontsize=10)
     for j in range(n, nrows * ncols):
@@ -1283,11 +1490,6 @@ def facet_figure(ds: xr.Dataset, var: str = "regime", *, facet: str, x: str | No
                       axes.ravel()[:n].tolist())
     handles += list(handles_by_label.values())
     _legend(axes[0][0], handles, own=True, fig=fig)
-    if title is None:
-        what = (variables.title("regime") + _method_text(da)) if variables.is_regime(da) \
-            else _map_title(da)
-        title = (f"{what}: one panel per {variables.short_label(facet)}"
-                 + _title_context(da, xname, yname, ds.attrs, skip=(facet,)))
     fig.suptitle(title, fontsize=11)
     return fig
 
@@ -1754,6 +1956,7 @@ def boundary_plot(bnd: xr.Dataset, *, ax=None, title: str | None = None) -> Figu
     _check_arguments(datasets=[("bnd", bnd)], title=title)
     if "D" not in bnd.dims:
         raise ValueError("boundary_plot needs a boundary over a D dimension (several D)")
+    bnd = _ascending(bnd, ("D",))     # each curve drawn in order of D
     along = str(bnd.attrs.get("along", "sigma1"))
     others = [d for d in bnd.dims if d != "D"]
     fixed = {d: (float(bnd[d].values[0]), bnd.sizes[d], dict(bnd[d].attrs))
@@ -1806,15 +2009,14 @@ def boundary_plot(bnd: xr.Dataset, *, ax=None, title: str | None = None) -> Figu
                                                "on the kinking side of")
     else:
         where = "above"
-    if title is None:
-        params = [f"{k} = {bnd.attrs[k]:.4g}" for k in ("c", "J", "r") if k in bnd.attrs]
-        params += [f"{_value_text(k, v, attrs)} (first of {n} values)"
-                   for k, (v, n, attrs) in fixed.items()]
-        title = (f"Kink boundary: kink for {variables.short_label(along)} {where} the curve"
-                 + ("\n" + ", ".join(params) if params else ""))
-        if along == "eta" and "salt_law" in bnd.attrs:
-            title += "\n" + _salt_note(bnd.attrs)
-    ax.set_title(title, fontsize=10)
+    params = [f"{k} = {bnd.attrs[k]:.4g}" for k in ("c", "J", "r") if k in bnd.attrs]
+    params += [f"{_value_text(k, v, attrs)} (first of {n} values)"
+               for k, (v, n, attrs) in fixed.items()]
+    context = "\n" + ", ".join(params) if params else ""
+    if along == "eta" and "salt_law" in bnd.attrs:
+        context += "\n" + _salt_note(bnd.attrs)
+    ax.set_title(_titled(title, f"Kink boundary: kink for {variables.short_label(along)} "
+                                f"{where} the curve", context), fontsize=10)
     if anything:
         ax.legend(fontsize=8 if others else 9)
     ax.grid(True, color="0.9", linewidth=0.6)
@@ -1865,14 +2067,13 @@ def save_figure(fig: Figure, path, *, overwrite: bool = False, job: str | None =
     checks.instance("fig", fig, Figure, "a matplotlib Figure")
     path = Path(checks.path("path", path))
     dpi = checks.count("dpi", dpi, minimum=10, maximum=1200)
-    fmt = path.suffix.lstrip(".").lower()
-    supported = fig.canvas.get_supported_filetypes()
-    if fmt not in supported:
-        raise ValueError(f"cannot write a figure to {str(path)!r}: unknown format "
-                         f"{path.suffix or '(no suffix)'!r}; use one of "
-                         f"{', '.join('.' + k for k in sorted(supported))}")
+    fmt = figure_format(path)
+    estimate_figure(fig, dpi).check()          # BudgetError before anything is rendered
     metadata = figure_metadata(fmt, job)
-    write_output(path, lambda tmp: fig.savefig(tmp, format=fmt, dpi=dpi,
-                                               **({"metadata": metadata} if metadata else {})),
-                 overwrite=overwrite, job=job)
+
+    def render(tmp):
+        # SVG element ids from a fixed salt, not random ones: the same figure, the same bytes
+        with matplotlib.rc_context({"svg.hashsalt": job or "kinkmap"}):
+            fig.savefig(tmp, format=fmt, dpi=dpi, **({"metadata": metadata} if metadata else {}))
+    write_output(path, render, overwrite=overwrite, job=job)
     return path

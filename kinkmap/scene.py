@@ -28,13 +28,13 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from .budget import estimate_sweep
+from .budget import estimate_figure, estimate_sweep
 from .boundary import boundary
 from .config import check_number, read_toml, sweep_kwargs, unknown_key
 from .grids import spacing
 from .io import JOB_ATTR, OutputExistsError, check_output, job_key, save_map, write_output
 from .salt import SaltLaw
-from .seed import seed_figure1_data, seed_figure2_data
+from .seed import estimate_seed_figure, seed_figure1_data, seed_figure2_data
 from .solvers import METHODS
 from .sweep import SALT_PARAMETERS, sweep
 
@@ -287,6 +287,10 @@ def scene_outputs(scene: Scene, out_dir, *, figures: bool = False,
 
     out = Path(out_dir)
     outputs: dict[Path, str] = {}
+    if figures:
+        # the seed figures' samples (num, per D value) first (BudgetError)
+        estimate_seed_figure(1, **scene.figure1).check()
+        estimate_seed_figure(2, **scene.figure2).check()
     for name, kwargs in scene.maps.items():
         # the scene sweeps each map in memory: refuse that first (BudgetError), in its terms
         estimate_sweep(kwargs, route="in memory").check()
@@ -421,6 +425,7 @@ def render_scene(scene: Scene, out_dir, *, figures: bool = False, m: float | Non
 
     def draw(fig, name: str) -> None:
         path = out / name
+        estimate_figure(fig, what=f"figure {name}").check()     # its pixels, before rendering
         plot.save_figure(fig, path, overwrite=overwrite, job=keys[path])
         done(path)
 

@@ -14,14 +14,22 @@ import math
 import numpy as np
 import xarray as xr
 
+from . import checks
+from .budget import Estimate, estimate_samples
 from .centerline import centerline, torsion_from_curvature
 from .solvers import orbit, reference_method, trajectory
 
-__all__ = ["DEFAULT_M", "seed_figure1_data", "seed_figure2_data", "shown_length"]
+__all__ = ["DEFAULT_M", "DEFAULT_NUM", "FIGURE2_D", "seed_figure1_data", "seed_figure2_data",
+           "estimate_seed_figure", "shown_length"]
 
 DEFAULT_M = 0.2
 """Default of the seed's m = omega_3 - a/2 for Figure 2 (1/l; the seed gives none, so this
 is our choice)."""
+
+DEFAULT_NUM = 2001
+"""Default samples of s of both figures."""
+FIGURE2_D = (0.8, 0.5)
+"""Figure 2's initial curvatures (1/l): the seed's two panels."""
 
 _FALLBACK_LENGTH = 50.0  # arclength drawn when the orbit neither oscillates nor kinks
 
@@ -51,8 +59,33 @@ def shown_length(D, sigma1, *, c=0.0, J=0.0, r=1.0, periods=2.0) -> float:
     return _FALLBACK_LENGTH
 
 
-def seed_figure1_data(*, D=0.8, sigma1=1e-5, c=0.01, J=0.0, r=1.0, periods=2.0, num=2001,
-                      h=0.05) -> xr.Dataset:
+def estimate_seed_figure(figure: int, *, num=DEFAULT_NUM, D=FIGURE2_D, **_) -> Estimate:
+    """What :func:`seed_figure1_data` (``figure=1``) or :func:`seed_figure2_data` (2) with
+    these keyword arguments takes, with its drawing, before anything is computed.
+
+    Parameters
+    ----------
+    figure : {1, 2}
+    num : int
+        Samples of s (per D value of Figure 2), >= 2.
+    D : float or sequence of float
+        Figure 2's D values (one panel each; ignored for Figure 1).
+    **_
+        The functions' other arguments, which do not change the size.
+
+    Returns
+    -------
+    kinkmap.budget.Estimate
+        :func:`kinkmap.budget.estimate_samples`; :meth:`~kinkmap.budget.Estimate.check`
+        raises BudgetError if it does not fit in memory.
+    """
+    num = checks.count("num", num, minimum=2)
+    panels = 1 if figure == 1 else int(np.atleast_1d(np.asarray(D, dtype=float)).size)
+    return estimate_samples(figure, num, panels=panels)
+
+
+def seed_figure1_data(*, D=0.8, sigma1=1e-5, c=0.01, J=0.0, r=1.0, periods=2.0,
+                      num=DEFAULT_NUM, h=0.05) -> xr.Dataset:
     """kappa(s) by the exact, RK4 and EBM solvers: the data of the seed's Figure 1.
 
     Parameters
@@ -72,7 +105,14 @@ def seed_figure1_data(*, D=0.8, sigma1=1e-5, c=0.01, J=0.0, r=1.0, periods=2.0, 
     xarray.Dataset
         ``kappa_exact``, ``kappa_rk4``, ``kappa_ebm`` over ``s`` (NaN past a kink), with
         the parameters and each method's regime in the attributes.
+
+    Raises
+    ------
+    kinkmap.budget.BudgetError
+        (a ValueError) If `num` samples and their figure need more than half the memory
+        available (:func:`estimate_seed_figure`), before anything is computed.
     """
+    num = estimate_seed_figure(1, num=num).check().shape["num"]
     s_max = shown_length(D, sigma1, c=c, J=J, r=r, periods=periods)
     s = np.linspace(0.0, s_max, int(num))
     data, attrs = {}, {"D": D, "sigma1": sigma1, "c": c, "J": J, "r": r, "periods": periods,
@@ -86,8 +126,8 @@ def seed_figure1_data(*, D=0.8, sigma1=1e-5, c=0.01, J=0.0, r=1.0, periods=2.0, 
                       attrs=attrs)
 
 
-def seed_figure2_data(*, D=(0.8, 0.5), sigma1=1e-5, c=0.01, J=0.0, r=1.0, m=DEFAULT_M,
-                      periods=2.0, num=2001) -> list[xr.Dataset]:
+def seed_figure2_data(*, D=FIGURE2_D, sigma1=1e-5, c=0.01, J=0.0, r=1.0, m=DEFAULT_M,
+                      periods=2.0, num=DEFAULT_NUM) -> list[xr.Dataset]:
     """The rod's centreline for each D: the data of the seed's Figure 2.
 
     kappa(s) from the exact solver, torsion ``tau = m/2 + J/kappa^2`` (from
@@ -113,7 +153,14 @@ def seed_figure2_data(*, D=(0.8, 0.5), sigma1=1e-5, c=0.01, J=0.0, r=1.0, m=DEFA
     list of xarray.Dataset
         :meth:`kinkmap.CenterlineResult.to_dataset` for each D, with attributes D,
         sigma1, c, J, r and m.
+
+    Raises
+    ------
+    kinkmap.budget.BudgetError
+        (a ValueError) If `num` samples per D value and their figure need more than half
+        the memory available (:func:`estimate_seed_figure`), before anything is computed.
     """
+    num = estimate_seed_figure(2, num=num, D=D).check().shape["num"]
     reference = reference_method().name
     out = []
     for d in np.atleast_1d(np.asarray(D, dtype=float)):

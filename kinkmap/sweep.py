@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import inspect
 import itertools
+import math
 import os
 import warnings
 from collections.abc import Mapping
@@ -234,7 +235,7 @@ class SweepPlan:
         self.dims = [d for d in DIM_ORDER if d in values and np.ndim(values[d]) == 1]
         self.values = values
         self.shape = tuple(values[d].size for d in self.dims)
-        self.size = int(np.prod(self.shape, dtype=np.int64))
+        self.size = math.prod(int(n) for n in self.shape)
         self.negative_sigma = negative_sigma
         if "eta" in values:
             # eta outside a law's range (a table's ends, seawater's 40 g/kg) and, if asked,
@@ -378,7 +379,7 @@ class SweepPlan:
         """
         params = self._block_params(block_values)
         shape = tuple(np.size(block_values[d]) for d in self.dims)
-        n = int(np.prod(shape, dtype=np.int64))
+        n = math.prod(int(k) for k in shape)
 
         def inputs(start, stop):
             return _gather(params, shape, np.arange(start, stop, dtype=np.intp))

@@ -502,3 +502,235 @@ def test_boundary_estimate_counts_over_axes():
     assert any("classifier calls per point" in n for n in est.notes)
     assert math.isfinite(est.rate)
     assert not checkpoint_dir(Path("nothing.nc")).exists()
+
+
+# -- counts past int64, every big route estimated, overheads in the time -----------------------
+
+# axes whose product is 2**64 + k, all lazy: nothing of their size is made
+_PAST_INT64 = {
+    0: [65_536] * 4,
+    1: [274_177, 67_280_421_310_721],              # 2**64 + 1 = 274177 * 67280421310721
+    2 ** 32: [2 ** 32, 2 ** 32 + 1],
+}
+
+
+def _lazy_grid(sizes):
+    names = ["D", "sigma1", "c", "J"]
+    stops = {"D": (0.01, 0.99), "sigma1": (1e-5, 1.0), "c": (0.0, 0.02), "J": (0.0, 0.1)}
+    return {n: RangeAxis(*stops[n], s) for n, s in zip(names, sizes)}
+
+
+@pytest.mark.parametrize("k", sorted(_PAST_INT64))
+def test_counts_past_int64_are_exact_and_refused(k):
+    sizes = _PAST_INT64[k]
+    assert math.prod(sizes) == 2 ** 64 + k
+    grid = _lazy_grid(sizes)
+    est = estimate_sweep({**grid, "method": "ebm"})
+    assert est.points == 2 ** 64 + k and type(est.points) is int
+    assert est.memory > 2 ** 64                      # 34 bytes a point, never wrapped to 0
+    with pytest.raises(BudgetError) as info:
+        kinkmap.sweep(**grid, method="ebm")
+    assert f"this sweep of {2 ** 64 + k:,} points" in str(info.value)
+    # a checkpoint's chunks: the exact ceiling product
+    est = estimate_sweep(grid, output="never.nc", chunk_points=1 << 20)
+    layout = ck.chunk_shape(sizes[::-1], 1 << 20)
+    assert est.chunks == math.prod(-(-n // c) for n, c in zip(sizes[::-1], layout))
+    assert est.chunk_points == math.prod(layout)
+    # a boundary: D times the other axes
+    D, *over = sizes
+    others = dict(zip(["c", "J", "r"], [RangeAxis(0.0, 0.02, n) for n in over]))
+    b = budget.estimate_boundary(RangeAxis(0.05, 0.95, D), **others)
+    assert b.points == 2 ** 64 + k
+    with pytest.raises(BudgetError, match=f"this boundary of {2 ** 64 + k:,} points"):
+        kinkmap.boundary(RangeAxis(0.05, 0.95, D), **others)
+
+
+def test_cli_refusal_prints_the_exact_count(tmp_path, capsys):
+    cfg = tmp_path / "huge.toml"
+    cfg.write_text('D = { start = 0.01, stop = 0.99, num = 274177 }\n'
+                   'sigma1 = { start = 1e-5, stop = 1.0, num = 67280421310721, '
+                   'spacing = "log" }\nmethod = "ebm"\n')
+    for extra in (["--dry-run"], ["--dry-run", "--chunk-points", "100"], []):
+        assert main(["sweep", str(cfg), "-o", str(tmp_path / "m.nc"), *extra]) == 2
+        err = capsys.readouterr().err
+        assert "this sweep of 18,446,744,073,709,551,617 points (sigma1 67,280,421,310,721 " \
+               "x D 274,177, checkpointed) does not fit" in err, err
+    assert main(["boundary", "--D", "0.05:0.95:65536", "--over", "c=0:0.02:65536",
+                 "--over", "J=0:0.1:65536", "--over", "r=0.5:1:65536",
+                 "-o", str(tmp_path / "b.nc"), "--dry-run"]) == 2
+    assert "this boundary of 18,446,744,073,709,551,616 points" in capsys.readouterr().err
+    assert _listing(tmp_path) == ["huge.toml"]
+
+
+def _fixed_pilot(rate):
+    return lambda plan, **kw: {"points": 1000, "rate": rate, "compile_seconds": None,
+                               "zarr_bytes_per_point": 1.0, "netcdf_bytes_per_point": 1.0,
+                               "encode_seconds_per_point": 0.0}
+
+
+def test_time_estimate_counts_chunks_and_calls(monkeypatch, tmp_path):
+    # the kernels' rate fixed: only the overheads of 1,000 chunks tell the two apart
+    monkeypatch.setattr(budget, "measure_sweep", _fixed_pilot(1e6))
+    kw = dict(D=np.linspace(0.01, 0.99, 200), sigma1=np.geomspace(1e-5, 1.0, 100), c=0.01,
+              method="ebm")
+    nvars = len(SweepPlan.from_kwargs(kw).dtypes())
+    one = estimate_sweep(kw, output=tmp_path / "m.nc", chunk_points=20_000, pilot=True)
+    many = estimate_sweep(kw, output=tmp_path / "m.nc", chunk_points=20, pilot=True)
+    assert (one.chunks, many.chunks) == (1, 1000)
+    # each further chunk writes its variables and its done flag into the store, and is read
+    # back into the netCDF map (measured: 96 s for this grid in 1,000 chunks)
+    floor = 999 * ((nvars + 1) * budget.CHUNK_WRITE_SECONDS
+                   + nvars * budget.CHUNK_ASSEMBLY_SECONDS)
+    assert many.seconds - one.seconds >= floor > 50
+    assert many.overhead_seconds > 50 and "per-chunk and per-call overhead" in many.summary()
+    zarr = estimate_sweep(kw, output=tmp_path / "m.zarr", chunk_points=20, pilot=True)
+    assert floor > zarr.seconds - one.seconds >= 999 * (nvars + 1) * budget.CHUNK_WRITE_SECONDS
+    assert _listing(tmp_path) == []
+
+
+def test_boundary_time_counts_the_loop_not_the_call(monkeypatch):
+    # a fake clock and a boundary whose cost is known: a call A, a pass of the loop over
+    # the other axes B, a D value p; an N-D boundary of 3 D values x 1,000 c values
+    A, B, p = 5e-3, 1e-3, 1e-4
+    clock = [0.0]
+    boundary_module = sys.modules["kinkmap.boundary"]
+    real = boundary_module.boundary
+
+    def fake(D, **kw):
+        outer = math.prod(np.size(v) for k, v in kw.items() if k in ("c", "J", "r"))
+        clock[0] += A + outer * (B + np.size(D) * p)
+        return real(np.atleast_1d(D)[:1], **{k: v if np.ndim(v) == 0 else v[0]
+                                             for k, v in kw.items()})
+
+    class FakeTime:
+        @staticmethod
+        def perf_counter():
+            return clock[0]
+
+    monkeypatch.setattr(boundary_module, "boundary", fake)
+    monkeypatch.setattr(budget, "time", FakeTime)
+    est = budget.estimate_boundary(np.linspace(0.05, 0.95, 3), c=np.linspace(0, 0.02, 1000),
+                                   pilot=True)
+    true = A + 1000 * (B + 3 * p)             # 1.305 s; a call's cost per point: 6.3 s
+    assert true <= est.seconds <= 1.5 * true, est.seconds
+    est = budget.estimate_boundary(np.linspace(0.05, 0.95, 500), c=0.01, pilot=True)
+    true = A + B + 500 * p
+    assert true <= est.seconds <= 1.5 * true, est.seconds
+
+
+def test_figure_pixels_refused_before_rendering(monkeypatch):
+    from kinkmap.budget import MAX_FIGURE_PIXELS, estimate_figure
+
+    # a 16-panel facet figure (16.6 x 15.1 in) at 1200 dpi: 19,920 x 18,120 pixels
+    est = estimate_figure((16.6, 15.1), 1200, what="facet figure")
+    assert est.points == 19_920 * 18_120 > MAX_FIGURE_PIXELS
+    with pytest.raises(BudgetError) as info:
+        est.check()
+    msg = str(info.value)
+    assert "this facet figure of 360,950,400 pixels (width 19,920 x height 18,120" in msg
+    assert "more than the 200,000,000 pixels" in msg and "at most 893 fits" in msg
+    assert 16.6 * 893 * 15.1 * 893 <= MAX_FIGURE_PIXELS < 16.6 * 894 * 15.1 * 894
+    estimate_figure((7.5, 6.2), 1200).check()                 # one diagram at 1200 dpi fits
+    with pytest.raises(BudgetError, match="90,000 pixels on a side"):
+        estimate_figure((600, 1), 150).check()               # matplotlib's Agg refuses it
+    _small_memory(monkeypatch, 8_000_000)                     # 4 bytes a pixel, half of it
+    with pytest.raises(BudgetError, match="of memory at its peak"):
+        estimate_figure((7.5, 6.2), 150).check()              # 1.05 million pixels
+
+
+@pytest.fixture(scope="module")
+def facet_map(tmp_path_factory):
+    path = tmp_path_factory.mktemp("facets") / "f.nc"
+    ds = kinkmap.sweep(D=np.linspace(0.05, 0.95, 12), sigma1=np.geomspace(1e-4, 1, 10),
+                       c=np.linspace(0.0, 0.02, 16), method="ebm")
+    kinkmap.save_map(ds, path)
+    return path
+
+
+def test_cli_facet_figure_at_1200_dpi_refused(facet_map, tmp_path, capsys):
+    out = tmp_path / "f.png"
+    assert main(["plot", str(facet_map), "--facet", "c", "--dpi", "1200", "--no-boundary",
+                 "-o", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "facet figure of 360,950,400 pixels" in err and "--dpi" in err and "--sel" in err
+    assert not out.exists()
+    assert main(["plot", str(facet_map), "--facet", "c", "--no-boundary", "-o",
+                 str(out)]) == 0 and out.exists()
+
+
+def test_cli_plot_reads_only_the_slice_of_a_map_too_big_to_read(facet_map, tmp_path,
+                                                                 capsys, monkeypatch):
+    from kinkmap.cli import plot as cli_plot
+
+    whole = budget.map_bytes(kinkmap.open_map(facet_map))
+    reads = []
+    real = cli_plot.open_map
+
+    def recording(path, chunks=None):
+        reads.append(chunks)
+        return real(path, chunks=chunks)
+
+    monkeypatch.setattr(cli_plot, "open_map", recording)
+    # the map read whole and drawn does not fit in half the memory; a 12 x 10 slice does,
+    # and so do its 75 x 62 pixels at 10 dpi
+    slice_and_drawing = 120 * (budget.PLOT_BYTES_PER_CELL + 1 + 8)
+    _small_memory(monkeypatch, whole + 2 * slice_and_drawing)
+    out = tmp_path / "g.png"
+    assert main(["plot", str(facet_map), "--sel", "c=0.01", "--no-boundary", "--dpi", "10",
+                 "-o", str(out)]) == 0
+    assert out.exists() and reads == [{}]           # lazily: only the slice was read
+    # a slice that does not fit is refused, naming its cells and how to make it smaller
+    _small_memory(monkeypatch, 40_000)
+    assert main(["plot", str(facet_map), "--facet", "c", "--no-boundary",
+                 "-o", str(tmp_path / "h.png")]) == 2
+    err = capsys.readouterr().err
+    assert "this figure of regime of 1,920 cells (c 16 x sigma1 10 x D 12, the slice read)" \
+        in err, err
+    assert "no --facet c" in err and not (tmp_path / "h.png").exists()
+
+
+def test_map_plot_estimate_counts_the_slice(facet_map):
+    ds = kinkmap.open_map(facet_map, chunks={})
+    try:
+        est = budget.estimate_map_plot(ds, "omega", sel={"c": 0.0})
+        assert est.points == 120 and est.unit == "cell"
+        assert est.memory_parts["drawing"] == 120 * budget.PLOT_BYTES_PER_CELL
+        est = budget.estimate_map_plot(ds, "regime", facet="c", loaded=10 ** 6)
+        assert est.points == 16 * 120 and est.memory_parts["the map read whole"] == 10 ** 6
+    finally:
+        ds.close()
+
+
+def test_seed_figures_refused_before_computing(monkeypatch):
+    from kinkmap import seed
+
+    calls = []
+    monkeypatch.setattr(seed, "shown_length", lambda *a, **k: calls.append(a) or 1.0)
+    with pytest.raises(BudgetError, match=r"seed figure 1 of 1,000,000,000,000 samples"):
+        seed.seed_figure1_data(num=10 ** 12)
+    with pytest.raises(BudgetError, match=r"seed figure 2 of 3,000,000,000,000 samples "
+                                          r"\(num 1,000,000,000,000 x D 3"):
+        seed.seed_figure2_data(num=10 ** 12, D=[0.3, 0.5, 0.8])
+    assert not calls                                   # nothing computed
+    with pytest.raises(kinkmap.checks.KinkmapTypeError, match="num must be an integer"):
+        seed.seed_figure1_data(num=2.5)
+    est = seed.estimate_seed_figure(2, num=1000, D=[0.3, 0.5, 0.8])
+    assert est.points == 3000 and est.memory_parts["curves"] == \
+        3000 * budget.SEED_FIGURE_BYTES_PER_SAMPLE[2]
+
+
+def test_scene_seed_figure_samples_refused_before_any_map(tmp_path, monkeypatch):
+    from kinkmap import scene as scene_module
+
+    toml = tmp_path / "s.toml"
+    toml.write_text("[maps.tiny]\nD = [0.2, 0.5]\nsigma1 = [0.0, 0.1]\n"
+                    "[figure1]\nnum = 1000000000000\n")
+    sc = scene_module.load_scene(toml)
+    swept = []
+    real = scene_module.sweep
+    monkeypatch.setattr(scene_module, "sweep", lambda **kw: swept.append(kw) or real(**kw))
+    with pytest.raises(BudgetError, match="seed figure 1 of 1,000,000,000,000 samples"):
+        scene_module.render_scene(sc, tmp_path / "out", figures=True)
+    assert not swept and not (tmp_path / "out").exists()
+    assert main(["reproduce", "--scene", str(toml), "-o", str(tmp_path / "out")]) == 2
+    assert not swept and not (tmp_path / "out").exists()

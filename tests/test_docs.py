@@ -6,9 +6,14 @@
   whitespace match loosely).
 * Shell blocks (```bash, ```console, ```sh): every line that starts with ``kinkmap``
   runs, in order per file, through ``kinkmap.cli.main`` in a temporary directory (a
-  ``> FILE`` redirect writes FILE) and must exit with status 0. The scene and config
-  commands get a tiny ``--scale`` so that they take seconds. Every command the docs name (```kinkmap CMD```
-  in text or a shell line; bad_input.md's invalid ones aside) has a working ``--help``.
+  ``> FILE`` redirect writes FILE) and must exit with status 0, at the scale the line
+  shows: a config sweep at its full size, a ``--scale`` as given. Only ``run`` and
+  ``reproduce`` without a ``--scale`` of their own (whole scenes: 17 s for
+  ``run --scene salts``, 35 s for ``reproduce`` on the 2-core machine) get a tiny one. Every command the docs name (```kinkmap CMD``` in text or a
+  shell line; bad_input.md's invalid ones aside) has a working ``--help``.
+* Every kink boundary a Python example keeps (a name bound to a
+  :func:`kinkmap.boundary` result) has a traced value at each of its points, unless
+  the example prints a NaN for the reader (a doctest whose output shows ``nan``).
 * Tables and text in docs/benchmarks.md under a ``<!-- from results/FILE -->`` line are
   copies of what the benchmark scripts wrote: every line must still be in FILE.
 * The README's findings are computed here from the maps in results/ (the default
@@ -27,12 +32,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import xarray as xr
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 SHELL = {"bash", "console", "sh", "shell"}
-TINY_SCALE = "0.02"            # the scene/config axes shrink to their minimum of 3 points
-SCALED = {"run", "reproduce"}  # and `sweep CONFIG.toml`
+TINY_SCALE = "0.02"            # the scene axes shrink to their minimum of 3 points
+SCALED = {"run", "reproduce"}  # whole scenes: tiny unless the line gives its own --scale
 
 
 def fenced_blocks(path):
@@ -97,33 +103,55 @@ def test_python_examples_run(path, tmp_path, monkeypatch):
     runner = doctest.DocTestRunner(
         optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
     parser = doctest.DocTestParser()
+    boundaries = {}
     for start, text in python_blocks(path):
         where = f"{_name(path)}:{start}"
+        shows_nan = False
         if text.lstrip().startswith(">>>"):
             test = parser.get_doctest(text, namespace, where, str(path), start - 1)
             report = io.StringIO()
             result = runner.run(test, out=report.write, clear_globs=False)
             assert result.failed == 0, f"doctest block at {where}:\n{report.getvalue()}"
             namespace.update(test.globs)       # DocTest works on a copy of the namespace
+            shows_nan = any("nan" in example.want for example in test.examples)
         else:
             with contextlib.redirect_stdout(io.StringIO()):
                 exec(compile(text, where, "exec"), namespace)
+        for name, value in namespace.items():
+            if isinstance(value, xr.Dataset) and \
+                    value.attrs.get("kinkmap_format") == "kinkmap-boundary":
+                # a NaN the docs print for the reader is one they show on purpose
+                boundaries.setdefault(id(value), (f"{where}: {name}", value, shows_nan))
+    for what, bnd, shown in boundaries.values():
+        if not shown:
+            _check_traced(what, bnd)
+
+
+def _check_traced(what, bnd):
+    """An example's boundary shows a boundary: a traced value at each of its points
+    (the exact one; the EBM's may lie elsewhere), not NaN for a search range that
+    misses it."""
+    crit = bnd[f"{bnd.attrs.get('along', 'sigma1')}_critical"]
+    missing = ~np.isfinite(np.asarray(crit.values, float))
+    if missing.any():
+        meanings = bnd.reason.attrs["flag_meanings"].split()
+        reasons = sorted({meanings[int(c)] for c in np.asarray(bnd.reason.values)[missing]})
+        raise AssertionError(f"{what}: {crit.name} is NaN at {int(missing.sum())} of "
+                             f"{missing.size} points ({', '.join(reasons)})")
 
 
 def _tiny(line):
     """(argv after ``kinkmap``, stdout redirect target or None) for a documented line:
-    the comment dropped, ``--scale`` set to TINY_SCALE where the command takes it."""
+    the comment dropped, ``--scale TINY_SCALE`` added to a whole scene's ``run`` or
+    ``reproduce`` that gives no ``--scale`` of its own; every other line as written."""
     tokens = shlex.split(line, comments=True)[1:]
     target = None
     if ">" in tokens:
         i = tokens.index(">")
         tokens, target = tokens[:i], tokens[i + 1]
     command = tokens[0] if tokens else ""
-    if command in SCALED or (command == "sweep" and any(a.endswith(".toml") for a in tokens)):
-        if "--scale" in tokens:
-            tokens[tokens.index("--scale") + 1] = TINY_SCALE
-        else:
-            tokens += ["--scale", TINY_SCALE]
+    if command in SCALED and "--scale" not in tokens:
+        tokens += ["--scale", TINY_SCALE]
     return tokens, target
 
 

@@ -212,7 +212,7 @@ def test_an_unknown_figure_suffix_fails_before_the_sweep(tmp_path):
     done = subprocess.run([sys.executable, "-m", "kinkmap", "sweep", str(cfg), "-o",
                            str(tmp_path / "m.nc"), "--plot", str(tmp_path / "m.pnx")],
                           capture_output=True, text=True, timeout=300)
-    assert done.returncode == 2 and "unknown figure format '.pnx'" in done.stderr
+    assert done.returncode == 2 and "unknown format '.pnx'" in done.stderr
     assert not (tmp_path / "m.nc").exists()
 
 

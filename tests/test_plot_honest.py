@@ -25,10 +25,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import xarray as xr
 from matplotlib.colors import LogNorm
 
 import kinkmap
-from kinkmap import plot
+from kinkmap import plot, variables
 from kinkmap.centerline import centerline, torsion_from_curvature
 from kinkmap.cli import main
 from kinkmap.scene import map_boundary
@@ -563,3 +564,254 @@ def test_cli_boundary_file_refuses_map_flags(tmp_path, capsys):
     assert main(["plot", str(out), "--facet", "c"]) == 2
     assert "is a boundary file, drawn against D as it is; --facet applies to maps only" in \
         capsys.readouterr().err
+
+
+# -- issue 18, item 5: titles, empty figures, coordinate order -------------------------
+
+def test_a_title_of_ones_own_keeps_the_slice(cube, salt_cube, cube_file, tmp_path,
+                                             monkeypatch):
+    sub, _ = plot.select_2d(cube)
+    for fig in (plot.phase_diagram(sub, title="My figure"),
+                plot.map_plot(sub, "omega", title="My figure")):
+        first, *rest = fig.axes[0].get_title().split("\n")
+        assert first == "My figure"
+        assert "slice: c = 0 1/l$^2$ (first of 3 values)" in rest and "J = 0, r = 1" in rest
+    title = plot.map_plot(cube, "omega", sel={"c": 0.012}, title="T").axes[0].get_title()
+    assert title.startswith("T\n") and "(grid value nearest the selected 0.012; 2 of 3)" in title
+    fig = plot.facet_figure(salt_cube, "regime", facet="c", sel={"temperature": 310.0},
+                            title="Facets")
+    assert suptitle(fig).startswith("Facets\n") and "slice: T = 310 K (3 of 3 values)" in \
+        suptitle(fig)
+    bnd = kinkmap.boundary([0.3, 0.6, 0.9], c=np.linspace(0.0, 0.05, 10), J=[0.0, 0.01])
+    title = plot.boundary_plot(bnd, title="B").axes[0].get_title()
+    assert title.startswith("B\n") and "c = 0 1/l$^2$ (first of 10 values)" in title
+    # the command line's --title, on a 3-D map drawn at its first c
+    figs = []
+    monkeypatch.setattr(plot, "save_figure", lambda fig, path, **kw: figs.append(fig))
+    assert main(["plot", str(cube_file), "--title", "Mine", "-o", str(tmp_path / "a.png"),
+                 "-q"]) == 0
+    title = figs[-1].axes[0].get_title()
+    assert title.startswith("Mine\n") and "slice: c = 0 1/l$^2$ (first of 3 values)" in title
+
+
+def _flat(fig):
+    """Every text drawn on the axes of `fig`, lines joined."""
+    return [" ".join(t.get_text().split()) for a in fig.axes for t in a.texts]
+
+
+@pytest.fixture(scope="module")
+def all_invalid():
+    """Every point outside the domain: |D| >= 1/r."""
+    return kinkmap.sweep(D=np.linspace(1.1, 1.5, 4), sigma1=np.geomspace(1e-3, 1e-1, 3),
+                         c=0.01, method=["exact", "ebm"])
+
+
+def test_an_empty_figure_says_every_point_is_invalid(all_invalid):
+    assert set(np.unique(all_invalid.regime_exact.values)) == {5}      # 5: invalid
+    for fig in (plot.phase_diagram(all_invalid), plot.map_plot(all_invalid, "omega"),
+                plot.map_plot(all_invalid, "ebm_error"),
+                plot.map_plot(all_invalid, "kink_exact")):
+        texts = _flat(fig)
+        assert len(texts) == 1 and texts[0].startswith("every point is invalid: outside "
+                                                       "the model's domain r > 0, 0 < |D|")
+    assert plot.why_empty(all_invalid, "omega").startswith(
+        "the figure is empty: every point is invalid")
+
+
+def test_an_empty_figure_says_why_a_variable_has_no_value(two_methods):
+    da = two_methods.s_kink_ebm
+    assert np.all(np.isnan(da.values))
+    kinks = int(np.count_nonzero(two_methods.regime_ebm.values == 1))      # 1: kink
+    assert kinks                                 # the EBM says kink, yet gives no s_kink
+    share = f"{100 * kinks / da.size:.3g}%"
+    fig = plot.map_plot(two_methods, "s_kink_ebm")
+    [text] = _flat(fig)
+    assert text.startswith(f"no value at any of the {da.size} points: the energy balance "
+                           "method gives no kink arclength (regime_ebm: ")
+    assert f"kink {share}" in text
+    assert plot.why_empty(two_methods, "s_kink_ebm") == f"the figure is empty: {text}"
+    assert plot.why_empty(two_methods, "omega_ebm") is None            # it has values
+    assert _flat(plot.map_plot(two_methods, "omega_ebm")) == []
+
+
+def test_an_empty_selection_draws_an_empty_figure_that_says_so(cube):
+    sub = cube.isel(c=0)
+    none = sub.sel(D=slice(2.0, 3.0))                   # no D in [2, 3]
+    assert none.sizes["D"] == 0
+    for fig in (plot.phase_diagram(none), plot.map_plot(none, "omega")):
+        assert _flat(fig) == ["no points to draw: D has no values (an empty selection)"]
+        assert not fig.axes[0].get_xticks().size
+    fig = plot.facet_figure(cube.isel(c=[]), "omega", facet="c")
+    assert _flat(fig) == ["no points to draw: c has no values (an empty selection)"]
+    assert plot.why_empty(cube.isel(c=[]), "omega", facet="c") == (
+        "the figure is empty: no points to draw: c has no values (an empty selection)")
+
+
+def test_each_empty_facet_panel_says_why(cube):
+    ds = cube.copy()
+    ds["omega"] = ds.omega.where(ds.c != 0.0)           # no value in the c = 0 panel
+    fig = plot.facet_figure(ds, "omega", facet="c")
+    panels = [a for a in fig.axes if a.get_title()]
+    said = [" ".join(t.get_text().split()) for a in panels for t in a.texts]
+    assert [bool(a.texts) for a in panels] == [True, False, False]
+    assert said[0].startswith("no value at any of the 20 points: " +
+                              ds.omega.attrs["nan_reason"])
+    assert plot.why_empty(ds, "omega", facet="c") == f"1 of 3 panels are empty: c = 0: {said[0]}"
+
+
+def test_the_cli_notes_an_empty_figure(all_invalid, two_methods, tmp_path, capsys):
+    for ds, var, start in ((all_invalid, "omega", "every point is invalid"),
+                           (two_methods, "s_kink_ebm", "no value at any of the 120 points")):
+        path = tmp_path / f"{var}.nc"
+        kinkmap.save_map(ds, path)
+        assert main(["plot", str(path), "--var", var, "-o", str(tmp_path / f"{var}.png"),
+                     "--no-boundary"]) == 0
+        err = capsys.readouterr().err
+        assert f"kinkmap: note: the figure is empty: {start}" in err, err
+    path = tmp_path / "fine.nc"
+    kinkmap.save_map(two_methods, path)
+    assert main(["plot", str(path), "--var", "omega_ebm", "-o", str(tmp_path / "f.png"),
+                 "--no-boundary"]) == 0
+    assert "empty" not in capsys.readouterr().err
+
+
+# a map built by hand: the value of each cell says where it belongs
+D_SHUFFLED = np.array([0.7, 0.1, 0.5, 0.3, 0.9])
+S_SHUFFLED = np.array([1e-2, 1e-4, 1e-1, 1e-3])
+
+
+def _known(D, s1):
+    """A value that names its cell: 10 D + (log10 sigma1 + 5) / 10, e.g. 7.3 at
+    D = 0.7, sigma1 = 1e-2."""
+    return 10 * D + (np.log10(s1) + 5) / 10
+
+
+def _hand_map(D=D_SHUFFLED, s1=S_SHUFFLED):
+    DD, SS = np.meshgrid(D, s1)
+    regime = np.where(DD > 0.4, 1, 0).astype(np.int8)     # kink right of D = 0.4
+    return xr.Dataset(
+        {"omega": (("sigma1", "D"), _known(DD, SS), variables.attrs_for("omega")),
+         "regime": (("sigma1", "D"), regime, variables.attrs_for("regime"))},
+        coords={"D": ("D", D, variables.attrs_for("D")),
+                "sigma1": ("sigma1", s1, variables.attrs_for("sigma1")),
+                "c": 0.01},
+        attrs={"methods": "exact"})
+
+
+def _inside(coords, a, b):
+    """The one coordinate value strictly between edges a and b (in either order)."""
+    lo, hi = min(a, b), max(a, b)
+    found = coords[(coords > lo) & (coords < hi)]
+    assert found.size == 1, (lo, hi, found)
+    return found[0]
+
+
+def _cells_at_their_coordinates(mesh, D, s1, check):
+    """Each drawn cell holds exactly one coordinate pair inside it, `check` of its value
+    and that pair holds, and the cells run in ascending order (so none overlaps)."""
+    xy = mesh.get_coordinates()                      # (ny + 1, nx + 1, 2) cell corners
+    values = np.ma.getdata(mesh.get_array()).reshape(xy.shape[0] - 1, xy.shape[1] - 1)
+    xe, ye = xy[0, :, 0], xy[:, 0, 1]
+    for i in range(values.shape[0]):
+        for j in range(values.shape[1]):
+            check(values[i, j], _inside(D, xe[j], xe[j + 1]), _inside(s1, ye[i], ye[i + 1]))
+    assert np.all(np.diff(xe) > 0) and np.all(np.diff(ye) > 0)
+
+
+@pytest.mark.parametrize("order", ["shuffled", "descending", "ascending"])
+def test_every_cell_is_drawn_where_its_coordinates_say(order):
+    D, s1 = {"shuffled": (D_SHUFFLED, S_SHUFFLED),
+             "descending": (np.sort(D_SHUFFLED)[::-1], np.sort(S_SHUFFLED)[::-1]),
+             "ascending": (np.sort(D_SHUFFLED), np.sort(S_SHUFFLED))}[order]
+    ds = _hand_map(D, s1)
+    fig = plot.map_plot(ds, "omega")
+    _cells_at_their_coordinates(layer(fig.axes[0], "values"), D, s1,
+                                lambda v, d, s: np.testing.assert_allclose(v, _known(d, s)))
+    fig = plot.phase_diagram(ds)
+    _cells_at_their_coordinates(fig.axes[0].collections[0], D, s1,
+                                lambda v, d, s: assert_equal(v, 1 if d > 0.4 else 0))
+    fig = plot.map_plot(ds, "omega", x="sigma1", y="D")            # swapped axes
+    xy = layer(fig.axes[0], "values").get_coordinates()
+    _cells_at_their_coordinates(layer(fig.axes[0], "values"), s1, D,
+                                lambda v, s, d: np.testing.assert_allclose(v, _known(d, s)))
+    assert xy.shape == (D.size + 1, s1.size + 1, 2)
+
+
+def assert_equal(a, b):
+    assert a == b, (a, b)
+
+
+def test_strips_facets_and_boundaries_follow_their_coordinates():
+    ds = _hand_map()
+    # a 1-D map (one strip per regime variable) and a facet's panels
+    one = ds.isel(sigma1=0)
+    mesh = plot.phase_diagram(one).axes[0].collections[0]
+    xe = mesh.get_coordinates()[0, :, 0]
+    codes = np.ma.getdata(mesh.get_array()).ravel()
+    for j, code in enumerate(codes):
+        assert code == (1 if _inside(D_SHUFFLED, xe[j], xe[j + 1]) > 0.4 else 0)
+    fig = plot.facet_figure(ds, "omega", facet="sigma1", x="D")
+    titles = [a.get_title() for a in fig.axes if a.get_title()]
+    assert titles == [rf"$\sigma_1$ = {v:g} 1/l$^3$" for v in np.sort(S_SHUFFLED)]
+    for a, s in zip([a for a in fig.axes if a.get_title()], np.sort(S_SHUFFLED)):
+        m = layer(a, "values")
+        xe = m.get_coordinates()[0, :, 0]
+        for j, v in enumerate(np.ma.getdata(m.get_array()).ravel()):
+            assert v == pytest.approx(_known(_inside(D_SHUFFLED, xe[j], xe[j + 1]), s))
+    # a boundary over shuffled D is drawn as a line in order of D, not a zigzag
+    shuffle = np.argsort(np.argsort(D_SHUFFLED))        # sorted -> D_SHUFFLED's order
+    real = kinkmap.sweep(D=np.sort(D_SHUFFLED), sigma1=np.geomspace(1e-3, 0.1, 4),
+                         c=0.01).isel(D=shuffle)
+    bnd = kinkmap.boundary(np.sort(D_SHUFFLED), c=0.01).isel(D=shuffle)
+    assert np.array_equal(bnd.D.values, D_SHUFFLED)
+    for fig in (plot.phase_diagram(real, boundary=bnd), plot.boundary_plot(bnd)):
+        line = max(fig.axes[0].lines, key=lambda ln: len(ln.get_xdata()))
+        x, y = np.asarray(line.get_xdata(), float), np.asarray(line.get_ydata(), float)
+        assert np.all(np.diff(x) > 0)
+        want = dict(zip(bnd.D.values, bnd.sigma1_critical.values))
+        np.testing.assert_allclose(y, [want[d] for d in x])
+
+
+def test_a_file_with_a_reversed_axis_is_drawn_at_its_coordinates(tmp_path, monkeypatch):
+    ds = kinkmap.sweep(D=np.linspace(0.1, 0.9, 5), sigma1=np.geomspace(1e-3, 0.1, 4),
+                       c=0.01, outputs=["regime", "omega"])
+    path = tmp_path / "reversed.nc"
+    kinkmap.save_map(ds.isel(D=slice(None, None, -1)), path)
+    figs = []
+    monkeypatch.setattr(plot, "save_figure", lambda fig, path, **kw: figs.append(fig))
+    assert main(["plot", str(path), "--var", "omega", "--no-boundary", "-q",
+                 "-o", str(tmp_path / "r.png")]) == 0
+    omega = ds.omega.transpose("sigma1", "D")
+    _cells_at_their_coordinates(
+        layer(figs[-1].axes[0], "values"), ds.D.values, ds.sigma1.values,
+        lambda v, d, s: np.testing.assert_array_equal(v, omega.sel(D=d, sigma1=s).values))
+
+
+def test_coordinates_a_figure_cannot_place_are_refused():
+    ds = _hand_map()
+    with pytest.raises(ValueError, match="coordinate D repeats the value 0.7; a figure "
+                                         r"cannot draw two cells at one coordinate: drop the "
+                                         r"repeats first \(ds.drop_duplicates\('D'\)\)"):
+        plot.map_plot(ds.isel(D=[0, 0, 1]), "omega")
+    bad = ds.assign_coords(D=("D", [0.7, np.nan, 0.5, 0.3, 0.9], ds.D.attrs))
+    with pytest.raises(ValueError, match=r"coordinate D has 1 value\(s\) that are not "
+                                         r"finite \(nan\)"):
+        plot.phase_diagram(bad)
+
+
+def test_kinkmap_info_says_an_axis_is_descending_or_not_monotonic():
+    from kinkmap.describe import describe_map
+    ds = kinkmap.sweep(D=np.linspace(0.1, 0.9, 5), sigma1=np.geomspace(1e-3, 0.1, 4),
+                       c=0.01, outputs=["regime"])
+
+    def row(m, name):
+        [line] = [ln for ln in describe_map(m) if ln.split()[:1] == [name]]
+        return " ".join(line.split())
+
+    assert row(ds, "D") == "D 5 0.1 .. 0.9 linear initial curvature D (1/l)"
+    assert row(ds.isel(D=slice(None, None, -1)), "D") == \
+        "D 5 0.1 .. 0.9 linear, descending initial curvature D (1/l)"
+    assert row(ds.isel(sigma1=slice(None, None, -1)), "sigma1").startswith(
+        "sigma1 4 0.001 .. 0.1 log, descending")
+    assert row(ds.isel(D=[3, 0, 4, 1, 2]), "D") == \
+        "D 5 0.1 .. 0.9 not monotonic initial curvature D (1/l)"

@@ -16,7 +16,7 @@ from ..budget import estimate_boundary
 from ..config import parse_axis_text
 from ..describe import format_number as g
 from ..describe import text_table
-from ..io import (JOB_ATTR, OutputExistsError, check_distinct, check_output, figure_format,
+from ..io import (JOB_ATTR, check_distinct, check_output, figure_format,
                   job_key, write_output)
 from ..solvers import METHODS
 from . import EXIT_OK, UI, output_path
@@ -172,14 +172,8 @@ def _check_outputs(args, D, kwargs) -> tuple[str, str]:
         suffix = Path(args.output).suffix.lower().lstrip(".")
         if suffix not in ("nc", "csv"):
             raise ValueError(f"-o {args.output}: give a .nc (netCDF) or .csv file name")
-        try:
-            check_output(args.output, overwrite=args.force,
-                         job=job if suffix == "nc" else None, parameter="-o", how="--force")
-        except OutputExistsError as exc:
-            if suffix == "nc":
-                raise
-            raise OutputExistsError(f"{exc} (a CSV file cannot record which job wrote it, "
-                                    "so rewriting one always needs --force)") from None
+        check_output(args.output, overwrite=args.force, job=job if suffix == "nc" else None,
+                     parameter="-o", how="--force")
     if args.plot:
         check_output(args.plot, overwrite=args.force, job=figure_job, parameter="--plot",
                      how="--force")

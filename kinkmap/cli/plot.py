@@ -11,6 +11,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..boundary import open_boundary, peek_is_boundary
+from ..budget import estimate_figure, estimate_map_plot, map_bytes
 from ..describe import format_number
 from ..io import check_output, job_key, map_job, open_map
 from ..scene import map_boundary
@@ -89,6 +90,8 @@ def draw_map(ds, out: Path, ui: UI, *, var=None, x=None, y=None, sel=None, bound
 
     if facet is not None:
         plot.check_facet(ds, facet)       # refuse a bad facet before any slicing
+    # BudgetError before the slice is read: its memory and the drawing's
+    estimate_map_plot(ds, var or "regime", x=x, y=y, sel=sel, facet=facet).check()
     ds2, picked = plot.select_2d(ds, x=x, y=y, sel=sel, facet=facet)
     for dim, value in picked.items():
         ui.note(f"showing {dim} = {format_number(value)} (the first of {ds.sizes[dim]} "
@@ -106,6 +109,12 @@ def draw_map(ds, out: Path, ui: UI, *, var=None, x=None, y=None, sel=None, bound
             fig = plot.phase_diagram(ds2, name, x=x, y=y, boundary=bnd, title=title)
         else:
             fig = plot.map_plot(ds2, name, x=x, y=y, boundary=bnd, log=log, title=title)
+    empty = plot.why_empty(ds2, name, facet=facet)   # the figure's axes say it too
+    if empty:
+        ui.note(empty)
+    # BudgetError before the pixels are rendered (a facet figure at 1200 dpi is 361 Mpx)
+    estimate_figure(fig, dpi, what="facet figure" if facet is not None else "figure",
+                    tips=[f"no --facet {facet}, or --sel on it"] if facet else None).check()
     plot.save_figure(fig, output_path(out), overwrite=overwrite, job=job, dpi=dpi)
     ui.say(f"wrote {out} ({da.name})")
 
@@ -126,14 +135,24 @@ def execute(args, ui: UI) -> int:
                              "to maps only")
 
         out = Path(args.output) if args.output else Path(args.map).with_suffix(".png")
-        bnd = open_boundary(args.map)
+        bnd = open_boundary(args.map)          # BudgetError before it is read whole
         job = plot_job(map_job(bnd), title=args.title, dpi=args.dpi)
         check_output(out, overwrite=args.force, job=job, parameter=where, how="--force")
-        plot.save_figure(plot.boundary_plot(bnd, title=args.title), output_path(out),
-                         overwrite=args.force, job=job, dpi=args.dpi)
+        fig = plot.boundary_plot(bnd, title=args.title)
+        estimate_figure(fig, args.dpi).check()
+        plot.save_figure(fig, output_path(out), overwrite=args.force, job=job, dpi=args.dpi)
         ui.say(f"wrote {out} (boundary)")
         return EXIT_OK
-    ds = open_map(args.map)
+    lazy = open_map(args.map, chunks={})     # its sizes: can it be read whole?
+    try:
+        return _draw_file(args, ui, lazy, where)
+    finally:
+        lazy.close()
+
+
+def _draw_file(args, ui: UI, lazy, where: str) -> int:
+    """``kinkmap plot MAP``: the map read whole if it fits in memory with its figure
+    (:func:`kinkmap.budget.estimate_map_plot`), else only the figure's slice of `lazy`."""
     sel = {}
     for dim, value in args.sel:
         if dim in sel:
@@ -150,6 +169,13 @@ def execute(args, ui: UI) -> int:
         out = Path(args.map).with_name(stem + ".png")
     settings = dict(var=args.var, x=args.x, y=args.y, sel=sel, boundary=not args.no_boundary,
                     log=args.log, title=args.title, dpi=args.dpi, facet=args.facet)
+    whole = estimate_map_plot(lazy, args.var or "regime", x=args.x, y=args.y, sel=sel,
+                              facet=args.facet, loaded=map_bytes(lazy), source=args.map)
+    if whole.memory_short:
+        ds = lazy            # too big to read whole: draw_map reads the slice it draws
+    else:
+        lazy.close()
+        ds = open_map(args.map)
     job = plot_job(map_job(ds), **settings)
     check_output(out, overwrite=args.force, job=job, parameter=where, how="--force")
     draw_map(ds, out, ui, **settings, overwrite=args.force, job=job)

@@ -15,6 +15,7 @@ write.
 from __future__ import annotations
 
 import contextlib
+import math
 import sys
 import time
 from importlib import resources
@@ -71,8 +72,7 @@ def add_parser(subparsers, common) -> None:
 
 
 def _grid_size(kwargs: dict) -> int:
-    return int(np.prod([np.size(v) for k, v in kwargs.items() if k in AXIS_KEYS],
-                       dtype=np.int64))
+    return math.prod(int(np.size(v)) for k, v in kwargs.items() if k in AXIS_KEYS)
 
 
 def _methods(kwargs: dict) -> list[str]:
