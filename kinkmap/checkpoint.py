@@ -983,7 +983,8 @@ def _run(plan, template, parts, fingerprint, path, partial, layout_request, fres
         todo = [i for i in range(layout.n) if i not in done]
         if scheduler is not None and todo:
             _run_on_cluster(scheduler, sweep_kwargs, fingerprint, store, layout, todo,
-                            variables, finished)
+                            variables, finished, warn=warn,
+                            note=lambda message: report(counter["points"], total, message))
         else:
             for index in todo:
                 _compute_chunk(plan, arrays, layout, index, variables, report,
@@ -1032,24 +1033,50 @@ def _compute_chunk(plan, arrays, layout, index, variables, report, base, total):
 
 
 def _run_on_cluster(scheduler, sweep_kwargs, fingerprint, store, layout, todo, variables,
-                    finished):
+                    finished, note=lambda message: None, warn=lambda message: None,
+                    worker_timeout=None):
     """Chunks `todo` computed and written by the workers of `scheduler`, one task each;
     ``finished(index)`` as each completes. A task lost with its worker is run again by
-    dask elsewhere; the done flags make a chunk written twice harmless (same values)."""
-    from distributed import as_completed
+    dask elsewhere; the done flags make a chunk written twice harmless (same values).
 
-    from .cluster import connect
+    ``note(message)`` gets the dashboard link, each worker's numba threads (once per
+    worker) and a line when the scheduler has no worker; ``warn(message)`` one line per
+    lost worker. With no worker for `worker_timeout` seconds (default
+    :data:`kinkmap.cluster.WORKER_TIMEOUT`) it raises
+    :class:`kinkmap.cluster.NoWorkersError`; the chunks done are kept."""
+    from distributed import wait
 
+    from . import cluster
+
+    timeout = cluster.check_worker_timeout(
+        cluster.WORKER_TIMEOUT if worker_timeout is None else worker_timeout)
     kwargs = {k: v for k, v in sweep_kwargs.items() if k != "chunks"}
-    with connect(scheduler) as client:
+    with cluster.connect(scheduler) as client:
+        if client.dashboard_link:
+            note(f"dask dashboard: {client.dashboard_link}")
+        watch = cluster.WorkerWatch(client, timeout, note, warn)
+        watch.poll()
         token = secrets.token_hex(4)
         futures = client.map(
             _chunk_task, todo, key=[f"kinkmap-chunk-{i}-{token}" for i in todo],
             store=str(store), kwargs=kwargs, fingerprint=fingerprint, shape=layout.shape,
             chunk=layout.chunk, variables=variables, pure=False)
+        seen = set()
+        pending = set(futures)
         try:
-            for future in as_completed(futures):
-                finished(future.result())
+            while pending:
+                try:      # wake up every second to look at the workers
+                    done, pending = wait(pending, timeout=1.0, return_when="FIRST_COMPLETED")
+                except TimeoutError:
+                    done = ()
+                for future in done:
+                    index, worker, threads = future.result()
+                    if worker not in seen:
+                        seen.add(worker)
+                        note(f"dask worker {worker}: {threads} numba thread"
+                             f"{'s' if threads != 1 else ''} per chunk")
+                    finished(index)
+                watch.poll()
         finally:
             client.cancel(futures)
 
@@ -1058,14 +1085,37 @@ _WORKER_PLANS: dict[str, SweepPlan] = {}
 
 
 def _chunk_task(index, *, store, kwargs, fingerprint, shape, chunk, variables):
-    """On a worker: compute chunk `index` of the sweep and write it into the store."""
+    """On a worker: compute chunk `index` of the sweep and write it into the store.
+
+    Numba's parallel kernels run on as many threads as the worker has dask threads
+    (``dask worker --nthreads``; 1 for ``local:N``), not on every core: N single-threaded
+    workers on N cores would otherwise run N x N threads. numba's thread count is per
+    calling thread, so it is set for this task and restored after it.
+
+    Returns
+    -------
+    tuple
+        ``(index, worker address, numba threads the chunk was computed with)``.
+    """
+    import numba
+    from distributed import get_worker
+
     plan = _WORKER_PLANS.get(fingerprint)
     if plan is None:                     # one plan per sweep and worker process
         plan = _WORKER_PLANS[fingerprint] = SweepPlan.from_kwargs(kwargs)
     layout = _Layout(shape, chunk)
     arrays = _open_arrays(store, variables, mode="r+")
-    _compute_chunk(plan, arrays, layout, index, variables, lambda *a: None, 0, 1)
-    return index
+    worker = get_worker()
+    # numba refuses more threads than its pool (NUMBA_NUM_THREADS, the cores by default)
+    threads = max(1, min(int(worker.state.nthreads), numba.config.NUMBA_NUM_THREADS))
+    previous = numba.get_num_threads()
+    numba.set_num_threads(threads)
+    try:
+        used = numba.get_num_threads()
+        _compute_chunk(plan, arrays, layout, index, variables, lambda *a: None, 0, 1)
+    finally:
+        numba.set_num_threads(previous)
+    return index, worker.address, used
 
 
 def _remove_store(store: pathlib.Path, *, foreign: bool = False):

@@ -1065,6 +1065,200 @@ def case_144(tmp, capsys):
         capsys=capsys)
 
 
+# -- issue 18: unit slips, salt tables, estimates, figures, outputs, map files ----------------
+
+def _csv(tmp, text, binary=False):
+    p = Path(tmp) / "t.csv"
+    p.write_bytes(text) if binary else p.write_text(text)
+    return p
+
+
+def _orbit_with_table(tmp, path, capsys):
+    cli(tmp, "orbit", "--D", "0.5", "--eta", "0.1", "--salt", "model=table", "--salt",
+        f"file={path}", capsys=capsys)
+
+
+def case_238(tmp, capsys):
+    kinkmap.SaltModel(sigma0=72)
+
+
+def case_239(tmp, capsys):
+    kinkmap.TableSalt([0.0, 0.5], [72.0, 72.8])
+
+
+def case_240(tmp, capsys):
+    kinkmap.TableSalt([0.0, 500.0], [0.072, 0.0728])
+
+
+def case_241(tmp, capsys):
+    kinkmap.SaltModel.fit([0.0, 0.1, 0.5, 1.0], [72.0, 71.0, 69.0, 67.0])
+
+
+def case_242(tmp, capsys):
+    _orbit_with_table(tmp, _csv(tmp, b"eta,sigma\n0,0.072\n\xff,0.073\n", binary=True), capsys)
+
+
+def case_243(tmp, capsys):
+    _orbit_with_table(tmp, _csv(tmp, "eta,sigma,err\n0,0.072,1\n0.5,0.0728,2\n"), capsys)
+
+
+def case_244(tmp, capsys):
+    _orbit_with_table(tmp, _csv(tmp, "eta,sigma\n0,0.072\n0.5,0.0728,2\n"), capsys)
+
+
+def case_245(tmp, capsys):
+    _orbit_with_table(tmp, _csv(tmp, "eta,sigma\n0,72\n0.5,72.8\n"), capsys)
+
+
+def case_246(tmp, capsys):
+    _orbit_with_table(tmp, _csv(tmp, "eta,sigma\n"), capsys)
+
+
+def case_247(tmp, capsys):
+    _orbit_with_table(tmp, _csv(tmp, "0,0.072\n0.5,0.0728\n"), capsys)
+
+
+def case_248(tmp, capsys):
+    _orbit_with_table(tmp, _csv(tmp, "eta,sigma\n0,nan\n0.5,0.0728\n"), capsys)
+
+
+def case_249(tmp, capsys):
+    kinkmap.SeawaterSalt(temperature=273.15)
+
+
+def case_250(tmp, capsys):
+    from kinkmap.budget import RangeAxis
+    kinkmap.sweep(D=RangeAxis(0.01, 0.99, 65536), sigma1=RangeAxis(1e-5, 1.0, 65536, "log"),
+                  c=RangeAxis(0.0, 0.02, 65536), J=RangeAxis(0.0, 0.1, 65536))
+
+
+def case_251(tmp, capsys):
+    cfg = toml(tmp, 'D = { start = 0.01, stop = 0.99, num = 274177 }\n'
+                    'sigma1 = { start = 1e-5, stop = 1.0, num = 67280421310721, '
+                    'spacing = "log" }\n')
+    cli(tmp, "sweep", cfg, "--dry-run", capsys=capsys)
+
+
+def case_252(tmp, capsys):
+    cli(tmp, "boundary", "--D", "0.05:0.95:65536", "--over", "c=0:0.02:65536", "--over",
+        "J=0:0.1:65536", "--over", "r=0.5:1:65536", "-o", Path(tmp) / "b.nc", "--dry-run",
+        capsys=capsys)
+
+
+def case_253(tmp, capsys):
+    p = a_map(tmp, "many.nc", D=[0.2, 0.6], sigma1=[0.01, 0.1], c=np.linspace(0, 0.05, 16),
+              outputs=["regime"])
+    cli(tmp, "plot", p, "--facet", "c", "--dpi", "1200", "-o", Path(tmp) / "f.png",
+        capsys=capsys)
+
+
+def case_254(tmp, capsys):
+    from kinkmap import budget
+    budget.estimate_figure((600, 1), 150).check()
+
+
+def case_255(tmp, capsys):
+    from kinkmap.seed import seed_figure1_data
+    seed_figure1_data(num=10**12)
+
+
+def case_256(tmp, capsys):
+    from kinkmap.seed import seed_figure2_data
+    seed_figure2_data(num=2.5)
+
+
+def case_257(tmp, capsys):
+    scene = toml(tmp, 'title = "big"\n[common]\nc = 0.01\n[figure1]\nnum = 1000000000000\n',
+                 name="scene.toml")
+    cli(tmp, "reproduce", "--scene", scene, "--out", Path(tmp) / "out", capsys=capsys)
+
+
+def case_258(tmp, capsys):
+    from kinkmap import plot
+    plot.map_plot(_cube().isel(c=0, D=[0, 0, 1]), "omega")
+
+
+def case_259(tmp, capsys):
+    from kinkmap import plot
+    ds = _cube().isel(c=0)
+    plot.phase_diagram(ds.assign_coords(D=[np.nan, 0.5, 0.8]))
+
+
+def case_260(tmp, capsys):
+    fifo = Path(tmp) / "map.nc"
+    os.mkfifo(fifo)
+    cli(tmp, "sweep", toml(tmp, GOOD_TOML), "-o", fifo, "--force", capsys=capsys)
+
+
+def case_261(tmp, capsys):
+    out = Path(tmp) / "m.nc"
+    cli(tmp, "sweep", toml(tmp, GOOD_TOML), "-o", out, "--plot", out, capsys=capsys)
+
+
+def case_262(tmp, capsys):
+    cli(tmp, "sweep", toml(tmp, GOOD_TOML), "-o", Path(tmp) / "m.nc", "--plot",
+        Path(tmp) / "m.pnx", capsys=capsys)
+
+
+def case_263(tmp, capsys):
+    cli(tmp, "boundary", "--c", "0.02", "--over", "c=0,0.01", "-o", Path(tmp) / "b.nc",
+        capsys=capsys)
+
+
+def case_264(tmp, capsys):
+    cli(tmp, "boundary", "--over", "c=0,0.01", "--over", "c=1,2", "-o", Path(tmp) / "b.nc",
+        capsys=capsys)
+
+
+def _edited_map(tmp, edit):
+    ds = kinkmap.open_map(a_map(tmp, "good.nc"))
+    p = Path(tmp) / "edited.nc"
+    edit(ds).to_netcdf(p)
+    return kinkmap.open_map(p)
+
+
+def case_265(tmp, capsys):
+    _edited_map(tmp, lambda ds: ds.assign_coords(D=np.r_[np.nan, ds.D.values[1:]]))
+
+
+def case_266(tmp, capsys):
+    _edited_map(tmp, lambda ds: ds.assign_coords(D=ds.D.values[[1, 0, *range(2, ds.D.size)]]))
+
+
+def case_267(tmp, capsys):
+    _edited_map(tmp, lambda ds: ds.isel(D=slice(0, 0)))
+
+
+def case_268(tmp, capsys):
+    _edited_map(tmp, lambda ds: ds.assign_attrs(methods="rk5"))
+
+
+def case_269(tmp, capsys):
+    out = Path(tmp) / "map.nc"
+    checkpoint_dir(out).mkdir()
+    (checkpoint_dir(out) / "notes.txt").write_text("mine")
+    sweep_to_file(dict(GOOD), out, fresh=True, overwrite=True)
+
+
+def case_270(tmp, capsys):
+    import zarr
+    out = Path(tmp) / "map.nc"
+    store = checkpoint_dir(out) / "store.zarr"
+    store.parent.mkdir()
+    zarr.open_group(str(store), mode="w").attrs["owner"] = "me"
+    sweep_to_file(dict(GOOD), out, fresh=True)
+
+
+def case_271(tmp, capsys):
+    p = a_map(tmp)
+    fig = Path(tmp) / "fig.jpg"
+    try:
+        cli(tmp, "plot", p, "-o", fig, capsys=capsys)
+    except CLIResult as first:
+        assert first.status == 0, str(first)
+    cli(tmp, "plot", p, "-o", fig, capsys=capsys)
+
+
 CASES = {int(name.split("_")[1]): fn for name, fn in globals().items()
          if re.fullmatch(r"case_\d+", name)}
 

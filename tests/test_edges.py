@@ -270,3 +270,41 @@ def test_a_closed_pipe_is_silent(tmp_path):
     os.close(w)
     assert done.returncode == 141
     assert done.stderr == ""
+
+
+# -- 1. byte-identical outputs with SOURCE_DATE_EPOCH -----------------------------------
+
+def test_every_promised_output_is_byte_identical(tmp_path):
+    """What docs/usage.md promises byte for byte: kinkmap sweep's netCDF (chunked) and
+    zarr maps, a boundary file, SVG and PDF figures, each written twice."""
+    cfg = tmp_path / "c.toml"
+    cfg.write_text('D = { start = 0.1, stop = 0.9, num = 12 }\n'
+                   'sigma1 = { start = 1e-4, stop = 1.0, num = 6, spacing = "log" }\n'
+                   'c = 0.01\n')
+    env = dict(os.environ, SOURCE_DATE_EPOCH="0")
+
+    def kinkmap_cli(*args):
+        done = subprocess.run([sys.executable, "-m", "kinkmap", *map(str, args), "-q",
+                               "--force"], capture_output=True, text=True, env=env,
+                              timeout=600)
+        assert done.returncode == 0, done.stderr
+
+    def tree(path):
+        if path.is_dir():
+            return {str(p.relative_to(path)): p.read_bytes()
+                    for p in sorted(path.rglob("*")) if p.is_file()}
+        return path.read_bytes()
+
+    made = {}
+    for run in ("a", "b"):
+        d = tmp_path / run
+        d.mkdir()
+        kinkmap_cli("sweep", cfg, "-o", d / "m.nc", "--chunk-points", 7)
+        kinkmap_cli("sweep", cfg, "-o", d / "m.zarr", "--chunk-points", 7)
+        kinkmap_cli("boundary", "--D", "0.2,0.5,0.8", "--c", "0.01", "-o", d / "b.nc")
+        kinkmap_cli("plot", d / "m.nc", "-o", d / "f.svg")
+        kinkmap_cli("plot", d / "m.nc", "-o", d / "f.pdf")
+        made[run] = {name: tree(d / name) for name in ("m.nc", "m.zarr", "b.nc", "f.svg",
+                                                       "f.pdf")}
+    for name in made["a"]:
+        assert made["a"][name] == made["b"][name], name

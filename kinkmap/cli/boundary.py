@@ -36,7 +36,10 @@ def add_parser(subparsers, common) -> None:
                     "omega^2 changes sign); with --along eta the critical salt "
                     "concentration (kinks below it where the tension falls with eta, above "
                     "it where it rises). --over NAME=AXIS traces it over c, J, r or a salt "
-                    "parameter too (an N-D boundary, written with -o FILE.nc).")
+                    "parameter too (an N-D boundary, written with -o FILE.nc).",
+        epilog="examples:\n"
+               "  kinkmap boundary --D 0.1,0.5,0.9 --c 0.01\n"
+               "  kinkmap boundary --D 0.05:0.95:10 -o b.nc --plot b.png")
     p.add_argument("--D", default="0.05:0.95:19", metavar="AXIS",
                    help="initial curvatures: a number, a list a,b,c, or start:stop:num[:log] "
                         "(default 0.05:0.95:19)")

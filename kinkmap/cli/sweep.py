@@ -43,7 +43,11 @@ def add_parser(subparsers, common) -> None:
                     "keyword arguments (D, sigma1 or eta, c, J, r, method, outputs, chunks, "
                     "rtol, h, s_max, variant, salt-model axes, and a [salt] table). An axis "
                     "is a number, a list, or {start, stop, num, spacing = \"linear\" | "
-                    "\"log\"}. 'kinkmap sweep --example' prints a commented config.")
+                    "\"log\"}. 'kinkmap sweep --example' prints a commented config.",
+        epilog="examples:\n"
+               "  kinkmap sweep --example > my.toml\n"
+               "  kinkmap sweep my.toml -o my.nc --dry-run\n"
+               "  kinkmap sweep my.toml -o my.nc --scale 0.1 --plot my.png")
     p.add_argument("config", nargs="?", metavar="CONFIG.toml", help="the sweep config")
     p.add_argument("-o", "--output", metavar="MAP.nc|MAP.zarr",
                    help="the map: a netCDF file, or a zarr store if the name ends in .zarr "
