@@ -713,7 +713,8 @@ def sweep_to_file(sweep_kwargs: dict, path, *, chunk_points: int | None = None,
                   progress: Callable[[int, int, str], Any] | None = None, quiet: bool = False,
                   fresh: bool = False, scheduler: str | None = None,
                   overwrite: bool = False,
-                  estimate: Callable[[Estimate], Any] | None = None) -> pathlib.Path:
+                  estimate: Callable[[Estimate], Any] | None = None,
+                  worker_timeout: float | None = None) -> pathlib.Path:
     """Run ``kinkmap.sweep(**sweep_kwargs)`` into the map file `path`, checkpointed.
 
     Finished chunks are kept in a zarr store (:func:`store_path`: ``path +
@@ -763,6 +764,10 @@ def sweep_to_file(sweep_kwargs: dict, path, *, chunk_points: int | None = None,
         store's path), or ``"local:N"`` to start a :class:`distributed.LocalCluster` of
         N single-threaded worker processes for this call. A lost worker costs only the
         chunks it was computing, which dask runs again elsewhere.
+    worker_timeout : float, optional
+        Seconds a cluster sweep waits while its scheduler has no worker before raising
+        :class:`kinkmap.cluster.NoWorkersError` (an OSError; the chunks done are kept).
+        Default :data:`kinkmap.cluster.WORKER_TIMEOUT` (300); ``math.inf`` waits forever.
     overwrite : bool, default False
         Replace a map or file at `path` that another job wrote, and discard another
         config's checkpoint (a netCDF map is still replaced only once the new one is
@@ -817,6 +822,9 @@ def sweep_to_file(sweep_kwargs: dict, path, *, chunk_points: int | None = None,
     if scheduler is not None:
         from .cluster import check_scheduler
         check_scheduler(scheduler)
+    if worker_timeout is not None:
+        from .cluster import check_worker_timeout
+        check_worker_timeout(worker_timeout)
     given = os.fspath(path)
     path = pathlib.Path(os.path.abspath(given))
     _check_output_path(path, given)
@@ -847,7 +855,8 @@ def sweep_to_file(sweep_kwargs: dict, path, *, chunk_points: int | None = None,
             lock.acquire()
             try:
                 _run(plan, template, parts, fingerprint, path, partial, layout_request,
-                     fresh, report, warn, lock, state, sweep_kwargs, scheduler, overwrite)
+                     fresh, report, warn, lock, state, sweep_kwargs, scheduler, overwrite,
+                     worker_timeout)
             finally:
                 # a .zarr output's checkpoint is the store itself: its lock directory goes
                 lock.release(remove_file=is_zarr_path(path))
@@ -877,7 +886,7 @@ def sweep_to_file(sweep_kwargs: dict, path, *, chunk_points: int | None = None,
 
 
 def _run(plan, template, parts, fingerprint, path, partial, layout_request, fresh, report,
-         warn, lock, state, sweep_kwargs, scheduler, overwrite=False):
+         warn, lock, state, sweep_kwargs, scheduler, overwrite=False, worker_timeout=None):
     total = plan.size
     store = store_path(path)
     to_zarr = store == path
@@ -983,7 +992,7 @@ def _run(plan, template, parts, fingerprint, path, partial, layout_request, fres
         todo = [i for i in range(layout.n) if i not in done]
         if scheduler is not None and todo:
             _run_on_cluster(scheduler, sweep_kwargs, fingerprint, store, layout, todo,
-                            variables, finished, warn=warn,
+                            variables, finished, warn=warn, worker_timeout=worker_timeout,
                             note=lambda message: report(counter["points"], total, message))
         else:
             for index in todo:
@@ -1087,10 +1096,12 @@ _WORKER_PLANS: dict[str, SweepPlan] = {}
 def _chunk_task(index, *, store, kwargs, fingerprint, shape, chunk, variables):
     """On a worker: compute chunk `index` of the sweep and write it into the store.
 
-    Numba's parallel kernels run on as many threads as the worker has dask threads
-    (``dask worker --nthreads``; 1 for ``local:N``), not on every core: N single-threaded
-    workers on N cores would otherwise run N x N threads. numba's thread count is per
-    calling thread, so it is set for this task and restored after it.
+    Numba's parallel kernels share the worker's dask threads (``dask worker --nthreads``;
+    1 for ``local:N``) with the chunks running beside this one: the threads divided by the
+    chunks the worker is running, at least 1, never every core (N single-threaded workers
+    on N cores would otherwise run N x N threads, and a worker of k threads running k
+    chunks k x k). numba's thread count is per calling thread, so it is set for this task
+    and restored after it.
 
     Returns
     -------
@@ -1107,7 +1118,9 @@ def _chunk_task(index, *, store, kwargs, fingerprint, shape, chunk, variables):
     arrays = _open_arrays(store, variables, mode="r+")
     worker = get_worker()
     # numba refuses more threads than its pool (NUMBA_NUM_THREADS, the cores by default)
-    threads = max(1, min(int(worker.state.nthreads), numba.config.NUMBA_NUM_THREADS))
+    running = max(1, int(getattr(worker.state, "executing_count", 1) or 1))
+    threads = max(1, min(int(worker.state.nthreads) // running,
+                         numba.config.NUMBA_NUM_THREADS))
     previous = numba.get_num_threads()
     numba.set_num_threads(threads)
     try:

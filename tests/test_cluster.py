@@ -162,6 +162,7 @@ def test_local_cluster_equals_eager(tmp_path):
     sweep_to_file(GRID, tmp_path / "m.zarr", chunk_points=100, scheduler="local:2",
                   progress=rec)
     assert sorted(int(m.split()[2]) for m in rec.computed) == [0, 1, 2, 3, 4]
+    assert [m for _, _, m in rec.messages if re.match(r"dask dashboard: http://\S+:\d+/", m)]
     assert_matches_eager(tmp_path / "m.zarr", GRID)
     sweep_to_file(GRID, tmp_path / "m.nc", chunk_points=100, scheduler="local:1")
     assert_matches_eager(tmp_path / "m.nc", GRID)
@@ -183,9 +184,14 @@ def test_worker_killed_mid_run_costs_only_its_chunks(tmp_path, kill_reference):
                 killed.append(pids[0])
                 os.kill(pids[0], signal.SIGKILL)
         rec = Recorder(stop_at=r"^computed chunk \d+ \(1/", action=kill_one)
-        sweep_to_file(KILL_KWARGS, out, chunk_points=KILL_CHUNK,
-                      scheduler=cluster.scheduler_address, progress=rec)
+        lost = next(a for a, pid in client.run(os.getpid).items() if pid == pids[0])
+        with pytest.warns(CheckpointWarning) as caught:
+            sweep_to_file(KILL_KWARGS, out, chunk_points=KILL_CHUNK,
+                          scheduler=cluster.scheduler_address, progress=rec)
         assert killed
+    gone = [str(w.message) for w in caught if "was lost" in str(w.message)]
+    assert gone[:1] == [f"dask worker {lost} was lost; its chunks are run again on the "
+                        "other workers"], gone
     chunks = [int(m.split()[2]) for m in rec.computed]
     assert sorted(chunks) == list(range(KILL_CHUNKS))           # each reported once
     assert_same_map(kinkmap.open_map(out), kill_reference)
@@ -267,3 +273,104 @@ def test_cli_client_killed_at_random_moments_then_rerun(tmp_path, kill_reference
     assert len(err) == 1 and "a complete kinkmap sweep store" in err[0] \
         and "of another config: coordinate c (there: 0.2999" in err[0] \
         and "--force" in err[0], s.stderr
+
+
+# -- numba threads, workers that come and go, the dashboard ----------------------------------
+
+@pytest.mark.slow
+def test_numba_threads_per_chunk_are_the_workers_dask_threads(tmp_path):
+    """A single-threaded worker computes its chunks on one numba thread, not on every
+    core (numba's default), and its thread's setting is restored after each chunk."""
+    numba = pytest.importorskip("numba")
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
+                                  dashboard_address=None, silence_logs=logging.CRITICAL) \
+            as cluster, distributed.Client(cluster) as client:
+        (address,) = client.nthreads()
+        before = client.submit(numba.get_num_threads, pure=False).result()
+        rec = Recorder()
+        sweep_to_file(GRID, tmp_path / "m.zarr", chunk_points=100,
+                      scheduler=cluster.scheduler_address, progress=rec)
+        # the worker's one executor thread ran the chunks: its numba setting is back
+        after = client.submit(numba.get_num_threads, pure=False).result()
+    assert before == numba.config.NUMBA_NUM_THREADS    # every core, by default
+    assert after == before
+    lines = [m for _, _, m in rec.messages if m.startswith("dask worker")]
+    assert lines == [f"dask worker {address}: 1 numba thread per chunk"]
+    assert_matches_eager(tmp_path / "m.zarr", GRID)
+
+
+def test_no_workers_times_out_and_keeps_the_store(tmp_path, monkeypatch):
+    from kinkmap import cluster as kcluster
+    monkeypatch.setattr(kcluster, "WORKER_TIMEOUT", 2.0)
+    out = tmp_path / "m.zarr"
+    with distributed.LocalCluster(n_workers=0, processes=True, dashboard_address=None,
+                                  silence_logs=logging.CRITICAL) as cluster:
+        rec = Recorder()
+        with pytest.raises(kcluster.NoWorkersError,
+                           match=f"scheduler {cluster.scheduler_address} had no worker "
+                                 "for 2 s; start workers with 'dask worker") as info:
+            sweep_to_file(GRID, out, chunk_points=100, scheduler=cluster.scheduler_address,
+                          progress=rec)
+    assert isinstance(info.value, OSError)
+    assert any(m.startswith("waiting for dask workers: the scheduler "
+                            f"{cluster.scheduler_address} has none (giving up after 2 s")
+               for _, _, m in rec.messages)
+    with pytest.raises(ValueError, match="partial store"):
+        kinkmap.open_map(out)
+    sweep_to_file(GRID, out)                   # the lock was released: resumed here
+    assert_matches_eager(out, GRID)
+
+
+def test_bad_worker_timeout():
+    from kinkmap.checks import KinkmapTypeError
+    from kinkmap.cluster import check_worker_timeout
+    assert check_worker_timeout(float("inf")) == float("inf")
+    for bad in (0, -1.0, float("nan")):
+        with pytest.raises(ValueError, match=r"worker_timeout must be > 0 seconds"):
+            check_worker_timeout(bad)
+    with pytest.raises(KinkmapTypeError, match="worker_timeout must be a real number"):
+        check_worker_timeout("300")
+
+
+# -- dask-jobqueue: the job scripts docs/cluster.md's arguments write -------------------------
+
+JOBQUEUE_COMMON = dict(cores=8, processes=8, memory="32GiB", walltime="04:00:00",
+                       worker_extra_args=["--lifetime", "3h50m", "--lifetime-stagger", "4m"],
+                       job_script_prologue=["export NUMBA_CACHE_DIR=/shared/numba-cache"])
+
+
+@pytest.mark.parametrize("name, extra, header", [
+    ("SLURMCluster", {}, ["#SBATCH --cpus-per-task=8", "#SBATCH -t 04:00:00"]),
+    ("PBSCluster", {"resource_spec": "select=1:ncpus=8:mem=32GB"},
+     ["#PBS -l select=1:ncpus=8:mem=32GB", "#PBS -l walltime=04:00:00"]),
+    ("SGECluster", {"resource_spec": "h_vmem=4G", "job_extra_directives": ["-pe smp 8"]},
+     ["#$ -l h_vmem=4G", "#$ -pe smp 8", "#$ -l h_rt=04:00:00"]),
+    ("LSFCluster", {"ncpus": 8}, ["#BSUB -n 8", "#BSUB -W 04:00:00"]),
+])
+def test_jobqueue_advice_writes_the_job_script_it_says(name, extra, header):
+    jobqueue = pytest.importorskip("dask_jobqueue")
+    with getattr(jobqueue, name)(**JOBQUEUE_COMMON, **extra,
+                                 scheduler_options={"dashboard_address": None}) as cluster:
+        script = cluster.job_script()
+    lines = script.splitlines()
+    for line in header:
+        assert line in lines, (line, script)
+    # one CPU request per job, of 8 CPUs
+    cpus = [ln for ln in lines if re.search(r"cpus-per-task|ncpus|-pe |BSUB -n", ln)]
+    assert len(cpus) == 1, script
+    worker = lines[-1].split()
+    for flag, value in [("--nworkers", "8"), ("--nthreads", "1"), ("--lifetime", "3h50m"),
+                        ("--lifetime-stagger", "4m")]:
+        assert worker[worker.index(flag) + 1] == value, script
+    assert "export NUMBA_CACHE_DIR=/shared/numba-cache" in lines
+
+
+def test_jobqueue_slurm_cpus_in_extra_directives_are_doubled():
+    """What docs/cluster.md warns against (its former advice): two --cpus-per-task."""
+    jobqueue = pytest.importorskip("dask_jobqueue")
+    with jobqueue.SLURMCluster(cores=1, processes=1, memory="4GiB", walltime="04:00:00",
+                               job_extra_directives=["--cpus-per-task=8"],
+                               scheduler_options={"dashboard_address": None}) as cluster:
+        script = cluster.job_script()
+    assert re.findall(r"--cpus-per-task=\d+", script) == ["--cpus-per-task=1",
+                                                          "--cpus-per-task=8"]

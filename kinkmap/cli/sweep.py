@@ -28,7 +28,7 @@ from ..describe import shape_text
 from ..io import (OutputExistsError, check_distinct, check_output, figure_format, is_zarr_path,
                   map_job, open_map, save_map)
 from . import EXIT_OK, UI, axes_text, output_path
-from .options import SCALE_HELP, positive_int, scale
+from .options import SCALE_HELP, number_in, positive_int, scale
 from .plot import draw_map, plot_job
 from .progress import ProgressBar
 
@@ -68,6 +68,10 @@ def add_parser(subparsers, common) -> None:
                         "'dask scheduler' (tcp://host:8786; its workers must see the "
                         "output's directory), or local:N to start N worker processes here "
                         "(docs/cluster.md)")
+    p.add_argument("--worker-timeout", type=number_in(0.0, open_low=True, name="--worker-timeout"),
+                   metavar="SECONDS", default=None,
+                   help="with --scheduler: give up when the scheduler has had no worker for "
+                        "this long (default 300; the chunks done are kept)")
     p.add_argument("--plot", metavar="FIG.png", help="also draw the map's phase diagram")
     p.add_argument("--dry-run", action="store_true",
                    help="print the estimate (points, peak memory, disk, expected time from a "
@@ -197,6 +201,8 @@ def execute(args, ui: UI) -> int:
                     bar(done, total, what, *rest)
 
                 cluster = {"scheduler": args.scheduler} if args.scheduler else {}
+                if args.worker_timeout is not None:
+                    cluster["worker_timeout"] = args.worker_timeout
                 sweep_to_file(dict(kwargs), out, chunk_points=args.chunk_points,
                               progress=progress, quiet=ui.quiet, fresh=args.fresh,
                               overwrite=args.force, **cluster)
