@@ -5,6 +5,7 @@ Most tests call ``kinkmap.cli.main([...])`` in-process (fast); a few run
 (``--scale`` for the scene commands).
 """
 
+import argparse
 import csv
 import io
 import os
@@ -365,6 +366,67 @@ def test_describe_map_returns_lines_and_prints_nothing(capsys, small_map):
     assert lines[0].startswith("m.nc: kinkmap map")
 
 
+def test_info_json_is_what_the_map_holds(capsys, small_map):
+    import json
+
+    status, out, err = run(capsys, "info", small_map, "--json")
+    assert status == 0 and err == ""
+    got = json.loads(out)                       # one JSON object, nothing else on stdout
+    ds = kinkmap.open_map(small_map)
+    assert got["kind"] == "map" and got["file"] == str(small_map)
+    assert [d["name"] for d in got["dimensions"]] == list(ds.dims)
+    for d in got["dimensions"]:
+        v = ds[d["name"]].values
+        assert d["size"] == v.size and d["min"] == v.min() and d["max"] == v.max()
+    assert {d["name"]: d["spacing"] for d in got["dimensions"]} == {"sigma1": "log",
+                                                                      "D": "linear"}
+    assert got["parameters"] == {"c": 0.01, "J": 0.0, "r": 1.0}
+    assert got["methods"] == ["exact", "ebm"]
+    assert got["options"]["exact_rtol"] == 1e-12
+    counts = np.bincount(ds.regime_exact.values.ravel(), minlength=6)
+    meanings = ds.regime_exact.attrs["flag_meanings"].split()
+    assert got["flags"]["regime_exact"] == dict(zip(meanings, counts.tolist()))
+    assert sum(got["flags"]["regime_exact"].values()) == 12 * 9
+    omega = ds.omega_exact.values
+    entry = got["variables"]["omega_exact"]
+    assert entry["min"] == np.nanmin(omega) and entry["max"] == np.nanmax(omega)
+    assert entry["missing"] == int(np.isnan(omega).sum()) and entry["units"] == "1/l"
+    assert got["variables"]["kink_exact"]["true"] == int(ds.kink_exact.values.sum())
+    assert got["history"] == ds.attrs["history"]
+    assert "NaN" not in out                     # JSON has no NaN: null instead
+
+
+def test_info_json_of_a_boundary(tmp_path, capsys):
+    import json
+
+    from kinkmap.boundary import open_boundary
+
+    path = tmp_path / "b.nc"
+    assert main(["boundary", "--D", "0.1,0.5,0.9", "--c", "0.01", "-o", str(path), "-q"]) == 0
+    status, out, _ = run(capsys, "info", path, "--json")
+    assert status == 0
+    got = json.loads(out)
+    bnd = open_boundary(path)
+    assert got["kind"] == "boundary" and got["along"] == "sigma1"
+    assert got["dimensions"][0]["name"] == "D" and got["dimensions"][0]["size"] == 3
+    assert got["parameters"]["c"] == 0.01
+    crit = bnd.sigma1_critical.values
+    entry = got["variables"]["sigma1_critical"]
+    assert entry["min"] == np.nanmin(crit) and entry["max"] == np.nanmax(crit)
+    meanings = bnd.reason.attrs["flag_meanings"].split()
+    codes = bnd.reason.values.ravel()
+    assert got["flags"]["reason"] == {m: int((codes == i).sum()) for i, m in enumerate(meanings)}
+
+
+def test_info_has_no_force(capsys, small_map):
+    status, out, _ = run(capsys, "info", "--help")
+    assert status == 0 and "--force" not in out and "--json" in out
+    status, _, err = run(capsys, "info", small_map, "--force")
+    assert_usage_error(status, err, "--force", "writes no file", "kinkmap info --help")
+    status, out, _ = run(capsys, "sweep", "--help")       # the writing commands keep it
+    assert status == 0 and "--force" in out
+
+
 # -- orbit ------------------------------------------------------------------------------
 
 def test_orbit_prints_each_method(tmp_path, capsys):
@@ -495,6 +557,54 @@ def test_no_command_unknown_command_version_help(capsys):
     for cmd in ("run", "reproduce", "sweep", "plot", "info", "orbit", "boundary", "convert"):
         status, out, _ = run(capsys, cmd, "--help")
         assert status == 0 and f"usage: kinkmap {cmd}" in out
+
+
+def test_misspelt_command_or_choice_did_you_mean(capsys):
+    status, _, err = run(capsys, "swep", "x.toml")
+    assert_usage_error(status, err, "unknown command 'swep' (did you mean 'sweep'?)",
+                       "run, reproduce, sweep, plot, info, orbit, boundary, convert")
+    status, _, err = run(capsys, "inof", "m.nc")
+    assert_usage_error(status, err, "(did you mean 'info'?)")
+    status, _, err = run(capsys, "frobnicate")           # nothing close: no guess
+    assert_usage_error(status, err, "unknown command 'frobnicate'")
+    assert "did you mean" not in err
+    status, _, err = run(capsys, "boundary", "--along", "sigm")
+    assert_usage_error(status, err, "invalid choice: 'sigm'", "(did you mean 'sigma1'?)")
+
+
+def _help_examples():
+    """{command: [example lines of its --help epilog]}."""
+    from kinkmap.cli import COMMANDS, build_parser
+
+    parser = build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    return {name: [line.strip() for line in (sub.choices[name].epilog or "").splitlines()
+                   if line.strip().startswith("kinkmap ")] for name in COMMANDS}
+
+
+def test_every_help_has_examples_that_run(tmp_path, capsys, monkeypatch):
+    import shlex
+
+    from kinkmap.cli import build_parser
+
+    examples = _help_examples()
+    assert all(1 <= len(lines) <= 3 for lines in examples.values()), examples
+    monkeypatch.chdir(tmp_path)
+    for name in ("sweep", "info", "plot", "convert", "orbit", "boundary", "run", "reproduce"):
+        for line in examples[name]:
+            argv = shlex.split(line, comments=True)[1:]
+            target = None
+            if ">" in argv:
+                argv, target = argv[:argv.index(">")], argv[argv.index(">") + 1]
+            if name in ("run", "reproduce"):   # whole scenes (30 s and more): parsed only
+                assert build_parser().parse_args(argv).command == name, line
+                continue
+            status, out, err = run(capsys, *argv)
+            assert status == 0, (line, err)
+            if target:
+                (tmp_path / target).write_text(out)
+    assert (tmp_path / "my.png").read_bytes()[:8] == PNG
+    assert (tmp_path / "copy.nc").exists() and (tmp_path / "b.nc").exists()
 
 
 def test_debug_reraises(tmp_path):

@@ -12,7 +12,8 @@ import pytest
 import xarray as xr
 
 from kinkmap import io
-from kinkmap.io import FORMAT_NAME, FORMAT_VERSION, open_map, regime_names, save_map
+from kinkmap.io import (FORMAT_NAME, FORMAT_VERSION, OutputExistsError, open_map, regime_names,
+                        save_map)
 from kinkmap.salt import SaltModel
 
 # Written out here, not imported, so that a change in kinkmap._codes shows up.
@@ -96,7 +97,10 @@ def test_reopened_map_resaves(tmp_path):
     path = tmp_path / "map.nc"
     save_map(make_map(), path)
     ds = open_map(path)
-    save_map(ds.isel(D=slice(0, 3)), path)  # stale encoding (chunksizes) must not leak
+    # a subset is another map, not the same job's: replacing the file needs overwrite
+    with pytest.raises(OutputExistsError):
+        save_map(ds.isel(D=slice(0, 3)), path)
+    save_map(ds.isel(D=slice(0, 3)), path, overwrite=True)  # stale encoding must not leak
     assert ds["regime"].encoding["chunksizes"] == (5, 7)  # the caller's encoding is kept
     xr.testing.assert_identical(open_map(path), make_map().isel(D=slice(0, 3)))
 

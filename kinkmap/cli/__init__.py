@@ -33,6 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from .._version import __version__
+from ..checks import closest, suggest
 from ..config import AXIS_KEYS
 from ..machine import signals_as_interrupts
 from .progress import ProgressBar
@@ -49,6 +50,8 @@ EXIT_BROKEN_PIPE = 141  # 128 + SIGPIPE: the reader of stdout went away
 
 COMMANDS = ("run", "reproduce", "sweep", "plot", "info", "orbit", "boundary", "convert")
 """The commands, in the order ``kinkmap --help`` lists them; each is a module here."""
+_READ_ONLY = ("info",)
+"""The commands that write no file: no ``--force``."""
 
 
 class UI:
@@ -153,10 +156,46 @@ def _show_warning(message, category, filename, lineno, file=None, line=None):
     print(f"kinkmap: warning: {user_path(' '.join(str(message).split()))}", file=sys.stderr)
 
 
+class _HelpFormatter(argparse.HelpFormatter):
+    """argparse's wrapping of descriptions and epilogs, except that a paragraph whose
+    lines are indented (the examples of an epilog) is kept as it is written."""
+
+    def _fill_text(self, text, width, indent):
+        paragraphs = []
+        for paragraph in text.split("\n\n"):
+            if any(line.startswith(" ") for line in paragraph.splitlines()):
+                paragraphs.append("\n".join(indent + line for line in paragraph.splitlines()))
+            else:
+                paragraphs.append(super()._fill_text(paragraph, width, indent))
+        return "\n\n".join(paragraphs)
+
+
+# argparse's message for a value outside `choices` (Python 3.11: the choices as reprs)
+_INVALID_CHOICE = re.compile(r"argument (?P<arg>\S+): invalid choice: (?P<value>'[^']*'|\S+) "
+                             r"\(choose from (?P<choices>.*)\)$")
+
+
 class _Parser(argparse.ArgumentParser):
-    """argparse with a one-line error message (exit status 2)."""
+    """argparse with a one-line error message (exit status 2), a "did you mean" for a
+    misspelt command or choice, and help texts whose indented examples keep their lines."""
+
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", _HelpFormatter)
+        super().__init__(*args, **kwargs)
 
     def error(self, message):
+        m = _INVALID_CHOICE.match(" ".join(message.split()))
+        if m:
+            value = m.group("value").strip("'")
+            choices = re.findall(r"'([^']*)'", m.group("choices"))
+            if m.group("arg") == "COMMAND":
+                # difflib's usual cutoff, 0.6: 'frobnicate' is not taken for 'orbit'
+                hint = suggest(value, choices) if closest(value, choices)[1] >= 0.6 else ""
+                message = (f"unknown command {value!r}{hint}; the commands "
+                           f"are {', '.join(choices)} (argument COMMAND: invalid choice: "
+                           f"{value!r})")
+            else:
+                message += suggest(value, choices)
         m = re.match(r"argument (\S+?)(?:/\S+)?: expected one argument", message)
         if m and m.group(1).startswith("--"):
             # argparse takes "-1,1" or "-1e308" for a flag: say how to pass such a value
@@ -166,14 +205,17 @@ class _Parser(argparse.ArgumentParser):
                               f"(see '{self.prog} --help')\n")
 
 
-def _common_options() -> argparse.ArgumentParser:
-    """--debug and --quiet, accepted after the command as well as before it."""
+def _common_options(force: bool = True) -> argparse.ArgumentParser:
+    """--debug and --quiet, accepted after the command as well as before it, and --force
+    (not for a command that writes nothing: `force` False)."""
     common = argparse.ArgumentParser(add_help=False)
     default = argparse.SUPPRESS  # subparsers must not overwrite the top-level values
     common.add_argument("--debug", action="store_true", default=default,
                         help="show the full traceback on errors")
     common.add_argument("-q", "--quiet", action="store_true", default=default,
                         help="no progress bar, no status lines (results still print)")
+    if not force:
+        return common
     common.add_argument("--force", action="store_true", default=False,
                         help="replace output files that are already there (without it, a "
                              "command replaces only files it wrote itself for the same job)")
@@ -183,6 +225,7 @@ def _common_options() -> argparse.ArgumentParser:
 def build_parser() -> argparse.ArgumentParser:
     """The ``kinkmap`` argument parser with all its subcommands."""
     common = _common_options()
+    reading = _common_options(force=False)       # for the commands that write nothing
     parser = _Parser(
         prog="kinkmap",
         description="Phase diagrams of DNA kink onset: Kirchhoff rod with interfacial "
@@ -196,7 +239,8 @@ def build_parser() -> argparse.ArgumentParser:
                         help="no progress bar, no status lines")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name in COMMANDS:
-        importlib.import_module(f"{__name__}.{name}").add_parser(sub, common)
+        importlib.import_module(f"{__name__}.{name}").add_parser(
+            sub, reading if name in _READ_ONLY else common)
     return parser
 
 

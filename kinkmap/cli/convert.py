@@ -20,7 +20,10 @@ def add_parser(subparsers, common) -> None:
                     "its destination names: a path ending in .zarr is a zarr store, any "
                     "other a netCDF4 file. Values are copied bit for bit; the destination "
                     "is written atomically. An existing destination is replaced only if it "
-                    "is a copy of the same map (the same job key) or with --force.")
+                    "is a copy of the same map (the same job key) or with --force.",
+        epilog="examples:\n"
+               "  kinkmap convert my.nc my.zarr        # my.nc from 'kinkmap sweep'\n"
+               "  kinkmap convert my.zarr copy.nc")
     p.add_argument("source", metavar="A", help="the map to read (MAP.nc or MAP.zarr)")
     p.add_argument("destination", metavar="B", help="the map to write (MAP.zarr or MAP.nc)")
     p.set_defaults(func=execute)

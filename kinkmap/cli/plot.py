@@ -31,7 +31,10 @@ def add_parser(subparsers, common) -> None:
                     "exact and EBM boundaries) or any variable with a colour scale. "
                     "Variables: the map's own (see 'kinkmap info') and the derived "
                     "ebm_error (|EBM omega relative error|) and r_kappa_max. A base name "
-                    "such as omega picks omega_exact in a multi-method map.")
+                    "such as omega picks omega_exact in a multi-method map.",
+        epilog="examples:\n"
+               "  kinkmap plot my.nc -o phase.png      # my.nc from 'kinkmap sweep'\n"
+               "  kinkmap plot my.nc --var omega --log -o omega.png")
     p.add_argument("map", metavar="MAP.nc")
     p.add_argument("-o", "--output", metavar="FIG.png",
                    help="the figure (.png, .pdf, .svg; default: MAP's name with .png, or "

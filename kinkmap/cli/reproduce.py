@@ -19,7 +19,10 @@ def add_parser(subparsers, common) -> None:
                     "kappa(s) by EBM, RK4 and the exact solution) and 2 (figure2_seed.png: "
                     "the rod's centreline for D = 0.8 and 0.5). Benchmarks are separate "
                     "(benchmarks/). Files the same scene wrote before are replaced; any "
-                    "other file in the way is refused unless --force.")
+                    "other file in the way is refused unless --force.",
+        epilog="examples:\n"
+               "  kinkmap reproduce                    # every figure and map into results/\n"
+               "  kinkmap reproduce --scale 0.1 -o quick")
     p.add_argument("--out", "-o", default="results", metavar="DIR",
                    help="output directory (default: results/)")
     p.add_argument("--scene", metavar="FILE", help="a scene TOML file instead of the default")

@@ -30,7 +30,10 @@ def add_parser(subparsers, common) -> None:
                     "ebm_error_NAME.png for each map. The first run compiles the Numba "
                     "kernels (10-30 s, cached on disk); later runs take seconds. Files the "
                     "same scene wrote before are replaced; any other file in the way is "
-                    "refused unless --force.")
+                    "refused unless --force.",
+        epilog="examples:\n"
+               "  kinkmap run                      # the default scene's maps into results/\n"
+               "  kinkmap run --scale 0.1 -o quick # a tenth of the points per axis")
     p.add_argument("--out", "-o", default="results", metavar="DIR",
                    help="output directory (default: results/; created if missing)")
     p.add_argument("--scene", metavar="FILE",
