@@ -1259,6 +1259,22 @@ def case_271(tmp, capsys):
     cli(tmp, "plot", p, "-o", fig, capsys=capsys)
 
 
+def case_272(tmp, capsys):
+    cli(tmp, "swep", "x.toml", capsys=capsys)
+
+
+def case_273(tmp, capsys):
+    cli(tmp, "boundary", "--along", "sigm", capsys=capsys)
+
+
+def case_274(tmp, capsys):
+    cli(tmp, "info", a_map(tmp), "--force", capsys=capsys)
+
+
+def case_275(tmp, capsys):
+    sweep_to_file(dict(GOOD), Path(tmp) / "m.zarr", scheduler="local:1", worker_timeout=0)
+
+
 CASES = {int(name.split("_")[1]): fn for name, fn in globals().items()
          if re.fullmatch(r"case_\d+", name)}
 
