@@ -12,7 +12,7 @@ on the disk of its output (at most :data:`DISK_FRACTION` of the free space), wit
 numbers and what to change.
 
 The other big routes are estimated here too, before their work: drawing a map
-(:func:`estimate_map_plot`: the slice a figure reads and draws, and the map read whole
+(:func:`kinkmap.plot.estimate_map_plot`: the slice a figure reads and draws, and the map read whole
 by ``kinkmap plot``), rendering a figure (:func:`estimate_figure`: its pixels, at most
 :data:`MAX_FIGURE_PIXELS`), reading a boundary file (:func:`estimate_file`) and the seed's
 figures (:func:`estimate_samples`, through :func:`kinkmap.seed.estimate_seed_figure`).
@@ -73,7 +73,7 @@ __all__ = ["BudgetError", "Estimate", "LazyAxis", "RangeAxis", "MappedAxis", "ax
            "estimate_sweep", "checked_plan", "estimate_boundary", "measure_sweep",
            "available_memory",
            "disk_free", "MEMORY_FRACTION", "DISK_FRACTION", "AXIS_BYTES", "format_bytes",
-           "format_seconds", "estimate_figure", "estimate_map_plot", "estimate_file",
+           "format_seconds", "estimate_figure", "estimate_file",
            "estimate_samples", "map_bytes", "MAX_FIGURE_PIXELS"]
 
 MEMORY_FRACTION = 0.5
@@ -1399,64 +1399,6 @@ def map_bytes(ds) -> int:
     """Bytes of every variable and coordinate of a Dataset once read, from its sizes and
     dtypes alone (nothing is read from a lazy, file-backed one)."""
     return sum(_count(v.shape) * v.dtype.itemsize for v in ds.variables.values())
-
-
-def estimate_map_plot(ds, var: str = "regime", *, x=None, y=None, sel=None, facet=None,
-                      loaded: int = 0, source=None) -> Estimate:
-    """What drawing variable `var` of a map takes in memory, found before it is read.
-
-    The slice a figure draws (x by y, by the facet's panels) is found from the map's
-    coordinates alone (:func:`kinkmap.plot.select_2d`, which reads nothing of a lazy map
-    such as ``open_map(path, chunks={})``); counted are the variable's values over it (and
-    a float64 copy), :data:`PLOT_BYTES_PER_CELL` per cell drawn, and `loaded` bytes (the
-    map read whole first: :func:`map_bytes`).
-
-    Parameters
-    ----------
-    ds : xarray.Dataset
-        A kinkmap map, lazy or in memory.
-    var, x, y, sel, facet
-        As for :func:`kinkmap.plot.phase_diagram` / :func:`kinkmap.plot.map_plot`.
-    loaded : int
-        Bytes read before the slice is taken (0: only the slice is read).
-    source : str, optional
-        The map's file, for the message.
-
-    Returns
-    -------
-    Estimate
-        ``unit="cell"``; not checked.
-
-    Raises
-    ------
-    ValueError
-        For a selection, facet or variable the figure would refuse.
-    """
-    from . import plot  # matplotlib only when drawing
-
-    if facet is not None:
-        plot.check_facet(ds, facet)
-    sliced, _ = plot.select_2d(ds, x=x, y=y, sel=sel, facet=facet)
-    da = plot.get_variable(sliced, var)
-    shape = {str(d): int(n) for d, n in zip(da.dims, da.shape)}
-    cells = _count(shape.values())
-    parts = {}
-    if loaded:
-        parts["the map read whole"] = int(loaded)
-    parts["its slice"] = cells * (da.dtype.itemsize + 8)
-    parts["drawing"] = cells * PLOT_BYTES_PER_CELL
-    name = f" of {source}" if source else ""
-    est = Estimate(what=f"figure of {da.name}{name}",
-                   route="the map read whole" if loaded else "the slice read",
-                   points=cells, shape=shape, bytes_per_point=da.dtype.itemsize,
-                   memory_parts=parts, memory_available=available_memory(), unit="cell")
-    if est.memory_short:
-        further = [d for d in ds.dims if d not in shape]
-        est.tips.append("a smaller slice: " + ", ".join(
-            ([f"--sel on {' or '.join(map(str, further))} (sel=)"] if further else [])
-            + ([f"no --facet {facet} (facet=)"] if facet else [])
-            + [f"a thinned map (ds.isel({next(iter(shape), 'D')}=slice(None, None, 10)))"]))
-    return est
 
 
 def estimate_file(ds, *, what: str) -> Estimate:

@@ -39,7 +39,7 @@ import numpy as np
 import pytest
 
 import kinkmap
-from kinkmap import budget
+from kinkmap import budget, plot
 from kinkmap import checkpoint as ck
 from kinkmap.budget import BudgetError, RangeAxis, estimate_sweep
 from kinkmap.checkpoint import checkpoint_dir, store_path, sweep_to_file
@@ -692,10 +692,10 @@ def test_cli_plot_reads_only_the_slice_of_a_map_too_big_to_read(facet_map, tmp_p
 def test_map_plot_estimate_counts_the_slice(facet_map):
     ds = kinkmap.open_map(facet_map, chunks={})
     try:
-        est = budget.estimate_map_plot(ds, "omega", sel={"c": 0.0})
+        est = plot.estimate_map_plot(ds, "omega", sel={"c": 0.0})
         assert est.points == 120 and est.unit == "cell"
         assert est.memory_parts["drawing"] == 120 * budget.PLOT_BYTES_PER_CELL
-        est = budget.estimate_map_plot(ds, "regime", facet="c", loaded=10 ** 6)
+        est = plot.estimate_map_plot(ds, "regime", facet="c", loaded=10 ** 6)
         assert est.points == 16 * 120 and est.memory_parts["the map read whole"] == 10 ** 6
     finally:
         ds.close()

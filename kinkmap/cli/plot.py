@@ -11,7 +11,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..boundary import open_boundary, peek_is_boundary
-from ..budget import estimate_figure, estimate_map_plot, map_bytes
+from ..budget import estimate_figure, map_bytes
 from ..describe import format_number
 from ..io import check_output, job_key, map_job, open_map
 from ..scene import map_boundary
@@ -94,7 +94,7 @@ def draw_map(ds, out: Path, ui: UI, *, var=None, x=None, y=None, sel=None, bound
     if facet is not None:
         plot.check_facet(ds, facet)       # refuse a bad facet before any slicing
     # BudgetError before the slice is read: its memory and the drawing's
-    estimate_map_plot(ds, var or "regime", x=x, y=y, sel=sel, facet=facet).check()
+    plot.estimate_map_plot(ds, var or "regime", x=x, y=y, sel=sel, facet=facet).check()
     ds2, picked = plot.select_2d(ds, x=x, y=y, sel=sel, facet=facet)
     for dim, value in picked.items():
         ui.note(f"showing {dim} = {format_number(value)} (the first of {ds.sizes[dim]} "
@@ -155,7 +155,7 @@ def execute(args, ui: UI) -> int:
 
 def _draw_file(args, ui: UI, lazy, where: str) -> int:
     """``kinkmap plot MAP``: the map read whole if it fits in memory with its figure
-    (:func:`kinkmap.budget.estimate_map_plot`), else only the figure's slice of `lazy`."""
+    (:func:`kinkmap.plot.estimate_map_plot`), else only the figure's slice of `lazy`."""
     sel = {}
     for dim, value in args.sel:
         if dim in sel:
@@ -172,8 +172,10 @@ def _draw_file(args, ui: UI, lazy, where: str) -> int:
         out = Path(args.map).with_name(stem + ".png")
     settings = dict(var=args.var, x=args.x, y=args.y, sel=sel, boundary=not args.no_boundary,
                     log=args.log, title=args.title, dpi=args.dpi, facet=args.facet)
-    whole = estimate_map_plot(lazy, args.var or "regime", x=args.x, y=args.y, sel=sel,
-                              facet=args.facet, loaded=map_bytes(lazy), source=args.map)
+    from .. import plot  # matplotlib only when drawing
+
+    whole = plot.estimate_map_plot(lazy, args.var or "regime", x=args.x, y=args.y, sel=sel,
+                                   facet=args.facet, loaded=map_bytes(lazy), source=args.map)
     if whole.memory_short:
         ds = lazy            # too big to read whole: draw_map reads the slice it draws
     else:
