@@ -44,7 +44,7 @@ _API = {
     "SharqawySeawaterSalt": "salt",
     "TableSalt": "salt", "make_salt": "salt", "propagate": "salt",
     "METHODS": "solvers", "OrbitResult": "solvers", "orbit": "solvers",
-    "trajectory": "solvers",
+    "trajectory": "solvers", "PhaseLossWarning": "solvers",
     "SweepPlan": "sweep", "sweep": "sweep",
     "PhysicalScene": "units",
 }
@@ -56,7 +56,7 @@ __all__ = [
     "SharqawySeawaterSalt", "make_salt",
     "propagate", "PhysicalScene", "variables",
     "save_map", "open_map", "regime_names", "centerline", "CenterlineResult",
-    "torsion_from_curvature", "KinkmapTypeError", "OutputExistsError",
+    "torsion_from_curvature", "KinkmapTypeError", "OutputExistsError", "PhaseLossWarning",
 ]
 
 

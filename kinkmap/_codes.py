@@ -12,7 +12,7 @@ KINK = 1          # r|kappa| reaches 1 at finite arclength s_kink
 EQUILIBRIUM = 2   # f(D) = 0 to rounding: constant curvature
 SEPARATRIX = 3    # a turning point sits on a critical point of F: infinite period
 UNRESOLVED = 4    # the method could not decide within its budget
-INVALID = 5       # the point lies outside the model's domain (e.g. |D| >= 1/r)
+INVALID = 5       # the point lies outside the model's domain (|D| >= 1/r, 0 < J r^3 < 1e-50, ...)
 
 REGIME_NAMES = ("oscillation", "kink", "equilibrium", "separatrix", "unresolved", "invalid")
 REGIME_CODES = {name: code for code, name in enumerate(REGIME_NAMES)}
@@ -38,3 +38,11 @@ BOUNDARY_INVALID_POINT = 3        # D, c, J, r outside the model's domain
 BOUNDARY_EBM_NO_CROSSING = 4      # EBM's omega^2 keeps one sign over the range
 BOUNDARY_REASON_NAMES = ("found", "kinks_throughout_range", "no_kink_in_range",
                          "invalid_point", "ebm_no_sign_change_in_range")
+
+# Whether RK4's regime is within its tolerance of a degeneracy of the regime (solvers.RK4,
+# from the classifier's margin, kinkmap._kernels._margin): there the regime may be wrong.
+RK4_CLEAR = 0              # the margin exceeds RK4's tolerance
+RK4_NEAR_SEPARATRIX = 1    # F(D) within it of F at a maximum of F (D itself on one: f(D) ~ 0)
+RK4_NEAR_KINK_LIMIT = 2    # F(D) within it of F(1/r): a turning point on the kink limit
+RK4_INVALID = 3            # the point lies outside the model's domain
+RK4_STATUS_NAMES = ("clear", "near_separatrix", "near_kink_limit", "invalid")

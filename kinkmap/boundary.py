@@ -281,6 +281,11 @@ def boundary(D, *, along="sigma1", c=0.0, J=0.0, r=None, salt=None, sigma1_range
     for k, v in model_values.items():
         for x in np.atleast_1d(v):
             validate_model(0.0, **{"c": 0.0, "J": 0.0, "r": 1.0, k: float(x)})
+    # J's lower bound scales with r (J r^3 >= 1e-50): its worst pair, the least J > 0
+    # with the least r
+    positive_j = [float(x) for x in np.atleast_1d(model_values["J"]) if x > 0]
+    if positive_j:
+        validate_model(0.0, J=min(positive_j), r=float(np.min(model_values["r"])))
     d_axis = axis_values("D", D)
     d_arr = np.ascontiguousarray(np.atleast_1d(np.asarray(d_axis, dtype=float)))
     if along == "eta":

@@ -17,7 +17,18 @@ import numpy as np
 from . import checks
 from ._kernels import _model
 
-__all__ = ["Params", "validate_params", "validate_model", "force", "potential", "kink_limit"]
+__all__ = ["Params", "validate_params", "validate_model", "force", "potential", "kink_limit",
+           "J_MIN"]
+
+J_MIN = 1e-50
+"""The smallest J r^3 > 0 of the domain (J = 0 is in it). Below, the wall J^2/(2 kappa^2)
+is too thin for double precision: J^2 and the cube of its turning point's curvature
+underflow and the critical points of F near kappa = 0 fall below the classifier's search
+floor, so results are erratic (on random points, 45 % of the oscillations at J r^3 = 1e-60
+crossed kappa = 0 with half the omega; none at 1e-55). J r^3 is J in the scaling r = 1.
+As J -> 0+ an orbit that stays on one side of kappa = 0 at J = 0 tends to that orbit, and
+one that crosses zero at J = 0 bounces off the wall instead: it tends to |kappa(s)| of the
+J = 0 orbit, with half its period (docs/methods.md)."""
 
 
 @dataclass(frozen=True)
@@ -33,7 +44,8 @@ class Params:
     c : float
         Integration constant c of Eq. 8-9 (1/length^2); any finite real.
     J : float
-        Integration constant J = kappa^2 (tau - m/2) (1/length^3), J >= 0.
+        Integration constant J = kappa^2 (tau - m/2) (1/length^3): 0, or J r^3 >=
+        :data:`J_MIN`.
     r : float
         Cross-section radius (length), r > 0.
     """
@@ -51,7 +63,7 @@ def _finite_float(name: str, value) -> float:
 
 @checks.checked
 def validate_model(sigma1, c=0.0, J=0.0, r=1.0) -> tuple[float, float, float, float]:
-    """Check the curvature-independent parameters: sigma1, c finite; J >= 0; r > 0.
+    """Check the parameters other than D: sigma1, c finite; J = 0 or J r^3 >= 1e-50; r > 0.
 
     Parameters
     ----------
@@ -68,7 +80,8 @@ def validate_model(sigma1, c=0.0, J=0.0, r=1.0) -> tuple[float, float, float, fl
     kinkmap.checks.KinkmapTypeError
         If a parameter is not a real number (a str such as "0.5", a bool, None, ...).
     ValueError
-        Naming the parameter, its value and the valid range otherwise.
+        Naming the parameter, its value and the valid range otherwise; J must be 0 or
+        J r^3 >= :data:`J_MIN` (1e-50).
     """
     sigma1 = _finite_float("sigma1", sigma1)
     c = _finite_float("c", c)
@@ -78,6 +91,12 @@ def validate_model(sigma1, c=0.0, J=0.0, r=1.0) -> tuple[float, float, float, fl
         raise ValueError(f"r must be > 0 (cross-section radius), got r={r!r}")
     if J < 0.0:
         raise ValueError(f"J must be >= 0, got J={J!r}")
+    if J > 0.0 and J * r * r * r < J_MIN:        # (r**3 of a float may raise OverflowError)
+        raise ValueError(
+            f"J must be 0 or at least {J_MIN:g}/r^3 = {J_MIN / r / r / r:.3g} (r = {r!r}), got "
+            f"J={J!r}: a thinner wall J^2/(2 kappa^2) is beyond double precision. Use J = 0; "
+            "the limit J -> 0+ is the J = 0 orbit, except that one crossing kappa = 0 bounces "
+            "off the wall instead: |kappa(s)| of it, with half its period")
     return sigma1, c, J, r
 
 
@@ -100,7 +119,7 @@ def validate_params(D, sigma1, c=0.0, J=0.0, r=1.0) -> Params:
         If a parameter is not a real number (a str such as "0.5", a bool, None, ...).
     ValueError
         Naming the parameter, its value and the valid range: r > 0, 0 < |D| < 1/r,
-        J >= 0, sigma1 and c any finite real.
+        J = 0 or J r^3 >= :data:`J_MIN`, sigma1 and c any finite real.
     """
     sigma1, c, J, r = validate_model(sigma1, c, J, r)
     D = _finite_float("D", D)
@@ -140,7 +159,8 @@ def force(k, sigma1, c=0.0, J=0.0, r=1.0):
     kinkmap.checks.KinkmapTypeError
         If `k` or a parameter is not a real number (or array of them).
     ValueError
-        If a parameter lies outside the model's domain (J >= 0, r > 0, finite).
+        If a parameter lies outside the model's domain (J = 0 or J r^3 >= 1e-50, r > 0,
+        finite).
     """
     return _apply(_model.force_array, k, sigma1, c, J, r)
 

@@ -539,7 +539,7 @@ def _titled(title: str | None, default: str, context: str) -> str:
 
 
 # where sweep marks a point invalid (kinkmap._kernels._classify.in_domain)
-_DOMAIN = "outside the model's domain r > 0, 0 < |D| < 1/r, J >= 0, all finite"
+_DOMAIN = "outside the model's domain r > 0, 0 < |D| < 1/r, J = 0 or J r^3 >= 1e-50, all finite"
 
 
 def _regimes_of(ds: xr.Dataset, da: xr.DataArray) -> list[xr.DataArray]:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import inspect
 import math
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
@@ -22,12 +23,12 @@ import xarray as xr
 
 from . import _codes, _trajectory, checks
 from . import variables as _variables
-from ._kernels import _ebm, _exact, _rk4
+from ._kernels import _ebm, _exact, _margin, _rk4
 from .checks import KinkmapTypeError, suggest
-from .model import validate_params
+from .model import J_MIN, validate_params
 
 __all__ = ["METHODS", "Method", "Option", "OrbitResult", "orbit", "trajectory", "get_method",
-           "COMMON_OUTPUTS", "DEFAULT_OUTPUTS", "kernels_cached",
+           "COMMON_OUTPUTS", "DEFAULT_OUTPUTS", "PhaseLossWarning", "kernels_cached",
            "kernels_compiled"]
 
 COMMON_OUTPUTS = ("regime", "kink", "omega", "period", "s_kink", "kappa_max", "kappa_min")
@@ -179,6 +180,10 @@ class Method:
         """:class:`OrbitResult` fields beyond the common ones, from a one-point ``res``."""
         return {}
 
+    def check_trajectory(self, options: Mapping, s_end: float) -> None:
+        """Refuse (ValueError) a trajectory to arclength `s_end` beyond the method's work
+        bound; none by default."""
+
     def trajectory(self, p, options: Mapping, s: np.ndarray, ref: "OrbitResult"):
         """kappa(s), kappa'(s), s_kink and the regime at validated parameters ``p``.
 
@@ -204,6 +209,40 @@ class Method:
 MAX_TRAJECTORY_POINTS = 10_000_000
 """The most points :func:`trajectory` samples on its own (``num``; 240 MB of output)."""
 
+PHASE_DIGITS = 6
+""":func:`trajectory` warns (:class:`PhaseLossWarning`) where the spacing of floats in s
+exceeds 10^-PHASE_DIGITS of the period."""
+
+
+class PhaseLossWarning(UserWarning):
+    """:func:`trajectory` sampled an oscillation at arclengths so large that the spacing of
+    floats there is a sizeable part of the period: kappa(s) keeps few digits of its phase
+    (none where the spacing exceeds the period)."""
+
+
+def _warn_phase_loss(s, period) -> None:
+    """Warn if the largest of the sorted arclengths `s` has lost digits of the phase s/T.
+
+    Doubles in [2^e, 2^(e+1)) are 2^(e-52) apart, so the phase of s is resolved to
+    2^(e-52)/T: below 10^-PHASE_DIGITS up to ``s_from``, not at all from ``s_none`` on.
+    """
+    if not (math.isfinite(period) and period > 0.0) or s.size == 0:
+        return
+    tol = 10.0 ** -PHASE_DIGITS * period
+    if np.spacing(float(s[-1])) <= tol:
+        return
+    s_from = 2.0 ** (math.floor(math.log2(tol)) + 53)
+    s_none = 2.0 ** (math.ceil(math.log2(period)) + 52)
+    lost = int(np.count_nonzero(s >= s_from))
+    warnings.warn(
+        f"trajectory: the phase of kappa(s) is lost to rounding at large s: from s = "
+        f"{s_from:.6g} on the spacing of floats exceeds 1e-{PHASE_DIGITS} of the period "
+        f"{period:.6g}, so fewer than {PHASE_DIGITS} digits of the phase s/period are left "
+        f"(none from s = {s_none:.6g} on, where the spacing exceeds the period); {lost} of "
+        f"the {s.size} samples lie there, up to s = {float(s[-1]):.6g}. Sample a shorter "
+        "arclength (kappa(s) repeats with the period)", PhaseLossWarning, stacklevel=4)
+
+
 PARALLEL_MIN_POINTS = 512   # below this, starting the thread pool costs more than it saves
 
 
@@ -215,6 +254,15 @@ def _threads(parallel, n):
 def _size(*arrays):
     """Points in a batch: parameters constant over it may be passed as length-1 arrays."""
     return max(a.size for a in arrays)
+
+
+def _tiny_J_invalid(D, J, r):
+    """`D` with NaN where 0 < J r^3 < :data:`kinkmap.model.J_MIN`: such points lie outside
+    the domain (a scalar J there is refused), and a NaN D makes every kernel mark them
+    ``invalid``, with NaN outputs."""
+    with np.errstate(over="ignore", under="ignore"):
+        tiny = (J > 0.0) & (J * r * r * r < J_MIN)
+    return np.where(tiny, np.nan, D) if np.any(tiny) else D
 
 
 class Exact(Method):
@@ -230,6 +278,7 @@ class Exact(Method):
     summary_fields = ("rel_error",)
 
     def compute(self, D, sigma1, c, J, r, outputs, options, parallel=True):
+        D = _tiny_J_invalid(D, J, r)
         n = _size(D, sigma1, c, J, r)
         regime = np.empty(n, np.int8)
         omega, s_kink, kmin, kmax, err = (np.empty(n) for _ in range(5))
@@ -258,6 +307,14 @@ _RK4_H_REF = 0.05
 _RK4_COST_AT_RTOL = 5.0
 _RK4_RTOL_REF = 1e-9
 _RK4_H_MIN = 1e-6
+# rk4_status: a regime is near a degeneracy where the classifier's relative energy gap to it
+# (kinkmap._kernels._margin) is below RK4's tolerance, rtol (h = 0) or 10 (h/r)^4 (fixed
+# step: RK4's energy error per unit time ~ h^4 in the scale-free step h/r), never below
+# 1e-12 (rounding accumulated over the steps). On points 1e-2 .. 1e-12 from kink
+# boundaries and separatrices every wrong regime had a gap below rtol/100 (h = 0) or
+# (h/r)^4/5 (h = 0.2 .. 0.002); docs/rk4.md.
+_RK4_TOL_FIXED = 10.0
+_RK4_TOL_FLOOR = 1e-12
 
 
 class RK4(Method):
@@ -268,6 +325,9 @@ class RK4(Method):
     variables r kappa = sin(theta), sqrt(1 - r^2 kappa^2) = cos(theta) and the Sundman time
     ds = cos(theta) dtau, in which the traction's square-root cusp at the kink limit is
     smooth (see ``kinkmap._kernels._rk4``).
+
+    Output ``rk4_status`` (default) flags the points whose regime lies within RK4's
+    tolerance of a degeneracy, where it may be wrong (:meth:`status`, docs/rk4.md).
     """
 
     name = "rk4"
@@ -280,6 +340,9 @@ class RK4(Method):
         # the orbit is followed until it kinks, closes or has run this far
         Option("s_max", 2000.0, "arclength budget per point", bounds=(1e-6, 1e8),
                flag="--s-max", units="l"))
+    extra_outputs = ("rk4_status",)
+    default_outputs = DEFAULT_OUTPUTS + ("rk4_status",)
+    summary_fields = ("rk4_status",)
 
     @staticmethod
     def fixed_step(options) -> bool:
@@ -305,6 +368,13 @@ class RK4(Method):
                 raise ValueError(f"rk4: s_max/h = {steps:.3g} steps per point exceeds the "
                                  "bound 1e9; raise h or lower s_max")
 
+    def check_trajectory(self, options, s_end):
+        if self.fixed_step(options) and s_end / options["h"] > _RK4_MAX_STEPS:
+            raise ValueError(f"rk4: a trajectory to s = {s_end:.6g} with the fixed step "
+                             f"h = {options['h']:g} takes {s_end / options['h']:.3g} steps, "
+                             "beyond the bound 1e9; sample a shorter arclength, raise h, or "
+                             "use the controlled mode (h = 0)")
+
     def cost_per_point(self, options):
         if self.fixed_step(options):
             steps = max(options["s_max"] / options["h"], 1.0)
@@ -312,6 +382,7 @@ class RK4(Method):
         return _RK4_COST_AT_RTOL * (options["rtol"] / _RK4_RTOL_REF) ** -0.2
 
     def compute(self, D, sigma1, c, J, r, outputs, options, parallel=True):
+        D = _tiny_J_invalid(D, J, r)
         n = _size(D, sigma1, c, J, r)
         regime = np.empty(n, np.int8)
         omega, s_kink, kmin, kmax = (np.empty(n) for _ in range(4))
@@ -324,7 +395,42 @@ class RK4(Method):
             kernel = _rk4.rk4c_batch if threads else _rk4.rk4c_batch_serial
             kernel(D, sigma1, c, J, r, options["rtol"], options["s_max"],
                    regime, omega, s_kink, kmin, kmax, np.empty(n))
-        return self._finish(regime, omega, s_kink, kmin, kmax, outputs)
+        extra = {}
+        if "rk4_status" in outputs:
+            extra["rk4_status"] = self.status(D, sigma1, c, J, r, options, threads)
+        return self._finish(regime, omega, s_kink, kmin, kmax, outputs, extra)
+
+    def tolerance(self, r, options):
+        """RK4's relative energy tolerance at cross-section radius(es) `r` (see
+        :meth:`status`): max(rtol, 1e-12) for h = 0, max(10 (h/r)^4, 1e-12) for a fixed h."""
+        if self.fixed_step(options):
+            return np.maximum(_RK4_TOL_FIXED * (options["h"] / r) ** 4, _RK4_TOL_FLOOR)
+        return np.full(np.shape(r), max(options["rtol"], _RK4_TOL_FLOOR))
+
+    def status(self, D, sigma1, c, J, r, options, threads=True):
+        """``rk4_status`` codes (``kinkmap._codes.RK4_*``) of flat parameter arrays.
+
+        A point is ``near_separatrix`` or ``near_kink_limit`` where the exact classifier's
+        relative energy gap to that degeneracy (``kinkmap._kernels._margin``: F only, no
+        integration) is below :meth:`tolerance`: RK4's energy error may carry the orbit
+        across it, and its regime may be wrong. Otherwise ``clear`` (``invalid`` outside
+        the domain).
+        """
+        n = _size(D, sigma1, c, J, r)
+        margin = np.empty(n)
+        kind = np.empty(n, np.int8)
+        kernel = _margin.margin_batch if threads else _margin.margin_batch_serial
+        # the fixed step follows a crossing orbit to -|D|, the controlled mode to kappa = 0
+        kernel(D, sigma1, c, J, r, self.fixed_step(options), margin, kind)
+        near = margin < self.tolerance(np.broadcast_to(r, n), options)
+        status = np.full(n, _codes.RK4_CLEAR, np.int8)
+        status[near & (kind == _margin.MAXIMUM)] = _codes.RK4_NEAR_SEPARATRIX
+        status[near & (kind == _margin.KINK_LIMIT)] = _codes.RK4_NEAR_KINK_LIMIT
+        status[kind == _margin.NOT_IN_DOMAIN] = _codes.RK4_INVALID
+        return status
+
+    def orbit_extras(self, res):
+        return {"rk4_status": _codes.RK4_STATUS_NAMES[int(res["rk4_status"][0])]}
 
     def trajectory(self, p, options, s, ref):
         kappa = np.full(s.size, np.nan)
@@ -365,6 +471,7 @@ class EBM(Method):
         return _EBM_VARIANTS[variant]
 
     def compute(self, D, sigma1, c, J, r, outputs, options, parallel=True):
+        D = _tiny_J_invalid(D, J, r)
         n = _size(D, sigma1, c, J, r)
         regime = np.empty(n, np.int8)
         omega = np.empty(n)
@@ -422,6 +529,17 @@ def get_method(name) -> Method:
                          f"valid methods: {', '.join(METHODS)}") from None
 
 
+def _one_method(func: str, method) -> Method:
+    """The method of :func:`orbit` or :func:`trajectory` (`func`), which take one name:
+    a list (``["rk4", "rk4"]``) is refused with what to do instead."""
+    if isinstance(method, (list, tuple, set, frozenset, np.ndarray)):
+        raise KinkmapTypeError(
+            f"{func}() solves with one method: method must be one of {', '.join(METHODS)} "
+            f"(a str); {checks.got('method', method)}. Call {func}() once per method, or "
+            "kinkmap.sweep(method=[...]) for several")
+    return get_method(method)
+
+
 def check_keywords(func, options: Mapping, methods) -> None:
     """Refuse a keyword in `options` that is closer to one of `func`'s named parameters
     than to an option of `methods` ("sigma" for "sigma1": KinkmapTypeError naming it).
@@ -471,6 +589,10 @@ class OrbitResult:
         ebm: whether Eq. 11's trial function describes this orbit.
     ebm_status : str or None
         ebm: why it does or does not (see ``kinkmap._codes.EBM_STATUS_NAMES``).
+    rk4_status : str or None
+        rk4: "clear", or "near_separatrix" / "near_kink_limit" where the regime lies within
+        RK4's tolerance of that degeneracy and may be wrong (``kinkmap._codes.RK4_*``,
+        docs/rk4.md).
     """
 
     regime: str
@@ -484,6 +606,7 @@ class OrbitResult:
     rel_error: float = math.nan
     ebm_valid: bool | None = None
     ebm_status: str | None = None
+    rk4_status: str | None = None
 
     @property
     def kink(self) -> bool:
@@ -535,7 +658,8 @@ def orbit(D, sigma1=None, *, eta=None, salt=None, c=0.0, J=0.0, r=1.0, method="e
     salt : SaltLaw, optional
         The salt model for ``eta``.
     c, J, r : float
-        Integration constants (J >= 0) and cross-section radius (r > 0).
+        Integration constants (J = 0 or J r^3 >= 1e-50, :data:`kinkmap.model.J_MIN`) and
+        cross-section radius (r > 0).
     method : {"exact", "rk4", "ebm"}
     **options
         Options of the method, declared in ``METHODS[method].options`` (exact ``rtol``;
@@ -544,13 +668,16 @@ def orbit(D, sigma1=None, *, eta=None, salt=None, c=0.0, J=0.0, r=1.0, method="e
     Returns
     -------
     OrbitResult
+        rk4 also says whether its regime lies within its tolerance of a degeneracy
+        (``rk4_status``).
 
     Raises
     ------
     kinkmap.checks.KinkmapTypeError
         For a parameter of the wrong type (every number must be an int, a float or a numpy
         scalar: ``orbit("0.5", ...)`` is refused, as by :func:`kinkmap.sweep`), a salt that
-        is not a SaltLaw, or an unknown keyword (naming the closest parameter or option).
+        is not a SaltLaw, a `method` that is not one name (a list: call orbit once per
+        method), or an unknown keyword (naming the closest parameter or option).
     ValueError
         For a value outside the model's domain or an option's bounds (naming the
         parameter, its value and the valid range).
@@ -561,7 +688,7 @@ def orbit(D, sigma1=None, *, eta=None, salt=None, c=0.0, J=0.0, r=1.0, method="e
     >>> res.regime, round(res.omega, 6)
     ('oscillation', 0.468139)
     """
-    m = get_method(method)
+    m = _one_method("orbit", method)
     check_keywords(orbit, options, [m])
     p = validate_params(D, _point_sigma1(sigma1, eta, salt), c, J, r)
     opts = m.check_options(options)
@@ -609,9 +736,18 @@ def trajectory(D, sigma1=None, *, eta=None, salt=None, c=0.0, J=0.0, r=1.0, meth
         `num` that is not an integer.
     ValueError
         As for :func:`orbit`; also for an `s` that is empty, unsorted, negative or not
-        finite, an `s_max` that is not a finite number > 0, or a `num` out of range.
+        finite, an `s_max` that is not a finite number > 0, a `num` out of range, or (rk4
+        with a fixed step h) an arclength beyond 1e9 steps.
+
+    Warns
+    -----
+    PhaseLossWarning
+        For an oscillation sampled where the spacing of floats in s exceeds 1e-6 of its
+        period (from about 5e9 periods on): kappa(s) there keeps fewer than 6 digits of its
+        phase, none where the spacing exceeds the period (about 1e17 periods). The message
+        says from which s on.
     """
-    m = get_method(method)
+    m = _one_method("trajectory", method)
     check_keywords(trajectory, options, [m])
     p = validate_params(D, _point_sigma1(sigma1, eta, salt), c, J, r)
     opts = m.check_options(options)
@@ -639,6 +775,9 @@ def trajectory(D, sigma1=None, *, eta=None, salt=None, c=0.0, J=0.0, r=1.0, meth
         if s_arr.size == 0 or not np.all(np.isfinite(s_arr)) or np.any(s_arr < 0) \
                 or np.any(np.diff(s_arr) < 0):
             raise ValueError("s must be a non-empty, sorted array of finite arclengths >= 0")
+    m.check_trajectory(opts, float(s_arr[-1]))
+    if ref.regime == "oscillation":
+        _warn_phase_loss(s_arr, ref.period)
     kappa, dkappa, s_kink, regime = m.trajectory(p, opts, s_arr, ref)
     ds = xr.Dataset(
         {"kappa": ("s", kappa, _variables.attrs_for("kappa")),

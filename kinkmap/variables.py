@@ -34,8 +34,8 @@ from . import _codes
 
 __all__ = [
     "Flags", "Variable", "VARIABLES", "COORDINATES", "REGIME_FLAGS", "EBM_STATUS_FLAGS",
-    "BOUNDARY_REASON_FLAGS", "LENGTH_UNIT_NOTE", "get", "attrs_for", "dtype_of", "flags_of",
-    "label", "short_label", "title", "split_name", "variable_name", "is_flag", "is_regime",
+    "RK4_STATUS_FLAGS", "BOUNDARY_REASON_FLAGS", "LENGTH_UNIT_NOTE", "get", "attrs_for",
+    "dtype_of", "flags_of", "label", "short_label", "title", "split_name", "variable_name", "is_flag", "is_regime",
 ]
 
 LENGTH_UNIT_NOTE = ("units: l is the scene's length unit (the seed's r = 1; in metres, the "
@@ -64,6 +64,7 @@ class Flags:
 
 REGIME_FLAGS = Flags(_codes.REGIME_NAMES)
 EBM_STATUS_FLAGS = Flags(_codes.EBM_STATUS_NAMES)
+RK4_STATUS_FLAGS = Flags(_codes.RK4_STATUS_NAMES)
 BOUNDARY_REASON_FLAGS = Flags(tuple(_codes.BOUNDARY_REASON_NAMES))
 
 
@@ -213,6 +214,14 @@ VARIABLES = _table(
     Variable("ebm_status", "validity of the energy balance method's trial function",
              dtype=np.int8, flags=EBM_STATUS_FLAGS,
              title="Validity of the energy balance method's trial function"),
+    Variable("rk4_status", "whether the RK4 regime lies within RK4's tolerance of a "
+             "degeneracy (near_*: the regime may be wrong)", dtype=np.int8,
+             flags=RK4_STATUS_FLAGS,
+             title="RK4 regimes within its tolerance of a separatrix or the kink limit",
+             attrs={"comment": "near_*: the exact classifier's relative energy gap to the "
+                               "nearest separatrix or kink-limit turning point is below "
+                               "max(rtol, 1e-12) (h = 0) or max(10 (h/r)^4, 1e-12) (fixed "
+                               "step h); see docs/rk4.md"}),
     # -- a multi-method sweep's comparisons with the reference method
     Variable("omega_rel_error", "relative error of omega against the exact method",
              kind="comparison",

@@ -1275,6 +1275,35 @@ def case_275(tmp, capsys):
     sweep_to_file(dict(GOOD), Path(tmp) / "m.zarr", scheduler="local:1", worker_timeout=0)
 
 
+def case_276(tmp, capsys):
+    kinkmap.orbit(0.5, 0.01, J=1e-120)
+
+
+def case_277(tmp, capsys):
+    kinkmap.orbit(0.5, 0.01, J=5e-50, r=0.5)
+
+
+def case_278(tmp, capsys):
+    cli(tmp, "orbit", "--D", "0.5", "--sigma1", "0.01", "--J", "1e-200", capsys=capsys)
+
+
+def case_279(tmp, capsys):
+    cli(tmp, "sweep", toml(tmp, "D = [0.3, 0.5]\nsigma1 = 0.01\nJ = 1e-120\n"), "-o",
+        Path(tmp) / "m.nc", capsys=capsys)
+
+
+def case_280(tmp, capsys):
+    kinkmap.orbit(0.5, 0.01, method=["rk4", "rk4"])
+
+
+def case_281(tmp, capsys):
+    cli(tmp, "orbit", "--D", "0.5", "--sigma1", "0.01", "--method", "rk4,rk4", capsys=capsys)
+
+
+def case_282(tmp, capsys):
+    kinkmap.trajectory(0.8, 1e-5, c=0.01, method="rk4", h=0.05, s=[0.0, 1e9])
+
+
 CASES = {int(name.split("_")[1]): fn for name, fn in globals().items()
          if re.fullmatch(r"case_\d+", name)}
 

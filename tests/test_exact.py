@@ -301,3 +301,63 @@ def test_kink_path_integrand_is_the_general_one():
                 tol = 64 * _model.EPS * (1 + scale / abs(b))
                 worst = max(worst, abs(new - old) / old / tol)
     assert worst < 1.0, worst
+
+
+# ------------------------------------------------------------------- J -> 0+
+@pytest.mark.parametrize("J", [1e-50, 1e-30])
+def test_J_to_zero_limit_is_the_J_zero_orbit_reflected_at_the_wall(J):
+    """The smallest allowed J (kinkmap.model.J_MIN = 1e-50) is the limit J -> 0+ to the
+    accuracy rel_error claims: a one-well orbit is the J = 0 one (Duffing dn); an orbit that
+    crosses zero at J = 0 (cn) bounces off the wall instead, at kappa_w = J / sqrt(2 (F(D) -
+    F(0))) (J^2/(2 kappa_w^2) = F(D) - F(0), the speed over the wall being constant to
+    O(kappa_w^2)), so its period is half the cn period (|kappa(s)| of the J = 0 orbit)."""
+    c = 0.01
+    one = kinkmap.orbit(0.15, 0.0, c=c, J=J)
+    dn = duffing(0.15, c)
+    assert dn["branch"] == "dn"
+    assert rel_err(one.period, dn["period"]) <= max(1e-13, 10 * one.rel_error)
+    assert one.kappa_min == pytest.approx(dn["kappa_min"], rel=1e-12)
+    D = 0.5
+    cn = duffing(D, c)
+    assert cn["branch"] == "cn"
+    res = kinkmap.orbit(D, 0.0, c=c, J=J)
+    actual = rel_err(res.period, 0.5 * cn["period"])
+    assert actual <= 10 * res.rel_error and actual <= 1e-8, (actual, res.rel_error)
+    k_wall = J / math.sqrt(2.0 * (-c * D**2 / 2 + D**4 / 8))
+    assert res.kappa_max == D and res.kappa_min == pytest.approx(k_wall, rel=1e-9)
+
+
+# ------------------------------------------------------------------- the phase at large s
+def _phase_lost_from(period, digits=6):
+    """The first power of two s from which doubles are more than 10^-digits periods apart
+    (np.spacing, by search: independent of the code's log2 formula)."""
+    e = 0
+    while np.spacing(2.0 ** e) <= 10.0 ** -digits * period:
+        e += 1
+    return 2.0 ** e
+
+
+def test_trajectory_warns_where_the_phase_is_lost_to_rounding():
+    """At s = 1e17 periods the doubles are more than a period apart: kappa(s) has no phase
+    left. trajectory() says so (PhaseLossWarning), and from which s on; up to 1e9 periods
+    (spacing < 1e-6 of the period) it is silent."""
+    import re
+    import warnings
+
+    from kinkmap.solvers import PhaseLossWarning
+
+    D, c = 0.8, 0.01
+    T = float(duffing(D, c)["period"])
+    s_from = _phase_lost_from(T)
+    assert 1e9 * T < s_from < 1e17 * T
+    for method in ("exact", "ebm"):
+        with pytest.warns(PhaseLossWarning, match=re.escape(
+                f"from s = {s_from:.6g} on the spacing of floats exceeds 1e-6 of the period")):
+            kinkmap.trajectory(D, 0.0, c=c, method=method, s=[0.0, T, 1e17 * T])
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            ds = kinkmap.trajectory(D, 0.0, c=c, method=method, s=[0.0, 1e9 * T])
+        assert np.all(np.isfinite(ds.kappa.values))
+    with warnings.catch_warnings():                 # a kink has no phase to lose
+        warnings.simplefilter("error")
+        kinkmap.trajectory(0.5, 0.1, c=0.01, s=[0.0, 1e30])

@@ -1,6 +1,7 @@
 """Property tests (hypothesis) over the whole valid domain of Eq. 9, every method.
 
-Domain: 0 < r|D| < 1, sigma1 in [-10, 10], c in [-5, 5], J in [0, 1], r in [0.2, 5].
+Domain: 0 < r|D| < 1, sigma1 in [-10, 10], c in [-5, 5], J = 0 or J r^3 in [1e-50, r^3],
+r in [0.2, 5].
 
 * every point gets a regime (never ``invalid`` inside the domain), no exception, and the
   outputs are finite exactly where the regime defines them (the NaN rules below);
@@ -28,6 +29,7 @@ from hypothesis import HealthCheck, assume, example, given, note, settings
 from hypothesis import strategies as st
 
 import kinkmap
+from kinkmap.model import J_MIN
 
 METHODS = ("exact", "rk4", "ebm")
 COUNTS = Counter()                     # points checked, by test (reported at module end)
@@ -52,10 +54,10 @@ def points(draw, extreme=False):
     sigma1 = draw(st.floats(-10.0, 10.0))
     c = draw(st.floats(-5.0, 5.0))
     if extreme:
-        J = draw(st.floats(0.0, 1.0))
+        J = draw(st.just(0.0) | st.floats(1.001 * J_MIN / r**3, 1.0))
     else:
         assume(abs(D) >= TINY_D)
-        J = draw(st.just(0.0) | st.floats(TINY_J, 1.0))
+        J = draw(st.just(0.0) | st.floats(max(TINY_J, 1.001 * J_MIN / r**3), 1.0))
     assume(not j_wall_overflows(D, J))        # J^2/D^3 overflows: named tests below
     return D, sigma1, c, J, r
 
@@ -293,6 +295,7 @@ def test_omega_positive_and_continuous_inside_a_regime(p, which, sign):
         q[which] = x + sign * k * room * (1e-7 * abs(x) if x != 0.0 else _zero_step(which, p))
         assume(math.isfinite(q[which]))
         assume(q["J"] >= 0.0 and q["r"] > 0.0 and q["D"] != 0.0 and q["r"] * abs(q["D"]) < 1.0)
+        assume(q["J"] == 0.0 or q["J"] * q["r"] * q["r"] * q["r"] >= J_MIN)
         res = kinkmap.orbit(q["D"], q["sigma1"], c=q["c"], J=q["J"], r=q["r"])
         # the same regime and the same kind of orbit (one well or crossing zero)
         assume(res.regime == "oscillation" and (res.kappa_min < 0.0 < res.kappa_max) == crossing)
@@ -321,7 +324,7 @@ def small_grids(draw):
     sig = np.sort(np.asarray(draw(st.lists(st.floats(-10.0, 10.0), min_size=1, max_size=4,
                                            unique=True))))
     c = draw(st.floats(-5.0, 5.0))
-    J = draw(st.floats(0.0, 1.0))
+    J = draw(st.just(0.0) | st.floats(1.001 * J_MIN / r**3, 1.0))
     return D, sig, c, J, r
 
 
@@ -379,24 +382,25 @@ def test_rk4_does_not_step_through_the_j_wall():
         assert rk.kappa_min > 0.0
 
 
-@pytest.mark.xfail(strict=True, reason="for tiny J > 0 (below ~1e-60 .. 1e-91 depending on the "
-                   "point) the exact method returns the J = 0 orbit: crossing zero, with half "
-                   "the omega of the walled orbit (critical_points searches k >= 1e-75, 1e-30/r)")
 @pytest.mark.parametrize("c, J", [(0.0, 1e-100), (-1.0, 4.695141951386785e-76)])
-def test_known_bug_exact_tiny_j_is_treated_as_zero(c, J):
+def test_tiny_j_once_treated_as_zero_is_refused(c, J):
+    """For tiny J > 0 (below ~1e-60 .. 1e-91 depending on the point) the exact method
+    returned the J = 0 orbit (crossing zero, half the omega of the walled one): such J
+    (J r^3 < 1e-50) are now outside the domain, refused with the allowed range."""
     walled = kinkmap.orbit(0.5, 0.0, c=c, J=1e-40)      # reflects at kappa ~ 1e-40 > 0
-    tiny = kinkmap.orbit(0.5, 0.0, c=c, J=J)
-    assert tiny.kappa_min > 0.0
-    assert tiny.omega == pytest.approx(walled.omega, rel=1e-12)
+    assert walled.kappa_min > 0.0
+    with pytest.raises(ValueError, match="J must be 0 or at least 1e-50"):
+        kinkmap.orbit(0.5, 0.0, c=c, J=J)
 
 
-@pytest.mark.xfail(strict=True, reason="tiny D and J (below the 1e-30/r search floor of "
-                   "critical_points): exact reports an oscillation whose turning point is the "
-                   "kink limit 1/r itself, rel_error 3.5e-3")
-def test_known_bug_exact_tiny_d_and_j_oscillates_to_the_kink_limit():
+def test_tiny_d_and_j_once_oscillating_to_the_kink_limit_is_refused():
+    """Tiny D and J (below the 1e-30/r search floor of critical_points) gave an
+    oscillation whose turning point was the kink limit 1/r itself; J r^3 < 1e-50 is now
+    refused."""
     ok = kinkmap.orbit(1e-30, 1.0, c=-4.0, J=0.5e-30, r=0.5)     # kappa_max 0.3201
-    bad = kinkmap.orbit(1e-60, 1.0, c=-4.0, J=0.5e-60, r=0.5)
-    assert bad.kappa_max == pytest.approx(ok.kappa_max, rel=1e-9)  # bad: 2.0 = 1/r
+    assert ok.kappa_max < 1.0 / 0.5
+    with pytest.raises(ValueError, match="J must be 0 or at least"):
+        kinkmap.orbit(1e-60, 1.0, c=-4.0, J=0.5e-60, r=0.5)
 
 
 @pytest.mark.parametrize("D, sigma1, c, J, r", [
@@ -449,11 +453,11 @@ def test_rk4_turning_test_does_not_underflow():
     assert kinkmap.orbit(1e-200, 0.0, c=-1.0, method="rk4").regime == "oscillation"
 
 
-@pytest.mark.xfail(strict=True, reason="D and J near the smallest normal float: the exact "
-                   "method reports an oscillation with omega = 0, period = inf, rel_error = NaN")
-def test_known_bug_exact_subnormal_scale_oscillation_with_zero_omega():
-    res = kinkmap.orbit(4.639547825709479e-308, 0.0, c=0.0, J=4.639547825709479e-308)
-    assert res.regime != "oscillation" or (res.omega > 0.0 and math.isfinite(res.rel_error))
+def test_subnormal_scale_j_once_giving_zero_omega_is_refused():
+    """D and J near the smallest normal float gave an oscillation with omega = 0, period
+    inf and rel_error NaN; such a J is now refused."""
+    with pytest.raises(ValueError, match="J must be 0 or at least"):
+        kinkmap.orbit(4.639547825709479e-308, 0.0, c=0.0, J=4.639547825709479e-308)
 
 
 def test_zz_report_counts(record_property):

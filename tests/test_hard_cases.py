@@ -535,3 +535,94 @@ def test_period_turning_next_to_a_maximum_of_F(p):
     actual = rel_err(res.period, ref["period"])
     assert actual <= 1e-10, (p, actual)
     assert actual <= max(1e-13, 10 * res.rel_error), (p, actual, res.rel_error)
+
+
+# ------------------------------------------------------------ RK4 next to a degeneracy: rk4_status
+# Where F(D) lies within RK4's tolerance of F at a maximum of F (a separatrix) or at the kink
+# limit, RK4's energy error can carry the orbit across and its regime may be wrong; such
+# points are flagged (rk4_status near_separatrix / near_kink_limit). Truths below come from
+# closed forms (Duffing, sigma1 = 0: the separatrix D^2 = 4c through kappa = 0, and for
+# 1/4 < c < 1/2 the turning point on r kappa = 1 at D^2 = 4c - 1, from
+# F(D) - F(1) = (D^2 - 1)(D^2 + 1 - 4c)/8) and from the mpmath kink boundary D* above.
+RK4_SETTINGS = [{}, {"rtol": 1e-6}, {"h": 0.05}, {"h": 0.01}]
+C_CUSP = 0.3
+
+
+def _duffing_cusp(delta):
+    return math.sqrt(4 * C_CUSP - 1) * (1 + delta)
+
+
+def _rk4(p, **options):
+    D, sigma1, c, J, r = p
+    return kinkmap.orbit(D, sigma1, c=c, J=J, r=r, method="rk4", **options)
+
+
+@pytest.mark.parametrize("side", [-1, 1])
+def test_rk4_regime_1e_8_from_the_kink_boundary_is_flagged(kink_boundary, side):
+    """D = D*(1 +- 1e-8) next to the sigma1 > 0 kink boundary (the path grazes the maximum
+    z2 of F). The seed's step h = 0.05 called D*(1 + 1e-8), an oscillation, a kink, with no
+    sign of doubt; the point is flagged now, by the default mode as well."""
+    sigma1, c, J, r = kink_boundary["p"]
+    p = (kink_boundary["Dstar"] * (1 + side * 1e-8), sigma1, c, J, r)
+    for options in ({}, {"h": 0.05}):
+        assert _rk4(p, **options).rk4_status == "near_separatrix", options
+
+
+def test_rk4_one_well_or_crossing_1e_8_from_the_duffing_separatrix_is_flagged():
+    """D = 2 sqrt(c) (1 - 1e-8): one well (closed form: dn, kappa_min > 0); at rtol 1e-6
+    RK4 crossed zero. Flagged (the relative energy gap F(0) - F(D) is 1e-8 here)."""
+    D = _dsep(-2e-8)                        # sqrt(4c (1 + delta)): D = 2 sqrt(c)(1 - 1e-8)
+    assert duffing(D, C_SEP)["branch"] == "dn"
+    for options in ({"rtol": 1e-6}, {"h": 0.05}):
+        assert _rk4((D, 0.0, C_SEP, 0.0, 1.0), **options).rk4_status == "near_separatrix"
+
+
+@pytest.mark.parametrize("side", [-1, 1])
+def test_rk4_turning_point_1e_8_from_the_kink_limit_is_flagged(side):
+    """D = sqrt(4c - 1)(1 +- 1e-8), c = 0.3: above, the orbit turns just short of kappa = 1
+    (F(D) < F(1)); RK4 at rtol 1e-6 and at h = 0.05 reached the limit and called it a kink."""
+    p = (_duffing_cusp(side * 1e-8), 0.0, C_CUSP, 0.0, 1.0)
+    for options in ({"rtol": 1e-6}, {"h": 0.05}):
+        assert _rk4(p, **options).rk4_status == "near_kink_limit", options
+
+
+def test_rk4_far_from_degeneracies_is_clear(kink_boundary):
+    """10 % from each degeneracy above, and the seed's Figure 1 point: clear."""
+    sigma1, c, J, r = kink_boundary["p"]
+    points = [(0.8, 1e-5, 0.01, 0.0, 1.0)]
+    for side in (-1, 1):
+        points += [(kink_boundary["Dstar"] * (1 + side * 0.1), sigma1, c, J, r),
+                   (_dsep(side * 0.2), 0.0, C_SEP, 0.0, 1.0),
+                   (_duffing_cusp(side * 0.1), 0.0, C_CUSP, 0.0, 1.0)]
+    for p in points:
+        for options in RK4_SETTINGS:
+            assert _rk4(p, **options).rk4_status == "clear", (p, options)
+
+
+def test_rk4_regime_is_never_wrong_without_a_flag(kink_boundary):
+    """1e-2 .. 1e-12 from the three degeneracies, both sides, four RK4 settings: wherever
+    RK4's regime (or whether the orbit crosses zero) differs from the truth, it is flagged.
+    RK4 does get some of these wrong (the test has something to catch)."""
+    sigma1, c, J, r = kink_boundary["p"]
+    wrong = flagged = total = 0
+    for k in range(2, 13):
+        for side in (-1, 1):
+            d = side * 10.0 ** -k
+            cases = [  # (point, regime, crosses zero)
+                ((kink_boundary["Dstar"] * (1 + d), sigma1, c, J, r),
+                 "oscillation" if d > 0 else "kink", False),
+                ((2 * math.sqrt(C_SEP) * (1 + d), 0.0, C_SEP, 0.0, 1.0), "oscillation", d > 0),
+                ((_duffing_cusp(d), 0.0, C_CUSP, 0.0, 1.0),
+                 "oscillation" if d > 0 else "kink", False)]
+            for p, regime, crosses in cases:
+                for options in RK4_SETTINGS:
+                    res = _rk4(p, **options)
+                    total += 1
+                    flagged += res.rk4_status != "clear"
+                    if res.regime == "unresolved":
+                        continue              # honest already
+                    bad = res.regime != regime or (
+                        regime == "oscillation" and (res.kappa_min < 0) != crosses)
+                    wrong += bad
+                    assert not bad or res.rk4_status != "clear", (p, options, res)
+    assert wrong >= 10 and flagged < total, (wrong, flagged, total)

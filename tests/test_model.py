@@ -125,6 +125,50 @@ def test_kink_limit_and_validate_params():
         kinkmap.kink_limit(0.0)
 
 
+@pytest.mark.parametrize("J", [1e-51, 1e-100, 1e-120, 1e-200, 5e-324])
+def test_J_below_1e_50_is_refused_naming_it(J):
+    """0 < J r^3 < 1e-50: the wall J^2/(2 kappa^2) is too thin for doubles (results were
+    erratic: half or twice the omega, a J > 0 orbit crossing zero, rel_error 1). Refused
+    by every entry point, before any work, with J, its value and the allowed range."""
+    msg = rf"J must be 0 or at least 1e-50/r\^3 = 1e-50 \(r = 1.0\), got J={J!r}"
+    for call in (lambda: kinkmap.orbit(0.5, 0.01, J=J),
+                 lambda: kinkmap.orbit(0.5, 0.01, J=J, method="rk4"),
+                 lambda: kinkmap.trajectory(0.5, 0.01, J=J, method="ebm"),
+                 lambda: kinkmap.validate_params(0.5, 0.01, J=J),
+                 lambda: kinkmap.force(0.5, 0.01, J=J),
+                 lambda: kinkmap.sweep(D=[0.3, 0.5], sigma1=0.01, J=J)):
+        with pytest.raises(ValueError, match=msg):
+            call()
+
+
+def test_J_bound_is_on_J_r_cubed():
+    """J r^3 is J in the scaling r = 1 (J ~ 1/length^3): with r = 0.5 the bound on J is 8e-50."""
+    with pytest.raises(ValueError, match=r"at least 1e-50/r\^3 = 8e-50 \(r = 0.5\), got J=5e-50"):
+        kinkmap.orbit(0.5, 0.01, J=5e-50, r=0.5)
+    assert kinkmap.orbit(0.5, 0.01, J=1e-49, r=0.5).regime == "oscillation"
+    assert kinkmap.orbit(0.5, 0.01, J=1e-50).kappa_min > 0.0       # the bound itself: allowed
+    assert kinkmap.orbit(0.5, 0.01, J=0.0).kappa_min == -0.5
+
+
+def test_swept_J_below_1e_50_is_invalid():
+    """Inside a swept axis such points are regime ``invalid`` (NaN outputs, rk4_status
+    ``invalid``), as any point outside the domain; their neighbours are computed as alone."""
+    J = [0.0, 5e-324, 1e-120, 1e-40]
+    ds = kinkmap.sweep(D=[0.3, 0.5], sigma1=0.01, J=J, method=["exact", "rk4", "ebm"])
+    for m in ("exact", "rk4", "ebm"):
+        names = kinkmap.regime_names(ds[f"regime_{m}"].transpose("J", "D")).values
+        assert set(names[1:3].ravel()) == {"invalid"}, m
+        assert "invalid" not in set(names[[0, 3]].ravel()), m
+        assert np.all(np.isnan(ds[f"omega_{m}"].transpose("J", "D").values[1:3]))
+    st = kinkmap.regime_names(ds["rk4_status_rk4"].transpose("J", "D")).values
+    assert set(st[1:3].ravel()) == {"invalid"}
+    alone = kinkmap.orbit(0.5, 0.01, J=1e-40)
+    assert float(ds.omega_exact.sel(J=1e-40, D=0.5)) == alone.omega
+    # a swept r moves J r^3 across the bound: J = 1e-49 is allowed at r = 1, not at r = 0.1
+    ds = kinkmap.sweep(D=[0.3, 0.5], sigma1=0.01, J=1e-49, r=[0.1, 1.0])
+    assert list(kinkmap.regime_names(ds.regime.sel(D=0.5)).values) == ["invalid", "oscillation"]
+
+
 # ----------------------------------------------------------------- Duffing closed forms
 FD6 = np.array([2, -27, 270, -490, 270, -27, 2]) / 180.0   # 6th-order second derivative
 DUFFING = [  # (D, c, branch)

@@ -11,6 +11,7 @@ import math
 
 import numpy as np
 import pytest
+import xarray as xr
 
 import kinkmap
 from scipy.stats import linregress
@@ -358,3 +359,65 @@ def test_controlled_crossing_orbits_next_to_saddles(p):
     assert res.regime == "oscillation"
     assert rel_err(res.period, float(ref["period"])) <= 1e-8, (p, res.period)
     assert (res.kappa_min, res.kappa_max) == (-D, D)
+
+
+# ------------------------------------------------------------ rk4_status
+RK4_STATUS = "clear near_separatrix near_kink_limit invalid"
+
+
+def test_rk4_status_is_a_default_output_and_an_orbit_field():
+    """A flag table of its own in every rk4 sweep (also in a file), and a field of
+    OrbitResult; the other methods have none. A point outside the domain is ``invalid``."""
+    ds = kinkmap.sweep(D=[0.3, 0.8, 1.2], sigma1=[1e-5, 0.02], c=0.01, method=["rk4", "exact"])
+    st = ds["rk4_status_rk4"]
+    assert st.dtype == np.int8 and st.attrs["flag_meanings"] == RK4_STATUS
+    np.testing.assert_array_equal(st.attrs["flag_values"], np.arange(4))
+    names = kinkmap.regime_names(st).values
+    assert set(names[:, 2]) == {"invalid"} and set(names[:, :2].ravel()) == {"clear"}
+    assert "rk4_status_exact" not in ds and "rk4_status" not in kinkmap.METHODS["exact"].outputs
+    assert kinkmap.orbit(0.8, 1e-5, c=0.01, method="rk4").rk4_status == "clear"
+    assert kinkmap.orbit(0.8, 1e-5, c=0.01, method="exact").rk4_status is None
+
+
+def test_rk4_status_changes_no_number():
+    """Asking for the status leaves every other rk4 output bitwise as it was."""
+    grid = dict(D=np.linspace(0.05, 0.95, 7), sigma1=[-0.01, 1e-5, 0.03], c=[0.0, 0.0625],
+                method="rk4")
+    for options in ({}, {"h": 0.05}):
+        full = kinkmap.sweep(**grid, **options)
+        assert "rk4_status" in full
+        bare = kinkmap.sweep(**grid, **options, outputs=[o for o in full.data_vars
+                                                         if o != "rk4_status"])
+        xr.testing.assert_identical(full.drop_vars("rk4_status"), bare)
+
+
+def _duffing_sep(eps, r=1.0, c=0.01):
+    """D = 2 sqrt(c)(1 + eps), sigma1 = 0, J = 0, scaled by r (D/r, c/r^2): next to the
+    separatrix through kappa = 0. Its relative energy gap there is |delta|/(2 + delta),
+    delta = (1 + eps)^2 - 1 (B(0) = F(D)/D^2 = -c/2 + D^2/8 = c delta/2 against the terms
+    c/2 + D^2/8 = c (2 + delta)/2): 1e-8 for eps = -1e-8."""
+    return (2 * math.sqrt(c) * (1 + eps) / r, 0.0, c / r**2, 0.0, r)
+
+
+@pytest.mark.parametrize("options, flagged", [
+    ({"rtol": 1e-7}, True), ({"rtol": 1e-9}, False), ({"rtol": 1e-12}, False),
+    ({"h": 0.01}, True), ({"h": 0.001}, False)])
+def test_rk4_status_tolerance_follows_rtol_and_h(options, flagged):
+    """1e-8 (relative energy, closed form) from the Duffing separatrix: flagged where RK4's
+    tolerance is larger, rtol or 10 (h/r)^4 (1e-7 at h = 0.01, 1e-11 at 0.001); the same
+    at r = 2 with the problem and h scaled by r (the status is scale-free)."""
+    for r in (1.0, 2.0):
+        D, sigma1, c, J, rr = _duffing_sep(-1e-8, r)
+        opts = {k: v * r if k == "h" else v for k, v in options.items()}
+        res = kinkmap.orbit(D, sigma1, c=c, J=J, r=rr, method="rk4", **opts)
+        assert (res.rk4_status == "near_separatrix") == flagged, (r, opts, res.rk4_status)
+
+
+def test_rk4_fixed_step_trajectory_beyond_the_step_bound_is_refused():
+    """A fixed-step trajectory to s = 1e9 at h = 0.05 would take 2e10 steps (hours): refused
+    at once, like a sweep whose s_max/h exceeds 1e9."""
+    with pytest.raises(ValueError, match=r"rk4: a trajectory to s = 1e\+09 with the fixed "
+                                         r"step h = 0.05 takes 2e\+10 steps, beyond the bound"):
+        kinkmap.trajectory(0.8, 1e-5, c=0.01, method="rk4", h=0.05, s=[0.0, 1e9])
+    ds = kinkmap.trajectory(0.8, 1e-5, c=0.01, method="rk4", h=0.05, s=[0.0, 100.0])
+    assert np.all(np.isfinite(ds.kappa.values))

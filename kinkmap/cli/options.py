@@ -166,7 +166,7 @@ def model_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--c", type=number, default=0.0, metavar="C", action=StoreGiven,
                    help="integration constant c (1/l^2; default 0; the seed's is 0.01)")
     p.add_argument("--J", type=number_in(0.0, name="J"), default=0.0, metavar="J",
-                   action=StoreGiven, help="integration constant J >= 0 (1/l^3; default 0)")
+                   action=StoreGiven, help="integration constant J = 0 or J r^3 >= 1e-50 (1/l^3; default 0)")
     p.add_argument("--r", type=number_in(0.0, open_low=True, name="r"), default=1.0,
                    metavar="R", action=StoreGiven,
                    help="cross-section radius r > 0 (l; default 1)")

@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 
+from ..budget import estimate_figure
 from ..centerline import centerline, torsion_from_curvature
 from ..describe import format_number as g
 from ..describe import text_table
@@ -25,7 +26,10 @@ def add_parser(subparsers, common) -> None:
         "orbit", parents=[common], help="one parameter point: regime, frequency, kink",
         description="Solve Eq. 9 at one point by one or more methods and print the regime, "
                     "omega, period, kink arclength and curvature range. --plot draws kappa(s) "
-                    "and the 3-D centreline (Frenet-Serret, torsion tau = m/2 + J/kappa^2).")
+                    "and the 3-D centreline (Frenet-Serret, torsion tau = m/2 + J/kappa^2).",
+        epilog="examples:\n"
+               "  kinkmap orbit --D 0.5 --sigma1 0.01\n"
+               "  kinkmap orbit --D 0.5 --eta 0.1 --method all --plot orbit.png")
     p.add_argument("--D", type=number, required=True, metavar="D",
                    help="initial curvature kappa(0), 0 < |D| < 1/r (1/l)")
     group = p.add_mutually_exclusive_group(required=True)
@@ -53,6 +57,10 @@ def execute(args, ui: UI) -> int:
         [m.strip() for m in args.method.split(",") if m.strip()]
     if not names:
         raise ValueError(f"--method is empty; give {', '.join(METHODS)} or a list")
+    twice = sorted({n for n in names if names.count(n) > 1})
+    if twice:
+        raise ValueError(f"--method names {', '.join(map(repr, twice))} more than once "
+                         f"(--method {args.method}); give each method once")
     options = method_option_values(args, names)
     sigma1 = args.sigma1
     if args.eta is not None:
@@ -118,6 +126,7 @@ def _draw(args, sigma1, names, options, ui: UI, job: str, periods) -> None:
         cl = centerline(s_rod[ok], kappa[ok], tau).to_dataset()
         cl.attrs.update({"m": args.m, "method": reference})
     fig = plot.orbit_figure(trajs, cl)
+    estimate_figure(fig).check()          # its pixels, before rendering (BudgetError)
     out = output_path(args.plot)
     plot.save_figure(fig, out, overwrite=args.force, job=job)
     ui.say(f"wrote {out}")
