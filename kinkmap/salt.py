@@ -1454,17 +1454,26 @@ def _seawater_data(correlation: str) -> dict:
     return tomllib.loads(path.read_text(encoding="utf-8"))
 
 
+@dataclasses.dataclass(frozen=True)
 class _Seawater(SaltLaw):
     """What kinkmap's seawater correlations share: ``sigma_sw = sigma_w(T) x (a factor of
     t and S)``, the IAPWS pure-water tension sigma_w, the salinity ``S = eta M / rho``
-    and the validity range, all read from the correlation's package data.
+    and the validity range, all read from the correlation's package data, and the fields
+    (``temperature``, ``density``, ``molar_mass``, ``extrapolate`` and the mechanics).
 
-    A subclass is a frozen dataclass with the fields ``temperature``, ``density``,
-    ``molar_mass``, ``extrapolate`` and the mechanics; it names its data file
+    A subclass is a frozen dataclass with no fields of its own; it names its data file
     (``correlation``) and implements ``_coefficient`` and the law.
     """
 
     correlation: ClassVar[str] = ""   # seawater_<correlation>.toml; salt_correlation
+
+    temperature: float = 298.15
+    density: float = 1.0
+    molar_mass: float = 58.443
+    extrapolate: bool = False
+    bending_stiffness: float | None = None
+    persistence_length: float | None = None
+    length_unit: float = 1e-9
 
     @property
     def _data(self) -> dict:
@@ -1619,14 +1628,6 @@ class SeawaterSalt(_Seawater):
     73.07
     """
 
-    temperature: float = 298.15
-    density: float = 1.0
-    molar_mass: float = 58.443
-    extrapolate: bool = False
-    bending_stiffness: float | None = None
-    persistence_length: float | None = None
-    length_unit: float = 1e-9
-
     law = "seawater"
     correlation = "nayar2014"
     description = ("seawater against air, Nayar, Panchanathan, McKinley and Lienhard 2014 "
@@ -1721,14 +1722,6 @@ class SharqawySeawaterSalt(_Seawater):
     >>> round(sw.sigma(0.0) * 1e3, 2), round(sw.sigma(0.5) * 1e3, 2)      # mN/m
     (71.97, 72.71)
     """
-
-    temperature: float = 298.15
-    density: float = 1.0
-    molar_mass: float = 58.443
-    extrapolate: bool = False
-    bending_stiffness: float | None = None
-    persistence_length: float | None = None
-    length_unit: float = 1e-9
 
     law = "seawater_sharqawy2010"
     correlation = "sharqawy2010"
