@@ -2,28 +2,22 @@
 
 The full size (100,000 points per method, the default) is a command:
 ``python benchmarks/soak.py`` (writes results/soak.md). Both run the same code,
-``benchmarks/soak.py``: random grids over the whole domain (a few percent of points
-outside it), ``method=["exact", "rk4", "ebm"]`` with every output, every value checked
-against the NaN rules of its regime.
+``_soak.py`` beside this file: random grids over the whole domain (a few percent of
+points outside it), ``method=["exact", "rk4", "ebm"]`` with every output, every value
+checked against the NaN rules of its regime. The command is run as a user runs it, in a
+subprocess: tests do not import benchmark code.
 """
 
-import importlib.util
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
 
+import _soak as soak_mod
+
 CI_POINTS = 20_000
-
-
-def _load_soak():
-    path = Path(__file__).resolve().parents[1] / "benchmarks" / "soak.py"
-    spec = importlib.util.spec_from_file_location("kinkmap_soak", path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
-soak_mod = _load_soak()
+REPO = Path(__file__).resolve().parents[1]
 
 
 @pytest.fixture(scope="module")
@@ -65,7 +59,9 @@ def test_other_seeds_also_pass():
 
 
 def test_soak_command_writes_its_table(tmp_path):
-    assert soak_mod.main(["--points", "500", "--seed", "3", "--out", str(tmp_path)]) == 0
+    run = subprocess.run([sys.executable, str(REPO / "benchmarks" / "soak.py"), "--points", "500",
+                          "--seed", "3", "--out", str(tmp_path)], capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
     text = (tmp_path / "soak.md").read_text()
     assert "| exact |" in text and "| rk4 |" in text and "| ebm |" in text
     assert (tmp_path / "soak.json").exists()
