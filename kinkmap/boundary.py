@@ -26,7 +26,7 @@ from .budget import axis_values, estimate_boundary, estimate_file
 from .checks import KinkmapTypeError
 from .model import validate_model
 from .salt import SaltLaw, SaltModel
-from .solvers import METHODS
+from .solvers import boundary_tracer
 from .sweep import DIM_ORDER, SALT_PARAMETERS
 from .units import PhysicalScene
 
@@ -207,7 +207,7 @@ def boundary(D, *, along="sigma1", c=0.0, J=0.0, r=None, salt=None, sigma1_range
         good to 1e-10 and better).
     ebm_variant : {"consistent", "published"}, optional
         Eq. 11 with or without the 1/r of Eq. 9's potential (the choices and default of
-        ``METHODS["ebm"].options["variant"]``: consistent).
+        the EBM's ``variant`` option: consistent).
     physical : kinkmap.PhysicalScene, optional
         The physical setting (radius, length unit, A or L_p, temperature), as for
         :func:`kinkmap.sweep`: it fixes r, the salt's mechanics must agree with it (or,
@@ -262,8 +262,8 @@ def boundary(D, *, along="sigma1", c=0.0, J=0.0, r=None, salt=None, sigma1_range
     if salt is not None and not isinstance(salt, SaltLaw):
         raise KinkmapTypeError("salt must be a kinkmap salt model (a SaltLaw: SaltModel, "
                                f"LinearSalt, TableSalt, SeawaterSalt); {checks.got('salt', salt)}")
-    ebm = METHODS["ebm"]
-    variant = ebm.options["variant"]
+    ebm = boundary_tracer()
+    variant = ebm.boundary_option
     if ebm_variant is None:
         ebm_variant = variant.default
     checks.name("ebm_variant", ebm_variant, sorted(variant.choices))
@@ -326,7 +326,7 @@ def boundary(D, *, along="sigma1", c=0.0, J=0.0, r=None, salt=None, sigma1_range
            for k in names}
     stderr = None
     directions, s_lo, s_hi, e_lo_all, e_hi_all = set(), math.inf, -math.inf, math.inf, -math.inf
-    code = ebm.variant_code(ebm_variant)
+    code = ebm.boundary_code(ebm_variant)
     total = n * math.prod(outer_shape)          # exact: an int64 product wraps
     for count, idx in enumerate(itertools.product(*[range(k) for k in outer_shape])):
         def report(k, what="sigma1", base=count * n):

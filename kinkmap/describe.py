@@ -18,6 +18,7 @@ import xarray as xr
 
 from .grids import spacing
 from .salt import SaltLaw, SaltModel
+from .solvers import recorded_options
 from .variables import label
 
 __all__ = ["describe_map", "describe_boundary", "salt_lines", "physical_lines", "format_number",
@@ -195,7 +196,7 @@ def describe_map(ds: xr.Dataset, source: str = "") -> list[str]:
     lines.append("")
     methods = str(a.get("methods", "")).split()
     lines.append(f"methods: {', '.join(methods) or '(not recorded)'}")
-    options = [f"{k[len('option_'):]} = {a[k]}" for k in a if str(k).startswith("option_")]
+    options = [f"{k} = {v}" for k, v in recorded_options(a).items()]
     if options:
         lines.append("options: " + ", ".join(options))
     lines += physical_lines(a)

@@ -35,7 +35,7 @@ from .grids import spacing
 from .io import JOB_ATTR, OutputExistsError, check_output, job_key, save_map, write_output
 from .salt import SaltLaw
 from .seed import estimate_seed_figure, seed_figure1_data, seed_figure2_data
-from .solvers import METHODS
+from .solvers import boundary_tracer
 from .sweep import SALT_PARAMETERS, sweep
 
 __all__ = ["SCENE_KEYS", "FIGURE1_KEYS", "FIGURE2_KEYS", "Scene", "load_scene",
@@ -229,8 +229,9 @@ def _boundary_call(ds: xr.Dataset, min_points: int = _BOUNDARY_MIN_POINTS):
             D = np.geomspace(lo, hi, min_points)
         else:
             D = np.linspace(lo, hi, min_points)
-    option = METHODS["ebm"].options["variant"]
-    variant = str(ds.attrs.get("option_ebm_variant", option.default))
+    tracer = boundary_tracer()
+    option = tracer.boundary_option
+    variant = str(tracer.options_from_attrs(ds.attrs).get(option.name, option.default))
     if variant not in option.choices:  # a map without EBM, or from a foreign writer
         variant = option.default
     if "sigma1" in ds.coords:

@@ -17,7 +17,7 @@ import xarray as xr
 from . import checks
 from .budget import Estimate, estimate_samples
 from .centerline import centerline, torsion_from_curvature
-from .solvers import orbit, reference_method, trajectory
+from .solvers import get_method, orbit, reference_method, trajectory
 
 __all__ = ["DEFAULT_M", "DEFAULT_NUM", "FIGURE2_D", "seed_figure1_data", "seed_figure2_data",
            "estimate_seed_figure", "shown_length"]
@@ -116,7 +116,7 @@ def seed_figure1_data(*, D=0.8, sigma1=1e-5, c=0.01, J=0.0, r=1.0, periods=2.0,
     s_max = shown_length(D, sigma1, c=c, J=J, r=r, periods=periods)
     s = np.linspace(0.0, s_max, int(num))
     data, attrs = {}, {"D": D, "sigma1": sigma1, "c": c, "J": J, "r": r, "periods": periods,
-                       "option_rk4_h": h}
+                       **get_method("rk4").option_attrs({"h": h})}
     for method, opts in (("exact", {}), ("rk4", {"h": h}), ("ebm", {})):
         traj = trajectory(D, sigma1, c=c, J=J, r=r, method=method, s=s, **opts)
         data[f"kappa_{method}"] = ("s", traj["kappa"].values,

@@ -298,8 +298,7 @@ class SweepPlan:
                        f"kinkmap {__version__}: {self._describe_call()}",
         }
         for m in self.methods:
-            for k, v in self.options[m.name].items():
-                attrs[f"option_{m.name}_{k}"] = v
+            attrs.update(m.option_attrs(self.options[m.name]))
         if self.physical is not None:
             attrs.update(self.physical.attrs())
         if self.salt is not None:

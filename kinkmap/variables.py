@@ -2,8 +2,12 @@
 
 One :class:`Variable` record per name says its dtype, its CF attributes (``long_name``,
 ``units``, ``nan_reason``, flag tables), how a figure labels it and what a figure showing
-it is titled. Sweeps (:mod:`kinkmap.sweep`), the boundary tracer, trajectories, the file
-schema (:mod:`kinkmap.io`), the plots and the CLI read it; nothing else restates it.
+it is titled; a method's own attributes of a variable (its reasons for a NaN) are the
+method's (:attr:`kinkmap.solvers.Method.variable_attrs`). Sweeps (:mod:`kinkmap.sweep`),
+the boundary tracer, trajectories, the file schema (:mod:`kinkmap.io`), the plots and the
+CLI read it; nothing else restates it. The records themselves are in
+:mod:`kinkmap._variable_table`, below the methods (their trajectories read them); this
+module adds what needs the method registry: the names and each method's attributes.
 
 Names
 -----
@@ -23,259 +27,23 @@ scene's length unit and not UDUNITS' litre. Quantities without dimension have un
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Mapping
-from types import MappingProxyType
 
 import numpy as np
 import xarray as xr
 
-from . import _codes
+from ._variable_table import (BOUNDARY_REASON_FLAGS, COORDINATES, EBM_STATUS_FLAGS,
+                              LENGTH_UNIT_NOTE, RECORDS, REGIME_FLAGS, RK4_STATUS_FLAGS,
+                              VARIABLES, Flags, Variable)
+from .checks import suggest
+from .solvers import METHODS
 
 __all__ = [
     "Flags", "Variable", "VARIABLES", "COORDINATES", "REGIME_FLAGS", "EBM_STATUS_FLAGS",
     "RK4_STATUS_FLAGS", "BOUNDARY_REASON_FLAGS", "LENGTH_UNIT_NOTE", "get", "attrs_for",
-    "dtype_of", "flags_of", "label", "short_label", "title", "split_name", "variable_name", "is_flag", "is_regime",
+    "dtype_of", "flags_of", "label", "short_label", "title", "split_name", "variable_name",
+    "is_flag", "is_regime",
 ]
-
-LENGTH_UNIT_NOTE = ("units: l is the scene's length unit (the seed's r = 1; in metres, the "
-                    "salt model's length_unit), not the litre; concentrations are in mol/L")
-
-
-@dataclasses.dataclass(frozen=True)
-class Flags:
-    """A CF flag table: codes 0..n-1 (int8) and their names."""
-
-    names: tuple[str, ...]
-
-    @property
-    def values(self) -> np.ndarray:
-        """``flag_values``: int8 codes 0..n-1."""
-        return np.arange(len(self.names), dtype=np.int8)
-
-    @property
-    def meanings(self) -> str:
-        """``flag_meanings``: the names, blank-separated."""
-        return " ".join(self.names)
-
-    def attrs(self) -> dict:
-        return {"flag_values": self.values, "flag_meanings": self.meanings}
-
-
-REGIME_FLAGS = Flags(_codes.REGIME_NAMES)
-EBM_STATUS_FLAGS = Flags(_codes.EBM_STATUS_NAMES)
-RK4_STATUS_FLAGS = Flags(_codes.RK4_STATUS_NAMES)
-BOUNDARY_REASON_FLAGS = Flags(tuple(_codes.BOUNDARY_REASON_NAMES))
-
-
-@dataclasses.dataclass(frozen=True)
-class Variable:
-    """One coordinate or output variable.
-
-    Attributes
-    ----------
-    name : str
-        Base name (without a method suffix).
-    long_name : str
-        CF ``long_name``.
-    units : str
-        CF ``units`` (UDUNITS syntax; ``l`` is the scene's length unit, see
-        :data:`LENGTH_UNIT_NOTE`; "1" where dimensionless).
-    kind : str
-        ``"coordinate"``, ``"output"`` (of :func:`kinkmap.sweep`), ``"comparison"`` (a
-        multi-method sweep's difference against the reference method), ``"derived"``
-        (computed by :func:`kinkmap.plot.get_variable`), ``"boundary"`` (of
-        :func:`kinkmap.boundary`) or ``"trajectory"`` (of :func:`kinkmap.trajectory`).
-    dtype : numpy dtype
-        float64, int8 for flags, bool for yes/no variables.
-    symbol : str
-        How a figure writes it (matplotlib mathtext allowed, e.g. ``r"$\\sigma_1$"``).
-    text : str
-        How plain text writes it (default: the name).
-    description : str
-        Words put before the symbol in an axis label ("initial curvature").
-    title : str
-        Title of a figure showing the variable (default: the long name).
-    nan_reason : str or None
-        Why a value is NaN (CF-style attribute ``nan_reason``).
-    flags : Flags or None
-        The flag table of an int8 flag variable.
-    attrs : mapping
-        Further attributes written with the variable.
-    by_method : mapping
-        Attribute overrides for one method (``{"ebm": {"nan_reason": ...}}``), e.g. the
-        energy balance method's own reason for a NaN.
-    """
-
-    name: str
-    long_name: str
-    units: str = "1"
-    kind: str = "output"
-    dtype: type = np.float64
-    symbol: str = ""
-    text: str = ""
-    description: str = ""
-    title: str = ""
-    nan_reason: str | None = None
-    flags: Flags | None = None
-    attrs: Mapping = dataclasses.field(default_factory=dict)
-    by_method: Mapping = dataclasses.field(default_factory=dict)
-
-    def cf_attrs(self, method: str | None = None) -> dict:
-        """The attributes written with the variable, as computed by `method`."""
-        out = {"long_name": self.long_name, "units": self.units, **self.attrs}
-        if self.nan_reason is not None:
-            out["nan_reason"] = self.nan_reason
-        if self.flags is not None:
-            out.update(self.flags.attrs())
-        if method is not None:
-            out.update(self.by_method.get(method, {}))
-        return out
-
-
-_MAP = "in the scene's length unit l (the seed's r = 1)"
-_NO_EBM_ORBIT = "regime is not oscillation (no trial orbit D cos(omega s))"
-
-
-def _table(*variables: Variable) -> Mapping[str, Variable]:
-    return MappingProxyType({v.name: v for v in variables})
-
-
-COORDINATES = _table(
-    Variable("D", "initial curvature kappa(0)", "1/l", "coordinate", symbol="D",
-             description="initial curvature", attrs={"description": f"curvature {_MAP}"}),
-    Variable("sigma1", "interfacial factor sigma/A (Eq. 9)", "1/l^3", "coordinate",
-             symbol=r"$\sigma_1$", description="interfacial factor"),
-    Variable("c", "integration constant c (Eq. 9)", "1/l^2", "coordinate", symbol="c",
-             description="integration constant"),
-    Variable("J", "integration constant J = kappa^2 (tau - m/2) (Eq. 9)", "1/l^3",
-             "coordinate", symbol="J", description="integration constant"),
-    Variable("r", "cross-section radius", "l", "coordinate", symbol="r",
-             description="cross-section radius"),
-    Variable("eta", "salt concentration (Eq. 12)", "mol/L", "coordinate",
-             symbol=r"$\eta$", description="salt concentration"),
-    Variable("sigma0", "interfacial tension of the pure solvent (Eq. 12)", "N/m",
-             "coordinate", symbol=r"$\sigma_0$", description="solvent's interfacial tension"),
-    Variable("gamma_max", "saturation surface excess (Eq. 12)", "mol/m^2", "coordinate",
-             symbol=r"$\Gamma_\mathrm{max}$", description="saturation surface excess"),
-    Variable("temperature", "temperature (Eq. 12)", "K", "coordinate", symbol="T",
-             description="temperature"),
-    Variable("K", "adsorption constant (Eq. 12)", "L/mol", "coordinate", symbol="K",
-             description="adsorption constant"),
-    Variable("bending_stiffness", "bending stiffness A", "J m", "coordinate", symbol="A",
-             description="bending stiffness"),
-    Variable("persistence_length", "persistence length L_p (A = k_B T L_p)", "m",
-             "coordinate", symbol=r"$L_p$", text="L_p", description="persistence length"),
-    Variable("length_unit", "scene length unit l", "m", "coordinate", symbol="l",
-             description="scene length unit"),
-    Variable("increment", "surface tension increment d sigma/d eta (linear salt law)",
-             "N/m per mol/L", "coordinate", symbol=r"$d\sigma/d\eta$", text="dsigma/deta",
-             description="surface tension increment"),
-    Variable("density", "solution density (seawater salt law)", "kg/L", "coordinate",
-             symbol=r"$\rho$", text="rho", description="solution density"),
-    Variable("molar_mass", "molar mass of the salt counted by eta", "g/mol", "coordinate",
-             symbol="M", description="molar mass"),
-    Variable("s", "arclength", "l", "coordinate", symbol="s", description="arclength"),
-)
-
-VARIABLES = _table(
-    # -- outputs of every method (kinkmap.sweep, kinkmap.orbit)
-    Variable("regime", "regime of the orbit from rest at D", dtype=np.int8,
-             flags=REGIME_FLAGS, title="Kink phase diagram"),
-    Variable("kink", "curvature reaches the kink limit r|kappa| = 1", dtype=np.bool_),
-    Variable("omega", "angular frequency 2 pi / period of kappa(s)", "1/l",
-             symbol=r"$\omega$", text="omega",
-             title=r"Angular frequency $\omega = 2\pi/T$ of $\kappa(s)$, $T$ its period",
-             nan_reason="regime is not oscillation (0 at a separatrix)"),
-    Variable("period", "period of kappa(s)", "l", symbol="period",
-             title=r"Period of $\kappa(s)$",
-             nan_reason="regime is not oscillation (inf at a separatrix)"),
-    Variable("s_kink", "arclength at which r|kappa| reaches 1", "l",
-             symbol=r"$s_\mathrm{kink}$",
-             title=r"Arclength $s_\mathrm{kink}$ at which $r|\kappa|$ reaches 1",
-             nan_reason="regime is not kink (or the method gives none)",
-             by_method={"ebm": {"nan_reason": "the energy balance method gives no kink "
-                                              "arclength"}}),
-    Variable("kappa_max", "largest signed curvature on the orbit", "1/l",
-             symbol=r"$\kappa_\mathrm{max}$",
-             title=r"Largest curvature $\kappa_\mathrm{max}$ on the orbit",
-             nan_reason="regime is invalid or unresolved",
-             by_method={"ebm": {"nan_reason": _NO_EBM_ORBIT}}),
-    Variable("kappa_min", "smallest signed curvature on the orbit", "1/l",
-             symbol=r"$\kappa_\mathrm{min}$",
-             title=r"Smallest curvature $\kappa_\mathrm{min}$ on the orbit",
-             nan_reason="regime is invalid or unresolved",
-             by_method={"ebm": {"nan_reason": _NO_EBM_ORBIT}}),
-    # -- outputs of one method
-    Variable("rel_error", "estimated relative error of the exact quadrature",
-             description="estimated relative error",
-             title="Estimated relative error of the exact quadrature",
-             nan_reason="regime is invalid"),
-    Variable("ebm_status", "validity of the energy balance method's trial function",
-             dtype=np.int8, flags=EBM_STATUS_FLAGS,
-             title="Validity of the energy balance method's trial function"),
-    Variable("rk4_status", "whether the RK4 regime lies within RK4's tolerance of a "
-             "degeneracy (near_*: the regime may be wrong)", dtype=np.int8,
-             flags=RK4_STATUS_FLAGS,
-             title="RK4 regimes within its tolerance of a separatrix or the kink limit",
-             attrs={"comment": "near_*: the exact classifier's relative energy gap to the "
-                               "nearest separatrix or kink-limit turning point is below "
-                               "max(rtol, 1e-12) (h = 0) or max(10 (h/r)^4, 1e-12) (fixed "
-                               "step h); see docs/rk4.md"}),
-    # -- a multi-method sweep's comparisons with the reference method
-    Variable("omega_rel_error", "relative error of omega against the exact method",
-             kind="comparison",
-             symbol=r"$(\omega - \omega_\mathrm{exact})\,/\,\omega_\mathrm{exact}$",
-             text="(omega - omega_exact) / omega_exact",
-             title=r"Relative error of $\omega$ against the exact solution",
-             nan_reason="either method gives no omega"),
-    Variable("kink_mismatch", "kink flag differs from the exact method's", kind="comparison",
-             dtype=np.bool_),
-    # -- derived by kinkmap.plot.get_variable
-    Variable("ebm_error", "EBM omega relative error |omega_ebm - omega_exact| / omega_exact",
-             kind="derived",
-             symbol=r"$|\omega_\mathrm{EBM} - \omega_\mathrm{exact}|\,/\,\omega_\mathrm{exact}$",
-             text="|omega_EBM - omega_exact| / omega_exact",
-             title=r"EBM error in $\omega$ against the exact solution",
-             nan_reason="EBM or exact gives no omega (no zero-crossing oscillation)",
-             attrs={"method": "ebm"}),
-    Variable("r_kappa_max", "r kappa_max (1 = kink limit)", kind="derived",
-             symbol=r"$r\,\kappa_\mathrm{max}$", text="r kappa_max",
-             title=r"Largest $r\kappa$ on the orbit, 1 at the kink limit"),
-    # -- kinkmap.boundary: exact unsuffixed, the EBM's prediction suffixed _ebm
-    Variable("sigma1_critical", "critical sigma1 of the kink onset (kink iff sigma1 above)",
-             "1/l^3", "boundary", symbol=r"$\sigma_1$", text="sigma1",
-             description="critical interfacial factor", nan_reason="see reason",
-             by_method={"ebm": {"long_name": "sigma1 where Eq. 11's omega^2 changes sign "
-                                             "(EBM)", "nan_reason": "see reason_ebm"}}),
-    Variable("eta_critical", "critical concentration of the kink onset (kink iff eta below it "
-             "where sigma falls with eta, above it where sigma rises)",
-             "mol/L", "boundary", symbol=r"$\eta$", text="eta",
-             description="critical salt concentration", nan_reason="see reason",
-             by_method={"ebm": {"long_name": "eta where Eq. 11's omega^2 changes sign (EBM)",
-                                "nan_reason": "see reason_ebm"}}),
-    Variable("eta_critical_stderr", "standard error of eta_critical from the salt model's "
-             "calibration (implicit differentiation, first order)", "mol/L", "boundary",
-             symbol=r"$\delta\eta$", text="stderr(eta)",
-             description="standard error of the critical concentration",
-             nan_reason="see reason; inf where sigma is flat in eta"),
-    Variable("reason", "outcome of the exact search", kind="boundary", dtype=np.int8,
-             flags=BOUNDARY_REASON_FLAGS,
-             by_method={"ebm": {"long_name": "outcome of the EBM search"}}),
-    # -- kinkmap.trajectory
-    Variable("kappa", "curvature", "1/l", "trajectory", symbol=r"$\kappa$",
-             description="curvature"),
-    Variable("dkappa", "d kappa / d s", "1/l^2", "trajectory",
-             symbol=r"$d\kappa/ds$"),
-)
-
-_ALL = MappingProxyType({**COORDINATES, **VARIABLES})
-
-
-def _method_names() -> tuple[str, ...]:
-    from .solvers import METHODS          # the method registry imports this module
-
-    return tuple(METHODS)
 
 
 def split_name(var) -> tuple[str, str | None]:
@@ -298,11 +66,11 @@ def split_name(var) -> tuple[str, str | None]:
     (('kappa_max', 'rk4'), ('kappa_max', None), ('reason', 'ebm'))
     """
     var = str(var)
-    if var in _ALL:
+    if var in RECORDS:
         return var, None
-    for m in _method_names():
+    for m in METHODS:
         base = var[: -len(m) - 1]
-        if var.endswith("_" + m) and base in _ALL:
+        if var.endswith("_" + m) and base in RECORDS:
             return base, m
     return var, None
 
@@ -328,12 +96,10 @@ def get(name) -> Variable:
     """
     base, _ = split_name(name)
     try:
-        return _ALL[base]
+        return RECORDS[base]
     except KeyError:
-        from .checks import suggest
-
-        raise ValueError(f"unknown variable {name!r}{suggest(name, _ALL)}; registered: "
-                         f"{', '.join(_ALL)}") from None
+        raise ValueError(f"unknown variable {name!r}{suggest(name, RECORDS)}; registered: "
+                         f"{', '.join(RECORDS)}") from None
 
 
 def attrs_for(var, method: str | None = None) -> dict:
@@ -355,7 +121,10 @@ def attrs_for(var, method: str | None = None) -> dict:
         ``method``.
     """
     base, suffix = split_name(var)
-    attrs = get(base).cf_attrs(suffix or method)
+    attrs = get(base).cf_attrs()
+    by = METHODS.get(suffix or method)
+    if by is not None:
+        attrs.update(by.variable_attrs.get(base, {}))
     if suffix is not None:
         attrs["method"] = suffix
     return attrs
@@ -364,13 +133,13 @@ def attrs_for(var, method: str | None = None) -> dict:
 def dtype_of(var) -> np.dtype:
     """The dtype of variable `var` (float64 for names not registered)."""
     base, _ = split_name(var)
-    return np.dtype(_ALL[base].dtype if base in _ALL else np.float64)
+    return np.dtype(RECORDS[base].dtype if base in RECORDS else np.float64)
 
 
 def flags_of(var) -> Flags | None:
     """The flag table of variable `var`, None if it is not a registered flag variable."""
     base, _ = split_name(var)
-    return _ALL[base].flags if base in _ALL else None
+    return RECORDS[base].flags if base in RECORDS else None
 
 
 def _tex_units(units: str) -> str:
@@ -400,7 +169,7 @@ def short_label(name, *, tex: bool = True) -> str:
     Names that are not registered are returned as they are.
     """
     base, _ = split_name(name)
-    v = _ALL.get(base)
+    v = RECORDS.get(base)
     if v is None:
         return base
     if tex:
@@ -427,7 +196,7 @@ def label(name, attrs: Mapping | None = None, *, tex: bool = True) -> str:
         ``"<description> <symbol> (<units>)"``; "(dimensionless)" for units "1".
     """
     base, _ = split_name(name)
-    v = _ALL.get(base)
+    v = RECORDS.get(base)
     if v is None:
         units = dict(attrs or {}).get("units")
         return f"{base}{_units_text(units, tex)}"
@@ -441,7 +210,7 @@ def label(name, attrs: Mapping | None = None, *, tex: bool = True) -> str:
 def title(name, attrs: Mapping | None = None) -> str:
     """The title of a figure showing `name` (its ``long_name`` if it has no title)."""
     base, _ = split_name(name)
-    v = _ALL.get(base)
+    v = RECORDS.get(base)
     if v is not None:
         return v.title or v.long_name
     return str(dict(attrs or {}).get("long_name", name))

@@ -212,6 +212,158 @@ def test_no_branching_on_a_method_name_outside_the_methods():
                 assert not (set(consts) & names), f"{path.name}:{node.lineno}"
 
 
+# What differs between methods lives in the method objects (kinkmap.solvers): outside that
+# package nothing keys a table by method names, looks a method up by a literal name, writes
+# or parses the option attributes itself, or reaches a module through importlib.
+_PENDING = {
+    # on their way out, at the merge: the lead empties this set
+    # plot.py (being split): METHOD_STYLES, METHOD_LABELS, BOUNDARY_STYLES, _BOUNDARY_KINDS,
+    # _BOUNDARY_MARKERS and its option_ reads become the methods' label, style, boundary
+    # (BoundaryTrace) and options_from_attrs
+    "plot.py",
+    # budget.available_memory reaches sweep._available_memory by importlib.import_module
+    # (upwards: sweep imports budget); the function belongs below both
+    "budget.py",
+}
+
+
+def _modules_outside_solvers():
+    """(path relative to the package, parsed tree) of every module outside kinkmap.solvers."""
+    for path in sorted(PACKAGE.rglob("*.py")):
+        rel = path.relative_to(PACKAGE).as_posix()
+        if rel.split("/")[0] != "solvers":
+            yield rel, ast.parse(path.read_text(encoding="utf-8"))
+
+
+def _method_literal_sites(tree, names):
+    """Line numbers and kinds of the method-keyed literals in `tree`."""
+    def is_name(node):
+        return isinstance(node, ast.Constant) and node.value in names
+
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Subscript) and is_name(node.slice):
+            yield node.lineno, f"subscript [{node.slice.value!r}]"       # METHODS["ebm"]
+        elif isinstance(node, ast.Dict) and any(is_name(k) for k in node.keys if k):
+            yield node.lineno, "dict keyed by method names"            # {"ebm": ...}
+        elif isinstance(node, ast.Call):
+            func = node.func
+            if isinstance(func, ast.Name) and func.id == "dict" and \
+                    any(k.arg in names for k in node.keywords):
+                yield node.lineno, "dict keyed by method names"        # dict(ebm=...)
+            elif isinstance(func, ast.Attribute) and func.attr == "get" and node.args and \
+                    is_name(node.args[0]):
+                yield node.lineno, f"get({node.args[0].value!r})"      # STYLES.get("ebm")
+
+
+def _option_attribute_sites(tree, names):
+    """Line numbers of option attribute names built or matched outside the codec
+    (``f"option_{m}_{k}"``, ``"option_ebm_variant"``, ``startswith("option_")``)."""
+    prefix = "option_"
+    docstrings = {id(node.value) for node in ast.walk(tree) if isinstance(node, ast.Expr)
+                  and isinstance(node.value, ast.Constant)}
+    fstring_parts = {id(v) for node in ast.walk(tree) if isinstance(node, ast.JoinedStr)
+                     for v in node.values}
+    for node in ast.walk(tree):
+        if isinstance(node, ast.JoinedStr) and node.values and \
+                isinstance(node.values[0], ast.Constant) and \
+                str(node.values[0].value).startswith(prefix):
+            yield node.lineno
+        elif isinstance(node, ast.Constant) and isinstance(node.value, str) and \
+                id(node) not in docstrings | fstring_parts and (node.value == prefix or any(
+                    node.value.startswith(f"{prefix}{m}_") for m in names)):
+            yield node.lineno
+
+
+def _importlib_sites(rel, tree):
+    """Line numbers of modules reached by name: ``importlib.import_module``,
+    ``__import__``, ``sys.modules[...]`` and ``sys.modules.get``. A package's __init__
+    loading its own submodules (``f"{__name__}.x"``: downwards) and a module's
+    ``sys.modules[__name__]`` (itself) are not reaches."""
+    def own_name(node):
+        return isinstance(node, ast.Name) and node.id == "__name__"
+
+    def own_submodule(arg):
+        return rel.endswith("__init__.py") and isinstance(arg, ast.JoinedStr) and \
+            arg.values and isinstance(arg.values[0], ast.FormattedValue) and \
+            own_name(arg.values[0].value) and len(arg.values) > 1 and \
+            isinstance(arg.values[1], ast.Constant) and str(arg.values[1].value).startswith(".")
+
+    def is_sys_modules(node):
+        return isinstance(node, ast.Attribute) and node.attr == "modules" and \
+            isinstance(node.value, ast.Name) and node.value.id == "sys"
+
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Call):
+            func = node.func
+            loads = (isinstance(func, ast.Attribute) and func.attr == "import_module") or \
+                (isinstance(func, ast.Name) and func.id in ("import_module", "__import__"))
+            if loads and not (node.args and own_submodule(node.args[0])):
+                yield node.lineno
+            if isinstance(func, ast.Attribute) and func.attr == "get" and \
+                    is_sys_modules(func.value):
+                yield node.lineno
+        elif isinstance(node, ast.Subscript) and is_sys_modules(node.value) and \
+                not own_name(node.slice):
+            yield node.lineno
+
+
+def test_no_method_keyed_literals_outside_the_methods():
+    names = set(METHODS)
+    found = [f"{rel}:{line} {what}" for rel, tree in _modules_outside_solvers()
+             if rel not in _PENDING for line, what in _method_literal_sites(tree, names)]
+    assert not found, "method-keyed literals outside kinkmap.solvers:\n" + "\n".join(found)
+
+
+def test_option_attributes_only_through_the_methods_codec():
+    # Method.option_attrs / options_from_attrs and solvers.recorded_options
+    names = set(METHODS)
+    found = [f"{rel}:{line}" for rel, tree in _modules_outside_solvers()
+             if rel not in _PENDING for line in _option_attribute_sites(tree, names)]
+    assert not found, "option_ attributes built or parsed outside the codec: " + \
+        ", ".join(found)
+
+
+def test_no_module_reaches_another_through_importlib():
+    found = [f"{rel}:{line}" for rel, tree in _modules_outside_solvers()
+             if rel not in _PENDING for line in _importlib_sites(rel, tree)]
+    assert not found, "modules reached by name (an import the import graph does not " \
+        "show): " + ", ".join(found)
+
+
+def test_the_pending_files_still_have_sites():
+    # a file whose sites are gone leaves _PENDING, so that the checks cover it again
+    names = set(METHODS)
+    for rel, tree in _modules_outside_solvers():
+        if rel in _PENDING:
+            sites = [*_method_literal_sites(tree, names), *_option_attribute_sites(tree, names),
+                     *_importlib_sites(rel, tree)]
+            assert sites, f"{rel} has no pending sites left: remove it from _PENDING"
+    assert _PENDING <= {rel for rel, _ in _modules_outside_solvers()}
+
+
+def test_the_checks_see_the_sites_they_look_for():
+    names = {"ebm", "rk4"}
+    tree = ast.parse('''
+STYLES = {"ebm": 1}
+x = METHODS["rk4"].options
+y = dict(ebm=2)
+z = STYLES.get("ebm")
+a = f"option_{m}_{k}"
+b = attrs.get("option_ebm_variant")
+c = [k for k in attrs if k.startswith("option_")]
+m = importlib.import_module(f"{__package__}.sweep")
+n = sys.modules["kinkmap.sweep"]
+o = sys.modules.get("kinkmap.io")
+sys.modules[__name__].__class__ = object
+''')
+    assert sorted(line for line, _ in _method_literal_sites(tree, names)) == [2, 3, 4, 5]
+    assert sorted(_option_attribute_sites(tree, names)) == [6, 7, 8]
+    assert sorted(_importlib_sites("budget.py", tree)) == [9, 10, 11]
+    own = ast.parse('importlib.import_module(f"{__name__}.{name}")')
+    assert list(_importlib_sites("cli/__init__.py", own)) == []
+    assert list(_importlib_sites("budget.py", own)) == [1]
+
+
 def test_no_module_imports_another_modules_private_names():
     for path in sorted(PACKAGE.rglob("*.py")):
         if "_kernels" in path.parts:
@@ -227,6 +379,7 @@ def test_no_module_imports_another_modules_private_names():
         modules = {a.asname or a.name for node in ast.walk(tree)
                    if isinstance(node, ast.ImportFrom) and node.level >= 1
                    for a in node.names if (PACKAGE / f"{a.name}.py").exists()
+                   or (PACKAGE / a.name / "__init__.py").exists()     # a package (solvers)
                    or (PACKAGE / (node.module or "") / f"{a.name}.py").exists()}
         for node in ast.walk(tree):
             if isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) and \

@@ -18,7 +18,7 @@ from ..describe import format_number as g
 from ..describe import text_table
 from ..io import (JOB_ATTR, check_distinct, check_output, figure_format,
                   job_key, write_output)
-from ..solvers import METHODS
+from ..solvers import boundary_tracer
 from . import EXIT_OK, UI, output_path
 from .progress import ProgressBar
 from .options import (check_clashes, key_value, model_options, number, option_help, pair, salt_from_pairs,
@@ -53,7 +53,7 @@ def add_parser(subparsers, common) -> None:
                    help="searched concentrations in mol/L (default 0,10 clipped to the salt "
                         "law's validity range)")
     p.add_argument("--rtol", type=number, default=1e-12, help="bisection tolerance")
-    variant = METHODS["ebm"].options["variant"]
+    variant = boundary_tracer().boundary_option
     p.add_argument("--variant", default=variant.default, choices=variant.choices,
                    help=f"EBM variant: {option_help(variant)}")
     p.add_argument("-o", "--output", metavar="FILE",

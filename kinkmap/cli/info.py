@@ -12,6 +12,7 @@ import numpy as np
 from ..boundary import open_boundary, peek_is_boundary
 from ..describe import describe_boundary, describe_map, spacing_text
 from ..io import open_map
+from ..solvers import recorded_options
 from ..variables import label
 from . import EXIT_OK, UI
 
@@ -133,8 +134,7 @@ def summary(ds, source: str = "") -> dict:
     if kind == "boundary":
         out["options"] = {k: _plain(a[k]) for k in ("rtol", "ebm_variant") if k in a}
     else:
-        out["options"] = {str(k)[len("option_"):]: _plain(a[k]) for k in a
-                          if str(k).startswith("option_")}
+        out["options"] = {k: _plain(v) for k, v in recorded_options(a).items()}
     for section in ("salt", "physical", "search"):
         out[section] = {str(k): _plain(a[k]) for k in a if str(k).startswith(section + "_")}
     out["flags"] = {str(name): _flag_counts(var) for name, var in ds.data_vars.items()

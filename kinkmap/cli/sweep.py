@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._codes import KINK
 from ..config import AXIS_KEYS, load_sweep_config
 from ..describe import shape_text
 from ..io import (OutputExistsError, check_distinct, check_output, figure_format, is_zarr_path,
@@ -95,7 +96,7 @@ def _kink_share(ds) -> str:
         reg = get_variable(ds, "regime")
     except ValueError:
         return ""
-    share = float((reg == 1).mean().values)       # chunk by chunk for a lazy map
+    share = float((reg == KINK).mean().values)    # chunk by chunk for a lazy map
     return f"kink at {100 * share:.3g}% of the points ({reg.name})"
 
 

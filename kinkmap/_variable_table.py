@@ -1,0 +1,225 @@
+"""The variable records: what every coordinate and output of kinkmap *is*.
+
+One :class:`Variable` record per name says its dtype, its CF attributes (``long_name``,
+``units``, ``nan_reason``, flag tables), how a figure labels it and what a figure showing
+it is titled. :mod:`kinkmap.variables` is their public face: it adds the
+``<output>_<method>`` naming and each method's own attributes, which need the method
+registry; the records are below the methods, whose trajectories read them.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping
+from types import MappingProxyType
+
+import numpy as np
+
+from . import _codes
+
+__all__ = ["Flags", "Variable", "VARIABLES", "COORDINATES", "RECORDS", "REGIME_FLAGS",
+           "EBM_STATUS_FLAGS", "RK4_STATUS_FLAGS", "BOUNDARY_REASON_FLAGS", "LENGTH_UNIT_NOTE"]
+
+LENGTH_UNIT_NOTE = ("units: l is the scene's length unit (the seed's r = 1; in metres, the "
+                    "salt model's length_unit), not the litre; concentrations are in mol/L")
+
+
+Flags = _codes.CodeTable
+"""A CF flag table: int8 codes 0..n-1, their names and meanings (``flag_values``,
+``flag_meanings``)."""
+
+REGIME_FLAGS = _codes.REGIME
+EBM_STATUS_FLAGS = _codes.EBM_STATUS
+RK4_STATUS_FLAGS = _codes.RK4_STATUS
+BOUNDARY_REASON_FLAGS = _codes.BOUNDARY_REASON
+
+
+@dataclasses.dataclass(frozen=True)
+class Variable:
+    """One coordinate or output variable.
+
+    Attributes
+    ----------
+    name : str
+        Base name (without a method suffix).
+    long_name : str
+        CF ``long_name``.
+    units : str
+        CF ``units`` (UDUNITS syntax; ``l`` is the scene's length unit, see
+        :data:`LENGTH_UNIT_NOTE`; "1" where dimensionless).
+    kind : str
+        ``"coordinate"``, ``"output"`` (of :func:`kinkmap.sweep`), ``"comparison"`` (a
+        multi-method sweep's difference against the reference method), ``"derived"``
+        (computed by :func:`kinkmap.plot.get_variable`), ``"boundary"`` (of
+        :func:`kinkmap.boundary`) or ``"trajectory"`` (of :func:`kinkmap.trajectory`).
+    dtype : numpy dtype
+        float64, int8 for flags, bool for yes/no variables.
+    symbol : str
+        How a figure writes it (matplotlib mathtext allowed, e.g. ``r"$\\sigma_1$"``).
+    text : str
+        How plain text writes it (default: the name).
+    description : str
+        Words put before the symbol in an axis label ("initial curvature").
+    title : str
+        Title of a figure showing the variable (default: the long name).
+    nan_reason : str or None
+        Why a value is NaN (CF-style attribute ``nan_reason``).
+    flags : Flags or None
+        The flag table of an int8 flag variable.
+    attrs : mapping
+        Further attributes written with the variable (a method's own, e.g. its reason for
+        a NaN, are the method's: :attr:`kinkmap.solvers.Method.variable_attrs`).
+    """
+
+    name: str
+    long_name: str
+    units: str = "1"
+    kind: str = "output"
+    dtype: type = np.float64
+    symbol: str = ""
+    text: str = ""
+    description: str = ""
+    title: str = ""
+    nan_reason: str | None = None
+    flags: Flags | None = None
+    attrs: Mapping = dataclasses.field(default_factory=dict)
+
+    def cf_attrs(self) -> dict:
+        """The attributes written with the variable (before any method's own)."""
+        out = {"long_name": self.long_name, "units": self.units, **self.attrs}
+        if self.nan_reason is not None:
+            out["nan_reason"] = self.nan_reason
+        if self.flags is not None:
+            out.update(self.flags.attrs())
+        return out
+
+
+
+_MAP = "in the scene's length unit l (the seed's r = 1)"
+
+
+def _table(*variables: Variable) -> Mapping[str, Variable]:
+    return MappingProxyType({v.name: v for v in variables})
+
+
+COORDINATES = _table(
+    Variable("D", "initial curvature kappa(0)", "1/l", "coordinate", symbol="D",
+             description="initial curvature", attrs={"description": f"curvature {_MAP}"}),
+    Variable("sigma1", "interfacial factor sigma/A (Eq. 9)", "1/l^3", "coordinate",
+             symbol=r"$\sigma_1$", description="interfacial factor"),
+    Variable("c", "integration constant c (Eq. 9)", "1/l^2", "coordinate", symbol="c",
+             description="integration constant"),
+    Variable("J", "integration constant J = kappa^2 (tau - m/2) (Eq. 9)", "1/l^3",
+             "coordinate", symbol="J", description="integration constant"),
+    Variable("r", "cross-section radius", "l", "coordinate", symbol="r",
+             description="cross-section radius"),
+    Variable("eta", "salt concentration (Eq. 12)", "mol/L", "coordinate",
+             symbol=r"$\eta$", description="salt concentration"),
+    Variable("sigma0", "interfacial tension of the pure solvent (Eq. 12)", "N/m",
+             "coordinate", symbol=r"$\sigma_0$", description="solvent's interfacial tension"),
+    Variable("gamma_max", "saturation surface excess (Eq. 12)", "mol/m^2", "coordinate",
+             symbol=r"$\Gamma_\mathrm{max}$", description="saturation surface excess"),
+    Variable("temperature", "temperature (Eq. 12)", "K", "coordinate", symbol="T",
+             description="temperature"),
+    Variable("K", "adsorption constant (Eq. 12)", "L/mol", "coordinate", symbol="K",
+             description="adsorption constant"),
+    Variable("bending_stiffness", "bending stiffness A", "J m", "coordinate", symbol="A",
+             description="bending stiffness"),
+    Variable("persistence_length", "persistence length L_p (A = k_B T L_p)", "m",
+             "coordinate", symbol=r"$L_p$", text="L_p", description="persistence length"),
+    Variable("length_unit", "scene length unit l", "m", "coordinate", symbol="l",
+             description="scene length unit"),
+    Variable("increment", "surface tension increment d sigma/d eta (linear salt law)",
+             "N/m per mol/L", "coordinate", symbol=r"$d\sigma/d\eta$", text="dsigma/deta",
+             description="surface tension increment"),
+    Variable("density", "solution density (seawater salt law)", "kg/L", "coordinate",
+             symbol=r"$\rho$", text="rho", description="solution density"),
+    Variable("molar_mass", "molar mass of the salt counted by eta", "g/mol", "coordinate",
+             symbol="M", description="molar mass"),
+    Variable("s", "arclength", "l", "coordinate", symbol="s", description="arclength"),
+)
+
+VARIABLES = _table(
+    # -- outputs of every method (kinkmap.sweep, kinkmap.orbit)
+    Variable("regime", "regime of the orbit from rest at D", dtype=np.int8,
+             flags=REGIME_FLAGS, title="Kink phase diagram"),
+    Variable("kink", "curvature reaches the kink limit r|kappa| = 1", dtype=np.bool_),
+    Variable("omega", "angular frequency 2 pi / period of kappa(s)", "1/l",
+             symbol=r"$\omega$", text="omega",
+             title=r"Angular frequency $\omega = 2\pi/T$ of $\kappa(s)$, $T$ its period",
+             nan_reason="regime is not oscillation (0 at a separatrix)"),
+    Variable("period", "period of kappa(s)", "l", symbol="period",
+             title=r"Period of $\kappa(s)$",
+             nan_reason="regime is not oscillation (inf at a separatrix)"),
+    Variable("s_kink", "arclength at which r|kappa| reaches 1", "l",
+             symbol=r"$s_\mathrm{kink}$",
+             title=r"Arclength $s_\mathrm{kink}$ at which $r|\kappa|$ reaches 1",
+             nan_reason="regime is not kink (or the method gives none)"),
+    Variable("kappa_max", "largest signed curvature on the orbit", "1/l",
+             symbol=r"$\kappa_\mathrm{max}$",
+             title=r"Largest curvature $\kappa_\mathrm{max}$ on the orbit",
+             nan_reason="regime is invalid or unresolved"),
+    Variable("kappa_min", "smallest signed curvature on the orbit", "1/l",
+             symbol=r"$\kappa_\mathrm{min}$",
+             title=r"Smallest curvature $\kappa_\mathrm{min}$ on the orbit",
+             nan_reason="regime is invalid or unresolved"),
+    # -- outputs of one method
+    Variable("rel_error", "estimated relative error of the exact quadrature",
+             description="estimated relative error",
+             title="Estimated relative error of the exact quadrature",
+             nan_reason="regime is invalid"),
+    Variable("ebm_status", "validity of the energy balance method's trial function",
+             dtype=np.int8, flags=EBM_STATUS_FLAGS,
+             title="Validity of the energy balance method's trial function"),
+    Variable("rk4_status", "whether the RK4 regime lies within RK4's tolerance of a "
+             "degeneracy (near_*: the regime may be wrong)", dtype=np.int8,
+             flags=RK4_STATUS_FLAGS,
+             title="RK4 regimes within its tolerance of a separatrix or the kink limit",
+             attrs={"comment": "near_*: the exact classifier's relative energy gap to the "
+                               "nearest separatrix or kink-limit turning point is below "
+                               "max(rtol, 1e-12) (h = 0) or max(10 (h/r)^4, 1e-12) (fixed "
+                               "step h); see docs/rk4.md"}),
+    # -- a multi-method sweep's comparisons with the reference method
+    Variable("omega_rel_error", "relative error of omega against the exact method",
+             kind="comparison",
+             symbol=r"$(\omega - \omega_\mathrm{exact})\,/\,\omega_\mathrm{exact}$",
+             text="(omega - omega_exact) / omega_exact",
+             title=r"Relative error of $\omega$ against the exact solution",
+             nan_reason="either method gives no omega"),
+    Variable("kink_mismatch", "kink flag differs from the exact method's", kind="comparison",
+             dtype=np.bool_),
+    # -- derived by kinkmap.plot.get_variable
+    Variable("ebm_error", "EBM omega relative error |omega_ebm - omega_exact| / omega_exact",
+             kind="derived",
+             symbol=r"$|\omega_\mathrm{EBM} - \omega_\mathrm{exact}|\,/\,\omega_\mathrm{exact}$",
+             text="|omega_EBM - omega_exact| / omega_exact",
+             title=r"EBM error in $\omega$ against the exact solution",
+             nan_reason="EBM or exact gives no omega (no zero-crossing oscillation)",
+             attrs={"method": "ebm"}),
+    Variable("r_kappa_max", "r kappa_max (1 = kink limit)", kind="derived",
+             symbol=r"$r\,\kappa_\mathrm{max}$", text="r kappa_max",
+             title=r"Largest $r\kappa$ on the orbit, 1 at the kink limit"),
+    # -- kinkmap.boundary: exact unsuffixed, the EBM's prediction suffixed _ebm
+    Variable("sigma1_critical", "critical sigma1 of the kink onset (kink iff sigma1 above)",
+             "1/l^3", "boundary", symbol=r"$\sigma_1$", text="sigma1",
+             description="critical interfacial factor", nan_reason="see reason"),
+    Variable("eta_critical", "critical concentration of the kink onset (kink iff eta below it "
+             "where sigma falls with eta, above it where sigma rises)",
+             "mol/L", "boundary", symbol=r"$\eta$", text="eta",
+             description="critical salt concentration", nan_reason="see reason"),
+    Variable("eta_critical_stderr", "standard error of eta_critical from the salt model's "
+             "calibration (implicit differentiation, first order)", "mol/L", "boundary",
+             symbol=r"$\delta\eta$", text="stderr(eta)",
+             description="standard error of the critical concentration",
+             nan_reason="see reason; inf where sigma is flat in eta"),
+    Variable("reason", "outcome of the exact search", kind="boundary", dtype=np.int8,
+             flags=BOUNDARY_REASON_FLAGS),
+    # -- kinkmap.trajectory
+    Variable("kappa", "curvature", "1/l", "trajectory", symbol=r"$\kappa$",
+             description="curvature"),
+    Variable("dkappa", "d kappa / d s", "1/l^2", "trajectory",
+             symbol=r"$d\kappa/ds$"),
+)
+
+RECORDS = MappingProxyType({**COORDINATES, **VARIABLES})
+"""Every coordinate and variable by name."""
