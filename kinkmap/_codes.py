@@ -135,4 +135,3 @@ BOUNDARY_EBM_NO_CROSSING = BOUNDARY_REASON.code("ebm_no_sign_change_in_range")
 REGIME_NAMES = REGIME.names
 EBM_STATUS_NAMES = EBM_STATUS.names
 BOUNDARY_REASON_NAMES = BOUNDARY_REASON.names
-FLAG_MEANINGS = REGIME.meanings    # plot.py's; kinkmap.variables.REGIME_FLAGS.meanings

@@ -217,10 +217,6 @@ def test_no_branching_on_a_method_name_outside_the_methods():
 # or parses the option attributes itself, or reaches a module through importlib.
 _PENDING = {
     # on their way out, at the merge: the lead empties this set
-    # plot.py (being split): METHOD_STYLES, METHOD_LABELS, BOUNDARY_STYLES, _BOUNDARY_KINDS,
-    # _BOUNDARY_MARKERS and its option_ reads become the methods' label, style, boundary
-    # (BoundaryTrace) and options_from_attrs
-    "plot.py",
     # budget.available_memory reaches sweep._available_memory by importlib.import_module
     # (upwards: sweep imports budget); the function belongs below both
     "budget.py",

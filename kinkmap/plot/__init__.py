@@ -76,7 +76,7 @@ Importing this package imports matplotlib; ``import kinkmap`` does not import it
 
 from __future__ import annotations
 
-from .boundaries import BOUNDARY_STYLES, boundary_plot
+from .boundaries import boundary_plot
 from .curves import (MIN_SAMPLES_PER_PERIOD, ORBIT_MAX_SAMPLES, ORBIT_SAMPLES_PER_PERIOD,
                      orbit_samples)
 from .estimate import estimate_map_plot
@@ -87,7 +87,7 @@ from .maps import facet_figure, map_plot, phase_diagram
 from .orbits import orbit_figure, seed_figure1, seed_figure2
 from .save import save_figure
 from .slices import MAX_FACETS, check_facet, select_2d
-from .style import METHOD_LABELS, METHOD_STYLES, NAN_COLOR, REGIME_COLORS, regime_colormap
+from .style import NAN_COLOR, REGIME_COLORS, regime_colormap
 
 __all__ = [
     "REGIME_COLORS", "regime_colormap", "axis_label", "has_variable", "get_variable",

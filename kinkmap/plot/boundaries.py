@@ -13,23 +13,19 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
 from .. import checks, variables
+from ..solvers import METHODS, boundary_tracer
 from .arguments import check_arguments, check_boundary
 from .frame import Frame, new_axes, note_handle
 from .honest import ascending, titled
 from .labels import axis_label, number_text, salt_note, value_text
 
-BOUNDARY_STYLES = {
-    "exact": {"color": "black", "linestyle": "-", "linewidth": 1.8},
-    "ebm": {"color": "black", "linestyle": (0, (5, 3)), "linewidth": 1.5},
-}
-"""Line style of the traced (exact) boundary and of the EBM's (Eq. 11)."""
-
-# the boundaries a boundary file holds: (kind, variable, label over a map, label alone)
-_BOUNDARY_KINDS = (("exact", "{along}_critical", "kink boundary, exact (traced)",
-                    "exact (traced)"),
-                   ("ebm", "{along}_critical_ebm", r"kink boundary, EBM ($\omega^2 = 0$)",
-                    r"EBM (Eq. 11: $\omega^2 = 0$)"))
-_BOUNDARY_MARKERS = {"exact": {"marker": "o"}, "ebm": {"marker": "s", "hollow": True}}
+def traced(along: str):
+    """(method, variable) of every kink boundary a boundary file may hold, in the order of
+    :data:`~kinkmap.solvers.METHODS`: each method that traces one
+    (:attr:`~kinkmap.solvers.Method.boundary`: its label, line style and marker), its
+    variable ``{along}_critical`` for the reference method, else suffixed."""
+    return [(m, variables.variable_name(f"{along}_critical", m.name, single=m.is_reference))
+            for m in METHODS.values() if m.traces_boundary]
 
 
 def _curve(ax, x, y, *, label=None, marker="o", hollow=False, **style) -> bool:
@@ -77,8 +73,8 @@ def overlay_boundary(ax, boundary, frame: Frame, da: xr.DataArray | None = None)
     xname, yname = frame.xname, frame.yname
     if {xname, yname} != {"D", along}:
         return []
-    kinds = [(k, var.format(along=along), lab) for k, var, lab, _ in _BOUNDARY_KINDS
-             if var.format(along=along) in boundary]
+    kinds = [(m.boundary, var, m.boundary.map_label) for m, var in traced(along)
+             if var in boundary]
     if not kinds:
         return []
     # a boundary traced at other parameters than the map's is not this map's
@@ -98,7 +94,7 @@ def overlay_boundary(ax, boundary, frame: Frame, da: xr.DataArray | None = None)
     order = np.argsort(np.asarray(boundary["D"].values, float), kind="stable")
     D = np.asarray(boundary["D"].values, float)[order]      # a line in order of D
     handles = []
-    for kind, var, label in kinds:
+    for trace, var, label in kinds:
         crit = np.asarray(boundary[var].values, float)[order]
         if ax.get_yscale() == "log" and yname == along or \
                 ax.get_xscale() == "log" and xname == along:
@@ -112,14 +108,13 @@ def overlay_boundary(ax, boundary, frame: Frame, da: xr.DataArray | None = None)
             handles.append(note_handle(f"kink boundary ({short}): outside the plotted "
                                        "range"))
             continue
-        lone = _curve(ax, px, py, **_BOUNDARY_MARKERS[kind], **BOUNDARY_STYLES[kind])
+        lone = _curve(ax, px, py, **trace.marker, **trace.style)
         mark = {}
         if lone:
-            mk = _BOUNDARY_MARKERS[kind]
-            mark = {"marker": mk["marker"], "markersize": 6,
-                    "markerfacecolor": "none" if mk.get("hollow") else
-                    BOUNDARY_STYLES[kind]["color"]}
-        handles.append(Line2D([], [], label=label, **BOUNDARY_STYLES[kind], **mark))
+            mark = {"marker": trace.marker["marker"], "markersize": 6,
+                    "markerfacecolor": "none" if trace.marker.get("hollow") else
+                    trace.style["color"]}
+        handles.append(Line2D([], [], label=label, **trace.style, **mark))
     ax.set_xlim(xlim)
     ax.set_ylim(ylim)
     return handles
@@ -178,6 +173,10 @@ def boundary_plot(bnd: xr.Dataset, *, ax=None, title: str | None = None) -> Figu
         idx = np.unique(np.linspace(0, bnd.sizes[family] - 1, min(8, bnd.sizes[family]))
                         .round().astype(int))
         cmap = matplotlib.colormaps["viridis"]
+        tracer = boundary_tracer()            # the method traced beside the reference
+        reference = variables.variable_name(f"{along}_critical", "", single=True)
+        other = variables.variable_name(f"{along}_critical", tracer.name, single=False)
+        dashed = tracer.boundary.style["linestyle"]
         unit = bnd[family].attrs.get("units", "")
         for j, i in enumerate(idx):
             one = bnd.isel({family: int(i)})
@@ -185,10 +184,9 @@ def boundary_plot(bnd: xr.Dataset, *, ax=None, title: str | None = None) -> Figu
             value = float(one[family].values)
             # the traced boundary labelled, the EBM's in the same colour, dashed
             for var, style, lab in (
-                    (f"{along}_critical", {"linewidth": 1.4},
+                    (reference, {"linewidth": 1.4},
                      f"{variables.short_label(family)} = {value:.4g} {unit}"),
-                    (f"{along}_critical_ebm", {"linewidth": 0.9, "linestyle":
-                                               BOUNDARY_STYLES["ebm"]["linestyle"]}, None)):
+                    (other, {"linewidth": 0.9, "linestyle": dashed}, None)):
                 y = one[var].values if var in one else None
                 if y is not None and np.any(np.isfinite(y)):
                     _curve(ax, D, y, color=color, label=lab, **style)
@@ -197,14 +195,13 @@ def boundary_plot(bnd: xr.Dataset, *, ax=None, title: str | None = None) -> Figu
             ax.plot([], [], linestyle="none",
                     label=f"({len(idx)} of the {bnd.sizes[family]} values of "
                           f"{variables.short_label(family)} drawn)")
-        ax.plot([], [], color="0.4", linestyle=BOUNDARY_STYLES["ebm"]["linestyle"],
-                linewidth=0.9, label=r"dashed: EBM (Eq. 11: $\omega^2 = 0$)")
+        ax.plot([], [], color="0.4", linestyle=dashed, linewidth=0.9,
+                label=f"dashed: {tracer.boundary.label}")
     else:
-        for kind, var, _, lab in _BOUNDARY_KINDS:
-            var = var.format(along=along)
+        for m, var in traced(along):
             if var in bnd and np.any(np.isfinite(bnd[var].values)):
-                _curve(ax, D, bnd[var].values, label=lab, **_BOUNDARY_MARKERS[kind],
-                       **BOUNDARY_STYLES[kind])
+                _curve(ax, D, bnd[var].values, label=m.boundary.label, **m.boundary.marker,
+                       **m.boundary.style)
                 anything = True
     if along == "eta":
         ax.set_yscale("log")

@@ -53,13 +53,7 @@ def trajectory_period(traj: xr.Dataset) -> float | None:
     method = str(a.get("method", ""))
     if method not in METHODS:
         return period_of(a)
-    return period_of(a, method, recorded_options(a, method, "option_"))
-
-
-def recorded_options(attrs: Mapping, method: str, prefix: str) -> dict:
-    """The options of `method` that `attrs` record, each under ``prefix + name``."""
-    return {k: attrs[f"{prefix}{k}"] for k in METHODS[method].options
-            if f"{prefix}{k}" in attrs}
+    return period_of(a, method, METHODS[method].options_from_attrs(a, single=True))
 
 
 @dataclasses.dataclass

@@ -100,7 +100,7 @@ def _regimes_of(ds: xr.Dataset, da: xr.DataArray) -> list[xr.DataArray]:
 def _regime_shares(regime: xr.DataArray) -> str:
     """``"regime_exact: kink 60%, oscillation 40%"``: the regimes of a map's points."""
     codes = np.asarray(regime.values).ravel()
-    names = str(regime.attrs.get("flag_meanings", _codes.FLAG_MEANINGS)).split()
+    names = str(regime.attrs.get("flag_meanings", variables.REGIME_FLAGS.meanings)).split()
     counts = np.bincount(codes[(codes >= 0) & (codes < len(names))].astype(int),
                          minlength=len(names))
     parts = [f"{names[i]} {percent(counts[i], codes.size)}"

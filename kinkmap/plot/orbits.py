@@ -15,7 +15,7 @@ from .. import checks, variables
 from ..solvers import METHODS
 from .arguments import check_arguments
 from .curves import (MIN_SAMPLES_PER_PERIOD, draw_sampled, grouped_notes, period_of,
-                     recorded_options, sampling_of, stops_early, trajectory_period)
+                     sampling_of, stops_early, trajectory_period)
 from .honest import refuse_panel
 from .labels import axis_label, params_text
 from .style import method_label, method_style
@@ -48,7 +48,7 @@ def seed_figure1(ds: xr.Dataset) -> Figure:
     for m, method in METHODS.items():
         var = variables.variable_name("kappa", m, single=False)
         if var in ds:
-            opts = recorded_options(ds.attrs, m, f"option_{m}_")
+            opts = method.options_from_attrs(ds.attrs)
             samplings[m] = sampling_of(s, period_of(ds.attrs, m, opts))
             note = draw_sampled(top, s, ds[var].values, samplings[m], label=method_label(m),
                                 style=method_style(m), name=m)
@@ -70,9 +70,9 @@ def seed_figure1(ds: xr.Dataset) -> Figure:
         style = method_style(m)
         style["linestyle"] = "-"
         label = method_label(m)
-        for key, opt in method.options.items():     # the numeric options the data record
-            value = ds.attrs.get(f"option_{m}_{key}")
-            if value is not None and opt.type is float:
+        recorded = method.options_from_attrs(ds.attrs)
+        for key, value in recorded.items():          # the numeric options the data record
+            if method.options[key].type is float:
                 label += f", {key} = {value:g}"
         draw_sampled(bottom, s, diff, samplings[m], label=label, style=style)
     bottom.set_yscale("log")

@@ -9,6 +9,7 @@ import xarray as xr
 from matplotlib.colors import BoundaryNorm, ListedColormap
 
 from .. import _codes, variables
+from ..solvers import METHODS
 
 REGIME_COLORS = {
     "oscillation": "#9ecae1",   # light blue
@@ -23,28 +24,23 @@ REGIME_COLORS = {
 NAN_COLOR = "#ececec"
 """Colour of a cell with no value (NaN)."""
 
-# what each method's curves look like; read only through method_label and method_style
-METHOD_STYLES = {
-    "exact": {"color": "black", "linestyle": "-", "linewidth": 2.6, "alpha": 0.45},
-    "rk4": {"color": "#d6604d", "linestyle": "--", "linewidth": 1.3},
-    "ebm": {"color": "#2166ac", "linestyle": ":", "linewidth": 1.8},
-}
-METHOD_LABELS = {"exact": "exact (energy quadrature)", "rk4": "RK4", "ebm": "EBM (Eq. 11)"}
-
 _FLAG_COLORS = ("#66c2a5", "#fc8d62", "#8da0cb", "#e78ac3", "#a6d854", "#ffd92f",
                 "#e5c494", "#b3b3b3")
 
 
 def method_label(name: str) -> str:
-    """The legend label of method `name` (``"RK4"``); an unknown name is its own label."""
-    return METHOD_LABELS.get(name, name)
+    """The legend label of method `name` (its :attr:`~kinkmap.solvers.Method.label`,
+    ``"RK4"``); an unknown name is its own label."""
+    method = METHODS.get(name)
+    return method.label if method is not None else name
 
 
 def method_style(name: str) -> dict:
     """The line style of method `name`'s curves (matplotlib ``plot`` keywords: colour,
     line style and width, alpha), a new dict the caller may change; ``{}`` (matplotlib's
     defaults) for an unknown name."""
-    return dict(METHOD_STYLES.get(name, {}))
+    method = METHODS.get(name)
+    return dict(method.style) if method is not None else {}
 
 
 def regime_colormap() -> tuple[ListedColormap, BoundaryNorm]:
