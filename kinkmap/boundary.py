@@ -24,6 +24,7 @@ from ._kernels import _boundary
 from ._version import __version__
 from .budget import axis_values, estimate_boundary, estimate_file
 from .checks import KinkmapTypeError
+from .io import open_netcdf
 from .model import validate_model
 from .salt import SaltLaw, SaltModel
 from .solvers import METHODS
@@ -433,14 +434,14 @@ def open_boundary(path) -> xr.Dataset:
     if not os.path.exists(path):
         raise FileNotFoundError(f"kinkmap boundary file {path!r} does not exist")
     try:
-        with xr.open_dataset(path, engine="netcdf4") as peek:     # its sizes, nothing read
+        with open_netcdf(path) as peek:     # its sizes, nothing read
             est = estimate_file(peek, what=f"boundary file {path!r}")
     except Exception as exc:
         raise ValueError(f"{path!r} cannot be read as netCDF: {type(exc).__name__}: "
                          f"{exc}") from exc
     est.check()          # BudgetError (a ValueError) before anything of its size is read
     try:
-        ds = xr.load_dataset(path, engine="netcdf4")
+        ds = open_netcdf(path, load=True)
     except Exception as exc:
         raise ValueError(f"{path!r} cannot be read as netCDF: {type(exc).__name__}: "
                          f"{exc}") from exc
@@ -454,7 +455,7 @@ def peek_is_boundary(path) -> bool:
     """True if the file at `path` reads as a kinkmap boundary; False on any failure
     (then :func:`kinkmap.open_map` gives the reason)."""
     try:
-        with xr.open_dataset(path, engine="netcdf4") as ds:
+        with open_netcdf(path) as ds:
             return is_boundary(ds)
     except Exception:
         return False

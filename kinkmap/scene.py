@@ -32,7 +32,7 @@ from .budget import estimate_figure, estimate_sweep
 from .boundary import boundary
 from .config import check_number, read_toml, sweep_kwargs, unknown_key
 from .grids import spacing
-from .io import JOB_ATTR, OutputExistsError, check_output, job_key, save_map, write_output
+from .io import JOB_ATTR, OutputExistsError, check_output, job_key, save_map, save_netcdf
 from .salt import SaltLaw
 from .seed import estimate_seed_figure, seed_figure1_data, seed_figure2_data
 from .solvers import METHODS
@@ -440,8 +440,7 @@ def render_scene(scene: Scene, out_dir, *, figures: bool = False, m: float | Non
         if scene.boundaries and bnd is not None:
             path = out / f"boundary_{name}.nc"
             key = keys[path]
-            write_output(path, lambda tmp, b=bnd, k=key: b.assign_attrs({JOB_ATTR: k})
-                         .to_netcdf(tmp, engine="netcdf4"), overwrite=overwrite, job=key)
+            save_netcdf(bnd, path, job=key, overwrite=overwrite)
             done(path)
             if "D" in bnd.dims:
                 draw(plot.boundary_plot(bnd), f"boundary_{name}.png")

@@ -1,5 +1,6 @@
 """Tests for kinkmap.io: the map file format, atomic writes, hostile files."""
 
+import dataclasses
 import os
 import pathlib
 
@@ -192,13 +193,13 @@ def test_compute_false_defers_everything(tmp_path):
 
 def test_compute_false_keeps_data_lazy(tmp_path, monkeypatch):
     """The delayed save hands the writer the lazy Dataset, not one computed whole."""
-    real, lazy_seen = io._write, []
+    real, lazy_seen = io.MAP_FORMATS["netcdf"].write, []
 
     def spy(ds, target, progress):
         lazy_seen.append(ds["omega"].chunks is not None)
         return real(ds, target, progress)
 
-    monkeypatch.setattr(io, "_write", spy)
+    monkeypatch.setitem(io.MAP_FORMATS, "netcdf", dataclasses.replace(io.MAP_FORMATS["netcdf"], write=spy))
     save_map(make_map().chunk({"D": 2}), tmp_path / "m.nc", compute=False).compute()
     assert lazy_seen == [True]
 
@@ -267,7 +268,7 @@ def test_failure_in_replace(tmp_path, monkeypatch):
     def no_replace(src, dst):
         raise PermissionError("replace refused")
 
-    monkeypatch.setattr(io.os, "replace", no_replace)
+    monkeypatch.setattr(io.atomic.os, "replace", no_replace)
     with pytest.raises(PermissionError):
         save_map(make_map(), path, overwrite=True)
     assert temp_files(tmp_path) == [] and path.read_bytes() == before

@@ -167,7 +167,7 @@ def test_failure_mid_write_keeps_the_old_store(tmp_path, monkeypatch):
 
     def boom(*args, **kwargs):
         raise KeyboardInterrupt
-    monkeypatch.setattr(io, "mark_complete", boom)
+    monkeypatch.setattr(io.zarr, "mark_complete", boom)   # kinkmap.io.zarr, the store's writer
     with pytest.raises(KeyboardInterrupt):
         save_map(make_map(ebm=True), store, overwrite=True)
     assert_bitwise(open_map(store), old)

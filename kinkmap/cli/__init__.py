@@ -35,6 +35,7 @@ import numpy as np
 from .._version import __version__
 from ..checks import closest, suggest
 from ..config import AXIS_KEYS
+from ..io import strip_temporaries
 from ..machine import signals_as_interrupts
 from .progress import ProgressBar
 
@@ -104,14 +105,10 @@ def axes_text(kwargs: dict) -> str:
     return " x ".join(parts)
 
 
-# The temporary names of kinkmap.io.replace_atomically / replace_directory and of the
-# checkpoint's stores: ".NAME.tmp-PID-HEX" (or ".old-") beside NAME, and paths inside them.
-_TEMPORARY = re.compile(r"(?:(?<=[/\\'\"\s(])|^)\.(?P<name>[^/\\'\"\s]+?)\.(?:tmp|old)-\d+-[0-9a-f]+")
-
-
 def user_path(text) -> str:
     """`text` (a path or a message) with kinkmap's temporary file names replaced by the
-    user's: ``dir/.map.nc.tmp-123-0a1b2c3d4e5f`` -> ``dir/map.nc``.
+    user's (:func:`kinkmap.io.strip_temporaries`, beside the builder of those names):
+    ``dir/.map.nc.tmp-123-0a1b2c3d4e5f`` -> ``dir/map.nc``.
 
     Examples
     --------
@@ -120,7 +117,7 @@ def user_path(text) -> str:
     >>> user_path("'.m.zarr.tmp-7-00ff/zarr.json': Permission denied")
     "'m.zarr/zarr.json': Permission denied"
     """
-    return _TEMPORARY.sub(lambda m: m.group("name"), str(text))
+    return strip_temporaries(str(text))
 
 
 def error_line(exc: BaseException) -> str:

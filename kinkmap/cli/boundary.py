@@ -8,7 +8,6 @@ progress bar on stderr.
 
 from __future__ import annotations
 
-import csv
 from pathlib import Path
 
 from ..boundary import REASON_NAMES, boundary
@@ -16,8 +15,8 @@ from ..budget import estimate_boundary
 from ..config import parse_axis_text
 from ..describe import format_number as g
 from ..describe import text_table
-from ..io import (JOB_ATTR, check_distinct, check_output, figure_format,
-                  job_key, write_output)
+from ..io import (check_distinct, check_output, figure_format, job_key, save_csv,
+                  save_netcdf)
 from ..solvers import METHODS
 from . import EXIT_OK, UI, output_path
 from .progress import ProgressBar
@@ -142,12 +141,8 @@ def execute(args, ui: UI) -> int:
         if suffix == ".nc":
             _write_netcdf(bnd, out, args, job)
         else:                  # .csv (checked first): a CSV cannot carry the job key
-            def write_csv(tmp):
-                with open(tmp, "w", newline="") as fh:
-                    w = csv.writer(fh)
-                    w.writerow(cols + reasons)
-                    w.writerows(rows(lambda x: repr(float(x))))
-            write_output(out, write_csv, overwrite=args.force, parameter="-o", how="--force")
+            save_csv(out, cols + reasons, rows(lambda x: repr(float(x))),
+                     overwrite=args.force, parameter="-o", how="--force")
         ui.say(f"wrote {out}: {head}")
     else:
         ui.out(head)
@@ -185,6 +180,4 @@ def _check_outputs(args, D, kwargs) -> tuple[str, str]:
 
 def _write_netcdf(bnd, out, args, job) -> None:
     """The boundary into the netCDF file `out`, atomically, carrying its job key."""
-    write_output(out, lambda tmp: bnd.assign_attrs({JOB_ATTR: job}).to_netcdf(
-        tmp, engine="netcdf4", format="NETCDF4"), overwrite=args.force, job=job,
-        parameter="-o", how="--force")
+    save_netcdf(bnd, out, job=job, overwrite=args.force, parameter="-o", how="--force")

@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..describe import shape_text
-from ..io import check_distinct, check_output, is_zarr_path, map_job, open_map, save_map
+from ..io import check_distinct, check_output, map_format, map_job, open_map, save_map
 from . import EXIT_OK, UI
 
 __all__ = ["add_parser", "execute"]
@@ -33,15 +33,15 @@ def execute(args, ui: UI) -> int:
     """Copy ``args.source`` into ``args.destination``."""
     src, dst = Path(args.source), Path(args.destination)
     check_distinct({"A": src, "B": dst})
+    fmt = map_format(dst)                  # the format B names (.zarr: a store)
     ds = open_map(src, chunks={})          # lazy: streamed chunk by chunk
     try:
         # B carries A's job key: converting A again rewrites it, another map is refused
-        check_output(dst, directory=is_zarr_path(dst), overwrite=args.force,
+        check_output(dst, directory=fmt.directory, overwrite=args.force,
                      job=map_job(ds), parameter="B", how="--force")
         dst.parent.mkdir(parents=True, exist_ok=True)
         save_map(ds, dst, overwrite=args.force)
     finally:
         ds.close()
-    kind = "zarr store" if is_zarr_path(dst) else "netCDF file"
-    ui.say(f"wrote {dst} ({kind}): {shape_text(open_map(dst))}")
+    ui.say(f"wrote {dst} ({fmt.noun}): {shape_text(open_map(dst))}")
     return EXIT_OK
