@@ -228,7 +228,7 @@ def test_sigterm_during_a_write_leaves_no_temporary(tmp_path):
     out = tmp_path / "fig.png"
     done = _run_script(f"""
         import os, signal, sys
-        import kinkmap.io as io
+        import kinkmap.io.overwrite as io
         real = io.replace_atomically
         def killed_midway(path, write, **kw):
             def write_then_die(tmp):
