@@ -10,17 +10,20 @@ Top-level keys are the keyword arguments of :func:`kinkmap.sweep`:
 
 * axes ``D``, ``sigma1`` or ``eta``, ``c``, ``J``, ``r`` and the salt-model parameters
   ``sigma0``, ``gamma_max``, ``temperature``, ``K``, ``bending_stiffness``,
-  ``persistence_length``, ``length_unit`` (swept with ``eta``). Each is a number, a list
-  of numbers, or a table ``{start, stop, num, spacing = "linear" | "log"}`` (numpy
-  linspace / geomspace, both ends included; ``spacing`` defaults to "linear");
+  ``persistence_length``, ``length_unit``, ... (swept with ``eta``: every scalar
+  parameter of :data:`kinkmap.parameters.SALT_PARAMETERS`, a law's of your own too).
+  Each is a number, a list of numbers, or a table ``{start, stop, num, spacing =
+  "linear" | "log"}`` (numpy linspace / geomspace, both ends included; ``spacing``
+  defaults to "linear");
 * ``method`` (a name or a list of ``"exact"``, ``"rk4"``, ``"ebm"``), ``outputs`` (a list
   of variable names), ``chunks`` (an int, or a table of dimension sizes);
 * the methods' options (:data:`OPTION_KEYS`, declared in ``METHODS[name].options``:
   ``rtol`` of exact, ``h`` and ``s_max`` of rk4, ``variant`` of ebm);
 * an optional ``[salt]`` table: ``model = "szyszkowski" | "linear" | "table" |
-  "seawater"`` (default "szyszkowski", Eq. 12) and that model's keyword arguments
-  (:func:`salt_keys`); a table model takes ``eta`` and ``sigma`` lists or ``file``, a
-  CSV path relative to the TOML file;
+  "seawater"`` or any law of ``kinkmap.salt.LAWS`` (default "szyszkowski", Eq. 12) and
+  that model's keyword arguments (:func:`salt_keys`, typed by the parameter registry); a
+  table model takes ``eta`` and ``sigma`` lists or ``file``, a CSV path relative to the
+  TOML file;
 * an optional ``[physical]`` table (:class:`kinkmap.units.PhysicalScene`): ``radius``,
   ``length_unit``, ``persistence_length`` or ``bending_stiffness``, ``temperature``
   (numbers in SI units or text with a unit, "1 nm", "25 degC"), and axes in physical
@@ -36,7 +39,6 @@ checked here, the values themselves by :func:`kinkmap.sweep`. Nothing here print
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import numbers
 import tomllib
@@ -46,11 +48,12 @@ from typing import Any
 
 import numpy as np
 
+from . import parameters
 from .budget import LazyAxis, MappedAxis, RangeAxis
 from .checks import suggest
-from .salt import LAWS, SaltModel, TableSalt, make_salt
+from .parameters import MECHANICS, Names
+from .salt import DEFAULT_LAW, LAWS, find_law, make_salt
 from .solvers import METHODS
-from .sweep import SALT_PARAMETERS
 
 __all__ = [
     "AXIS_KEYS", "OPTION_KEYS", "SWEEP_KEYS", "SALT_KEYS", "parse_axis", "parse_axis_text",
@@ -58,29 +61,28 @@ __all__ = [
     "check_number", "unknown_key",
 ]
 
-AXIS_KEYS = ("D", "sigma1", "eta", "c", "J", "r") + SALT_PARAMETERS
-"""Keys whose value is an axis (a number, a list or a range table)."""
+AXIS_KEYS = parameters.AXIS_PARAMETERS
+"""Keys whose value is an axis (a number, a list or a range table): Eq. 9's numbers, eta
+and every salt parameter of the registry (a live view: a salt law defined later adds its
+own)."""
 OPTION_KEYS = tuple(sorted({k for m in METHODS.values() for k in m.options}))
 """The methods' option names (``METHODS[name].options``), as :func:`kinkmap.sweep` takes
 them."""
-SWEEP_KEYS = AXIS_KEYS + ("method", "outputs", "chunks") + OPTION_KEYS + ("salt", "physical",
-                                                                         "negative_sigma")
+SWEEP_KEYS = Names(lambda: AXIS_KEYS + ("method", "outputs", "chunks") + OPTION_KEYS
+                   + ("salt", "physical", "negative_sigma"))
 """Every top-level key of a sweep config."""
-SALT_KEYS = tuple(f.name for f in dataclasses.fields(SaltModel))
+SALT_KEYS = LAWS[DEFAULT_LAW].spec_keys()
 """The keys of a ``[salt]`` table of the default model (:class:`kinkmap.SaltModel`'s
 fields); every model's: :func:`salt_keys`."""
-_TABLE_FILE_KEYS = ("file", "eta_unit", "sigma_unit")
-_SALT_STRINGS = ("source", "file", "eta_unit", "sigma_unit")
 
 
 def salt_keys(model: str) -> tuple[str, ...]:
     """The keys of a ``[salt]`` table for salt model `model` (a key of ``salt.LAWS``),
-    ``model`` itself included."""
-    cls = LAWS[model]
-    keys = [f.name for f in dataclasses.fields(cls)]
-    if cls is TableSalt:
-        keys = ["eta", "sigma"] + keys + list(_TABLE_FILE_KEYS)
-    return ("model", *keys)
+    ``model`` itself included (``SaltLaw.spec_keys``)."""
+    cls = find_law(model)
+    if cls is None:
+        raise KeyError(model)
+    return ("model", *cls.spec_keys())
 
 _AXIS_TABLE_KEYS = ("start", "stop", "num", "spacing")
 _SPACINGS = ("linear", "log")
@@ -363,8 +365,8 @@ def salt_model(where: str, table, *, base_dir=None, mechanics=None):
                          f"([salt] with model = {' | '.join(repr(k) for k in LAWS)} and its "
                          f"keys, e.g. {', '.join(SALT_KEYS)}), got {table!r}")
     spec = dict(table)
-    model = spec.get("model", SaltModel.law)
-    if model not in LAWS:
+    model = spec.get("model", DEFAULT_LAW)
+    if find_law(model) is None:
         raise ValueError(f"{where}: [salt]: unknown model {model!r}{suggest(str(model), LAWS)}; "
                          f"valid models: {', '.join(LAWS)}")
     valid = salt_keys(model)
@@ -374,22 +376,23 @@ def salt_model(where: str, table, *, base_dir=None, mechanics=None):
             raise unknown_key(f"{where}: [salt]{named}", "key", key, valid)
         if key == "model":
             continue
-        if key in _SALT_STRINGS:
+        record = parameters.salt_key(key)      # its type: the registry's
+        kind = float if record is None else record.type
+        if kind is str:
             if not isinstance(value, str):
                 raise ValueError(f"{where}: salt.{key} must be a string, got {value!r}")
-        elif key == "extrapolate":
+        elif kind is bool:
             if not isinstance(value, bool):
-                raise ValueError(f"{where}: salt.extrapolate must be true or false, "
+                raise ValueError(f"{where}: salt.{key} must be true or false, "
                                  f"got {value!r}")
-        elif key in ("eta", "sigma", "eta_points", "sigma_points"):
+        elif kind is tuple:
             if not (isinstance(value, list) and all(_is_number(v) for v in value)):
                 raise ValueError(f"{where}: salt.{key} must be a list of numbers, "
                                  f"got {value!r}")
         else:
             check_number(where, f"salt.{key}", value)
     if mechanics:
-        free = [k for k in ("temperature", "bending_stiffness", "persistence_length",
-                            "length_unit") if k in spec]
+        free = [k for k in MECHANICS if k in spec]
         if free and set(free) != {"length_unit"}:
             raise ValueError(f"{where}: [salt] sets {', '.join(free)}, which [physical] "
                              "already sets; set them in [physical] only")

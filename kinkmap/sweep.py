@@ -30,18 +30,15 @@ from .budget import MEMORY_FRACTION, LazyAxis, axis_values, checked_plan  # noqa
 from .io import mark_job
 from .checks import KinkmapTypeError, suggest
 from .model import validate_model
+from .parameters import DIM_ORDER, MODEL_PARAMETERS, SALT_PARAMETERS  # noqa: F401 (budget's)
 from .salt import SaltLaw, SaltModel
 from .solvers import COMMON_OUTPUTS, METHODS, get_method
 from .units import PhysicalScene
 
 __all__ = ["sweep", "SweepPlan", "DIM_ORDER", "SALT_PARAMETERS"]
 
-# every scalar parameter of a salt law (SaltLaw.scalar_parameters() of each model is a subset)
-SALT_PARAMETERS = ("sigma0", "gamma_max", "increment", "temperature", "K", "density",
-                   "molar_mass", "bending_stiffness", "persistence_length", "length_unit")
-MODEL_PARAMETERS = ("D", "sigma1", "c", "J", "r")
-# Outer to inner. Exactly one of sigma1 / eta is given.
-DIM_ORDER = ("r", "J", "c") + SALT_PARAMETERS + ("sigma1", "eta", "D")
+# DIM_ORDER, MODEL_PARAMETERS, SALT_PARAMETERS: the parameter registry's (kinkmap.parameters;
+# a salt law defined later adds its own parameters to them)
 
 SLAB = 1 << 18            # points per eager kernel call (progress granularity)
 _RUN_ONLY = {"chunks": "chunks say how to run a sweep, not what it computes",

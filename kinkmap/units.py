@@ -13,7 +13,8 @@ Quantities are given as SI floats or as text with a unit (``"1 nm"``, ``"72 mN/m
 ``"10 mmol/L"``, ``"25 degC"``; :func:`quantity`). Implausible values for DNA in water
 are errors naming the value and the likely slip (a tension of 72 N/m, a temperature of
 25 K, a length unit of 1 m). No units library is used: the handful of units a scene
-needs are a table here, and pint would add a runtime dependency for them.
+needs are a table (:data:`kinkmap.parameters.UNITS`, with the plausible ranges), and pint
+would add a runtime dependency for them.
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from . import checks
+from . import checks, parameters
 from .checks import KinkmapTypeError, suggest
 from .salt import BOLTZMANN
 
@@ -35,43 +36,13 @@ __all__ = ["UNITS", "quantity", "PhysicalScene", "PHYSICAL_KEYS", "ATTR_PREFIX"]
 
 ATTR_PREFIX = "physical_"
 
-# unit -> SI factor, per kind of quantity (temperatures are affine: see quantity())
-UNITS: dict[str, dict[str, float]] = {
-    "length": {"m": 1.0, "cm": 1e-2, "mm": 1e-3, "um": 1e-6, "µm": 1e-6, "nm": 1e-9,
-               "pm": 1e-12, "A": 1e-10, "Å": 1e-10, "angstrom": 1e-10},
-    "tension": {"N/m": 1.0, "mN/m": 1e-3, "uN/m": 1e-6, "µN/m": 1e-6, "J/m^2": 1.0,
-                "mJ/m^2": 1e-3, "dyn/cm": 1e-3, "pN/nm": 1e-3},
-    "concentration": {"mol/L": 1.0, "M": 1.0, "mmol/L": 1e-3, "mM": 1e-3, "umol/L": 1e-6,
-                      "uM": 1e-6, "µM": 1e-6, "nmol/L": 1e-9, "nM": 1e-9,
-                      "mol/m^3": 1e-3},
-    "temperature": {"K": 1.0, "degC": 1.0, "°C": 1.0, "C": 1.0},
-    "stiffness": {"J m": 1.0, "J*m": 1.0, "N m^2": 1.0, "pN nm^2": 1e-30,
-                  "kT nm": math.nan},   # kT nm: needs the temperature (PhysicalScene)
-    "curvature": {"1/m": 1.0, "1/nm": 1e9, "1/um": 1e6},
-    "inverse_area": {"1/m^2": 1.0, "1/nm^2": 1e18},
-    "inverse_volume": {"1/m^3": 1.0, "1/nm^3": 1e27},
-}
-_SI = {"length": "m", "tension": "N/m", "concentration": "mol/L", "temperature": "K",
-       "stiffness": "J m", "curvature": "1/m", "inverse_area": "1/m^2",
-       "inverse_volume": "1/m^3"}
+# unit -> SI factor, per kind of quantity, and the ranges plausible for DNA in water with
+# the slip a value outside them suggests: the parameter registry's (kinkmap.parameters)
+UNITS = parameters.UNITS
+_SI = {kind: next(iter(units)) for kind, units in UNITS.items()}   # the first is SI
 _CELSIUS = ("degC", "°C", "C")
 _NUMBER = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$")
-
-# plausible ranges for DNA in water (SI), and the slip a value outside them suggests
-_PLAUSIBLE = {
-    "radius": ((1e-10, 1e-7), "m", "B-DNA's radius is 1 nm: give '1 nm' or 1e-9"),
-    "length_unit": ((1e-11, 1e-6), "m", "the model's length unit is of the rod's radius "
-                    "(B-DNA: 1 nm); give '1 nm' or 1e-9"),
-    "persistence_length": ((1e-10, 1e-5), "m", "dsDNA's is about 50 nm: give '50 nm' or "
-                           "5e-08"),
-    "bending_stiffness": ((1e-31, 1e-25), "J m", "dsDNA's A = k_B T L_p is about 2e-28 J m"),
-    "temperature": ((250.0, 400.0), "K", "liquid water is 273-373 K; for degrees Celsius "
-                    "write e.g. '25 degC'"),
-    "tension": ((-1.0, 1.0), "N/m", "water against air is 0.072 N/m; for mN/m write e.g. "
-                "'72 mN/m'"),
-    "concentration": ((0.0, 30.0), "mol/L", "saturated NaCl is 6.1 mol/L; for mmol/L write "
-                      "e.g. '10 mmol/L'"),
-}
+_PLAUSIBLE = parameters.plausible()
 
 
 @checks.checked

@@ -30,7 +30,7 @@ from types import MappingProxyType
 import numpy as np
 import xarray as xr
 
-from . import _codes
+from . import _codes, parameters
 
 __all__ = [
     "Flags", "Variable", "VARIABLES", "COORDINATES", "REGIME_FLAGS", "EBM_STATUS_FLAGS",
@@ -133,7 +133,6 @@ class Variable:
         return out
 
 
-_MAP = "in the scene's length unit l (the seed's r = 1)"
 _NO_EBM_ORBIT = "regime is not oscillation (no trial orbit D cos(omega s))"
 
 
@@ -141,40 +140,38 @@ def _table(*variables: Variable) -> Mapping[str, Variable]:
     return MappingProxyType({v.name: v for v in variables})
 
 
-COORDINATES = _table(
-    Variable("D", "initial curvature kappa(0)", "1/l", "coordinate", symbol="D",
-             description="initial curvature", attrs={"description": f"curvature {_MAP}"}),
-    Variable("sigma1", "interfacial factor sigma/A (Eq. 9)", "1/l^3", "coordinate",
-             symbol=r"$\sigma_1$", description="interfacial factor"),
-    Variable("c", "integration constant c (Eq. 9)", "1/l^2", "coordinate", symbol="c",
-             description="integration constant"),
-    Variable("J", "integration constant J = kappa^2 (tau - m/2) (Eq. 9)", "1/l^3",
-             "coordinate", symbol="J", description="integration constant"),
-    Variable("r", "cross-section radius", "l", "coordinate", symbol="r",
-             description="cross-section radius"),
-    Variable("eta", "salt concentration (Eq. 12)", "mol/L", "coordinate",
-             symbol=r"$\eta$", description="salt concentration"),
-    Variable("sigma0", "interfacial tension of the pure solvent (Eq. 12)", "N/m",
-             "coordinate", symbol=r"$\sigma_0$", description="solvent's interfacial tension"),
-    Variable("gamma_max", "saturation surface excess (Eq. 12)", "mol/m^2", "coordinate",
-             symbol=r"$\Gamma_\mathrm{max}$", description="saturation surface excess"),
-    Variable("temperature", "temperature (Eq. 12)", "K", "coordinate", symbol="T",
-             description="temperature"),
-    Variable("K", "adsorption constant (Eq. 12)", "L/mol", "coordinate", symbol="K",
-             description="adsorption constant"),
-    Variable("bending_stiffness", "bending stiffness A", "J m", "coordinate", symbol="A",
-             description="bending stiffness"),
-    Variable("persistence_length", "persistence length L_p (A = k_B T L_p)", "m",
-             "coordinate", symbol=r"$L_p$", text="L_p", description="persistence length"),
-    Variable("length_unit", "scene length unit l", "m", "coordinate", symbol="l",
-             description="scene length unit"),
-    Variable("increment", "surface tension increment d sigma/d eta (linear salt law)",
-             "N/m per mol/L", "coordinate", symbol=r"$d\sigma/d\eta$", text="dsigma/deta",
-             description="surface tension increment"),
-    Variable("density", "solution density (seawater salt law)", "kg/L", "coordinate",
-             symbol=r"$\rho$", text="rho", description="solution density"),
-    Variable("molar_mass", "molar mass of the salt counted by eta", "g/mol", "coordinate",
-             symbol="M", description="molar mass"),
+class _WithParameters(Mapping):
+    """Read-only Variables by name: a coordinate for every parameter that can be an axis
+    (:data:`kinkmap.parameters.AXIS_PARAMETERS`, as the registry describes it; live, so a
+    salt law defined later adds its own), then the `fixed` ones."""
+
+    def __init__(self, fixed: Mapping[str, Variable]):
+        self._fixed = fixed
+        self._cache: tuple | None = None
+
+    def _table(self) -> Mapping[str, Variable]:
+        names = tuple(parameters.AXIS_PARAMETERS)
+        if self._cache is None or self._cache[0] != names:
+            table = {n: _coordinate(parameters.PARAMETERS[n]) for n in names}
+            self._cache = (names, MappingProxyType({**table, **self._fixed}))
+        return self._cache[1]
+
+    def __getitem__(self, name) -> Variable:
+        return self._table()[name]
+
+    def __iter__(self):
+        return iter(self._table())
+
+    def __len__(self) -> int:
+        return len(self._table())
+
+
+def _coordinate(p: parameters.Parameter) -> Variable:
+    return Variable(p.name, p.long_name, p.units, "coordinate", symbol=p.symbol, text=p.text,
+                    description=p.description, attrs=p.attrs)
+
+
+_FIXED_COORDINATES = _table(
     Variable("s", "arclength", "l", "coordinate", symbol="s", description="arclength"),
 )
 
@@ -269,7 +266,8 @@ VARIABLES = _table(
              symbol=r"$d\kappa/ds$"),
 )
 
-_ALL = MappingProxyType({**COORDINATES, **VARIABLES})
+COORDINATES = _WithParameters(_FIXED_COORDINATES)
+_ALL = _WithParameters({**_FIXED_COORDINATES, **VARIABLES})
 
 
 def _method_names() -> tuple[str, ...]:

@@ -645,7 +645,7 @@ def test_seawater_inverse(cls):
 
 
 def test_seawater_package_data_is_the_published_correlation():
-    from kinkmap.salt import _seawater_data
+    from kinkmap.salt.seawater import _seawater_data
 
     data = _seawater_data("sharqawy2010")
     assert data["coefficients"] == {"a1": A1, "a2": A2, "a3": A3}

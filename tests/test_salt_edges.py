@@ -59,7 +59,8 @@ def test_tension_slip_messages_and_bounds():
 
 def test_the_bounds_are_physical_scenes():
     """One notion of a plausible tension and concentration in kinkmap."""
-    from kinkmap import salt, units
+    from kinkmap import units
+    from kinkmap.salt import _shared as salt
 
     assert units._PLAUSIBLE["tension"][0] == (-salt._TENSION_LIMIT, salt._TENSION_LIMIT)
     assert units._PLAUSIBLE["concentration"][0][1] == salt._CONCENTRATION_LIMIT

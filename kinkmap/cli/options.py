@@ -17,7 +17,9 @@ from __future__ import annotations
 import argparse
 import math
 
+from .. import parameters
 from ..config import salt_model
+from ..parameters import PARAMETERS
 from ..solvers import METHODS
 
 __all__ = ["StoreGiven", "check_clashes", "number", "number_in", "integer", "positive_int", "dpi", "scale", "pair",
@@ -161,13 +163,19 @@ def check_clashes(args, over) -> None:
         seen[name] = text
 
 
+def _bounded(name: str):
+    """The argparse type of parameter `name`: a number within its registry bounds."""
+    record = PARAMETERS[name]
+    return number_in(*record.bounds, open_low=record.low_open, name=name)
+
+
 def model_options(p: argparse.ArgumentParser) -> None:
     """--c, --J and --r: Eq. 9's integration constants and the cross-section radius."""
-    p.add_argument("--c", type=number, default=0.0, metavar="C", action=StoreGiven,
+    p.add_argument("--c", type=_bounded("c"), default=0.0, metavar="C", action=StoreGiven,
                    help="integration constant c (1/l^2; default 0; the seed's is 0.01)")
-    p.add_argument("--J", type=number_in(0.0, name="J"), default=0.0, metavar="J",
+    p.add_argument("--J", type=_bounded("J"), default=0.0, metavar="J",
                    action=StoreGiven, help="integration constant J = 0 or J r^3 >= 1e-50 (1/l^3; default 0)")
-    p.add_argument("--r", type=number_in(0.0, open_low=True, name="r"), default=1.0,
+    p.add_argument("--r", type=_bounded("r"), default=1.0,
                    metavar="R", action=StoreGiven,
                    help="cross-section radius r > 0 (l; default 1)")
 
@@ -190,6 +198,10 @@ def salt_option(p: argparse.ArgumentParser) -> None:
 def salt_from_pairs(pairs):
     """The salt model of the ``--salt KEY=VALUE`` pairs (``model=`` picks the law).
 
+    A key's value is read as the parameter registry types it (:mod:`kinkmap.parameters`):
+    text for ``model`` and the text parameters (``file``, ``source``, ...), true/false for
+    a flag (``extrapolate``), a number otherwise.
+
     Raises
     ------
     ValueError
@@ -198,11 +210,13 @@ def salt_from_pairs(pairs):
     """
     table = {}
     for key, value in pairs:
-        if key in ("model", "file", "source", "eta_unit", "sigma_unit"):
+        record = parameters.salt_key(key)
+        kind = str if key == "model" else (float if record is None else record.type)
+        if kind is str:
             table[key] = value
-        elif key == "extrapolate":
+        elif kind is bool:
             if value.lower() not in ("true", "false"):
-                raise ValueError(f"--salt extrapolate={value}: give true or false")
+                raise ValueError(f"--salt {key}={value}: give true or false")
             table[key] = value.lower() == "true"
         else:
             try:
