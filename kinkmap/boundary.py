@@ -22,7 +22,9 @@ import xarray as xr
 from . import checks, variables
 from ._kernels import _boundary
 from ._version import __version__
-from .budget import axis_values, estimate_boundary, estimate_file
+from .boundary_estimate import SLAB, estimate_boundary
+from .estimate import estimate_file
+from .grids import axis_values
 from .checks import KinkmapTypeError
 from .model import validate_model
 from .salt import SaltLaw, SaltModel
@@ -33,9 +35,6 @@ from .units import PhysicalScene
 __all__ = ["boundary", "REASON_NAMES", "BOUNDARY_FORMAT", "is_boundary", "open_boundary",
            "peek_is_boundary", "SLAB"]
 
-SLAB = 1 << 12
-"""D values per call of the bisection kernel: progress is reported between calls (about
-0.1 s of work each along sigma1)."""
 ETA_SLAB = 1 << 8
 """D values per progress report while eta_c is refined (a Python loop, ~1 ms per D)."""
 

@@ -46,7 +46,7 @@ from typing import Any
 
 import numpy as np
 
-from .budget import LazyAxis, MappedAxis, RangeAxis
+from .grids import LazyAxis, MappedAxis, RangeAxis
 from .checks import suggest
 from .salt import LAWS, SaltModel, TableSalt, make_salt
 from .solvers import METHODS
@@ -148,7 +148,8 @@ the list)."""
 
 def _check_toml_size(path: Path) -> None:
     """Refuse (BudgetError) a TOML file too big to read into the memory available."""
-    from .budget import MEMORY_FRACTION, BudgetError, available_memory, format_bytes
+    from .estimate import MEMORY_FRACTION, BudgetError, format_bytes
+    from .machine import available_memory
 
     try:
         size = path.stat().st_size

@@ -71,7 +71,8 @@ from . import _codes, variables
 from . import checks
 from .checks import suggest
 from .grids import spacing
-from .budget import PLOT_BYTES_PER_CELL, Estimate, available_memory, estimate_figure
+from .estimate import PLOT_BYTES_PER_CELL, Estimate, estimate_figure
+from .machine import available_memory
 from .io import figure_format, figure_metadata, write_output
 from .solvers import METHODS, orbit, reference_method
 

@@ -15,7 +15,7 @@ import numpy as np
 import xarray as xr
 
 from . import checks
-from .budget import Estimate, estimate_samples
+from .estimate import Estimate, estimate_samples
 from .centerline import centerline, torsion_from_curvature
 from .solvers import orbit, reference_method, trajectory
 

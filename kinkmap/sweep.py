@@ -26,10 +26,12 @@ import xarray as xr
 
 from . import checks, variables
 from ._version import __version__
-from .budget import MEMORY_FRACTION, LazyAxis, axis_values, checked_plan  # noqa: F401 (old home)
+from .estimate import MEMORY_FRACTION  # noqa: F401 (old home)
+from .grids import LazyAxis, axis_values
 from .io import mark_job
 from .checks import KinkmapTypeError, suggest
 from .model import validate_model
+from .routes import SLAB, checked_plan
 from .salt import SaltLaw, SaltModel
 from .solvers import COMMON_OUTPUTS, METHODS, get_method
 from .units import PhysicalScene
@@ -43,51 +45,8 @@ MODEL_PARAMETERS = ("D", "sigma1", "c", "J", "r")
 # Outer to inner. Exactly one of sigma1 / eta is given.
 DIM_ORDER = ("r", "J", "c") + SALT_PARAMETERS + ("sigma1", "eta", "D")
 
-SLAB = 1 << 18            # points per eager kernel call (progress granularity)
 _RUN_ONLY = {"chunks": "chunks say how to run a sweep, not what it computes",
              "progress": "progress says how to report a sweep, not what it computes"}
-
-
-def _available_memory() -> int:
-    """Bytes this process may still allocate: the kernel's MemAvailable, within the
-    memory limit of the process's cgroup (v2 ``memory.max``, v1
-    ``memory.limit_in_bytes``, less what the cgroup uses) and its address-space rlimit
-    (``RLIMIT_AS``, less the address space in use); 8 GiB if none can be read."""
-    found = []
-    try:
-        with open("/proc/meminfo") as fh:
-            for line in fh:
-                if line.startswith("MemAvailable:"):
-                    found.append(int(line.split()[1]) * 1024)
-                    break
-    except (OSError, ValueError, IndexError):
-        pass
-    for limit_file, usage_file in (("/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory.current"),
-                                   ("/sys/fs/cgroup/memory/memory.limit_in_bytes",
-                                    "/sys/fs/cgroup/memory/memory.usage_in_bytes")):
-        try:
-            with open(limit_file) as fh:
-                text = fh.read().strip()
-            if text == "max":
-                continue
-            limit = int(text)
-            with open(usage_file) as fh:
-                used = int(fh.read().strip())
-        except (OSError, ValueError):
-            continue
-        if limit < (1 << 60):               # v1 reports "no limit" as a huge number
-            found.append(max(0, limit - used))
-    try:
-        import resource
-
-        soft, _ = resource.getrlimit(resource.RLIMIT_AS)
-        if soft != resource.RLIM_INFINITY:
-            with open("/proc/self/statm") as fh:
-                used = int(fh.read().split()[0]) * os.sysconf("SC_PAGE_SIZE")
-            found.append(max(0, soft - used))
-    except (ImportError, OSError, ValueError, AttributeError):
-        pass
-    return min(found) if found else 8 << 30
 
 
 MAX_CHUNK = 2 ** 62      # chunk sizes beyond any grid (dask takes the whole dimension)
@@ -801,7 +760,7 @@ def sweep(*, D, sigma1=None, eta=None, salt=None, c=0.0, J=0.0, r=None, method="
                   outputs=outputs, negative_sigma=negative_sigma, physical=physical,
                   **options)
     # kinkmap.budget.BudgetError (a ValueError) before anything of the grid's size is made
-    plan, _ = checked_plan(kwargs, chunks=chunks)
+    plan, _ = checked_plan(kwargs, plan_type=SweepPlan, axes=DIM_ORDER, chunks=chunks)
     if chunks is not None:
         return plan._lazy(plan.normalise_chunks(chunks), plan.coords(), plan.attrs())
     attrs = plan.attrs()

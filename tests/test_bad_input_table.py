@@ -206,7 +206,7 @@ def case_27(tmp, capsys):
     part = checkpoint_dir(out)
     part.mkdir()
     (part / "lock").write_text(json.dumps({"pid": os.getppid(), "host": socket.gethostname()}))
-    import kinkmap.checkpoint as ck
+    import kinkmap.checkpoint.lock as ck
     saved, ck.fcntl = ck.fcntl, None          # the pid-file lock (no flock)
     try:
         sweep_to_file(GOOD, out)

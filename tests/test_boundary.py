@@ -433,7 +433,7 @@ def test_open_boundary_refused_before_reading_what_does_not_fit(tmp_path, monkey
     monkeypatch.setattr(boundary_module.xr, "load_dataset",
                         lambda *a, **k: read.append(a) or real(*a, **k))
     # its 2,000 values of 6 variables need about 54 KB; half of 20 KB is available
-    monkeypatch.setattr(sys.modules["kinkmap.sweep"], "_available_memory", lambda: 20_000)
+    monkeypatch.setattr("kinkmap.machine.available_memory", lambda: 20_000)
     with pytest.raises(BudgetError, match=r"this boundary file '.*b.nc' of 2,000 points "
                                           r"\(c 40 x D 50, read whole\) does not fit"):
         boundary_module.open_boundary(path)

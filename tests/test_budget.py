@@ -39,7 +39,7 @@ import numpy as np
 import pytest
 
 import kinkmap
-from kinkmap import budget, plot
+from kinkmap import budget, machine, pilot, plot, routes
 from kinkmap import checkpoint as ck
 from kinkmap.budget import BudgetError, RangeAxis, estimate_sweep
 from kinkmap.checkpoint import checkpoint_dir, store_path, sweep_to_file
@@ -47,7 +47,6 @@ from kinkmap.cli import main
 from kinkmap.config import parse_axis, parse_axis_text, read_toml, sweep_kwargs
 from kinkmap.sweep import SweepPlan
 
-sweep_module = sys.modules["kinkmap.sweep"]        # kinkmap.sweep is the function
 ROOT = Path(__file__).resolve().parents[1]
 GRID = dict(D=np.linspace(0.05, 0.95, 60), sigma1=np.geomspace(1e-4, 1.0, 40), c=0.01)
 
@@ -141,7 +140,8 @@ def test_toml_table_axis_is_not_made():
 # -- refusals, before anything is made or written --------------------------------------------
 
 def _small_memory(monkeypatch, available):
-    monkeypatch.setattr(sweep_module, "_available_memory", lambda: available)
+    monkeypatch.setattr(machine, "available_memory", lambda: available)
+    monkeypatch.setattr(plot, "available_memory", lambda: available)     # bound there
 
 
 def test_in_memory_sweep_refused_before_computing(monkeypatch):
@@ -186,7 +186,7 @@ def test_sweep_to_file_refused_for_memory_writes_nothing(monkeypatch, tmp_path):
 
 
 def test_sweep_to_file_refused_for_disk_writes_nothing(monkeypatch, tmp_path):
-    monkeypatch.setattr(budget, "disk_free", lambda path: 10_000)
+    monkeypatch.setattr(machine, "disk_free", lambda path: 10_000)
     out = tmp_path / "map.nc"
     with pytest.raises(BudgetError) as info:
         sweep_to_file(GRID, out)
@@ -209,7 +209,7 @@ def test_disk_between_compressed_and_raw_is_measured_and_fits(monkeypatch, tmp_p
     need, bound = measured.disk_needed, raw.disk_needed
     assert need < bound
     free = int((need + bound) / 2 / budget.DISK_FRACTION)
-    monkeypatch.setattr(budget, "disk_free", lambda path: free)
+    monkeypatch.setattr(machine, "disk_free", lambda path: free)
     seen = []
     sweep_to_file(kw, out, estimate=seen.append)
     assert len(seen) == 1 and seen[0].compressed and seen[0].disk_free == free
@@ -343,6 +343,21 @@ def test_cli_refuses_an_nd_boundary_too_big(tmp_path):
     assert _listing(tmp_path) == []
 
 
+def test_cli_sweep_passes_its_plan_on(tmp_path, capsys, monkeypatch):
+    # the estimate's plan (its pilot's) is the one the outputs are checked with; the run
+    # makes its own (sweep_to_file is given the keyword arguments)
+    monkeypatch.chdir(tmp_path)
+    cfg = tmp_path / "s.toml"
+    cfg.write_text("D = [0.2, 0.5, 0.8]\nsigma1 = [0.0, 0.1]\nc = 0.01\n")
+    made = []
+    real = SweepPlan.__init__
+    monkeypatch.setattr(SweepPlan, "__init__",
+                        lambda self, **kw: made.append(kw) or real(self, **kw))
+    assert main(["sweep", str(cfg), "-o", "s.nc"]) == 0
+    assert len(made) == 2                   # the estimate's (with its pilot), the run's
+    assert kinkmap.open_map("s.nc").sizes == {"sigma1": 2, "D": 3}
+
+
 def test_cli_real_run_prints_the_estimate_before_starting(tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)
     cfg = tmp_path / "s.toml"
@@ -458,7 +473,7 @@ def test_pilot_points_are_the_grids():
     plan = SweepPlan(D=np.linspace(0.05, 0.95, 7), eta=np.geomspace(1e-4, 1, 5),
                      sigma0=[0.06, 0.072], c=[0.0, 0.01], method=["exact", "ebm"], salt=salt)
     full = plan.compute_block({d: plan.values[d] for d in plan.dims})
-    idx = budget._pilot_index(plan.size, 50, seed=1)
+    idx = pilot._pilot_index(plan.size, 50, seed=1)
     got = plan.compute_points(idx)
     for v, arr in full.items():
         assert arr.ravel()[idx].tobytes() == got[v].tobytes(), v
@@ -570,7 +585,7 @@ def _fixed_pilot(rate):
 
 def test_time_estimate_counts_chunks_and_calls(monkeypatch, tmp_path):
     # the kernels' rate fixed: only the overheads of 1,000 chunks tell the two apart
-    monkeypatch.setattr(budget, "measure_sweep", _fixed_pilot(1e6))
+    monkeypatch.setattr(routes, "measure_sweep", _fixed_pilot(1e6))
     kw = dict(D=np.linspace(0.01, 0.99, 200), sigma1=np.geomspace(1e-5, 1.0, 100), c=0.01,
               method="ebm")
     nvars = len(SweepPlan.from_kwargs(kw).dtypes())
@@ -607,7 +622,7 @@ def test_boundary_time_counts_the_loop_not_the_call(monkeypatch):
         def perf_counter():
             return clock[0]
 
-    monkeypatch.setattr(boundary_module, "boundary", fake)
+    monkeypatch.setattr(budget, "boundary", fake)     # the pilot's
     monkeypatch.setattr(budget, "time", FakeTime)
     est = budget.estimate_boundary(np.linspace(0.05, 0.95, 3), c=np.linspace(0, 0.02, 1000),
                                    pilot=True)

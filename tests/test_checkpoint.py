@@ -208,6 +208,27 @@ def test_rk4_default_chunks_shrink_with_steps():
     assert ck._default_chunk_points(plan) == ck.DEFAULT_CHUNK_POINTS
 
 
+def test_a_plan_is_checked_and_run_without_being_made_again(tmp_path, monkeypatch):
+    """The plan an estimate made travels in place of its keyword arguments."""
+    from kinkmap.sweep import SweepPlan
+
+    plan = SweepPlan.from_kwargs(GRID)
+    made = []
+    real = SweepPlan.__init__
+    monkeypatch.setattr(SweepPlan, "__init__",
+                        lambda self, **kw: made.append(kw) or real(self, **kw))
+    out = tmp_path / "map.nc"
+    assert ck.check_sweep_output(plan, out) == ck.check_sweep_output(GRID, out)
+    made.clear()
+    ck.check_sweep_output(plan, out, chunks={"sigma1": 5})
+    sweep_to_file(plan, out, chunks={"sigma1": 5})
+    assert made == []
+    assert sorted(os.listdir(tmp_path)) == ["map.nc"]          # checkpoint removed
+    assert_matches_eager(out, GRID)
+    with pytest.raises(ValueError, match="not both"):
+        sweep_to_file({**GRID, "chunks": 5}, tmp_path / "other.nc", chunks=5)
+
+
 # -- resume ------------------------------------------------------------------------------
 
 def test_interrupt_then_resume_computes_only_missing(tmp_path):
@@ -336,7 +357,7 @@ def test_chunk_damaged_during_the_final_write_is_recomputed(tmp_path, monkeypatc
             with open(chunk_file(out, var, index), "wb") as fh:   # the disk ate it
                 fh.write(b"x")
         return real(store, index, var, sl, shape, dtype)
-    monkeypatch.setattr(ck, "_load_var", flaky)
+    monkeypatch.setattr(ck.assemble, "load_var", flaky)
     rec = Recorder()
     with pytest.warns(CheckpointWarning, match="chunk 4 became unreadable"):
         sweep_to_file(GRID, out, progress=rec)
@@ -410,7 +431,7 @@ def test_checkpoint_of_another_config_is_refused(tmp_path, change):
 def test_other_software_version_is_refused(tmp_path, monkeypatch):
     out = tmp_path / "map.nc"
     interrupted(GRID, out, after=2, chunk_points=50)
-    monkeypatch.setattr(ck, "__version__", "99.0")
+    monkeypatch.setattr(ck.fingerprint, "__version__", "99.0")
     with pytest.raises(CheckpointError, match="software versions"):
         sweep_to_file(GRID, out)
 
@@ -475,7 +496,7 @@ def _dead_pid():
 
 def test_pid_file_lock_without_flock(tmp_path, monkeypatch):
     """Where flock is missing: an O_EXCL pid file; a dead holder's lock is taken over."""
-    monkeypatch.setattr(ck, "fcntl", None)
+    monkeypatch.setattr(ck.lock, "fcntl", None)
     out = tmp_path / "map.nc"
     partial = checkpoint_dir(out)
     partial.mkdir()

@@ -26,7 +26,7 @@ import numpy as np
 import pytest
 
 import kinkmap
-from kinkmap.budget import RangeAxis
+from kinkmap.grids import RangeAxis
 from kinkmap.checkpoint import (CheckpointError, _fingerprint_parts, checkpoint_dir,
                                 sweep_to_file)
 from kinkmap.io import (KinkmapFileWarning, OutputExistsError, check_distinct, check_output,

@@ -495,7 +495,7 @@ def test_unknown_option_suggests():
 
 def test_memory_check(monkeypatch):
     # 60 MB available: the eager result and its kernel scratch (~75 MB) need more than half
-    monkeypatch.setattr(sweep_module, "_available_memory", lambda: 60_000_000)
+    monkeypatch.setattr("kinkmap.machine.available_memory", lambda: 60_000_000)
     grid = dict(D=np.linspace(0.05, 0.95, 1000), sigma1=np.linspace(0, 0.1, 1000))
     calls = []
     with pytest.raises(ValueError, match="chunks=") as info:

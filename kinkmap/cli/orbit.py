@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from ..budget import estimate_figure
+from ..estimate import estimate_figure
 from ..centerline import centerline, torsion_from_curvature
 from ..describe import format_number as g
 from ..describe import text_table

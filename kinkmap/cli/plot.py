@@ -11,7 +11,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..boundary import open_boundary, peek_is_boundary
-from ..budget import estimate_figure, map_bytes
+from ..estimate import estimate_figure, map_bytes
 from ..describe import format_number
 from ..io import check_output, job_key, map_job, open_map
 from ..scene import map_boundary

@@ -101,7 +101,8 @@ def _kink_share(ds) -> str:
 
 def _estimate(args, kwargs: dict):
     """The sweep's estimate, with a pilot on the grid's own points; exit 2 (BudgetError)
-    if it does not fit. Makes no directory and writes nothing."""
+    if it does not fit. Makes no directory and writes nothing. Its ``plan`` (the pilot's,
+    of the whole grid) is the sweep's, passed on so that it is not made again."""
     from ..budget import estimate_sweep
 
     target = args.output or Path(args.config).with_suffix(".nc").name
@@ -124,10 +125,11 @@ def _config_errors(config, passthrough=()):
         raise ValueError(f"{config}: {exc}") from exc
 
 
-def _check_outputs(args, kwargs: dict, name: str) -> str:
+def _check_outputs(args, kwargs: dict, name: str, plan=None) -> str:
     """Refuse, before anything is computed, an output (the map, ``--plot``) that holds
     something this sweep may not replace (without ``--force``); returns the map's job key.
-    A bad config value raises here, prefixed with the config's name."""
+    A bad config value raises here, prefixed with the config's name. `plan`, the sweep's
+    if the estimate made it, is checked instead of making it again."""
     from ..sweep import sweep
 
     try:
@@ -137,8 +139,10 @@ def _check_outputs(args, kwargs: dict, name: str) -> str:
         CheckpointError = ()  # noqa: N806 - nothing to except without the module
     with _config_errors(args.config, (CheckpointError,) if CheckpointError else ()):
         if check_sweep_output is not None:
-            job = check_sweep_output(kwargs, name, overwrite=args.force, fresh=args.fresh,
-                                     parameter="-o", how="--force")
+            job = check_sweep_output(kwargs if plan is None else plan, name,
+                                     overwrite=args.force, fresh=args.fresh, parameter="-o",
+                                     how="--force",
+                                     chunks=None if plan is None else kwargs.get("chunks"))
         else:                               # no checkpoints: the key of the lazy sweep
             job = map_job(sweep(**{**kwargs, "chunks": {}}))
             check_output(name, directory=is_zarr_path(name), overwrite=args.force, job=job,
@@ -176,7 +180,7 @@ def execute(args, ui: UI) -> int:
         ui.out(f"kinkmap sweep: {args.config}: {est.summary()}")
         ui.out("dry run: nothing computed or written")
         return EXIT_OK
-    job = _check_outputs(args, kwargs, name)                    # before any work
+    job = _check_outputs(args, kwargs, name, est.plan)          # before any work
     out = Path(name) if is_zarr_path(name) else output_path(name)  # a store is a directory
     out.parent.mkdir(parents=True, exist_ok=True)
     total = _grid_size(kwargs)
