@@ -36,7 +36,8 @@ from .io import JOB_ATTR, OutputExistsError, check_output, job_key, save_map, sa
 from .salt import SaltLaw
 from .seed import estimate_seed_figure, seed_figure1_data, seed_figure2_data
 from .solvers import boundary_tracer
-from .sweep import SALT_PARAMETERS, sweep
+from .parameters import SALT_PARAMETERS
+from .sweep import sweep
 
 __all__ = ["SCENE_KEYS", "FIGURE1_KEYS", "FIGURE2_KEYS", "Scene", "load_scene",
            "default_scene_path", "SHIPPED_SCENES", "map_boundary", "render_scene",

@@ -5,7 +5,8 @@ from __future__ import annotations
 
 import math
 
-from ..budget import PLOT_BYTES_PER_CELL, Estimate, available_memory
+from ..estimate import PLOT_BYTES_PER_CELL, Estimate
+from .. import machine
 from .lookup import get_variable
 from .slices import check_facet, select_2d
 
@@ -56,7 +57,7 @@ def estimate_map_plot(ds, var: str = "regime", *, x=None, y=None, sel=None, face
     est = Estimate(what=f"figure of {da.name}{name}",
                    route="the map read whole" if loaded else "the slice read",
                    points=cells, shape=shape, bytes_per_point=da.dtype.itemsize,
-                   memory_parts=parts, memory_available=available_memory(), unit="cell")
+                   memory_parts=parts, memory_available=machine.available_memory(), unit="cell")
     if est.memory_short:
         further = [d for d in ds.dims if d not in shape]
         est.tips.append("a smaller slice: " + ", ".join(

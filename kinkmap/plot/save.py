@@ -9,7 +9,7 @@ import matplotlib
 from matplotlib.figure import Figure
 
 from .. import checks
-from ..budget import estimate_figure
+from ..estimate import estimate_figure
 from ..io import figure_format, figure_metadata, write_output
 
 
