@@ -18,13 +18,6 @@ import pathlib
 
 PACKAGE = pathlib.Path(__file__).resolve().parents[1] / "kinkmap"
 
-# Circles being removed by another branch, each named by its pair of modules.
-KNOWN = {
-    # solvers <-> variables: being removed in the methods branch
-    frozenset({"kinkmap.solvers", "kinkmap.variables"}),
-}
-
-
 def _modules(package: pathlib.Path) -> dict[str, tuple[pathlib.Path, bool]]:
     """{dotted name: (file, whether it is a package's __init__)}."""
     out = {}
@@ -117,7 +110,7 @@ def import_circles(graph: dict[str, set[str]]) -> list[list[str]]:
 def test_no_import_circles():
     graph = import_graph()
     assert len(graph) > 20 and "kinkmap.sweep" in graph["kinkmap.budget"]   # it reads
-    circles = [c for c in import_circles(graph) if frozenset(c) not in KNOWN]
+    circles = import_circles(graph)
     text = "; ".join(" <-> ".join(c) for c in circles)
     assert not circles, f"import circles among kinkmap's modules: {text}"
 

@@ -215,12 +215,6 @@ def test_no_branching_on_a_method_name_outside_the_methods():
 # What differs between methods lives in the method objects (kinkmap.solvers): outside that
 # package nothing keys a table by method names, looks a method up by a literal name, writes
 # or parses the option attributes itself, or reaches a module through importlib.
-_PENDING = {
-    # on their way out, at the merge: the lead empties this set
-    # budget.available_memory reaches sweep._available_memory by importlib.import_module
-    # (upwards: sweep imports budget); the function belongs below both
-    "budget.py",
-}
 
 
 def _modules_outside_solvers():
@@ -306,7 +300,7 @@ def _importlib_sites(rel, tree):
 def test_no_method_keyed_literals_outside_the_methods():
     names = set(METHODS)
     found = [f"{rel}:{line} {what}" for rel, tree in _modules_outside_solvers()
-             if rel not in _PENDING for line, what in _method_literal_sites(tree, names)]
+             for line, what in _method_literal_sites(tree, names)]
     assert not found, "method-keyed literals outside kinkmap.solvers:\n" + "\n".join(found)
 
 
@@ -314,27 +308,16 @@ def test_option_attributes_only_through_the_methods_codec():
     # Method.option_attrs / options_from_attrs and solvers.recorded_options
     names = set(METHODS)
     found = [f"{rel}:{line}" for rel, tree in _modules_outside_solvers()
-             if rel not in _PENDING for line in _option_attribute_sites(tree, names)]
+             for line in _option_attribute_sites(tree, names)]
     assert not found, "option_ attributes built or parsed outside the codec: " + \
         ", ".join(found)
 
 
 def test_no_module_reaches_another_through_importlib():
     found = [f"{rel}:{line}" for rel, tree in _modules_outside_solvers()
-             if rel not in _PENDING for line in _importlib_sites(rel, tree)]
+             for line in _importlib_sites(rel, tree)]
     assert not found, "modules reached by name (an import the import graph does not " \
         "show): " + ", ".join(found)
-
-
-def test_the_pending_files_still_have_sites():
-    # a file whose sites are gone leaves _PENDING, so that the checks cover it again
-    names = set(METHODS)
-    for rel, tree in _modules_outside_solvers():
-        if rel in _PENDING:
-            sites = [*_method_literal_sites(tree, names), *_option_attribute_sites(tree, names),
-                     *_importlib_sites(rel, tree)]
-            assert sites, f"{rel} has no pending sites left: remove it from _PENDING"
-    assert _PENDING <= {rel for rel, _ in _modules_outside_solvers()}
 
 
 def test_the_checks_see_the_sites_they_look_for():
