@@ -5,7 +5,7 @@
 Writes rk4_study.md and rk4_study.json to results/ (results/quick/ with --quick).
 
 * Reference: the exact method at rtol 1e-13 (its own accuracy is checked against mpmath
-  in tests/test_hard_cases.py and tests/test_exact.py); value errors only where its own
+  in tests/solvers/test_hard_cases.py and tests/solvers/test_exact.py); value errors only where its own
   error estimate is <= 1e-12 (``_common.REF_TRUST``). On the named hard cases the
   mpmath values of results/hard_cases.json (dps 60) are shown beside it where present.
 * Modes: the fixed step ``h`` (the seed's method, h = 0.05 the old default) and the

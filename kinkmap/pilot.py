@@ -11,12 +11,11 @@ expected time and compressed disk size.
 from __future__ import annotations
 
 import time
-import zlib
 from collections.abc import Mapping
 
 import numpy as np
 
-from .io import zarr_encoding
+from .io import MAP_FORMATS
 
 __all__ = ["measure_sweep", "PILOT_SECONDS", "PILOT_POINTS", "PILOT_RUN", "COLD_SECONDS"]
 
@@ -94,31 +93,12 @@ def measure_sweep(plan, *, seconds: float = PILOT_SECONDS, seed: int = 0) -> dic
             "encode_seconds_per_point": encode / idx.size}
 
 
-_NETCDF_ZLIB_LEVEL = 1          # kinkmap.save_map's netCDF: shuffle, then zlib at level 1
-
-
-def _zarr_codec():
-    """numcodecs' Blosc with the settings of the zarr map encoding (io.zarr_encoding)."""
-    import xarray as xr
-    from numcodecs import Blosc
-
-    enc = zarr_encoding(xr.Dataset({"x": ("d", np.zeros(2))}))["x"]["compressors"][0]
-    shuffle = {"noshuffle": Blosc.NOSHUFFLE, "shuffle": Blosc.SHUFFLE,
-               "bitshuffle": Blosc.BITSHUFFLE}[getattr(enc.shuffle, "value", enc.shuffle)]
-    return Blosc(cname=getattr(enc.cname, "value", enc.cname), clevel=int(enc.clevel),
-                 shuffle=shuffle)
-
-
 def _compressed_bytes(data: Mapping[str, np.ndarray]):
     """(zarr bytes, netCDF bytes, seconds) of the arrays compressed as the files do."""
-    codec = _zarr_codec()
+    zarr_size, nc_size = MAP_FORMATS["zarr"].chunk_sizer(), MAP_FORMATS["netcdf"].chunk_sizer()
     zarr_total = nc_total = 0
     t0 = time.perf_counter()
     for arr in data.values():
-        a = np.ascontiguousarray(arr)
-        if a.dtype == bool:
-            a = a.view(np.uint8)
-        zarr_total += len(codec.encode(a)) + 4                     # + crc32c
-        shuffled = np.ascontiguousarray(a.view(np.uint8).reshape(-1, a.itemsize).T)
-        nc_total += len(zlib.compress(shuffled.tobytes(), _NETCDF_ZLIB_LEVEL)) + 4
+        zarr_total += zarr_size(arr)
+        nc_total += nc_size(arr)
     return zarr_total, nc_total, time.perf_counter() - t0

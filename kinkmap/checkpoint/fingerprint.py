@@ -10,15 +10,13 @@ told part by part (:func:`differences`), in words (:func:`plan_summary`).
 from __future__ import annotations
 
 import dataclasses
-import hashlib
-import json
 
 import numpy as np
 
 from .._version import __version__
-from ..io import array_digest
+from ..io import array_digest, canonical_json
 
-__all__ = ["fingerprint_parts", "canonical", "digest", "plan_summary", "differences",
+__all__ = ["fingerprint_parts", "plan_summary", "differences",
            "mismatch_message"]
 
 def _hex(x):
@@ -62,14 +60,6 @@ def fingerprint_parts(plan):
     return parts
 
 
-def canonical(obj) -> str:
-    return json.dumps(obj, sort_keys=True, separators=(",", ":"))
-
-
-def digest(obj) -> str:
-    return hashlib.sha256(canonical(obj).encode()).hexdigest()
-
-
 def plan_summary(plan):
     """Human-readable description of each fingerprint part (for error messages)."""
     out = {}
@@ -94,7 +84,7 @@ def differences(manifest, parts, summary, label="checkpoint") -> str:
     diffs = []
     for key in sorted(set(old_parts) | set(parts)):
         if key not in old_parts or key not in parts or \
-                canonical(old_parts[key]) != canonical(parts[key]):
+                canonical_json(old_parts[key]) != canonical_json(parts[key]):
             if key == "software versions":
                 diffs.append(f"software versions ({label}: {old_parts.get(key)}, "
                              f"now: {parts.get(key)})")

@@ -17,14 +17,14 @@ import numpy as np
 from .. import checks
 from ..cluster import check_scheduler, check_worker_timeout
 from ..estimate import Estimate
-from ..io import (JOB_ATTR, ZARR_DONE, ZARR_SWEEP, is_zarr_path, map_job, mark_complete,
+from ..io import (canonical_digest, JOB_ATTR, ZARR_DONE, ZARR_SWEEP, is_zarr_path, map_job, mark_complete,
                   remove_stale_temporaries)
 from ..machine import signals_as_interrupts
 from ..routes import ChunkLayout, checkpoint_dir, chunk_shape, default_chunk_points, store_path
 from ..sweep import history_time
 from .assemble import ChunkGone, assemble_map
 from .errors import CheckpointError, CheckpointWarning, SweepInterrupted
-from .fingerprint import digest, fingerprint_parts, mismatch_message, plan_summary
+from .fingerprint import fingerprint_parts, mismatch_message, plan_summary
 from .lock import Lock
 from .output import check_output_path, existing_output, prepare
 from .remote import run_on_cluster
@@ -167,7 +167,7 @@ def sweep_to_file(sweep_kwargs, path, *, chunk_points: int | None = None,
                          "sizes), not both")
     layout_request = chunks if chunks is not None else chunk_points
     parts = fingerprint_parts(plan)
-    fingerprint = digest(parts)
+    fingerprint = canonical_digest(parts)
     template.attrs[JOB_ATTR] = map_job(template)   # written into the store and the map
     fresh = existing_output(path, given, template.attrs[JOB_ATTR], plan,
                             overwrite=overwrite, fresh=fresh, parameter="path",

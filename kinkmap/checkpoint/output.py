@@ -13,13 +13,13 @@ import os
 import pathlib
 from collections.abc import Mapping
 
-from ..io import (OutputExistsError, check_output, check_replace, describe_existing,
+from ..io import (canonical_digest, OutputExistsError, check_output, check_replace, describe_existing,
                   file_job, is_zarr_path, map_job, parse_temporary)
 from ..routes import STORE, SUFFIX, checked_plan, checkpoint_dir, store_path
 from ..parameters import DIM_ORDER
 from ..sweep import SweepPlan
 from .errors import CheckpointError
-from .fingerprint import differences, digest, fingerprint_parts, plan_summary
+from .fingerprint import differences, fingerprint_parts, plan_summary
 from .lock import LOCK
 from .store import read_sweep_attrs
 
@@ -132,7 +132,7 @@ def existing_output(path: pathlib.Path, given: str, job: str, plan, *,
         Whether the existing store or checkpoint must be discarded (start fresh).
     """
     parts = fingerprint_parts(plan)
-    fingerprint = digest(parts)
+    fingerprint = canonical_digest(parts)
     if is_zarr_path(path):
         check_output(given, directory=True, overwrite=True, parameter=parameter, how=how)
         if not path.exists():

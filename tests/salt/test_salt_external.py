@@ -31,7 +31,7 @@ from kinkmap.describe import describe_map
 from kinkmap.salt import LAWS, SaltLaw, SaltModel, forget_law, make_salt, parameter
 from test_docs import fenced_blocks
 
-DOC = Path(__file__).resolve().parents[1] / "docs" / "salt.md"
+DOC = Path(__file__).resolve().parents[2] / "docs" / "salt.md"
 SECTION = "## A salt law of your own"
 PNG = b"\x89PNG\r\n\x1a\n"
 # kinkmap's own dimensions, in the order that fixes every map's layout

@@ -29,7 +29,7 @@ from kinkmap.io import JOB_ATTR, OutputExistsError, file_job, map_job
 from kinkmap.scene import check_scene_outputs, load_scene, render_scene, scene_outputs
 from kinkmap.sweep import SweepPlan
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 GRID = dict(D=[0.2, 0.5, 0.8], sigma1=[0.0, 0.1], c=0.01, outputs=["regime", "kink"])
 OTHER = dict(GRID, sigma1=[0.0, 0.2])
 A_TOML = 'D = [0.2, 0.5, 0.8]\nsigma1 = [0.0, 0.1]\nc = 0.01\noutputs = ["regime", "kink"]\n'

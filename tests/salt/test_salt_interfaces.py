@@ -2,7 +2,7 @@
 info and plot titles naming the law, and boundary files read by kinkmap info / plot.
 
 References: the models built directly through their classes (kinkmap.salt), whose
-numbers tests/test_salt.py checks against closed forms and the published correlation.
+numbers tests/salt/test_salt.py checks against closed forms and the published correlation.
 """
 
 import numpy as np
