@@ -128,3 +128,55 @@ def test_the_checker_finds_a_function_local_circle(tmp_path):
     assert import_circles(import_graph(package)) == [
         ["kinkmap.high", "kinkmap.low"],
         ["kinkmap.sub", "kinkmap.sub.a", "kinkmap.top"]]
+
+
+# -- docs/design.md stays true to the tree ---------------------------------------------------
+
+DESIGN = PACKAGE.parent / "docs" / "design.md"
+
+
+def _design_paths() -> set[str]:
+    """Every package path docs/design.md names in backticks (``io/keys.py``, ``salt/``,
+    ``sweep.py``), relative to kinkmap/."""
+    import re
+
+    text = DESIGN.read_text(encoding="utf-8")
+    names = set()
+    for quoted in re.findall(r"`([^`\s]+)`", text):
+        for part in re.split(r"[ ,()]", quoted):
+            if re.fullmatch(r"(_?[a-z_]+/)*_?[a-z_0-9]+\.py|(_?[a-z_]+/)+", part):
+                names.add(part)
+    return names
+
+
+def _resolves(name: str) -> bool:
+    if name.startswith(("tests/", "benchmarks/", "docs/", "data/", "results/")):
+        return (PACKAGE.parent / name).exists() or (PACKAGE / name).exists()
+    if (PACKAGE / name).exists():
+        return True
+    # a file named without its folder: it must exist in exactly one package folder
+    return len(list(PACKAGE.rglob(name))) == 1
+
+
+def test_design_names_only_modules_that_exist():
+    missing = sorted(n for n in _design_paths() if not _resolves(n))
+    assert not missing, f"docs/design.md names what is not in the tree: {missing}"
+
+
+def test_design_names_every_module():
+    named = _design_paths()
+    text = DESIGN.read_text(encoding="utf-8")
+    unnamed = []
+    for path in sorted(PACKAGE.rglob("*.py")):
+        rel = path.relative_to(PACKAGE).as_posix()
+        if path.name in ("__init__.py", "_version.py") and rel.count("/") == 0:
+            continue
+        folder = rel.rsplit("/", 1)[0] + "/" if "/" in rel else None
+        if rel in named or path.name in named:
+            continue
+        if path.name == "__init__.py" and folder in named:
+            continue
+        if folder == "_kernels/" and f"_kernels/{path.name}" in text:
+            continue
+        unnamed.append(rel)
+    assert not unnamed, f"modules docs/design.md does not place: {unnamed}"

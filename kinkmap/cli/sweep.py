@@ -181,7 +181,8 @@ def execute(args, ui: UI) -> int:
         ui.out(f"kinkmap sweep: {args.config}: {est.summary()}")
         ui.out("dry run: nothing computed or written")
         return EXIT_OK
-    job = _check_outputs(args, kwargs, name, est.plan)          # before any work
+    plan = est.plan if est.plan is not None else dict(kwargs)   # made once, passed on
+    job = _check_outputs(args, kwargs, name, plan)              # before any work
     out = Path(name) if is_zarr_path(name) else output_path(name)  # a store is a directory
     out.parent.mkdir(parents=True, exist_ok=True)
     total = _grid_size(kwargs)
@@ -208,9 +209,9 @@ def execute(args, ui: UI) -> int:
                 cluster = {"scheduler": args.scheduler} if args.scheduler else {}
                 if args.worker_timeout is not None:
                     cluster["worker_timeout"] = args.worker_timeout
-                sweep_to_file(dict(kwargs), out, chunk_points=args.chunk_points,
+                sweep_to_file(plan, out, chunk_points=args.chunk_points,
                               progress=progress, quiet=ui.quiet, fresh=args.fresh,
-                              overwrite=args.force, **cluster)
+                              overwrite=args.force, chunks=kwargs.get("chunks"), **cluster)
             else:
                 if args.chunk_points is not None or args.fresh or args.scheduler:
                     ui.note("checkpointing is not available in this version; --chunk-points, "

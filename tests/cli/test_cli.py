@@ -22,6 +22,7 @@ import kinkmap
 from kinkmap.cli import ProgressBar, main
 from kinkmap.cli import info as info_command
 from kinkmap.config import SWEEP_KEYS
+from kinkmap.sweep import SweepPlan
 
 PNG = b"\x89PNG\r\n\x1a\n"
 SMALL = """\
@@ -191,13 +192,15 @@ def test_sweep_goes_through_checkpoint_when_available(tmp_path, capsys, config, 
     class CheckpointError(ValueError):
         pass
 
-    def sweep_to_file(kwargs, path, *, chunk_points=None, progress=None, quiet=False,
-                      fresh=False, overwrite=False):
-        calls.append((kwargs, path, chunk_points, quiet, fresh))
+    from kinkmap.checkpoint import sweep_to_file as real     # before the module is replaced
+
+    def sweep_to_file(plan, path, *, chunk_points=None, progress=None, quiet=False,
+                      fresh=False, overwrite=False, chunks=None):
+        calls.append((plan, path, chunk_points, quiet, fresh))
         progress(0, 10, "starting")
-        if kwargs["c"] == 0.02:
+        if plan.values["c"] == 0.02:
             raise CheckpointError("checkpoint belongs to another config")
-        kinkmap.save_map(kinkmap.sweep(**kwargs), path)
+        real(plan, path, chunks=chunks, quiet=True)
         progress(10, 10, "wrote")
 
     fake = types.ModuleType("kinkmap.checkpoint")
@@ -206,8 +209,9 @@ def test_sweep_goes_through_checkpoint_when_available(tmp_path, capsys, config, 
     out = tmp_path / "m.nc"
     status, _, _ = run(capsys, "sweep", config, "-o", out, "--chunk-points", 7, "-q", "--fresh")
     assert status == 0 and kinkmap.open_map(out).sizes == {"sigma1": 9, "D": 12}
-    kwargs, path, chunk_points, quiet, fresh = calls[0]
-    assert kwargs["c"] == 0.01 and kwargs["method"] == ["exact", "ebm"]
+    plan, path, chunk_points, quiet, fresh = calls[0]     # the estimate's plan, not made again
+    assert isinstance(plan, SweepPlan)
+    assert plan.values["c"] == 0.01 and [m.name for m in plan.methods] == ["exact", "ebm"]
     assert path == out and chunk_points == 7 and quiet is True and fresh is True
     config.write_text(SMALL.replace("c = 0.01", "c = 0.02"))
     status, _, err = run(capsys, "sweep", config, "-o", out)   # another config's map there
