@@ -1,10 +1,11 @@
 """What tracing a kink boundary will take, before it starts: its points, memory and disk.
 
-:func:`kinkmap.boundary` checks :func:`estimate_boundary` before anything of the result's
-size is made (a :class:`kinkmap.estimate.BudgetError` if it does not fit); the boundary is
-traced in slabs of :data:`SLAB` D values, whose kernel scratch is counted here. The
-pilot (``pilot=True``: the boundary traced at a few D values, for the expected time) needs
-the tracer itself and is :func:`kinkmap.budget.estimate_boundary`'s.
+:func:`kinkmap.boundary` checks :func:`estimate_boundary` of its plan
+(:class:`kinkmap.boundary_plan.BoundaryPlan`) before anything of the result's size is made
+(a :class:`kinkmap.estimate.BudgetError` if it does not fit); the boundary is traced in
+slabs of :data:`SLAB` D values, whose kernel scratch is counted here. The pilot
+(``pilot=True``: the boundary traced at a few D values, for the expected time) needs the
+tracer itself and is :func:`kinkmap.budget.estimate_boundary`'s.
 """
 
 from __future__ import annotations
@@ -16,15 +17,14 @@ import pathlib
 import numpy as np
 
 from . import machine
+from .boundary_along import SLAB
+from .boundary_plan import BoundaryPlan
 from .estimate import AXIS_BYTES, Estimate, count
 from .grids import LazyAxis, axis_size
 from .parameters import DIM_ORDER
 
 __all__ = ["estimate_boundary", "over_axes", "is_swept", "SLAB"]
 
-SLAB = 1 << 12
-"""D values per call of the bisection kernel: progress is reported between calls (about
-0.1 s of work each along sigma1)."""
 _CSV_BYTES_PER_ROW = 256       # a boundary row of text: seven reprs and two reason names
 _BOUNDARY_VARIABLE_BYTES = 4 * 8 + 2 * 1 + 8     # sigma1/eta criticals, reasons, stderr
 
@@ -40,7 +40,8 @@ def is_swept(value) -> bool:
 
 def over_axes(boundary_kwargs) -> list[str]:
     """The parameters of `boundary_kwargs` (the arguments of :func:`kinkmap.boundary`
-    besides D) given as axes: c, J, r or a salt model's parameters, swept."""
+    besides D, or a plan's ``given``) given as axes: c, J, r or a salt model's
+    parameters, swept."""
     return [k for k, v in boundary_kwargs.items()
             if k != "D" and k in DIM_ORDER and is_swept(v)]
 
@@ -50,25 +51,27 @@ def estimate_boundary(D, *, output=None, **boundary_kwargs) -> Estimate:
 
     Parameters
     ----------
-    D : float, array or LazyAxis
-        The initial curvatures.
+    D : BoundaryPlan, or float, array or LazyAxis
+        The boundary's plan; or the initial curvatures, the plan then built from
+        `boundary_kwargs` (nothing of the axes' size is made).
     output : path, optional
         A ``.nc`` or ``.csv`` file the boundary is written to (its disk is counted).
     **boundary_kwargs
-        The other arguments of :func:`kinkmap.boundary` (``c``, ``J``, ``r`` and salt
-        parameters may be arrays or LazyAxis: the "over" axes).
+        Without a plan, the other arguments of :func:`kinkmap.boundary` (``c``, ``J``,
+        ``r`` and salt parameters may be arrays or LazyAxis: the "over" axes).
 
     Returns
     -------
     Estimate
         ``what="boundary"``; not checked (:meth:`Estimate.check`).
     """
+    plan = BoundaryPlan.of(D, boundary_kwargs)
+    D = plan.D
     n_d = axis_size(D)
-    over = {k: axis_size(boundary_kwargs[k]) for k in over_axes(boundary_kwargs)}
+    over = {k: axis_size(plan.given[k]) for k in over_axes(plan.given)}
     shape = {**over, **({"D": n_d} if is_swept(D) else {})}
     points = count([*over.values(), n_d])
-    along = boundary_kwargs.get("along", "sigma1")
-    per_point = _BOUNDARY_VARIABLE_BYTES + (16 if along == "eta" else 0)
+    per_point = _BOUNDARY_VARIABLE_BYTES + plan.along.variable_bytes
     axes_bytes = AXIS_BYTES * (n_d + sum(over.values()))
     parts = {"results": points * per_point, "axes": axes_bytes,
              "kernel scratch": min(n_d, SLAB) * 64}

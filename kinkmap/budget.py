@@ -19,8 +19,9 @@ This module is the estimates' public face, above the modules that make them:
   cluster); :func:`estimate_sweep` and :func:`checked_plan` here give it the plan type,
   :class:`kinkmap.sweep.SweepPlan`, and its axes;
 * :mod:`kinkmap.pilot` - the pilot of a sweep's real grid points (:func:`measure_sweep`);
-* :mod:`kinkmap.boundary_estimate` - a boundary's points, memory and disk;
-  :func:`estimate_boundary` here adds its pilot, the boundary traced at a few D values;
+* :mod:`kinkmap.boundary_estimate` - a boundary's points, memory and disk, from its plan
+  (:class:`kinkmap.boundary_plan.BoundaryPlan`); :func:`estimate_boundary` here adds its
+  pilot, the plan traced at a few D values;
 * :mod:`kinkmap.grids` - the lazy axes (:class:`RangeAxis`, :class:`MappedAxis`), whose
   size and ends are known before their values are made;
 * :mod:`kinkmap.machine` - the memory available and a disk's free space.
@@ -36,9 +37,10 @@ import numpy as np
 
 from . import routes
 from ._kernels._boundary import MAX_BISECTIONS
-from .boundary import boundary
+from .boundary import run_boundary
 from .boundary_estimate import estimate_boundary as _estimate_boundary
 from .boundary_estimate import is_swept, over_axes
+from .boundary_plan import BoundaryPlan
 from .estimate import (AGG_MAX_PIXELS_PER_SIDE, AXIS_BYTES, DISK_FRACTION,  # noqa: F401
                        FIGURE_BYTES_PER_PIXEL, MAX_FIGURE_PIXELS, MEMORY_FRACTION,
                        PLOT_BYTES_PER_CELL, SEED_FIGURE_BYTES_PER_SAMPLE, BudgetError,
@@ -164,16 +166,17 @@ def estimate_boundary(D, *, output=None, pilot: bool = False, **boundary_kwargs)
 
     Parameters
     ----------
-    D : float, array or LazyAxis
-        The initial curvatures.
+    D : BoundaryPlan, or float, array or LazyAxis
+        The boundary's plan (:class:`kinkmap.boundary_plan.BoundaryPlan`); or the initial
+        curvatures, the plan then built from `boundary_kwargs`.
     output : path, optional
         A ``.nc`` or ``.csv`` file the boundary is written to (its disk is counted).
     pilot : bool, default False
         Trace the boundary at a few D values (spread over the axis) of the first point of
         the other axes, warm, for the expected time and the bisection steps.
     **boundary_kwargs
-        The other arguments of :func:`kinkmap.boundary` (``c``, ``J``, ``r`` and salt
-        parameters may be arrays or LazyAxis: the "over" axes).
+        Without a plan, the other arguments of :func:`kinkmap.boundary` (``c``, ``J``,
+        ``r`` and salt parameters may be arrays or LazyAxis: the "over" axes).
 
     Returns
     -------
@@ -181,14 +184,18 @@ def estimate_boundary(D, *, output=None, pilot: bool = False, **boundary_kwargs)
         ``what="boundary"``; not checked (:meth:`Estimate.check`). Without a pilot,
         :func:`kinkmap.boundary_estimate.estimate_boundary`'s.
     """
-    est = _estimate_boundary(D, output=output, **boundary_kwargs)
+    plan = BoundaryPlan.of(D, boundary_kwargs)
+    est = _estimate_boundary(plan, output=output)
     if pilot:
         est.check()
-        _boundary_pilot(est, D, boundary_kwargs)
+        _boundary_pilot(est, plan)
     return est
 
 
-def _boundary_pilot(est: Estimate, D, kwargs):
+def _boundary_pilot(est: Estimate, plan: BoundaryPlan):
+    """The pilot: `plan` traced at a few of its D values and points of its other axes
+    (the plan at them: nothing checked again), warm, timed."""
+    D, given = plan.D, plan.given
     n_d = axis_size(D)
     if is_swept(D):
         pick = np.unique(np.linspace(0, n_d - 1, min(n_d, BOUNDARY_PILOT)).round()
@@ -197,17 +204,16 @@ def _boundary_pilot(est: Estimate, D, kwargs):
     else:
         d_values = np.array([float(D)])
     # the other axes at their first and last values (at most BOUNDARY_PILOT_OUTER points)
-    swept = over_axes(kwargs)
-    ends = [sorted({0, axis_size(kwargs[k]) - 1}) for k in swept]
+    swept = over_axes(given)
+    ends = [sorted({0, axis_size(given[k]) - 1}) for k in swept]
     combos = list(itertools.product(*ends))[:BOUNDARY_PILOT_OUTER]
-    points = [{**kwargs, **{k: float(kwargs[k][i]) for k, i in zip(swept, combo)}}
-              for combo in combos]
+    points = [{k: float(given[k][i]) for k, i in zip(swept, combo)} for combo in combos]
 
     def timed(d, where, repeat=1):
         best = math.inf
         for _ in range(repeat):
             t0 = time.perf_counter()
-            res = boundary(d, **where)
+            res = run_boundary(plan.at(d, **where))
             best = min(best, time.perf_counter() - t0)
         return best, res
 
@@ -226,16 +232,16 @@ def _boundary_pilot(est: Estimate, D, kwargs):
     per_outer = one
     if outer > 1:
         k = max(2, int(BOUNDARY_PILOT_GRID ** (1.0 / len(swept))))
-        picks = [np.unique(np.linspace(0, axis_size(kwargs[a]) - 1,
-                                       min(k, axis_size(kwargs[a]))).round().astype(np.intp))
+        picks = [np.unique(np.linspace(0, axis_size(given[a]) - 1,
+                                       min(k, axis_size(given[a]))).round().astype(np.intp))
                  for a in swept]
-        grid = {a: np.array([float(kwargs[a][int(i)]) for i in pick])
+        grid = {a: np.array([float(given[a][int(i)]) for i in pick])
                 for a, pick in zip(swept, picks)}
         m = count(pick.size for pick in picks)
         if m > 1:
-            t_outer, _ = timed(d_values[:1], {**kwargs, **grid}, repeat=2)
+            t_outer, _ = timed(d_values[:1], grid, repeat=2)
             per_outer = t_outer / m
-    res = boundary(d_values, **points[0])
+    res = run_boundary(plan.at(d_values, **points[0]))
     est.pilot_points = n * len(points)
     est.seconds = one + (outer - 1) * per_outer + (est.points - outer) * per_point
     est.overhead_seconds = max(one - per_point, 0.0) + \
@@ -245,12 +251,11 @@ def _boundary_pilot(est: Estimate, D, kwargs):
         est.compile_seconds = cold - one
     crit = np.abs(np.asarray(res["sigma1_critical"].values, dtype=float)).ravel()
     crit = crit[np.isfinite(crit) & (crit > 0)]
-    lo, hi = kwargs.get("sigma1_range", (-1e4, 1e4))
-    rtol = float(kwargs.get("rtol", 1e-12))
+    lo, hi = plan.sigma1_range
+    rtol = plan.rtol
     if crit.size:
         # halves first: hi - lo overflows for a range like (-1e308, 1e308)
         half_width = max(0.5 * float(hi) - 0.5 * float(lo), 1e-300)
         steps = 1.0 + math.log2(half_width) - math.log2(rtol * float(np.median(crit)))
         est.notes.append(f"about {min(MAX_BISECTIONS, max(1, math.ceil(steps))) + 2} "
                          f"classifier calls per point (bisection to rtol {rtol:g})")
-

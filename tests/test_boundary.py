@@ -442,3 +442,79 @@ def test_open_boundary_refused_before_reading_what_does_not_fit(tmp_path, monkey
     assert not (tmp_path / "b.png").exists()
     monkeypatch.undo()
     assert boundary_module.open_boundary(path).sigma1_critical.shape == (40, 50)
+
+
+# -- the plan: checked once, estimated and traced -------------------------------------------
+
+def _count_plans(monkeypatch):
+    from kinkmap.boundary_plan import BoundaryPlan
+
+    built = []
+    init = BoundaryPlan.__init__
+
+    def counting(self, *args, **kwargs):
+        built.append(kwargs.get("along", "sigma1"))
+        init(self, *args, **kwargs)
+
+    monkeypatch.setattr(BoundaryPlan, "__init__", counting)
+    return built
+
+
+@pytest.mark.parametrize("argv", [
+    ["--D", "0.1,0.5,0.9", "--c", "0.01"],
+    ["--D", "0.2:0.8:4", "--along", "eta", "--c", "0.01", "--over", "sigma0=0.06,0.072",
+     "-o", "b.nc"],
+    ["--D", "0.2:0.8:4", "--c", "0.01", "--over", "J=0,0.001", "-o", "b.nc", "--dry-run"],
+])
+def test_cli_builds_the_plan_once(argv, tmp_path, monkeypatch, capsys):
+    from kinkmap.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    built = _count_plans(monkeypatch)
+    assert main(["boundary", *argv]) == 0
+    capsys.readouterr()
+    # once, for the estimate (with its pilot, at a few of the plan's points) and the trace
+    assert len(built) == 1, built
+
+
+def test_plan_is_what_boundary_traces(monkeypatch):
+    from kinkmap.boundary import run_boundary
+    from kinkmap.boundary_plan import BoundaryPlan
+    from kinkmap.budget import estimate_boundary
+
+    kw = dict(along="eta", c=0.01, salt=SaltModel(), eta_range=(0.0, 1.0),
+              sigma0=[0.06, 0.072])
+    D = [0.3, 0.6]
+    plan = BoundaryPlan(D, **kw)
+    assert plan.along.name == "eta" and plan.made().salt_dims == ["sigma0"]
+    assert plan.dims == ("sigma0", "D")
+    built = _count_plans(monkeypatch)
+    assert run_boundary(plan).identical(boundary(D, **kw))
+    assert len(built) == 1                      # boundary()'s own, not run_boundary's
+    # the estimate of a plan is that of its keywords, and builds no plan
+    del built[:]
+    assert estimate_boundary(plan).points == 4 and not built
+    assert estimate_boundary(D, **kw).points == 4 and len(built) == 1
+    with pytest.raises(kinkmap.checks.KinkmapTypeError, match="not both"):
+        estimate_boundary(plan, c=0.0)
+    # the plan at other values: nothing checked again but its values, the original kept
+    del built[:]
+    sub = plan.at([0.5], sigma0=0.072)
+    assert not built and sub.made().outer == [] and plan.made().outer == ["sigma0"]
+    assert run_boundary(sub).identical(boundary([0.5], **{**kw, "sigma0": 0.072}))
+
+
+def test_plan_checks_keywords_before_the_budget_and_values_after():
+    from kinkmap.boundary_plan import BoundaryPlan
+    from kinkmap.budget import BudgetError, RangeAxis
+
+    huge = RangeAxis(0.05, 0.95, 2 ** 40)
+    with pytest.raises(ValueError, match="rtol must lie in"):
+        BoundaryPlan(huge, rtol=1.0)               # cheap checks: nothing made
+    with pytest.raises(BudgetError):
+        kinkmap.boundary(huge, J=[-1.0, 0.0])      # the budget before the values
+    plan = BoundaryPlan([0.5], J=[-1.0, 0.0])      # the values checked when made
+    with pytest.raises(ValueError, match="J"):
+        plan.made()
+    with pytest.raises(ValueError, match="salt parameters need along='eta'"):
+        BoundaryPlan([0.5], sigma0=[0.07, 0.08]).made()

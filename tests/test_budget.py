@@ -608,20 +608,21 @@ def test_boundary_time_counts_the_loop_not_the_call(monkeypatch):
     A, B, p = 5e-3, 1e-3, 1e-4
     clock = [0.0]
     boundary_module = sys.modules["kinkmap.boundary"]
-    real = boundary_module.boundary
+    real = boundary_module.run_boundary
 
-    def fake(D, **kw):
+    def fake(plan, **kw):
+        D, kw = plan.D, plan.given
         outer = math.prod(np.size(v) for k, v in kw.items() if k in ("c", "J", "r"))
         clock[0] += A + outer * (B + np.size(D) * p)
-        return real(np.atleast_1d(D)[:1], **{k: v if np.ndim(v) == 0 else v[0]
-                                             for k, v in kw.items()})
+        return real(plan.at(np.atleast_1d(D)[:1], **{k: v if np.ndim(v) == 0 else v[0]
+                                                     for k, v in kw.items()}))
 
     class FakeTime:
         @staticmethod
         def perf_counter():
             return clock[0]
 
-    monkeypatch.setattr(budget, "boundary", fake)     # the pilot's
+    monkeypatch.setattr(budget, "run_boundary", fake)     # the pilot's
     monkeypatch.setattr(budget, "time", FakeTime)
     est = budget.estimate_boundary(np.linspace(0.05, 0.95, 3), c=np.linspace(0, 0.02, 1000),
                                    pilot=True)

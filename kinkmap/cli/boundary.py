@@ -1,6 +1,7 @@
 """``kinkmap boundary``: the traced kink boundary as a table, a .csv or a netCDF file.
 
-Before it starts, the estimate (:mod:`kinkmap.budget`: points, memory, disk, expected
+The arguments become one :class:`kinkmap.boundary_plan.BoundaryPlan`, estimated and
+then traced. Before it starts, the estimate (:mod:`kinkmap.budget`: points, memory, disk, expected
 time from a pilot of a few D values) is printed, and a boundary that does not fit is
 refused (exit 2); ``--dry-run`` prints the estimate and stops. A long boundary draws a
 progress bar on stderr.
@@ -10,7 +11,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..boundary import REASON_NAMES, boundary
+from ..boundary import REASON_NAMES, run_boundary
+from ..boundary_plan import BoundaryPlan
 from ..budget import estimate_boundary
 from ..config import parse_axis_text
 from ..describe import format_number as g
@@ -87,7 +89,8 @@ def execute(args, ui: UI) -> int:
         # before any work: the N-D boundary has nowhere to go
         raise ValueError("--over gives an N-D boundary: write it with -o FILE.nc "
                          "(then kinkmap info / kinkmap plot FILE.nc)")
-    est = estimate_boundary(D, output=args.output, pilot=True, **kwargs).check()
+    plan = BoundaryPlan(D, **kwargs)        # checked once: estimated, then traced
+    est = estimate_boundary(plan, output=args.output, pilot=True).check()
     if args.dry_run:
         ui.out(f"kinkmap boundary: {est.summary()}")
         ui.out("dry run: nothing traced or written")
@@ -97,7 +100,7 @@ def execute(args, ui: UI) -> int:
     (ui.say if args.output else ui.note)(f"kinkmap boundary: {est.summary()}")
     bar = ProgressBar(enabled=None if not ui.quiet else False)
     try:
-        bnd = boundary(D, progress=bar, **kwargs)
+        bnd = run_boundary(plan, progress=bar)
     finally:
         bar.close()
     if args.over:
@@ -113,10 +116,10 @@ def execute(args, ui: UI) -> int:
         return EXIT_OK
     if bnd["sigma1_critical"].ndim == 0:
         bnd = bnd.expand_dims("D")
-    cols = ["D", "sigma1_critical", "sigma1_critical_ebm"]
-    if args.along == "eta":
-        cols += ["eta_critical", "eta_critical_ebm"]
     reasons = ["reason", "reason_ebm"]
+    cols = ["D", *(k for k in plan.along.names if k not in reasons)]
+    if "eta_critical_stderr" in bnd:        # a calibrated salt law's
+        cols.append("eta_critical_stderr")
 
     def rows(fmt):
         out = []
@@ -126,14 +129,7 @@ def execute(args, ui: UI) -> int:
             out.append(row)
         return out
 
-    if args.along == "eta":
-        rule = ("kink iff eta > eta_critical (the tension rises with eta)"
-                if kwargs["salt"].direction > 0 else "kink iff eta < eta_critical")
-        if "eta_critical_stderr" in bnd:
-            cols.append("eta_critical_stderr")
-    else:
-        rule = "kink iff sigma1 > sigma1_critical"
-    head = (f"kink boundary ({rule}); c = {g(args.c)}, J = {g(args.J)}, r = {g(args.r)}"
+    head = (f"kink boundary ({plan.along.rule(plan.salt)}); c = {g(args.c)}, J = {g(args.J)}, r = {g(args.r)}"
             f", EBM variant {args.variant}")
     if args.output:
         out = output_path(args.output)
