@@ -3,7 +3,8 @@
 One home for what kinkmap accepts as a number, an array of numbers, a count, a name, a
 flag and a path, so that a type is accepted or refused the same way by every public
 function; for the "did you mean" hint, so that a misspelt name gets the same suggestion
-wherever it is typed; and for the checks of a call's keywords (:func:`checked`).
+wherever it is typed; and for the checks of a call's keywords (:func:`keywords`,
+:func:`checked`).
 
 The rule:
 
@@ -40,7 +41,7 @@ import numpy as np
 
 __all__ = ["KinkmapTypeError", "suggest", "closest", "shown", "got", "is_real", "real",
            "real_array", "count", "name", "names", "flag", "path", "instance", "callback",
-           "unknown_parameter", "checked", "checked_class"]
+           "unknown_parameter", "keywords", "checked", "checked_class"]
 
 
 class KinkmapTypeError(TypeError, ValueError):
@@ -305,8 +306,20 @@ def count(name: str, value, *, minimum: int = 1, maximum: int | None = None,
 
 # -- names, flags, paths, callbacks -----------------------------------------------------------
 
-def name(what: str, value, choices: Iterable | None = None) -> str:
+def name(what: str, value, choices: Iterable | None = None, *, label: str | None = None
+         ) -> str:
     """`value` if it is a str (and, with `choices`, one of them).
+
+    Parameters
+    ----------
+    what : str
+        The parameter's name, for messages ("got variant='x'").
+    value : object
+        What the user passed.
+    choices : iterable of str, optional
+        The allowed names, in the order the message lists them.
+    label : str, optional
+        What the message says must be one of them, if not `what` ("ebm option variant").
 
     Raises
     ------
@@ -314,14 +327,21 @@ def name(what: str, value, choices: Iterable | None = None) -> str:
         If `value` is not a str.
     ValueError
         If it is not among `choices` (with a suggestion).
+
+    Examples
+    --------
+    >>> name("variant", "printed", ["consistent", "published"], label="ebm option variant")
+    Traceback (most recent call last):
+    ...
+    ValueError: ebm option variant must be one of ['consistent', 'published'], got variant=...
     """
     choices = None if choices is None else [str(c) for c in choices]
-    allowed = f"one of {choices}" if choices is not None else "a name"
+    allowed = f"{label or what} must be " + (f"one of {choices}" if choices is not None
+                                             else "a name")
     if not isinstance(value, str):
-        raise KinkmapTypeError(f"{what} must be {allowed} (a str); {got(what, value)}")
+        raise KinkmapTypeError(f"{allowed} (a str); {got(what, value)}")
     if choices is not None and value not in choices:
-        raise ValueError(f"{what} must be {allowed}, got {what}={value!r}"
-                         f"{suggest(value, choices)}")
+        raise ValueError(f"{allowed}, got {what}={value!r}{suggest(value, choices)}")
     return value
 
 
@@ -462,6 +482,63 @@ def unknown_parameter(func: str, key, parameters: Iterable, *, options: Iterable
         listed += ", " + ", ".join(options)
     return KinkmapTypeError(f"{func}() got an unknown parameter {shown(key, 40)}{hint}; "
                             f"its parameters: {listed}")
+
+
+def keywords(func: str, given: Iterable, parameters: Iterable, options: Iterable = (), *,
+             options_text: str = "", near_only: bool = True, error: Callable | None = None
+             ) -> None:
+    """Refuse the first keyword of `given` that `func` does not take.
+
+    A key among `parameters` or `options` passes. Another key is refused, with
+    :func:`unknown_parameter` (the closest parameter or option named), when it is at least
+    as close to one of `parameters` as to any of `options` ("sigma" for "sigma1"): a
+    misspelt parameter, not an option. With `near_only` a key close to none of
+    `parameters` passes too, left to the options' own check (a method's "unknown option"
+    message); without it, it is refused.
+
+    Parameters
+    ----------
+    func : str
+        The function's name as the user called it ("sweep"), for messages.
+    given : iterable
+        The keywords given (a call's ``**options``, a table's keys).
+    parameters : iterable of str
+        `func`'s named parameters (or a table's valid keys).
+    options : iterable of str
+        Further keywords it takes through ``**options`` (a method's options, salt
+        parameters).
+    options_text : str
+        How the message lists `options` (see :func:`unknown_parameter`).
+    near_only : bool, default True
+        Refuse only keys close to one of `parameters` (similarity above 0).
+    error : callable, optional
+        ``error(key)`` gives the exception to raise for a refused key, when the message is
+        not :func:`unknown_parameter`'s (a ``[salt]`` table's "unknown key").
+
+    Raises
+    ------
+    KinkmapTypeError
+        For a refused key, or a key that is not a str ("func() keywords must be str").
+
+    Examples
+    --------
+    >>> keywords("sweep", {"sigma": 1}, ["D", "sigma1"], ["rtol"])
+    Traceback (most recent call last):
+    ...
+    kinkmap.checks.KinkmapTypeError: sweep() got an unknown parameter 'sigma' (did you mean ...
+    """
+    parameters, options = list(parameters), list(options)
+    for key in given:
+        if not isinstance(key, str) and error is None:
+            raise KinkmapTypeError(f"{func}() keywords must be str, got {shown(key)}")
+        if key in parameters or key in options:
+            continue
+        _, by_name = closest(key, parameters)
+        _, by_option = closest(key, options)
+        if (by_name > 0 or not near_only) and by_name >= by_option:
+            if error is not None:
+                raise error(key)
+            raise unknown_parameter(func, key, parameters, options_text=options_text)
 
 
 _NONE = object()       # "no such element" (None is a value here)

@@ -54,6 +54,7 @@ from .checks import suggest
 from .parameters import MECHANICS, Names
 from .salt import DEFAULT_LAW, LAWS, find_law, make_salt
 from .solvers import METHODS
+from .text import bytes_text
 
 __all__ = [
     "AXIS_KEYS", "OPTION_KEYS", "SWEEP_KEYS", "SALT_KEYS", "parse_axis", "parse_axis_text",
@@ -150,7 +151,7 @@ the list)."""
 
 def _check_toml_size(path: Path) -> None:
     """Refuse (BudgetError) a TOML file too big to read into the memory available."""
-    from .estimate import MEMORY_FRACTION, BudgetError, format_bytes
+    from .estimate import MEMORY_FRACTION, BudgetError
     from .machine import available_memory
 
     try:
@@ -161,9 +162,9 @@ def _check_toml_size(path: Path) -> None:
     available = available_memory()
     if need > MEMORY_FRACTION * available:
         raise BudgetError(
-            f"{path}: the file is {format_bytes(size)}; reading it needs about "
-            f"{format_bytes(need)} of memory, more than {MEMORY_FRACTION:.0%} of the "
-            f"{format_bytes(available)} available. Give long axes as tables "
+            f"{path}: the file is {bytes_text(size)}; reading it needs about "
+            f"{bytes_text(need)} of memory, more than {MEMORY_FRACTION:.0%} of the "
+            f"{bytes_text(available)} available. Give long axes as tables "
             "{start = ..., stop = ..., num = ...} instead of lists of numbers")
 
 

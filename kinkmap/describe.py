@@ -5,8 +5,9 @@ tables).
 parameters, methods and options, the salt model, the counts of every regime and flag,
 and the range of every variable. It returns lines and never prints, so that the CLI,
 a notebook or a log can show them. The small formatting helpers (:func:`format_number`,
-:func:`text_table`, :func:`shape_text`) are the ones the CLI's other tables use, so that
-every number a person reads is written the same way.
+:func:`text_table`; a map's shape is :func:`kinkmap.text.shape_text`, re-exported here)
+are the ones the CLI's other tables use, so that every number a person reads is written
+the same way.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ import xarray as xr
 from .grids import spacing
 from .salt import SaltLaw, SaltModel
 from .solvers import recorded_options
+from .text import shape_text
 from .variables import label
 
 __all__ = ["describe_map", "describe_boundary", "salt_lines", "physical_lines", "format_number",
@@ -72,12 +74,6 @@ def text_table(rows, header) -> list[str]:
     for r in rows:
         lines.append("  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip())
     return lines
-
-
-def shape_text(ds: xr.Dataset) -> str:
-    """A map's dimensions and sizes, e.g. ``"sigma1 9 x D 12"`` ("a single point" if none)."""
-    dims = [f"{d} {ds.sizes[d]}" for d in ds.dims]
-    return " x ".join(dims) if dims else "a single point"
 
 
 def physical_lines(attrs) -> list[str]:

@@ -23,6 +23,10 @@ import math
 from typing import Any
 
 from . import machine
+from .text import bytes_text, duration_text, points_text, shape_text
+
+format_bytes = bytes_text           # the names kinkmap.budget has always exported
+format_seconds = duration_text
 
 __all__ = ["BudgetError", "Estimate", "MEMORY_FRACTION", "DISK_FRACTION", "AXIS_BYTES",
            "PLOT_BYTES_PER_CELL", "count", "points_text", "format_bytes", "format_seconds",
@@ -64,43 +68,6 @@ def count(sizes) -> int:
     """The product of `sizes` as an exact Python int (1 for none): numpy's int64 product
     wraps past 2**63, so that 2**64 points would read as 0."""
     return math.prod(int(n) for n in sizes)
-
-
-def points_text(n: int, unit: str = "point") -> str:
-    """``"1 point"``, ``"2,000 points"``: exact, with thousands separators, however large
-    (``"18,446,744,073,709,551,616 points"``)."""
-    return f"{int(n):,} {unit}{'' if n == 1 else 's'}"
-
-
-# -- formatting ------------------------------------------------------------------------------
-
-def format_bytes(n: float) -> str:
-    """``1536`` -> ``"1.5 KiB"`` (binary units)."""
-    n = float(n)
-    for unit, size in (("TiB", 2 ** 40), ("GiB", 2 ** 30), ("MiB", 2 ** 20), ("KiB", 2 ** 10)):
-        if abs(n) >= size:
-            return f"{n / size:.3g} {unit}"
-    return f"{int(n)} B"
-
-
-def format_seconds(s: float) -> str:
-    """``75`` -> ``"1 min 15 s"``."""
-    if not math.isfinite(s):
-        return "unknown"
-    if s < 0.1:
-        return "under 0.1 s"
-    if s < 10:
-        return f"{s:.1f} s"
-    if s < 60:
-        return f"{s:.0f} s"
-    minutes, sec = divmod(int(round(s)), 60)
-    if minutes < 60:
-        return f"{minutes} min {sec:02d} s"
-    hours, minutes = divmod(minutes, 60)
-    if hours < 48:
-        return f"{hours} h {minutes:02d} min"
-    return f"{hours / 24:.1f} days"
-
 
 
 # -- the estimate ----------------------------------------------------------------------------
@@ -220,51 +187,47 @@ class Estimate:
 
     # -- text ------------------------------------------------------------------------
 
-    def _shape_text(self) -> str:
-        swept = [f"{d} {n:,}" for d, n in self.shape.items()]
-        return " x ".join(swept) if swept else "one point"
-
     def memory_text(self, parts: bool = True) -> str:
         """The peak memory, with its largest parts."""
         top = sorted(((k, v) for k, v in self.memory_parts.items() if v > 0),
                      key=lambda kv: -kv[1])
-        text = format_bytes(self.memory)
+        text = bytes_text(self.memory)
         if parts and top:
-            text += " (" + ", ".join(f"{k} {format_bytes(v)}" for k, v in top[:3]) + ")"
+            text += " (" + ", ".join(f"{k} {bytes_text(v)}" for k, v in top[:3]) + ")"
         return text
 
     def disk_text(self) -> str:
         """What is written, compressed or not, and the free space."""
         if not self.disk:
             return "none"
-        text = format_bytes(sum(self.disk.values()))
+        text = bytes_text(sum(self.disk.values()))
         if len(self.disk) > 1:
-            text += " (" + " + ".join(f"{k} {format_bytes(v)}" for k, v in self.disk.items()) + ")"
+            text += " (" + " + ".join(f"{k} {bytes_text(v)}" for k, v in self.disk.items()) + ")"
         else:
             text += f" ({next(iter(self.disk))})"
         if self.compressed:
             text += (f", compressed as measured on the pilot, at most "
-                     f"{format_bytes(self.disk_uncompressed)}")
+                     f"{bytes_text(self.disk_uncompressed)}")
         else:
             text += ", uncompressed"
         if self.disk_present:
-            text += f", {format_bytes(self.disk_present)} of it there already"
+            text += f", {bytes_text(self.disk_present)} of it there already"
         if self.disk_free is not None:
-            text += f"; {format_bytes(self.disk_free)} free"
+            text += f"; {bytes_text(self.disk_free)} free"
         return text
 
     def time_text(self) -> str:
         """The expected time and how it was measured."""
         if self.seconds is None:
             return "not measured (no pilot)"
-        text = format_seconds(self.seconds)
+        text = duration_text(self.seconds)
         if self.rate:
             text += f" ({self.rate:,.0f} points/s on a pilot of {points_text(self.pilot_points)}"
             if self.overhead_seconds >= 0.05:
-                text += (f"; {format_seconds(self.overhead_seconds)} of it per-chunk and "
+                text += (f"; {duration_text(self.overhead_seconds)} of it per-chunk and "
                          "per-call overhead")
             if self.compile_seconds is not None:
-                text += (f"; the kernels were cold: {format_seconds(self.compile_seconds)} to "
+                text += (f"; the kernels were cold: {duration_text(self.compile_seconds)} to "
                          "compile or load them, not included")
             if self.route == "cluster":
                 text += "; this machine's rate, the workers' may differ"
@@ -273,11 +236,12 @@ class Estimate:
 
     def summary(self) -> str:
         """One line: the points, the peak memory, the disk, the expected time."""
-        head = f"{points_text(self.points, self.unit)} ({self._shape_text()}), {self.route}"
+        shape = shape_text(self.shape, thousands=True)
+        head = f"{points_text(self.points, self.unit)} ({shape}), {self.route}"
         if self.chunks is not None and self.chunks > 1:
             head += f" in {self.chunks:,} chunks of up to {self.chunk_points:,} points"
         return (f"estimate: {head}; peak memory {self.memory_text(parts=False)} (limit "
-                f"{format_bytes(self.memory_limit)}); disk {self.disk_text()}; "
+                f"{bytes_text(self.memory_limit)}); disk {self.disk_text()}; "
                 f"time {self.time_text()}")
 
     # -- the refusal -----------------------------------------------------------------
@@ -297,15 +261,15 @@ class Estimate:
         out = []
         if self.memory_short:
             out.append(f"it needs about {self.memory_text()} of memory at its peak, more "
-                       f"than {MEMORY_FRACTION:.0%} of the {format_bytes(self.memory_available)}"
+                       f"than {MEMORY_FRACTION:.0%} of the {bytes_text(self.memory_available)}"
                        " available")
         out.extend(self.refusals)
         if self.disk_short and not memory_only:
             how = "compressed as measured on a pilot" if self.compressed else "uncompressed"
-            what = " + ".join(f"{k} {format_bytes(v)}" for k, v in self.disk.items())
-            out.append(f"it writes about {format_bytes(self.disk_needed)} to "
+            what = " + ".join(f"{k} {bytes_text(v)}" for k, v in self.disk.items())
+            out.append(f"it writes about {bytes_text(self.disk_needed)} to "
                        f"{self.disk_path} ({what}, {how}), more than {DISK_FRACTION:.0%} of the "
-                       f"{format_bytes(self.disk_free)} free there")
+                       f"{bytes_text(self.disk_free)} free there")
         return out
 
     def advice(self, memory_only: bool = False) -> list[str]:
@@ -352,8 +316,9 @@ class Estimate:
         `memory_only`); return self if it does."""
         problems = self.problems(memory_only)
         if problems:
+            shape = shape_text(self.shape, thousands=True)
             raise BudgetError(
-                f"this {self.what} of {points_text(self.points, self.unit)} ({self._shape_text()}, "
+                f"this {self.what} of {points_text(self.points, self.unit)} ({shape}, "
                 f"{self.route}) does not fit: {'; and '.join(problems)}. Change: "
                 f"{'; or '.join(self.advice(memory_only))}", estimate=self)
         return self

@@ -27,6 +27,8 @@ from collections.abc import Callable, Iterator, Mapping, Sequence
 from types import MappingProxyType
 from typing import Any
 
+from . import checks
+
 __all__ = [
     "Parameter", "ROLES", "PARAMETERS", "UNITS", "SALT_PARAMETERS", "MODEL_PARAMETERS",
     "AXIS_PARAMETERS", "DIM_ORDER", "MECHANICS", "RESERVED", "Names", "register", "forget",
@@ -107,9 +109,7 @@ class Parameter:
     law: str = ""
 
     def __post_init__(self) -> None:
-        if self.role not in ROLES:
-            raise ValueError(f"parameter {self.name!r}: role must be one of "
-                             f"{', '.join(ROLES)}, got {self.role!r}")
+        checks.name("role", self.role, ROLES, label=f"parameter {self.name!r}: role")
         if self.type not in (float, bool, str, tuple):
             raise ValueError(f"parameter {self.name!r}: type must be float, bool, str or "
                              f"tuple, got {self.type!r}")

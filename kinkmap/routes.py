@@ -49,12 +49,13 @@ from typing import Any
 
 import numpy as np
 
-from . import machine
+from . import checks, machine
 from .cluster import LOCAL_PREFIX, check_scheduler
-from .estimate import PLOT_BYTES_PER_CELL, AXIS_BYTES, Estimate, count, format_bytes
+from .estimate import PLOT_BYTES_PER_CELL, AXIS_BYTES, Estimate, count
 from .grids import LazyAxis, axis_head, axis_size
 from .io import is_zarr_path
 from .pilot import measure_sweep
+from .text import bytes_text
 
 __all__ = ["SLAB", "DEFAULT_CHUNK_POINTS", "MIN_DEFAULT_CHUNK_POINTS", "default_chunk_points",
            "chunk_shape", "ChunkLayout", "SUFFIX", "STORE", "checkpoint_dir", "store_path",
@@ -517,7 +518,7 @@ class ClusterRoute(_ChunkedRoute):
         if local:
             parts["workers"] = local * (block + _WORKER_BYTES)
         else:
-            est.notes.append(f"each worker needs about {format_bytes(block)}")
+            est.notes.append(f"each worker needs about {bytes_text(block)}")
 
 
 ROUTES = {route.name: route for route in (InMemoryRoute(), LazyRoute(), CheckpointedRoute(),
@@ -530,9 +531,7 @@ def _route(name, output, scheduler, chunks) -> Route:
     if name is None:
         name = ("cluster" if scheduler else "checkpointed") if output is not None else \
             ("lazy" if chunks is not None else "in memory")
-    if name not in ROUTES:
-        raise ValueError(f"route must be one of {', '.join(map(repr, ROUTES))}, got {name!r}")
-    return ROUTES[name]
+    return ROUTES[checks.name("route", name, ROUTES)]
 
 
 def _threads() -> int:

@@ -131,7 +131,12 @@ class SweepPlan:
         for key, why in _RUN_ONLY.items():
             if key in options:
                 raise ValueError(f"a sweep plan takes no {key!r}: {why}")
-        _check_keywords(options)
+        # a misspelt named parameter ("sigma" for "sigma1"), not an option or salt axis
+        option_names = sorted({k for m in METHODS.values() for k in m.options})
+        checks.keywords("sweep", options, list(inspect.signature(sweep).parameters)[:-1],
+                        [*option_names, *SALT_PARAMETERS], near_only=False,
+                        options_text=f"the methods' options ({', '.join(option_names)}) and "
+                                     f"salt parameters ({', '.join(SALT_PARAMETERS)})")
         salt_axes = {k: options.pop(k) for k in list(options) if k in SALT_PARAMETERS}
         if sigma1 is None and eta is None:
             raise ValueError("give sigma1 (the interfacial factor) or eta (a concentration, "
@@ -147,12 +152,7 @@ class SweepPlan:
         if salt is not None and not isinstance(salt, SaltLaw):
             raise KinkmapTypeError("salt must be a kinkmap salt model (a SaltLaw: SaltModel, "
                                    f"LinearSalt, TableSalt, SeawaterSalt); {checks.got('salt', salt)}")
-        if not isinstance(negative_sigma, str):
-            raise KinkmapTypeError(f"negative_sigma must be one of {', '.join(NEGATIVE_SIGMA)} "
-                                   f"(a str); {checks.got('negative_sigma', negative_sigma)}")
-        if negative_sigma not in NEGATIVE_SIGMA:
-            raise ValueError(f"negative_sigma must be one of {', '.join(NEGATIVE_SIGMA)}, "
-                             f"got {negative_sigma!r}{suggest(str(negative_sigma), NEGATIVE_SIGMA)}")
+        checks.name("negative_sigma", negative_sigma, NEGATIVE_SIGMA)
         if negative_sigma != "allow" and eta is None:
             raise ValueError("negative_sigma applies to eta sweeps (a salt model's sigma); "
                              "this sweep gives sigma1")
@@ -643,23 +643,6 @@ def history_time() -> str:
     else:
         stamp = datetime.now(timezone.utc)
     return stamp.isoformat(timespec="seconds")
-
-
-def _check_keywords(options: Mapping) -> None:
-    """Refuse a keyword of ``**options`` that is no method option or salt parameter and is
-    closer to one of :func:`sweep`'s named parameters ("sigma" for "sigma1")."""
-    named = list(inspect.signature(sweep).parameters)[:-1]
-    known = sorted({k for m in METHODS.values() for k in m.options} | set(SALT_PARAMETERS))
-    for key in options:
-        if key in known:
-            continue
-        _, by_name = checks.closest(key, named)
-        _, by_option = checks.closest(key, known)
-        if by_name >= by_option:
-            raise checks.unknown_parameter(
-                "sweep", key, named, options_text="the methods' options "
-                f"({', '.join(sorted({k for m in METHODS.values() for k in m.options}))}) "
-                f"and salt parameters ({', '.join(SALT_PARAMETERS)})")
 
 
 @checks.checked

@@ -72,10 +72,7 @@ def quantity(value: Any, kind: str, name: str) -> float:
         If the value is not finite, or its unit is unknown (with a suggestion and the
         units allowed).
     """
-    if not isinstance(kind, str) or kind not in UNITS:
-        raise ValueError(f"kind must be one of {', '.join(UNITS)}, got kind={kind!r}"
-                         f"{suggest(kind, UNITS) if isinstance(kind, str) else ''}")
-    units = UNITS[kind]
+    units = UNITS[checks.name("kind", kind, UNITS)]
     if isinstance(value, (tuple, list)) and len(value) == 2 and isinstance(value[1], str):
         number, unit = value
     elif isinstance(value, str):

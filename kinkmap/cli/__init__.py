@@ -37,6 +37,7 @@ from ..checks import closest, suggest
 from ..config import AXIS_KEYS
 from ..io import strip_temporaries
 from ..machine import signals_as_interrupts
+from ..text import shape_text
 from .progress import ProgressBar
 
 __all__ = ["main", "build_parser", "COMMANDS", "EXIT_OK", "EXIT_BUG", "EXIT_USAGE",
@@ -100,9 +101,8 @@ def output_path(path) -> Path:
 def axes_text(kwargs: dict) -> str:
     """The swept axes of :func:`kinkmap.sweep` keyword arguments, e.g. ``"D 12 x sigma1 9"``
     ("" if every axis is a single value)."""
-    parts = [f"{k} {np.size(v)}" for k, v in kwargs.items()
-             if k in AXIS_KEYS and np.ndim(v) == 1]
-    return " x ".join(parts)
+    return shape_text({k: np.size(v) for k, v in kwargs.items()
+                       if k in AXIS_KEYS and np.ndim(v) == 1}, none="")
 
 
 def user_path(text) -> str:

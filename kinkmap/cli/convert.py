@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..describe import shape_text
 from ..io import check_distinct, check_output, map_format, map_job, open_map, save_map
+from ..text import shape_text
 from . import EXIT_OK, UI
 
 __all__ = ["add_parser", "execute"]

@@ -7,6 +7,8 @@ import shutil
 import sys
 import time
 
+from ..text import duration_text
+
 __all__ = ["ProgressBar"]
 
 
@@ -68,9 +70,10 @@ class ProgressBar:
             label += f" ({self.methods.index(label) + 1}/{len(self.methods)})"
         elapsed = now - self._start
         if 0 < frac < 1 and elapsed > 1.0:
-            clock = f"{_duration(elapsed)}, ETA {_duration(elapsed * (1 - frac) / frac)}"
+            eta = duration_text(elapsed * (1 - frac) / frac, clock=True)
+            clock = f"{duration_text(elapsed, clock=True)}, ETA {eta}"
         else:
-            clock = _duration(elapsed)
+            clock = duration_text(elapsed, clock=True)
         line = (f"[{'#' * fill}{'-' * (self.WIDTH - fill)}] {100 * frac:5.1f}%  "
                 f"{_count(done)}/{_count(total)} points  {clock}  {label}").rstrip()
         columns = shutil.get_terminal_size((100, 20)).columns - 1
@@ -89,16 +92,6 @@ class ProgressBar:
             self.stream.write("\n")
             self.stream.flush()
             self.drawn = False
-
-
-def _duration(seconds: float) -> str:
-    if seconds < 60:
-        return f"{seconds:.1f} s"
-    minutes, sec = divmod(int(seconds), 60)
-    if minutes < 60:
-        return f"{minutes} min {sec:02d} s"
-    hours, minutes = divmod(minutes, 60)
-    return f"{hours} h {minutes:02d} min"
 
 
 def _count(n: float) -> str:

@@ -11,7 +11,7 @@ methods in words. The package docstring of :mod:`kinkmap.io` states the schema i
 
 from __future__ import annotations
 
-from collections.abc import Hashable, Mapping
+from collections.abc import Hashable
 from typing import Any
 
 import numpy as np
@@ -19,6 +19,7 @@ import xarray as xr
 
 from .. import checks, variables
 from ..solvers import METHODS
+from ..text import shape_text as dims_text  # noqa: F401 (netcdf's and zarr's refusals)
 
 FORMAT_NAME = "kinkmap-map"
 FORMAT_VERSION = 1
@@ -150,13 +151,6 @@ def unknown_codes(ds: xr.Dataset) -> list[str]:
 
 
 # -- a map in words (what an existing file holds, for a refusal) --------------------------
-
-def dims_text(sizes: Mapping[str, int], order: list[str] | None = None) -> str:
-    """``"sigma1 2 x D 3"``: the sizes, in the map's ``dims_order`` first."""
-    names = [d for d in (order or []) if d in sizes] + [d for d in sizes
-                                                         if d not in (order or [])]
-    return " x ".join(f"{d} {sizes[d]}" for d in names) or "one point"
-
 
 def methods_text(methods: Any) -> str:
     """The ``methods`` attribute as ``"exact, ebm"``."""

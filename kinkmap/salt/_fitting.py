@@ -62,14 +62,13 @@ def _correlation_limit(value) -> float:
 
 
 def _fit_mechanics(cls, mechanics: dict) -> dict:
-    allowed = ("bending_stiffness", "persistence_length", "length_unit")
-    for key in mechanics:
-        if key not in allowed:
-            named = [p for p in inspect.signature(cls.fit).parameters if p != "mechanics"]
-            raise KinkmapTypeError(f"{cls.__name__}.fit got an unknown keyword {key!r}"
-                                   f"{suggest(key, named + list(allowed))}; its parameters: "
-                                   f"{', '.join(named)} and the model's "
-                                   f"{', '.join(allowed)}")
+    allowed = ["bending_stiffness", "persistence_length", "length_unit"]
+    named = [p for p in inspect.signature(cls.fit).parameters if p != "mechanics"]
+    checks.keywords(f"{cls.__name__}.fit", mechanics, allowed, near_only=False,
+                    error=lambda key: KinkmapTypeError(
+                        f"{cls.__name__}.fit got an unknown keyword {key!r}"
+                        f"{suggest(key, named + allowed)}; its parameters: "
+                        f"{', '.join(named)} and the model's {', '.join(allowed)}"))
     return mechanics
 
 

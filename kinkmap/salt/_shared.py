@@ -205,8 +205,6 @@ def _mechanics(model) -> dict[str, float]:
 
 def _unknown_keys(law, kwargs, valid) -> None:
     """KinkmapTypeError for the first key of `kwargs` (a [salt] table) not in `valid`."""
-    for key in kwargs:
-        if key not in valid:
-            raise KinkmapTypeError(f"unknown key {key!r} for the {law} salt model"
-                                   f"{suggest(key, valid)}; valid keys: model, "
-                                   f"{', '.join(valid)}")
+    checks.keywords(law, kwargs, valid, near_only=False, error=lambda key: KinkmapTypeError(
+        f"unknown key {key!r} for the {law} salt model{suggest(key, valid)}; valid keys: "
+        f"model, {', '.join(valid)}"))

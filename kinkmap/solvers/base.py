@@ -84,13 +84,7 @@ class Option:
         """
         who = f"{method} option {self.name}" if method else self.name
         if self.choices is not None:
-            if not isinstance(value, str):
-                raise KinkmapTypeError(f"{who} must be one of {sorted(self.choices)} (a str); "
-                                       f"{checks.got(self.name, value)}")
-            if value not in self.choices:
-                raise ValueError(f"{who} must be one of {sorted(self.choices)}, got "
-                                 f"{self.name}={value!r}{suggest(value, self.choices)}")
-            return value
+            return checks.name(self.name, value, sorted(self.choices), label=who)
         lo, hi = self.bounds if self.bounds is not None else (-math.inf, math.inf)
         if not checks.is_real(value):
             raise KinkmapTypeError(f"{who} must be a real number in [{lo:g}, {hi:g}]; "

@@ -81,19 +81,9 @@ def check_keywords(func, options: Mapping, methods) -> None:
     """
     names = [p for p in inspect.signature(func).parameters
              if p not in ("options", "salt_parameters")]
-    known = sorted({k for m in methods for k in m.options})
-    for key in options:
-        if not isinstance(key, str):
-            raise KinkmapTypeError(f"{func.__name__}() keywords must be str, got "
-                                   f"{checks.shown(key)}")
-        if key in known:
-            continue
-        _, by_name = checks.closest(key, names)
-        _, by_option = checks.closest(key, known)
-        if by_name > 0 and by_name >= by_option:
-            listed = ", ".join(f"{m.name}: {', '.join(m.options) or 'none'}" for m in methods)
-            raise checks.unknown_parameter(func.__name__, key, names,
-                                           options_text=f"and the method options ({listed})")
+    listed = ", ".join(f"{m.name}: {', '.join(m.options) or 'none'}" for m in methods)
+    checks.keywords(func.__name__, options, names, [k for m in methods for k in m.options],
+                    options_text=f"and the method options ({listed})")
 
 
 @dataclass(frozen=True)
