@@ -43,21 +43,6 @@ def _parameters() -> list[str]:
     return [p for p in plan if p not in ("self", "salt_parameters")] + ["progress"]
 
 
-def _check_keywords(salt_parameters) -> None:
-    """Refuse a keyword that is no salt parameter and closer to one of boundary's named
-    parameters ("sigma_range" for "sigma1_range") than to a salt parameter."""
-    for key in salt_parameters:
-        if key in SALT_PARAMETERS:
-            continue
-        _, by_name = checks.closest(key, _parameters())
-        _, by_salt = checks.closest(key, SALT_PARAMETERS)
-        if by_name > 0 and by_name >= by_salt:
-            raise checks.unknown_parameter(
-                "boundary", key, _parameters(),
-                options_text="with along='eta', the salt model's parameters "
-                             f"({', '.join(SALT_PARAMETERS)})")
-
-
 @dataclass(frozen=True)
 class Made:
     """A plan's axes, made and checked (:meth:`BoundaryPlan.made`).
@@ -139,7 +124,9 @@ class BoundaryPlan:
     def __init__(self, D, *, along="sigma1", c=0.0, J=0.0, r=None, salt=None,
                  sigma1_range=(-1e4, 1e4), eta_range=None, rtol=1e-12, ebm_variant=None,
                  physical=None, **salt_parameters):
-        _check_keywords(salt_parameters)
+        checks.keywords("boundary", salt_parameters, _parameters(), SALT_PARAMETERS,
+                        options_text="with along='eta', the salt model's parameters "
+                                     f"({', '.join(SALT_PARAMETERS)})")
         checks.name("along", along, tuple(ALONG))
         if salt is not None and not isinstance(salt, SaltLaw):
             raise KinkmapTypeError("salt must be a kinkmap salt model (a SaltLaw: SaltModel, "

@@ -25,7 +25,7 @@ import numpy as np
 
 from .._codes import KINK
 from ..config import AXIS_KEYS, load_sweep_config
-from ..describe import shape_text
+from ..text import shape_text
 from ..io import (OutputExistsError, check_distinct, check_output, figure_format, is_zarr_path,
                   map_job, open_map, save_map)
 from . import EXIT_OK, UI, axes_text, output_path

@@ -22,7 +22,8 @@ import numpy as np
 import xarray as xr
 
 from .keys import JOB_ATTR
-from .schema import FORMAT_NAME, dims_text, methods_text
+from ..text import shape_text
+from .schema import FORMAT_NAME, methods_text
 from .streaming import write_streamed
 
 ENGINE = "netcdf4"
@@ -178,9 +179,9 @@ def _netcdf_summary(path: str) -> str | None:
             scalars = [f"{name} = {float(var[...]):.6g}" for name, var in nc.variables.items()
                        if name in ("c", "J", "r") and var.ndim == 0]
             what = [f"methods {methods_text(getattr(nc, 'methods', '?'))}"] + scalars
-            return f"a kinkmap map over {dims_text(sizes, order)} ({', '.join(what)})"
+            return f"a kinkmap map over {shape_text(sizes, order)} ({', '.join(what)})"
         if isinstance(fmt, str) and "boundary" in fmt:
-            return (f"a kinkmap boundary over {dims_text(sizes)} (along "
+            return (f"a kinkmap boundary over {shape_text(sizes)} (along "
                     f"{getattr(nc, 'along', '?')})")
     return None
 

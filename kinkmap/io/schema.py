@@ -19,7 +19,6 @@ import xarray as xr
 
 from .. import checks, variables
 from ..solvers import METHODS
-from ..text import shape_text as dims_text  # noqa: F401 (netcdf's and zarr's refusals)
 
 FORMAT_NAME = "kinkmap-map"
 FORMAT_VERSION = 1

@@ -22,9 +22,10 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
+from ..text import shape_text
 from .keys import JOB_ATTR
-from .schema import (FORMAT_NAME, ZARR_COMPLETE, ZARR_DONE, ZARR_SWEEP, dims_text,
-                     methods_text, typed_output)
+from .schema import (FORMAT_NAME, ZARR_COMPLETE, ZARR_DONE, ZARR_SWEEP, methods_text,
+                     typed_output)
 from .streaming import write_streamed
 
 _ZSTD_LEVEL = 5              # blosc's zstd after bit shuffling: about the netCDF file's size
@@ -189,7 +190,7 @@ def _store_summary(path: str) -> str | None:
     for name in ("c", "J", "r"):
         if name in group and group[name].shape == ():
             what.append(f"{name} = {float(group[name][()]):.6g}")
-    return f"{state} kinkmap map store over {dims_text(sizes, order)} ({', '.join(what)})"
+    return f"{state} kinkmap map store over {shape_text(sizes, order)} ({', '.join(what)})"
 
 
 def describe(path: str) -> str:
