@@ -14,6 +14,9 @@ Public API (everything else is private):
 * :func:`save_map`, :func:`open_map` - atomic netCDF maps, checked on reading;
 * :func:`centerline` - the rod's centreline from curvature and torsion (Frenet-Serret);
 * :func:`force`, :func:`potential`, :func:`validate_params` - Eq. 9 and its potential;
+* ``ds.kinkmap`` (:mod:`kinkmap.accessor`) - a map's phase diagram, plots, summary and
+  boundary as methods of the xarray Dataset, there once any public function or class
+  of the package has been used (or after ``import kinkmap.accessor``);
 * :data:`METHODS` - the solver registry (each method's options, outputs, behaviour);
 * :mod:`kinkmap.variables` - the variable registry (dtype, CF attributes, labels);
 * :class:`PhysicalScene` (:mod:`kinkmap.units`) - a scene in nm, mN/m, mmol/L and K,
@@ -71,6 +74,12 @@ class _Package(types.ModuleType):
         module = importlib.import_module(f"{__name__}.{where or name}")
         value = module if where is None else getattr(module, name)
         super().__setattr__(name, value)
+        if where is not None:
+            # a public function or class in hand: give xarray's Datasets ``ds.kinkmap``
+            # (kinkmap.accessor, an interface, so no lower module can import it). Not
+            # for the module `variables`: kinkmap's own modules reach it through this
+            # loader while they load (``from . import variables``), too early for it.
+            importlib.import_module(f"{__name__}.accessor")
         return value
 
     def __setattr__(self, name, value):

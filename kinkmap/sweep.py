@@ -35,6 +35,7 @@ from .parameters import DIM_ORDER, MODEL_PARAMETERS, SALT_PARAMETERS  # noqa: F4
 from .routes import SLAB, checked_plan
 from .salt import SaltLaw, SaltModel
 from .solvers import COMMON_OUTPUTS, METHODS, get_method
+from .text import points_text, shape_text
 from .units import PhysicalScene
 
 __all__ = ["sweep", "SweepPlan", "DIM_ORDER", "SALT_PARAMETERS"]
@@ -201,6 +202,24 @@ class SweepPlan:
         # (method, output, variable name) of every computed variable
         self._triples = [(m, o, variables.variable_name(o, m.name, single))
                          for m in self.methods for o in self.outputs if o in m.outputs]
+
+    def __repr__(self) -> str:
+        """What the plan computes, in four lines: the grid (``sigma1 8 x D 10 = 80
+        points``) and the scalar parameters; the methods with their options; the
+        outputs; the salt law (its label, or none)."""
+        grid = shape_text(dict(zip(self.dims, self.shape)), thousands=True)
+        if self.dims:
+            grid += f" = {points_text(self.size)}"
+        scalars = ", ".join(f"{k}={float(v):.6g}" for k, v in self.values.items()
+                            if np.ndim(v) == 0)
+        methods = ", ".join(
+            m.name + (" (" + ", ".join(f"{k}={v!r}" for k, v in self.options[m.name].items())
+                      + ")" if self.options[m.name] else "") for m in self.methods)
+        salt = "none" if self.salt is None else self.salt.label()
+        pad = " " * len("SweepPlan(")
+        return (f"SweepPlan({grid}{' at ' + scalars if scalars else ''};\n"
+                f"{pad}methods {methods};\n{pad}outputs {', '.join(self.outputs)};\n"
+                f"{pad}salt: {salt})")
 
     @classmethod
     def from_kwargs(cls, kwargs: Mapping) -> "SweepPlan":

@@ -588,3 +588,21 @@ def test_source_date_epoch_makes_recomputed_maps_byte_identical(tmp_path, monkey
     monkeypatch.setenv("SOURCE_DATE_EPOCH", "yesterday")
     with pytest.raises(ValueError, match="SOURCE_DATE_EPOCH must be an integer"):
         kinkmap.sweep(**grid)
+
+
+def test_plan_repr_says_what_it_computes():
+    plan = kinkmap.SweepPlan(D=np.linspace(0.1, 0.9, 10), sigma1=np.geomspace(1e-3, 0.1, 8),
+                             c=0.01, method=["exact", "ebm"], outputs=["regime", "kink", "omega"])
+    assert repr(plan) == (
+        "SweepPlan(sigma1 8 x D 10 = 80 points at c=0.01, J=0, r=1;\n"
+        "          methods exact (rtol=1e-12), ebm (variant='consistent');\n"
+        "          outputs regime, kink, omega;\n"
+        "          salt: none)")
+    one = kinkmap.SweepPlan(D=0.5, sigma1=0.1)
+    assert repr(one).startswith("SweepPlan(one point at D=0.5, c=0, J=0, r=1, sigma1=0.1;\n")
+    salty = kinkmap.SweepPlan(D=[0.2, 0.5], eta=np.linspace(0, 1, 1000), outputs=["kink"],
+                              salt=kinkmap.SeawaterSalt())
+    text = repr(salty)
+    assert text.startswith("SweepPlan(eta 1,000 x D 2 = 2,000 points at ")
+    assert text.endswith(f"salt: {salty.salt.label()})") and "seawater" in text
+    assert len(text.splitlines()) == 4

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import html
 import inspect
 import math
 import warnings
@@ -133,6 +134,30 @@ class OrbitResult:
     @property
     def kink(self) -> bool:
         return self.regime == "kink"
+
+    def _repr_html_(self) -> str:
+        """A small HTML table for Jupyter (the text repr stays the dataclass's): the
+        method and its options, regime, omega, period, s_kink and the method's
+        :attr:`~kinkmap.solvers.Method.summary_fields`, with their units."""
+        method = METHODS.get(self.method)
+        options = ", ".join(f"{k}={v!r}" for k, v in self.options.items())
+        rows = [("method", f"{self.method} ({options})" if options else self.method, "")]
+        for name in ("regime", "omega", "period", "s_kink",
+                     *(method.summary_fields if method is not None else ())):
+            value = getattr(self, name)
+            if isinstance(value, (float, int)) and not isinstance(value, bool):
+                record = VARIABLES.get(name)
+                units = record.units if record is not None and record.units != "1" else ""
+                rows.append((name, f"{value:.10g}", units))
+            else:
+                rows.append((name, str(value), ""))
+        cells = "".join(
+            f'<tr><th style="text-align:left">{html.escape(name)}</th>'
+            f'<td style="text-align:left">{html.escape(text)}</td>'
+            f'<td style="text-align:left">{html.escape(units)}</td></tr>'
+            for name, text, units in rows)
+        return (f'<table class="kinkmap-orbit"><caption>OrbitResult</caption>'
+                f"<tr><th>field</th><th>value</th><th>units</th></tr>{cells}</table>")
 
 
 def _point_sigma1(sigma1, eta, salt):
