@@ -15,8 +15,9 @@ Public API (everything else is private):
 * :func:`centerline` - the rod's centreline from curvature and torsion (Frenet-Serret);
 * :func:`force`, :func:`potential`, :func:`validate_params` - Eq. 9 and its potential;
 * ``ds.kinkmap`` (:mod:`kinkmap.accessor`) - a map's phase diagram, plots, summary and
-  boundary as methods of the xarray Dataset, there once any public function or class
-  of the package has been used (or after ``import kinkmap.accessor``);
+  boundary as methods of the xarray Dataset, there once a function that makes or reads
+  maps (``sweep``, ``boundary``, ``open_map``, ``save_map``, ...) has been taken from
+  the package (or after ``import kinkmap.accessor``);
 * :data:`METHODS` - the solver registry (each method's options, outputs, behaviour);
 * :mod:`kinkmap.variables` - the variable registry (dtype, CF attributes, labels);
 * :class:`PhysicalScene` (:mod:`kinkmap.units`) - a scene in nm, mN/m, mmol/L and K,
@@ -52,6 +53,9 @@ _API = {
     "PhysicalScene": "units",
 }
 
+# the modules whose public names make or read maps: the first of them registers ds.kinkmap
+_MAP_MODULES = ("io", "sweep", "boundary")
+
 __all__ = [
     "__version__", "Params", "force", "potential", "kink_limit", "validate_params",
     "METHODS", "OrbitResult", "orbit", "trajectory", "sweep", "SweepPlan", "boundary",
@@ -74,11 +78,10 @@ class _Package(types.ModuleType):
         module = importlib.import_module(f"{__name__}.{where or name}")
         value = module if where is None else getattr(module, name)
         super().__setattr__(name, value)
-        if where is not None:
-            # a public function or class in hand: give xarray's Datasets ``ds.kinkmap``
-            # (kinkmap.accessor, an interface, so no lower module can import it). Not
-            # for the module `variables`: kinkmap's own modules reach it through this
-            # loader while they load (``from . import variables``), too early for it.
+        if where in _MAP_MODULES:
+            # a function that makes or reads maps in hand: give xarray's Datasets
+            # ``ds.kinkmap`` (kinkmap.accessor, an interface, so no lower module can
+            # import it); those modules load xarray anyway, the light names stay light
             importlib.import_module(f"{__name__}.accessor")
         return value
 

@@ -17,13 +17,13 @@ attribute ``kinkmap_format`` other than ``"kinkmap-map"``) every method raises a
 When ``ds.kinkmap`` is there
 ----------------------------
 xarray knows the accessor once this module has been imported, for the rest of the
-process: after ``import kinkmap.accessor``, or after the first use of any public
-function or class of the package itself (``kinkmap.sweep``, ``kinkmap.open_map``,
-``from kinkmap import boundary``, ...: the package loads its names on first use, PEP
-562, and imports this module with the first of them; not the module
-``kinkmap.variables``, and not a name taken from a submodule, ``from kinkmap.io import
-open_map``). A plain ``import kinkmap`` does not: it stays free of xarray, numba and
-dask. So a map read with ``xarray.open_dataset`` in a process that has used no kinkmap
+process: after ``import kinkmap.accessor``, or once a function or class that makes or
+reads maps has been taken from the package itself (``kinkmap.sweep``, ``SweepPlan``,
+``kinkmap.boundary``, ``kinkmap.open_map``, ``save_map``, ``regime_names``,
+``OutputExistsError``: the package loads its names on first use, PEP 562, and imports
+this module with the first of these; not a light name such as ``SaltModel``, and not a
+name taken from a submodule, ``from kinkmap.io import open_map``). A plain ``import
+kinkmap`` does not: it stays free of xarray, numba and dask. So a map read with ``xarray.open_dataset`` in a process that has used no kinkmap
 function yet has no ``.kinkmap``; ``import kinkmap.accessor`` gives it one.
 """
 

@@ -154,18 +154,21 @@ def test_the_accessor_is_there_after_the_first_public_name(tmp_path, tiny):
         import xarray as xr
         ds = xr.open_dataset({str(path)!r})
         print(hasattr(ds, "kinkmap"))              # a plain import kinkmap: not yet
-        kinkmap.regime_names                       # any public function of the package
+        kinkmap.regime_names                       # a public function that reads maps
         print(hasattr(ds, "kinkmap"), "matplotlib" in sys.modules)
         print(ds.kinkmap.info().splitlines()[0])
         """)
     assert out.splitlines() == ["False", "True False", "map: kinkmap map (format 1, written "
                                 f"by kinkmap {kinkmap.__version__})"]
     out = _run("""
-        from kinkmap import SaltModel                # a class counts too
+        import sys
+        from kinkmap import SaltModel                # a light name stays light
+        print("kinkmap.accessor" in sys.modules, "xarray" in sys.modules)
+        from kinkmap import SweepPlan                # a class that makes maps counts
         import xarray as xr
         print(hasattr(xr.Dataset(), "kinkmap"))
         """)
-    assert out.strip() == "True"
+    assert out.splitlines() == ["False False", "True"]
 
 
 def test_the_accessor_is_there_after_importing_its_module(tmp_path, tiny):
