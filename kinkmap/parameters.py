@@ -9,7 +9,8 @@ The tables the rest of kinkmap reads are derived from it: the sweep's axes and t
 order (:data:`SALT_PARAMETERS`, :data:`MODEL_PARAMETERS`, :data:`DIM_ORDER`,
 :data:`AXIS_PARAMETERS`), the coordinates' attributes (:mod:`kinkmap.variables`), the keys
 and types of a ``[salt]`` table (:mod:`kinkmap.config`, :mod:`kinkmap.cli.options`), each
-salt law's ``salt_units`` and the plausible ranges of :mod:`kinkmap.units`.
+salt law's ``salt_units``, and the unit spellings and plausible ranges of
+:mod:`kinkmap.units`.
 
 A salt law defined later - in kinkmap or outside it - adds the records of its own
 parameters (:func:`register`, called by :class:`kinkmap.salt.SaltLaw` for each field
@@ -30,9 +31,9 @@ from typing import Any
 from . import checks
 
 __all__ = [
-    "Parameter", "ROLES", "PARAMETERS", "UNITS", "SALT_PARAMETERS", "MODEL_PARAMETERS",
-    "AXIS_PARAMETERS", "DIM_ORDER", "MECHANICS", "RESERVED", "Names", "register", "forget",
-    "salt_key", "units_text", "plausible",
+    "Parameter", "ROLES", "PARAMETERS", "UNITS", "UNIT_ALIASES", "SALT_PARAMETERS",
+    "MODEL_PARAMETERS", "AXIS_PARAMETERS", "DIM_ORDER", "MECHANICS", "RESERVED", "Names",
+    "register", "forget", "salt_key", "units_text", "plausible",
 ]
 
 ROLES = {
@@ -242,24 +243,31 @@ PARAMETERS: Mapping[str, Parameter] = MappingProxyType(_REGISTRY)
 _version = 0      # bumped on every change, so that the name views recompute
 
 
-# unit -> SI factor, per kind of quantity (temperatures are affine: kinkmap.units.quantity);
-# the first unit of each kind is its SI unit
-UNITS: Mapping[str, Mapping[str, float]] = MappingProxyType({
-    "length": {"m": 1.0, "cm": 1e-2, "mm": 1e-3, "um": 1e-6, "µm": 1e-6, "nm": 1e-9,
-               "pm": 1e-12, "A": 1e-10, "Å": 1e-10, "angstrom": 1e-10},
-    "tension": {"N/m": 1.0, "mN/m": 1e-3, "uN/m": 1e-6, "µN/m": 1e-6, "J/m^2": 1.0,
-                "mJ/m^2": 1e-3, "dyn/cm": 1e-3, "pN/nm": 1e-3},
-    "concentration": {"mol/L": 1.0, "M": 1.0, "mmol/L": 1e-3, "mM": 1e-3, "umol/L": 1e-6,
-                      "uM": 1e-6, "µM": 1e-6, "nmol/L": 1e-9, "nM": 1e-9,
-                      "mol/m^3": 1e-3},
-    "temperature": {"K": 1.0, "degC": 1.0, "°C": 1.0, "C": 1.0},
-    "stiffness": {"J m": 1.0, "J*m": 1.0, "N m^2": 1.0, "pN nm^2": 1e-30,
-                  "kT nm": math.nan},   # kT nm: needs the temperature (PhysicalScene)
-    "curvature": {"1/m": 1.0, "1/nm": 1e9, "1/um": 1e6},
-    "inverse_area": {"1/m^2": 1.0, "1/nm^2": 1e18},
-    "inverse_volume": {"1/m^3": 1.0, "1/nm^3": 1e27},
+# the spellings of each kind of quantity that messages list and a did-you-mean picks from
+# (kinkmap.units reads any spelling pint knows, of the kind's dimension); the first is the
+# kind's SI unit (mol/L for concentrations, as the salt laws take them). A units library
+# converts: tests/test_units.py pins the SI value of every spelling listed here.
+UNITS: Mapping[str, tuple[str, ...]] = MappingProxyType({
+    "length": ("m", "cm", "mm", "um", "µm", "nm", "pm", "A", "Å", "angstrom", "nanometer"),
+    "tension": ("N/m", "mN/m", "uN/m", "µN/m", "J/m^2", "mJ/m^2", "dyn/cm", "pN/nm",
+                "mN m^-1"),
+    "concentration": ("mol/L", "M", "mmol/L", "mM", "umol/L", "uM", "µM", "nmol/L", "nM",
+                      "mol/m^3", "mol/dm^3"),
+    "temperature": ("K", "degC", "°C", "C", "kelvin"),
+    "stiffness": ("J m", "J*m", "N m^2", "pN nm^2", "kT nm"),   # kT nm: PhysicalScene's
+    "curvature": ("1/m", "1/nm", "1/um"),
+    "inverse_area": ("1/m^2", "1/nm^2"),
+    "inverse_volume": ("1/m^3", "1/nm^3"),
 })
-"""The units a physical quantity may be given in, per kind: unit -> SI factor."""
+"""The units a physical quantity may be given in, per kind: the spellings listed in
+messages (the first is SI); any other spelling pint reads with the kind's dimension is
+taken too."""
+
+UNIT_ALIASES: Mapping[str, Mapping[str, str]] = MappingProxyType({
+    "length": MappingProxyType({"A": "angstrom"}),       # pint: ampere
+    "temperature": MappingProxyType({"C": "degC"}),      # pint: coulomb
+})
+"""kinkmap's own readings of a whole unit text that pint reads otherwise, per kind."""
 
 
 class Names(Sequence):

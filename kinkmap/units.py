@@ -10,39 +10,46 @@ docs/units.md)::
     J = J_phys l**3,  eta = concentration in mol/L
 
 Quantities are given as SI floats or as text with a unit (``"1 nm"``, ``"72 mN/m"``,
-``"10 mmol/L"``, ``"25 degC"``; :func:`quantity`). Implausible values for DNA in water
-are errors naming the value and the likely slip (a tension of 72 N/m, a temperature of
-25 K, a length unit of 1 m). No units library is used: the handful of units a scene
-needs are a table (:data:`kinkmap.parameters.UNITS`, with the plausible ranges), and pint
-would add a runtime dependency for them.
+``"10 mmol/L"``, ``"25 degC"``, ``"mN m^-1"``, ``"mol/dm^3"``; :func:`quantity`). pint
+reads the unit text (imported on the first unit other than SI parsed, one registry per
+process) and gives its factor to the kind's SI unit; kinkmap keeps its own checks on
+top: a unit of the wrong dimension or an unknown one is an error naming the parameter,
+and implausible values for DNA in water are errors naming the value and the likely slip
+(a tension of 72 N/m, a temperature of 25 K, a length unit of 1 m).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import numbers
 import re
+import threading
 from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
 
 from . import checks, parameters
-from .checks import KinkmapTypeError, suggest
+from .checks import KinkmapTypeError
 from .salt import BOLTZMANN
 
 __all__ = ["UNITS", "quantity", "PhysicalScene", "PHYSICAL_KEYS", "ATTR_PREFIX"]
 
 ATTR_PREFIX = "physical_"
 
-# unit -> SI factor, per kind of quantity, and the ranges plausible for DNA in water with
-# the slip a value outside them suggests: the parameter registry's (kinkmap.parameters)
+# the spellings listed per kind of quantity (the first is SI), kinkmap's own readings of
+# a few, and the ranges plausible for DNA in water with the slip a value outside them
+# suggests: the parameter registry's (kinkmap.parameters)
 UNITS = parameters.UNITS
-_SI = {kind: next(iter(units)) for kind, units in UNITS.items()}   # the first is SI
-_CELSIUS = ("degC", "°C", "C")
+_SI = {kind: units[0] for kind, units in UNITS.items()}
 _NUMBER = re.compile(r"^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(.*?)\s*$")
+_EXPONENT = re.compile(r"(?<=[A-Za-zµÅ])([-+]?\d+)(?![\w.])")     # "m-1", "dm3": "m^-1"
+_WORD = re.compile(r"[A-Za-zµÅ°_]+")
 _PLAUSIBLE = parameters.plausible()
+_REGISTRY = None        # pint's UnitRegistry, made on the first text parsed
+_MAKING = threading.Lock()
 
 
 @checks.checked
@@ -53,7 +60,10 @@ def quantity(value: Any, kind: str, name: str) -> float:
     ----------
     value : float, str or (float, str)
         A number already in the SI unit of `kind` (see ``_SI``), or a number with a unit
-        of :data:`UNITS` ``[kind]``: ``"1 nm"``, ``"72 mN/m"``, ``(25, "degC")``.
+        of that kind's dimension, in any spelling pint reads: ``"1 nm"``, ``"72 mN/m"``,
+        ``"50 mN m^-1"``, ``"10 mmol/l"``, ``"1 mol/dm^3"``, ``(25, "degC")``. The
+        spellings of :data:`UNITS` ``[kind]`` give exactly the SI values they always gave
+        (``"A"`` is an ångström and ``"C"`` a degree Celsius, as before).
     kind : str
         A key of :data:`UNITS`.
     name : str
@@ -69,8 +79,8 @@ def quantity(value: Any, kind: str, name: str) -> float:
         If the value is neither a real number, nor text, nor a (number, unit) pair (a
         bool, None, a list, ...).
     ValueError
-        If the value is not finite, or its unit is unknown (with a suggestion and the
-        units allowed).
+        If the value is not finite, or its unit is unknown (with a suggestion of the same
+        dimension and the units allowed), or of another dimension than `kind`'s.
     """
     units = UNITS[checks.name("kind", kind, UNITS)]
     if isinstance(value, (tuple, list)) and len(value) == 2 and isinstance(value[1], str):
@@ -79,13 +89,13 @@ def quantity(value: Any, kind: str, name: str) -> float:
         m = _NUMBER.match(value)
         if not m:
             raise ValueError(f"{name} = {value!r}: expected a number and a unit, e.g. "
-                             f"'1 {next(iter(units))}'")
-        number, unit = float(m.group(1)), m.group(2) or _SI[kind]
+                             f"'1 {units[0]}'")
+        number, unit = float(m.group(1)), m.group(2) or None
     else:
-        number, unit = value, _SI[kind]
+        number, unit = value, None
     if not checks.is_real(number):
         raise KinkmapTypeError(f"{name} must be a real number (in {_SI[kind]}), text with a "
-                               f"unit (e.g. '1 {next(iter(units))}') or a (number, unit) "
+                               f"unit (e.g. '1 {units[0]}') or a (number, unit) "
                                f"pair; {checks.got(name, value)}")
     try:
         finite = math.isfinite(float(number))
@@ -94,12 +104,109 @@ def quantity(value: Any, kind: str, name: str) -> float:
     if not finite:
         raise ValueError(f"{name} must be a finite number (with a unit), got "
                          f"{checks.shown(value, 40)}")
-    if unit not in units:
+    if unit is None or unit.strip() == _SI[kind]:     # the SI unit needs no conversion
+        return float(number)
+    scale, offset = _conversion(kind, unit, name, value)
+    return float(number) * scale + offset if offset else float(number) * scale
+
+
+def _registry():
+    """pint's registry, made once per process on the first unit parsed (it takes about
+    half a second and 15 MB: ``import kinkmap``, SI numbers, a unit spelled as its kind's
+    SI one and the default scene never pay it)."""
+    global _REGISTRY
+    with _MAKING:
+        if _REGISTRY is None:
+            import pint
+
+            _REGISTRY = pint.UnitRegistry()
+    return _REGISTRY
+
+
+def _parse(unit: str):
+    """pint's units of `unit` text, or None if pint cannot read it."""
+    try:
+        return _registry().parse_units(_EXPONENT.sub(r"^\1", unit))
+    except Exception:       # noqa: BLE001 - pint raises many kinds for text it cannot read
+        return None
+
+
+@functools.lru_cache(maxsize=None)
+def _dimension(kind: str):
+    return _registry().parse_units(_SI[kind]).dimensionality
+
+
+def _dimension_text(dimension) -> str:
+    """``"a tension ([mass] / [time] ** 2)"``: the kind of a dimension, if it has one."""
+    if not dimension:
+        return "a pure number (dimensionless)"
+    kinds = [k for k in UNITS if _dimension(k) == dimension]
+    return f"a {kinds[0].replace('_', ' ')} ({dimension})" if kinds else \
+        f"of dimension {dimension}"
+
+
+@functools.lru_cache(maxsize=512)
+def _factors(kind: str, unit: str):
+    """``(scale, offset)`` from `unit` to the SI unit of `kind` (``si = x scale + offset``),
+    or the reason it has none: ``"unknown"`` or pint's units of another dimension."""
+    text = parameters.UNIT_ALIASES.get(kind, {}).get(unit.strip(), unit)
+    units = _parse(text)
+    if units is None:
+        return "unknown"
+    if units.dimensionality != _dimension(kind):
+        return units
+    q = _registry().Quantity
+    zero = q(0.0, units).to(_SI[kind]).magnitude
+    scale = (q(1.0, units) - q(0.0, units)).to(_SI[kind]).magnitude
+    return _decimal(float(scale)), float(zero)
+
+
+def _decimal(factor: float) -> float:
+    """`factor` without the last bits of pint's float arithmetic: the 12-digit decimal
+    it is within two ulps of (1/nm is 999999999.9999999 from pint, 1e9 exactly here, as
+    kinkmap always had it), else `factor` itself."""
+    short = float(f"{factor:.12g}")
+    return short if abs(short - factor) <= 2 * math.ulp(factor) else factor
+
+
+def _conversion(kind: str, unit: str, name: str, value) -> tuple[float, float]:
+    """``(scale, offset)`` of `unit` for `kind`; a clear ValueError if it has none."""
+    units = UNITS[kind]
+    if kind == "stiffness" and "kT" in _WORD.findall(unit):
+        raise ValueError(f"{name} = {value!r}: kT needs a temperature; give it to "
+                         "PhysicalScene(bending_stiffness=..., temperature=...) as "
+                         "'50 kT nm', or give J m")
+    found = _factors(kind, unit)
+    if isinstance(found, tuple):
+        return found
+    what = f"a {kind.replace('_', ' ')} ({', '.join(units[:6])}, ...)"
+    if found == "unknown":
         raise ValueError(f"{name} = {value!r}: unknown unit {unit!r} for a {kind}"
-                         f"{suggest(unit, units)}; units: {', '.join(units)}")
-    if kind == "temperature" and unit in _CELSIUS:
-        return float(number) + 273.15
-    return float(number) * units[unit]
+                         f"{_suggestion(kind, unit)}; units: {', '.join(units)}, or any "
+                         f"other {kind.replace('_', ' ')} pint reads")
+    raise ValueError(f"{name} = {value!r}: {unit!r} ({found}) is "
+                     f"{_dimension_text(found.dimensionality)}, not a "
+                     f"{kind.replace('_', ' ')}; give {what}")
+
+
+def _suggestion(kind: str, unit: str) -> str:
+    """``" (did you mean 'nm'?)"``: the unknown words of `unit` replaced by the closest
+    words of the kind's spellings, offered only if pint reads the result with the kind's
+    dimension. Words pint knows are never changed, so a unit that is only unknown to a
+    word is never 'corrected' to one a factor off ('dm' stays 'dm')."""
+    vocabulary = sorted({w for spelling in UNITS[kind] for w in _WORD.findall(spelling)})
+    words = _WORD.findall(unit)
+    fixed = unit
+    for word in dict.fromkeys(words):
+        if _parse(word) is not None:
+            continue
+        best, _ = checks.closest(word, vocabulary)
+        if best is None:
+            return ""
+        fixed = re.sub(rf"(?<![\w°]){re.escape(word)}(?![\w°])", best, fixed)
+    if fixed == unit or not isinstance(_factors(kind, fixed), tuple):
+        return ""
+    return f" (did you mean {fixed!r}?)"
 
 
 def _plausible(name: str, value: float, given: Any) -> float:
@@ -119,8 +226,8 @@ class PhysicalScene:
 
     Parameters
     ----------
-    radius : float or str, default "1 nm"
-        Rod (cross-section) radius; m, or text with a unit.
+    radius : float or str, default 1e-9
+        Rod (cross-section) radius; m, or text with a unit ("1 nm", B-DNA's).
     length_unit : float or str, optional
         Length unit l of the dimensionless model; default the radius (r = 1).
     persistence_length : float or str, optional
@@ -144,7 +251,7 @@ class PhysicalScene:
     (4.859, 1.0)
     """
 
-    radius: Any = "1 nm"
+    radius: Any = 1e-9      # 1 nm, in m: the default scene loads no units library
     length_unit: Any = None
     persistence_length: Any = None
     bending_stiffness: Any = None

@@ -1304,6 +1304,16 @@ def case_282(tmp, capsys):
     kinkmap.trajectory(0.8, 1e-5, c=0.01, method="rk4", h=0.05, s=[0.0, 1e9])
 
 
+def case_283(tmp, capsys):
+    from kinkmap.units import PhysicalScene
+    PhysicalScene(radius="1 mN/m")
+
+
+def case_284(tmp, capsys):
+    _sweep_toml(tmp, capsys, "D = [0.2, 0.5]\n[physical]\nconcentration = [1, 10]\n"
+                             "concentration_unit = \"mmol/LL\"\n[salt]\nmodel = \"seawater\"\n")
+
+
 CASES = {int(name.split("_")[1]): fn for name, fn in globals().items()
          if re.fullmatch(r"case_\d+", name)}
 
