@@ -675,17 +675,17 @@ def test_cli_facet_figure_at_1200_dpi_refused(facet_map, tmp_path, capsys):
 
 def test_cli_plot_reads_only_the_slice_of_a_map_too_big_to_read(facet_map, tmp_path,
                                                                  capsys, monkeypatch):
-    from kinkmap.cli import plot as cli_plot
+    from kinkmap import io as kinkmap_io   # `kinkmap plot` imports open_map when it runs
 
     whole = budget.map_bytes(kinkmap.open_map(facet_map))
     reads = []
-    real = cli_plot.open_map
+    real = kinkmap_io.open_map
 
     def recording(path, chunks=None):
         reads.append(chunks)
         return real(path, chunks=chunks)
 
-    monkeypatch.setattr(cli_plot, "open_map", recording)
+    monkeypatch.setattr(kinkmap_io, "open_map", recording)
     # the map read whole and drawn does not fit in half the memory; a 12 x 10 slice does,
     # and so do its 75 x 62 pixels at 10 dpi
     slice_and_drawing = 120 * (budget.PLOT_BYTES_PER_CELL + 1 + 8)

@@ -31,11 +31,11 @@ import warnings
 from pathlib import Path
 
 import numpy as np
+import shtab
 
 from .._version import __version__
 from ..checks import closest, suggest
 from ..config import AXIS_KEYS
-from ..io import strip_temporaries
 from ..machine import signals_as_interrupts
 from ..text import shape_text
 from .progress import ProgressBar
@@ -117,6 +117,8 @@ def user_path(text) -> str:
     >>> user_path("'.m.zarr.tmp-7-00ff/zarr.json': Permission denied")
     "'m.zarr/zarr.json': Permission denied"
     """
+    from ..io import strip_temporaries  # xarray: only once there is something to say
+
     return strip_temporaries(str(text))
 
 
@@ -234,6 +236,11 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
     parser.add_argument("-q", "--quiet", action="store_true",
                         help="no progress bar, no status lines")
+    # the commands, their flags and choices, and file names for file arguments
+    # (options.path); docs/usage.md says where to put it
+    shtab.add_argument_to(parser, "--print-completion", metavar="SHELL",
+                          help=f"print the shell completion script for SHELL "
+                               f"({', '.join(shtab.SUPPORTED_SHELLS)}) and exit")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name in COMMANDS:
         importlib.import_module(f"{__name__}.{name}").add_parser(
@@ -289,6 +296,8 @@ def _main(argv) -> int:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # --help, --version, usage errors
         return exc.code if isinstance(exc.code, int) else EXIT_USAGE
+    except BrokenPipeError:    # `kinkmap --print-completion bash | head`: main's, silent
+        raise
     except Exception as exc:   # noqa: BLE001 - an argument type's bug: still one line
         if "--debug" in (sys.argv[1:] if argv is None else argv):
             raise

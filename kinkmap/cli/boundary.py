@@ -11,18 +11,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..boundary import REASON_NAMES, run_boundary
-from ..boundary_plan import BoundaryPlan
-from ..budget import estimate_boundary
 from ..config import parse_axis_text
-from ..describe import format_number as g
-from ..describe import text_table
-from ..io import (check_distinct, check_output, figure_format, job_key, save_csv,
-                  save_netcdf)
 from ..solvers import boundary_tracer
 from . import EXIT_OK, UI, output_path
 from .progress import ProgressBar
-from .options import (check_clashes, key_value, model_options, number, option_help, pair, salt_from_pairs,
+from .options import (check_clashes, key_value, model_options, number, option_help, pair, path,
+                      salt_from_pairs,
                       salt_option)
 
 __all__ = ["add_parser", "execute"]
@@ -57,9 +51,9 @@ def add_parser(subparsers, common) -> None:
     variant = boundary_tracer().boundary_option
     p.add_argument("--variant", default=variant.default, choices=variant.choices,
                    help=f"EBM variant: {option_help(variant)}")
-    p.add_argument("-o", "--output", metavar="FILE",
-                   help="write a .nc (netCDF) or .csv file instead of printing the table")
-    p.add_argument("--plot", metavar="FIG.png", help="draw the boundary against D")
+    path(p.add_argument("-o", "--output", metavar="FILE",
+                        help="write a .nc (netCDF) or .csv file instead of printing the table"))
+    path(p.add_argument("--plot", metavar="FIG.png", help="draw the boundary against D"))
     p.add_argument("--over", type=key_value, action="append", default=[], metavar="NAME=AXIS",
                    help="also trace over c, J, r or a salt parameter (e.g. sigma0=0.06,0.072 "
                         "or c=-0.5:0.5:11; repeatable); the boundary is then N-D and needs "
@@ -72,6 +66,13 @@ def add_parser(subparsers, common) -> None:
 
 def execute(args, ui: UI) -> int:
     """Trace the boundary over ``args.D``; print it or write ``args.output``."""
+    from ..boundary import REASON_NAMES, run_boundary
+    from ..boundary_plan import BoundaryPlan
+    from ..budget import estimate_boundary
+    from ..describe import format_number as g
+    from ..describe import text_table
+    from ..io import save_csv
+
     D = parse_axis_text("D", args.D)
     kwargs = dict(along=args.along, c=args.c, J=args.J, r=args.r, rtol=args.rtol,
                   ebm_variant=args.variant)
@@ -157,6 +158,8 @@ def execute(args, ui: UI) -> int:
 def _check_outputs(args, D, kwargs) -> tuple[str, str]:
     """Refuse, before the boundary is traced, a bad or occupied ``-o`` / ``--plot``
     (without ``--force``); returns the job keys of the boundary and of its figure."""
+    from ..io import check_distinct, check_output, figure_format, job_key
+
     job = job_key("boundary", {"D": D, **kwargs})
     figure_job = job_key("figure", {"boundary": job})
     check_distinct({"-o": args.output, "--plot": args.plot})
@@ -176,4 +179,6 @@ def _check_outputs(args, D, kwargs) -> tuple[str, str]:
 
 def _write_netcdf(bnd, out, args, job) -> None:
     """The boundary into the netCDF file `out`, atomically, carrying its job key."""
+    from ..io import save_netcdf
+
     save_netcdf(bnd, out, job=job, overwrite=args.force, parameter="-o", how="--force")

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..io import check_distinct, check_output, map_format, map_job, open_map, save_map
 from ..text import shape_text
 from . import EXIT_OK, UI
+from .options import path
 
 __all__ = ["add_parser", "execute"]
 
@@ -24,13 +24,15 @@ def add_parser(subparsers, common) -> None:
         epilog="examples:\n"
                "  kinkmap convert my.nc my.zarr        # my.nc from 'kinkmap sweep'\n"
                "  kinkmap convert my.zarr copy.nc")
-    p.add_argument("source", metavar="A", help="the map to read (MAP.nc or MAP.zarr)")
-    p.add_argument("destination", metavar="B", help="the map to write (MAP.zarr or MAP.nc)")
+    path(p.add_argument("source", metavar="A", help="the map to read (MAP.nc or MAP.zarr)"))
+    path(p.add_argument("destination", metavar="B", help="the map to write (MAP.zarr or MAP.nc)"))
     p.set_defaults(func=execute)
 
 
 def execute(args, ui: UI) -> int:
     """Copy ``args.source`` into ``args.destination``."""
+    from ..io import check_distinct, check_output, map_format, map_job, open_map, save_map
+
     src, dst = Path(args.source), Path(args.destination)
     check_distinct({"A": src, "B": dst})
     fmt = map_format(dst)                  # the format B names (.zarr: a store)

@@ -9,12 +9,9 @@ import math
 
 import numpy as np
 
-from ..boundary import open_boundary, peek_is_boundary
-from ..describe import describe_boundary, describe_map, spacing_text
-from ..io import open_map
 from ..solvers import recorded_options
-from ..variables import label
 from . import EXIT_OK, UI
+from .options import path
 
 __all__ = ["add_parser", "execute", "summary"]
 
@@ -40,7 +37,7 @@ def add_parser(subparsers, common) -> None:
                     "a boundary file from 'kinkmap boundary -o B.nc'). --json prints the "
                     "same as one JSON object.",
         epilog=EXAMPLES)
-    p.add_argument("map", metavar="MAP.nc")
+    path(p.add_argument("map", metavar="MAP.nc"))
     p.add_argument("--json", action="store_true",
                    help="print one JSON object (dimensions, parameters, methods, options, "
                         "flag counts, variable ranges, history; no value is NaN: null)")
@@ -50,6 +47,10 @@ def add_parser(subparsers, common) -> None:
 
 def execute(args, ui: UI) -> int:
     """Describe ``args.map`` (a map, or a boundary from ``kinkmap boundary -o``) on stdout."""
+    from ..boundary import open_boundary, peek_is_boundary
+    from ..describe import describe_boundary, describe_map
+    from ..io import open_map
+
     boundary = peek_is_boundary(args.map)
     ds = open_boundary(args.map) if boundary else open_map(args.map)
     if getattr(args, "json", False):
@@ -111,6 +112,9 @@ def summary(ds, source: str = "") -> dict:
         long_name, dtype, min, max, missing}}``, ``missing`` the number of points without
         a finite value; a boolean's ``true`` count instead); ``history``. NaN is None.
     """
+    from ..describe import spacing_text
+    from ..variables import label
+
     a = ds.attrs
     along = a.get("along")
     kind = "boundary" if a.get("kinkmap_format") == "kinkmap-boundary" else "map"

@@ -9,13 +9,16 @@ a method option's bounds); the groups (``--c --J --r``, ``--salt``,
 ``--scale``) are written once so that every command spells and explains them alike. The
 methods' flags (``--rtol``, ``--h``, ``--s-max``, ``--variant``, ...) are made from the
 method registry (``METHODS[name].options``): a new option of a method is a new flag with
-no change here.
+no change here. :func:`path` marks an argument that names a file (or a directory) for the
+shell completion script (``kinkmap --print-completion SHELL``, made by shtab).
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+
+import shtab
 
 from .. import parameters
 from ..config import salt_model
@@ -26,7 +29,7 @@ __all__ = ["StoreGiven", "check_clashes", "number", "number_in", "integer", "pos
            "key_value",
            "SCALE_HELP", "MAX_COUNT", "DPI_RANGE", "model_options", "salt_option",
            "salt_from_pairs", "method_flags", "method_options", "method_option_values",
-           "option_help"]
+           "option_help", "path"]
 
 SCALE_HELP = ("multiply the number of points of every axis table by F (e.g. 0.1 for a "
               "quick look at a tenth of the resolution; at least 3 points per axis)")
@@ -161,6 +164,14 @@ def check_clashes(args, over) -> None:
             raise ValueError(f"{flags[name]} and --over {name}={text} both give {name}: a "
                              "parameter is either fixed or swept; drop one")
         seen[name] = text
+
+
+def path(action: argparse.Action, *, directory: bool = False) -> argparse.Action:
+    """`action`, a command's argument, completed as a file name (a directory name with
+    `directory`) by the shell completion script (``kinkmap --print-completion SHELL``,
+    made by shtab); returns `action`."""
+    action.complete = shtab.DIRECTORY if directory else shtab.FILE
+    return action
 
 
 def _bounded(name: str):

@@ -7,14 +7,9 @@ import math
 import numpy as np
 
 from ..estimate import estimate_figure
-from ..centerline import centerline, torsion_from_curvature
-from ..describe import format_number as g
-from ..describe import text_table
-from ..io import check_output, job_key
-from ..seed import DEFAULT_M, shown_length
 from ..solvers import METHODS, get_method, orbit, reference_method, trajectory
 from . import EXIT_OK, UI, output_path
-from .options import (method_option_values, method_options, model_options, number,
+from .options import (method_option_values, method_options, model_options, number, path,
                       salt_from_pairs, salt_option)
 
 __all__ = ["add_parser", "execute"]
@@ -42,9 +37,11 @@ def add_parser(subparsers, common) -> None:
                    help=f"{', '.join(METHODS)}, or a comma-separated list, or 'all' "
                         f"(default {reference_method().name})")
     method_options(p)
-    p.add_argument("--plot", metavar="FIG.png", help="draw kappa(s) and the centreline")
-    p.add_argument("--m", type=number, default=DEFAULT_M, metavar="M",
-                   help=f"the seed's m for the torsion in --plot (default {DEFAULT_M:g}, our "
+    path(p.add_argument("--plot", metavar="FIG.png", help="draw kappa(s) and the centreline"))
+    # the default is kinkmap.seed.DEFAULT_M, set in execute: kinkmap.seed loads xarray and
+    # the kernels, too much for `kinkmap --help` (tests/cli/test_start.py checks the text)
+    p.add_argument("--m", type=number, default=None, metavar="M",
+                   help="the seed's m for the torsion in --plot (default 0.2, our "
                         "choice)")
     p.add_argument("--periods", type=number, default=2.0,
                    help="arclength drawn by --plot, in periods (default 2)")
@@ -53,6 +50,13 @@ def add_parser(subparsers, common) -> None:
 
 def execute(args, ui: UI) -> int:
     """Print the orbit at ``args.D`` by each of ``args.method`` (and draw it)."""
+    from ..describe import format_number as g
+    from ..describe import text_table
+    from ..io import check_output, job_key
+    from ..seed import DEFAULT_M
+
+    if args.m is None:
+        args.m = DEFAULT_M
     names = list(METHODS) if args.method.strip() == "all" else \
         [m.strip() for m in args.method.split(",") if m.strip()]
     if not names:
@@ -98,6 +102,8 @@ def execute(args, ui: UI) -> int:
 
 
 def _note(value) -> str:
+    from ..describe import format_number as g
+
     return value if isinstance(value, str) else g(value, 2)
 
 
@@ -105,6 +111,8 @@ def _draw(args, sigma1, names, options, ui: UI, job: str, periods) -> None:
     """kappa(s) by each method and the reference orbit's centreline, into ``args.plot``
     (carrying the job key `job`), sampled to resolve the `periods` of the methods."""
     from .. import plot  # matplotlib only when drawing
+    from ..centerline import centerline, torsion_from_curvature
+    from ..seed import shown_length
 
     if not (math.isfinite(args.periods) and args.periods > 0):
         raise ValueError(f"--periods must be > 0, got {args.periods!r}")

@@ -10,15 +10,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..boundary import open_boundary, peek_is_boundary
 from ..estimate import estimate_figure, map_bytes
-from ..describe import format_number
-from ..io import check_output, job_key, map_job, open_map
-from ..scene import map_boundary
-from ..variables import is_regime
 from . import EXIT_OK, UI, output_path
 from . import options
-from .options import key_value
+from .options import key_value, path
 
 __all__ = ["add_parser", "execute", "draw_map", "plot_job"]
 
@@ -35,10 +30,10 @@ def add_parser(subparsers, common) -> None:
         epilog="examples:\n"
                "  kinkmap plot my.nc -o phase.png      # my.nc from 'kinkmap sweep'\n"
                "  kinkmap plot my.nc --var omega --log -o omega.png")
-    p.add_argument("map", metavar="MAP.nc")
-    p.add_argument("-o", "--output", metavar="FIG.png",
-                   help="the figure (.png, .pdf, .svg; default: MAP's name with .png, or "
-                        "_VAR.png for --var)")
+    path(p.add_argument("map", metavar="MAP.nc"))
+    path(p.add_argument("-o", "--output", metavar="FIG.png",
+                        help="the figure (.png, .pdf, .svg; default: MAP's name with .png, or "
+                             "_VAR.png for --var)"))
     p.add_argument("--var", default=None, metavar="NAME",
                    help="the variable (default: regime, i.e. the phase diagram)")
     p.add_argument("--x", default=None, metavar="DIM", help="dimension across (default D)")
@@ -70,6 +65,8 @@ def plot_job(source: str, *, var=None, x=None, y=None, sel=None, boundary=True, 
     """The job key of a figure of the map (or boundary) whose key is `source`
     (:func:`kinkmap.io.map_job`), drawn with :func:`draw_map`'s settings: the same
     command on the same map rewrites its own figure, anything else needs ``--force``."""
+    from ..io import job_key
+
     return job_key("figure", {"source": source, "var": var, "x": x, "y": y,
                               "sel": dict(sel or {}), "boundary": boundary, "log": log,
                               "title": title, "dpi": dpi, "facet": facet})
@@ -85,6 +82,11 @@ def draw_map(ds, out: Path, ui: UI, *, var=None, x=None, y=None, sel=None, bound
     existing `out` is replaced only with `overwrite` or if it carries the key `job`
     (default :func:`plot_job` of these settings), checked before drawing.
     """
+    from ..describe import format_number
+    from ..io import check_output, map_job
+    from ..scene import map_boundary
+    from ..variables import is_regime
+
     if job is None:
         job = plot_job(map_job(ds), var=var, x=x, y=y, sel=sel, boundary=boundary, log=log,
                        title=title, dpi=dpi, facet=facet)
@@ -125,6 +127,9 @@ def draw_map(ds, out: Path, ui: UI, *, var=None, x=None, y=None, sel=None, bound
 def execute(args, ui: UI) -> int:
     """Draw ``args.map`` into ``args.output`` (default: beside the map); a boundary file
     (``kinkmap boundary -o B.nc``) is drawn against D."""
+    from ..boundary import open_boundary, peek_is_boundary
+    from ..io import check_output, map_job, open_map
+
     where = "-o" if args.output else "the figure"
     if peek_is_boundary(args.map):
         from .. import plot  # matplotlib only when drawing
@@ -156,6 +161,8 @@ def execute(args, ui: UI) -> int:
 def _draw_file(args, ui: UI, lazy, where: str) -> int:
     """``kinkmap plot MAP``: the map read whole if it fits in memory with its figure
     (:func:`kinkmap.plot.estimate_map_plot`), else only the figure's slice of `lazy`."""
+    from ..io import check_output, map_job, open_map
+
     sel = {}
     for dim, value in args.sel:
         if dim in sel:

@@ -4,7 +4,7 @@ seed's Figures 1 and 2."""
 from __future__ import annotations
 
 from . import UI
-from .options import SCALE_HELP, number, scale
+from .options import SCALE_HELP, number, path, scale
 from .run import render
 
 __all__ = ["add_parser", "execute"]
@@ -23,9 +23,10 @@ def add_parser(subparsers, common) -> None:
         epilog="examples:\n"
                "  kinkmap reproduce                    # every figure and map into results/\n"
                "  kinkmap reproduce --scale 0.1 -o quick")
-    p.add_argument("--out", "-o", default="results", metavar="DIR",
-                   help="output directory (default: results/)")
-    p.add_argument("--scene", metavar="FILE", help="a scene TOML file instead of the default")
+    path(p.add_argument("--out", "-o", default="results", metavar="DIR",
+                        help="output directory (default: results/)"), directory=True)
+    path(p.add_argument("--scene", metavar="FILE",
+                        help="a scene TOML file instead of the default"))
     p.add_argument("--scale", type=scale, default=1.0, metavar="F", help=SCALE_HELP)
     p.add_argument("--m", type=number, default=None, metavar="M",
                    help="the seed's m for Figure 2's torsion tau = m/2 + J/kappa^2 (the "

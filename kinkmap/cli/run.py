@@ -11,10 +11,9 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from ..scene import check_scene_outputs, load_scene, render_scene
 from ..solvers import kernels_cached, kernels_compiled
 from . import EXIT_OK, UI, axes_text
-from .options import SCALE_HELP, scale
+from .options import SCALE_HELP, path, scale
 from .progress import ProgressBar
 
 __all__ = ["add_parser", "execute", "render"]
@@ -34,11 +33,12 @@ def add_parser(subparsers, common) -> None:
         epilog="examples:\n"
                "  kinkmap run                      # the default scene's maps into results/\n"
                "  kinkmap run --scale 0.1 -o quick # a tenth of the points per axis")
-    p.add_argument("--out", "-o", default="results", metavar="DIR",
-                   help="output directory (default: results/; created if missing)")
-    p.add_argument("--scene", metavar="FILE",
-                   help="a scene TOML file instead of the embedded default "
-                        "(kinkmap/data/default_scene.toml shows the layout)")
+    path(p.add_argument("--out", "-o", default="results", metavar="DIR",
+                        help="output directory (default: results/; created if missing)"),
+         directory=True)
+    path(p.add_argument("--scene", metavar="FILE",
+                        help="a scene TOML file instead of the embedded default "
+                             "(kinkmap/data/default_scene.toml shows the layout)"))
     p.add_argument("--scale", type=scale, default=1.0, metavar="F", help=SCALE_HELP)
     p.set_defaults(func=execute)
 
@@ -51,6 +51,8 @@ def execute(args, ui: UI) -> int:
 def render(args, ui: UI, *, figures: bool) -> int:
     """Load ``args.scene`` (scaled by ``args.scale``) and render it into ``args.out``,
     saying what is written; with `figures` also the seed's figures (``args.m``)."""
+    from ..scene import check_scene_outputs, load_scene, render_scene
+
     sc = load_scene(args.scene, scale=args.scale)
     out = Path(args.out)
     m = getattr(args, "m", None)

@@ -26,10 +26,8 @@ import numpy as np
 from .._codes import KINK
 from ..config import AXIS_KEYS, load_sweep_config
 from ..text import shape_text
-from ..io import (OutputExistsError, check_distinct, check_output, figure_format, is_zarr_path,
-                  map_job, open_map, save_map)
 from . import EXIT_OK, UI, axes_text, output_path
-from .options import SCALE_HELP, number_in, positive_int, scale
+from .options import SCALE_HELP, number_in, path, positive_int, scale
 from .plot import draw_map, plot_job
 from .progress import ProgressBar
 
@@ -49,10 +47,10 @@ def add_parser(subparsers, common) -> None:
                "  kinkmap sweep --example > my.toml\n"
                "  kinkmap sweep my.toml -o my.nc --dry-run\n"
                "  kinkmap sweep my.toml -o my.nc --scale 0.1 --plot my.png")
-    p.add_argument("config", nargs="?", metavar="CONFIG.toml", help="the sweep config")
-    p.add_argument("-o", "--output", metavar="MAP.nc|MAP.zarr",
-                   help="the map: a netCDF file, or a zarr store if the name ends in .zarr "
-                        "(default: CONFIG's name with .nc, in the current directory)")
+    path(p.add_argument("config", nargs="?", metavar="CONFIG.toml", help="the sweep config"))
+    path(p.add_argument("-o", "--output", metavar="MAP.nc|MAP.zarr",
+                        help="the map: a netCDF file, or a zarr store if the name ends in .zarr "
+                             "(default: CONFIG's name with .nc, in the current directory)"))
     p.add_argument("--example", action="store_true",
                    help="print an example config and exit")
     p.add_argument("--scale", type=scale, default=1.0, metavar="F", help=SCALE_HELP)
@@ -73,7 +71,7 @@ def add_parser(subparsers, common) -> None:
                    metavar="SECONDS", default=None,
                    help="with --scheduler: give up when the scheduler has had no worker for "
                         "this long (default 300; the chunks done are kept)")
-    p.add_argument("--plot", metavar="FIG.png", help="also draw the map's phase diagram")
+    path(p.add_argument("--plot", metavar="FIG.png", help="also draw the map's phase diagram"))
     p.add_argument("--dry-run", action="store_true",
                    help="print the estimate (points, peak memory, disk, expected time from a "
                         "pilot of the grid's points) and stop: nothing is computed or written")
@@ -118,6 +116,8 @@ def _estimate(args, kwargs: dict):
 def _config_errors(config, passthrough=()):
     """A bad value in the config raises prefixed with the config's name; a refusal of an
     output (and the `passthrough` errors: a checkpoint's) names its own path instead."""
+    from ..io import OutputExistsError
+
     try:
         yield
     except (OutputExistsError, *passthrough):
@@ -131,6 +131,7 @@ def _check_outputs(args, kwargs: dict, name: str, plan=None) -> str:
     something this sweep may not replace (without ``--force``); returns the map's job key.
     A bad config value raises here, prefixed with the config's name. `plan`, the sweep's
     if the estimate made it, is checked instead of making it again."""
+    from ..io import check_output, is_zarr_path, map_job
     from ..sweep import sweep
 
     try:
@@ -156,6 +157,7 @@ def _check_outputs(args, kwargs: dict, name: str, plan=None) -> str:
 
 def execute(args, ui: UI) -> int:
     """Sweep ``args.config`` into ``args.output`` (and draw it with ``--plot``)."""
+    from ..io import check_distinct, figure_format, is_zarr_path, open_map, save_map
     from ..sweep import sweep  # at call time, so that a replaced kinkmap.sweep.sweep runs
 
     if args.example:

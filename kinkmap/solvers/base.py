@@ -25,7 +25,6 @@ import numpy as np
 
 from .. import _codes, checks
 from ..checks import KinkmapTypeError, suggest
-from ..model import J_MIN
 
 __all__ = ["Option", "Method", "BoundaryTrace", "COMMON_OUTPUTS", "DEFAULT_OUTPUTS",
            "OPTION_PREFIX", "recorded_options", "option_table", "PARALLEL_MIN_POINTS",
@@ -311,6 +310,8 @@ def tiny_J_invalid(D, J, r):
     """`D` with NaN where 0 < J r^3 < :data:`kinkmap.model.J_MIN`: such points lie outside
     the domain (a scalar J there is refused), and a NaN D makes every kernel mark them
     ``invalid``, with NaN outputs."""
+    from ..model import J_MIN   # kinkmap.model loads the Numba kernels: at the first compute
+
     with np.errstate(over="ignore", under="ignore"):
         tiny = (J > 0.0) & (J * r * r * r < J_MIN)
     return np.where(tiny, np.nan, D) if np.any(tiny) else D

@@ -8,13 +8,14 @@ from types import MappingProxyType
 import numpy as np
 
 from .. import _codes
-from .._kernels import _ebm
 from .base import DEFAULT_OUTPUTS, BoundaryTrace, Method, Option, batch_size, option_table, \
     tiny_J_invalid, use_threads
 
 __all__ = ["EBM"]
 
-_EBM_VARIANTS = {"consistent": _ebm.VARIANT_CONSISTENT, "published": _ebm.VARIANT_PUBLISHED}
+# each variant and the name of its code in the kernels (kinkmap._kernels._ebm, loaded at the
+# first compute: the option table stays light for the registry and `kinkmap --help`)
+_EBM_VARIANTS = {"consistent": "VARIANT_CONSISTENT", "published": "VARIANT_PUBLISHED"}
 _NO_ORBIT = "regime is not oscillation (no trial orbit D cos(omega s))"
 
 
@@ -54,12 +55,16 @@ class EBM(Method):
     @staticmethod
     def variant_code(variant: str) -> int:
         """The kernels' code of an (already checked) ``variant`` name."""
-        return _EBM_VARIANTS[variant]
+        from .._kernels import _ebm
+
+        return getattr(_ebm, _EBM_VARIANTS[variant])
 
     def boundary_code(self, value) -> int:
         return self.variant_code(value)
 
     def compute(self, D, sigma1, c, J, r, outputs, options, parallel=True):
+        from .._kernels import _ebm  # Numba: loaded at the first compute
+
         D = tiny_J_invalid(D, J, r)
         n = batch_size(D, sigma1, c, J, r)
         regime = np.empty(n, np.int8)

@@ -6,8 +6,6 @@ from types import MappingProxyType
 
 import numpy as np
 
-from .. import _trajectory
-from .._kernels import _exact
 from .base import BoundaryTrace, Method, Option, batch_size, option_table, tiny_J_invalid, \
     use_threads
 
@@ -35,6 +33,8 @@ class Exact(Method):
         marker=MappingProxyType({"marker": "o"}))
 
     def compute(self, D, sigma1, c, J, r, outputs, options, parallel=True):
+        from .._kernels import _exact  # Numba: loaded at the first compute
+
         D = tiny_J_invalid(D, J, r)
         n = batch_size(D, sigma1, c, J, r)
         regime = np.empty(n, np.int8)
@@ -50,5 +50,7 @@ class Exact(Method):
         return {"rel_error": float(res["rel_error"][0])}
 
     def trajectory(self, p, options, s, ref):
+        from .. import _trajectory  # the kernels (Numba): loaded at the first use
+
         kappa, dkappa, s_kink = _trajectory.exact_trajectory(p, ref, s)
         return kappa, dkappa, s_kink, ref.regime

@@ -8,17 +8,19 @@ import math
 import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
-import xarray as xr
 
 from .. import _codes, checks
 from .._variable_table import COORDINATES, VARIABLES
 from ..checks import KinkmapTypeError
-from ..model import validate_params
 from ..salt import SaltLaw
 from .base import Method
 from .registry import METHODS, get_method, reference_method
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 __all__ = ["OrbitResult", "orbit", "trajectory", "check_keywords", "PhaseLossWarning",
            "MAX_TRAJECTORY_POINTS", "PHASE_DIGITS"]
@@ -210,6 +212,8 @@ def orbit(D, sigma1=None, *, eta=None, salt=None, c=0.0, J=0.0, r=1.0, method="e
     """
     m = _one_method("orbit", method)
     check_keywords(orbit, options, [m])
+    from ..model import validate_params  # with the Numba kernels: at the first point
+
     p = validate_params(D, _point_sigma1(sigma1, eta, salt), c, J, r)
     opts = m.check_options(options)
     res = m.compute_point(p, opts)
@@ -268,6 +272,10 @@ def trajectory(D, sigma1=None, *, eta=None, salt=None, c=0.0, J=0.0, r=1.0, meth
     """
     m = _one_method("trajectory", method)
     check_keywords(trajectory, options, [m])
+    import xarray as xr  # at the first trajectory, so that `kinkmap --help` is fast
+
+    from ..model import validate_params
+
     p = validate_params(D, _point_sigma1(sigma1, eta, salt), c, J, r)
     opts = m.check_options(options)
     if s is None:

@@ -8,7 +8,6 @@ from types import MappingProxyType
 import numpy as np
 
 from .. import _codes
-from .._kernels import _margin, _rk4
 from .base import DEFAULT_OUTPUTS, Method, Option, batch_size, option_table, tiny_J_invalid, \
     use_threads
 
@@ -102,6 +101,8 @@ class RK4(Method):
         return _RK4_COST_AT_RTOL * (options["rtol"] / _RK4_RTOL_REF) ** -0.2
 
     def compute(self, D, sigma1, c, J, r, outputs, options, parallel=True):
+        from .._kernels import _rk4  # Numba: loaded at the first compute
+
         D = tiny_J_invalid(D, J, r)
         n = batch_size(D, sigma1, c, J, r)
         regime = np.empty(n, np.int8)
@@ -136,6 +137,8 @@ class RK4(Method):
         across it, and its regime may be wrong. Otherwise ``clear`` (``invalid`` outside
         the domain).
         """
+        from .._kernels import _margin  # Numba: loaded at the first use
+
         n = batch_size(D, sigma1, c, J, r)
         margin = np.empty(n)
         kind = np.empty(n, np.int8)
@@ -153,6 +156,8 @@ class RK4(Method):
         return {"rk4_status": _codes.RK4_STATUS.names[int(res["rk4_status"][0])]}
 
     def trajectory(self, p, options, s, ref):
+        from .._kernels import _rk4  # Numba: loaded at the first use
+
         kappa = np.full(s.size, np.nan)
         dkappa = np.full(s.size, np.nan)
         if self.fixed_step(options):
