@@ -343,8 +343,8 @@ def test_cli_refuses_an_nd_boundary_too_big(tmp_path):
 
 
 def test_cli_sweep_passes_its_plan_on(tmp_path, capsys, monkeypatch):
-    # the estimate's plan (its pilot's) is the one the outputs are checked with; the run
-    # makes its own (sweep_to_file is given the keyword arguments)
+    # the estimate's plan (its pilot's) is the one the outputs are checked with and the
+    # one the run computes: one plan per call
     monkeypatch.chdir(tmp_path)
     cfg = tmp_path / "s.toml"
     cfg.write_text("D = [0.2, 0.5, 0.8]\nsigma1 = [0.0, 0.1]\nc = 0.01\n")
@@ -353,7 +353,7 @@ def test_cli_sweep_passes_its_plan_on(tmp_path, capsys, monkeypatch):
     monkeypatch.setattr(SweepPlan, "__init__",
                         lambda self, **kw: made.append(kw) or real(self, **kw))
     assert main(["sweep", str(cfg), "-o", "s.nc"]) == 0
-    assert len(made) == 2                   # the estimate's (with its pilot), the run's
+    assert len(made) == 1                   # the estimate's, handed on to the run
     assert kinkmap.open_map("s.nc").sizes == {"sigma1": 2, "D": 3}
 
 
