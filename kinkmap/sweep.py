@@ -32,6 +32,7 @@ from .io import mark_job
 from .checks import KinkmapTypeError, suggest
 from .model import validate_model
 from .parameters import DIM_ORDER, MODEL_PARAMETERS, SALT_PARAMETERS  # noqa: F401 (budget's)
+from .progress import close_progress, progress_callback
 from .routes import SLAB, checked_plan
 from .salt import SaltLaw, SaltModel
 from .solvers import COMMON_OUTPUTS, METHODS, get_method
@@ -695,8 +696,10 @@ def sweep(*, D, sigma1=None, eta=None, salt=None, c=0.0, J=0.0, r=None, method="
     chunks : int or dict, optional
         Chunk sizes per dimension: the result is lazy (dask), computed chunk by chunk
         with the kernels run single-threaded inside each dask task.
-    progress : callable, optional
-        ``progress(done, total, method)`` called between slabs of an eager sweep.
+    progress : callable or bool, optional
+        ``progress(done, total, method)`` called between slabs of an eager sweep, or
+        True for a ``tqdm.auto`` bar (:class:`kinkmap.progress.TqdmBar`: the widget in a
+        notebook). Nothing is drawn otherwise.
     **options
         Method options, as each method declares them in ``METHODS[name].options`` (exact
         ``rtol``; rk4 ``h``, ``s_max``; ebm ``variant``), and swept
@@ -734,7 +737,7 @@ def sweep(*, D, sigma1=None, eta=None, salt=None, c=0.0, J=0.0, r=None, method="
     >>> ds.kink.dims
     ('sigma1', 'D')
     """
-    checks.callback("progress", progress)
+    progress = progress_callback("progress", progress)
     kwargs = dict(D=D, sigma1=sigma1, eta=eta, salt=salt, c=c, J=J, r=r, method=method,
                   outputs=outputs, negative_sigma=negative_sigma, physical=physical,
                   **options)
@@ -744,6 +747,9 @@ def sweep(*, D, sigma1=None, eta=None, salt=None, c=0.0, J=0.0, r=None, method="
         return plan._lazy(plan.normalise_chunks(chunks), plan.coords(), plan.attrs())
     attrs = plan.attrs()
     blocks = {d: np.asarray(plan.values[d]) for d in plan.dims}
-    data = plan.compute_block(blocks, parallel=True, progress=progress)
+    try:
+        data = plan.compute_block(blocks, parallel=True, progress=progress)
+    finally:
+        close_progress(progress)
     out = {v: (plan.dims, data[v], plan.variable_attrs(v)) for v in plan.output_names()}
     return mark_job(xr.Dataset(out, coords=plan.coords(), attrs=attrs), axes=plan.axis_specs)

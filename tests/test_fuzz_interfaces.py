@@ -4,7 +4,8 @@ parameter, with valid, extreme and wrong-typed values.
 The promise (docs/usage.md, "Errors: one line, kinkmap's own"):
 
 * the command line ends every run with exit status 0, or 2 and exactly one stderr line
-  ``kinkmap: error: ...`` (after any ``kinkmap: note:`` / ``kinkmap: warning:`` lines);
+  ``kinkmap: error: ...`` (after any ``kinkmap: note:`` / ``kinkmap: warning:`` lines, and
+  ``kinkmap: debug:`` ones with ``--verbose``);
   never a traceback, never a line that is not kinkmap's, never a temporary file's name;
   exit 1 would be a kinkmap bug (an unexpected exception) and fails here;
 * the API raises only kinkmap's ``ValueError`` (a bad value) or
@@ -213,7 +214,7 @@ def check_run(status, err, argv):
     assert not TEMPORARY.search(err), (argv, err)
     for ln in lines:
         assert ln.startswith(("kinkmap: error: ", "kinkmap: note: ", "kinkmap: warning: ",
-                              "kinkmap: interrupted")), (argv, ln)
+                              "kinkmap: debug: ", "kinkmap: interrupted")), (argv, ln)
     errors = [ln for ln in lines if ln.startswith("kinkmap: error: ")]
     if status == 2:
         assert len(errors) == 1 and lines[-1] == errors[0], (argv, err)

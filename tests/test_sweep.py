@@ -515,6 +515,22 @@ def test_progress_reports_every_method():
     assert (n, n, "exact") in calls and (n, n, "ebm") in calls
 
 
+def test_progress_true_draws_a_tqdm_bar(capsys):
+    grid = dict(D=D_AX, sigma1=S_AX, method=["exact", "ebm"])
+    ds = sweep(**grid, progress=True)
+    err = capsys.readouterr().err
+    n = D_AX.size * S_AX.size
+    assert f"{n}/{n}" in err and "ebm" in err                     # tqdm.auto, on stderr
+    ref = sweep(**grid, progress=False)
+    assert capsys.readouterr().err == ""                            # False: no bar
+    for name in ref.data_vars:
+        np.testing.assert_array_equal(ds[name].values, ref[name].values)
+    with pytest.raises(kinkmap.checks.KinkmapTypeError,
+                       match=r"progress must be a callable or None; got progress='yes' "
+                             r"\(a str\); True draws a tqdm bar"):
+        sweep(**grid, progress="yes")
+
+
 # ----------------------------------------------------------------------- a big map
 def test_kink_map_1000_by_1000():
     D = np.linspace(0.001, 0.999, 1000)

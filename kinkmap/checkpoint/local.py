@@ -20,6 +20,7 @@ from ..estimate import Estimate
 from ..io import (canonical_digest, JOB_ATTR, ZARR_DONE, ZARR_SWEEP, is_zarr_path, map_job, mark_complete,
                   remove_stale_temporaries)
 from ..machine import signals_as_interrupts
+from ..progress import close_progress, progress_callback
 from ..routes import ChunkLayout, checkpoint_dir, chunk_shape, default_chunk_points, store_path
 from ..sweep import history_time
 from .assemble import ChunkGone, assemble_map
@@ -37,7 +38,8 @@ _RETRIES = 3                            # assembly attempts when a chunk file go
 
 
 def sweep_to_file(sweep_kwargs, path, *, chunk_points: int | None = None,
-                  progress: Callable[[int, int, str], Any] | None = None, quiet: bool = False,
+                  progress: Callable[[int, int, str], Any] | bool | None = None,
+                  quiet: bool = False,
                   fresh: bool = False, scheduler: str | None = None,
                   overwrite: bool = False,
                   estimate: Callable[[Estimate], Any] | None = None,
@@ -77,10 +79,12 @@ def sweep_to_file(sweep_kwargs, path, *, chunk_points: int | None = None,
         method that costs more per point than the exact one, in proportion
         (:meth:`kinkmap.solvers.Method.cost_per_point`: rk4's grows with its steps per
         point ``s_max/h``). A resumed checkpoint keeps the layout it was started with.
-    progress : callable, optional
+    progress : callable or bool, optional
         ``progress(done_points, total_points, message)``, called on start/resume, inside
         each chunk, after each chunk (message ``"computed chunk I (K/N chunks done)"``),
-        while writing, and at the end (message ``"wrote PATH"``).
+        while writing, and at the end (message ``"wrote PATH"``); or True for a
+        ``tqdm.auto`` bar (:class:`kinkmap.progress.TqdmBar`: the widget in a notebook).
+        Nothing is drawn otherwise.
     quiet : bool, default False
         Suppress the :class:`CheckpointWarning` s issued when something is repaired
         (an unreadable chunk recomputed, a stale lock or temporary file removed).
@@ -141,7 +145,7 @@ def sweep_to_file(sweep_kwargs, path, *, chunk_points: int | None = None,
     OSError
         The files cannot be written.
     """
-    checks.callback("progress", progress)
+    progress = progress_callback("progress", progress)
     checks.callback("estimate", estimate)
     checks.flag("quiet", quiet)
     checks.flag("fresh", fresh)
@@ -213,6 +217,8 @@ def sweep_to_file(sweep_kwargs, path, *, chunk_points: int | None = None,
             f"sweep to {str(path)!r} interrupted by {name}: {how}. {str(path)!r} was not "
             "written", path=path, partial=partial, chunks_done=state["done"],
             chunks_total=state["n"], signal_name=name) from None
+    finally:
+        close_progress(progress)
     return path
 
 

@@ -1,12 +1,13 @@
 """The ``kinkmap`` command line (also ``python -m kinkmap``).
 
 A thin layer over the public API: it parses arguments, calls the library and speaks to
-people. Results (tables, summaries, written files) go to stdout, the progress bar and
-notes to stderr. Bad input (a missing file, a bad config, an invalid parameter, a path
-that is a directory or cannot be written, a request too large for the memory) gives a
-one-line ``kinkmap: error: ...`` on stderr and exit status 2, without a traceback unless
-``--debug``; a file error names the user's path, never the temporary file kinkmap writes
-beside it. An unexpected exception (a bug in kinkmap) is one line too, saying so, with
+people. Results (tables, summaries, written files) go to stdout, the progress and notes
+to stderr (notes, warnings and ``--verbose``'s debug lines through the ``kinkmap``
+logger, :func:`logging_to_stderr`). Bad input (a missing file, a bad config, an invalid
+parameter, a path that is a directory or cannot be written, a request too large for the
+memory) gives a one-line ``kinkmap: error: ...`` on stderr and exit status 2, without a
+traceback unless ``--debug``; a file error names the user's path, never the temporary
+file kinkmap writes beside it. An unexpected exception (a bug in kinkmap) is one line too, saying so, with
 exit status 1 (:data:`EXIT_BUG`); ``--debug`` shows its traceback. Ctrl-C gives status
 130.
 
@@ -23,7 +24,9 @@ bar in :mod:`kinkmap.cli.progress`.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
+import logging
 import re
 import sys
 import tomllib
@@ -38,11 +41,11 @@ from ..config import AXIS_KEYS
 from ..io import strip_temporaries
 from ..machine import signals_as_interrupts
 from ..text import shape_text
-from .progress import ProgressBar
+from .progress import ProgressBar, log_seconds, program, write_line
 
 __all__ = ["main", "build_parser", "COMMANDS", "EXIT_OK", "EXIT_BUG", "EXIT_USAGE",
            "EXIT_INTERRUPTED", "EXIT_BROKEN_PIPE", "UI", "ProgressBar", "output_path", "error_line", "axes_text",
-           "user_path"]
+           "user_path", "logging_to_stderr"]
 
 EXIT_OK = 0
 EXIT_BUG = 1            # an unexpected exception: a bug in kinkmap (one line; --debug)
@@ -59,14 +62,20 @@ _READ_ONLY = ("info",)
 class UI:
     """Where a command speaks: stdout for results, stderr for notes.
 
+    Notes and debug lines go through the ``kinkmap`` logger, which :func:`main` sends to
+    stderr (:func:`logging_to_stderr`).
+
     Parameters
     ----------
     quiet : bool
         ``--quiet``: no status lines and no notes (results still print).
+    verbose : bool
+        ``--verbose``: debug lines as well (the library's too).
     """
 
-    def __init__(self, quiet: bool = False):
+    def __init__(self, quiet: bool = False, verbose: bool = False):
         self.quiet = quiet
+        self.verbose = verbose
 
     def out(self, text: str = "") -> None:
         """A result line (tables, info): printed even with --quiet."""
@@ -78,9 +87,81 @@ class UI:
             print(text, file=sys.stdout, flush=True)
 
     def note(self, text: str) -> None:
-        """A note on stderr (what was chosen for the user): silenced by --quiet."""
+        """A note on stderr, ``kinkmap: note: TEXT`` (what was chosen for the user):
+        silenced by --quiet."""
         if not self.quiet:
-            print(f"kinkmap: note: {text}", file=sys.stderr, flush=True)
+            _LOG.info(text)
+
+    def debug(self, text: str) -> None:
+        """A detail on stderr, ``kinkmap: debug: TEXT``: shown only with --verbose."""
+        _LOG.debug(text)
+
+    def level(self) -> int:
+        """The least ``logging`` level shown: WARNING with --quiet, DEBUG with
+        --verbose, else INFO (the notes)."""
+        return (logging.WARNING if self.quiet else logging.DEBUG if self.verbose
+                else logging.INFO)
+
+
+_LOG = logging.getLogger("kinkmap")
+_WORDS = {logging.DEBUG: "debug", logging.INFO: "note", logging.WARNING: "warning"}
+
+
+class _LineFormatter(logging.Formatter):
+    """``kinkmap: note: TEXT``: kinkmap's plain lines, no time stamp (people read them,
+    tests check them); a warning's text on one line, naming the user's paths."""
+
+    def format(self, record):
+        word = _WORDS.get(record.levelno, "error" if record.levelno > logging.WARNING
+                          else "debug")
+        text = record.getMessage()
+        if record.levelno >= logging.WARNING:
+            text = user_path(" ".join(text.split()))
+        return f"kinkmap: {word}: {text}"
+
+
+class _StderrHandler(logging.Handler):
+    """Lines on the stderr of the moment, beside a progress bar drawn there."""
+
+    def emit(self, record):
+        try:
+            write_line(self.format(record), sys.stderr)
+        except Exception:   # noqa: BLE001 - logging's rule: a failed line is not an error
+            self.handleError(record)
+
+
+def _warning_text(message, category, filename, lineno, line=None):
+    """A warning as logging.captureWarnings logs it: its message alone."""
+    return str(message)
+
+
+@contextlib.contextmanager
+def logging_to_stderr(ui: UI):
+    """Within this context the ``kinkmap`` logger (notes, the library's debug lines) and
+    Python's warnings (``logging.captureWarnings``) write one line each on stderr,
+    ``kinkmap: note: ...``, ``kinkmap: warning: ...``, ``kinkmap: debug: ...``, down to
+    `ui`'s level; everything is as it was afterwards."""
+    handler = _StderrHandler()
+    handler.setFormatter(_LineFormatter())
+    loggers = [_LOG, logging.getLogger("py.warnings")]
+    saved = [(lg, lg.level, lg.propagate) for lg in loggers]
+    formatwarning = warnings.formatwarning
+    for lg in loggers:
+        lg.addHandler(handler)
+        lg.setLevel(ui.level())
+        lg.propagate = False         # a host's root handler does not print them twice
+    with warnings.catch_warnings():
+        logging.captureWarnings(True)
+        warnings.formatwarning = _warning_text
+        try:
+            yield
+        finally:
+            logging.captureWarnings(False)
+            warnings.formatwarning = formatwarning
+            for lg, level, propagate in saved:
+                lg.removeHandler(handler)
+                lg.setLevel(level)
+                lg.propagate = propagate
 
 
 def output_path(path) -> Path:
@@ -148,11 +229,6 @@ def _bug_line(exc: BaseException) -> str:
             "(run the command again with --debug for the traceback, and please report it)")
 
 
-def _show_warning(message, category, filename, lineno, file=None, line=None):
-    """Warnings as one line each on stderr."""
-    print(f"kinkmap: warning: {user_path(' '.join(str(message).split()))}", file=sys.stderr)
-
-
 class _HelpFormatter(argparse.HelpFormatter):
     """argparse's wrapping of descriptions and epilogs, except that a paragraph whose
     lines are indented (the examples of an epilog) is kept as it is written."""
@@ -203,14 +279,16 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _common_options(force: bool = True) -> argparse.ArgumentParser:
-    """--debug and --quiet, accepted after the command as well as before it, and --force
-    (not for a command that writes nothing: `force` False)."""
+    """--debug, --quiet and --verbose, accepted after the command as well as before it,
+    and --force (not for a command that writes nothing: `force` False)."""
     common = argparse.ArgumentParser(add_help=False)
     default = argparse.SUPPRESS  # subparsers must not overwrite the top-level values
     common.add_argument("--debug", action="store_true", default=default,
                         help="show the full traceback on errors")
     common.add_argument("-q", "--quiet", action="store_true", default=default,
                         help="no progress bar, no status lines (results still print)")
+    common.add_argument("-v", "--verbose", action="store_true", default=default,
+                        help="debug lines as well (e.g. each chunk written)")
     if not force:
         return common
     common.add_argument("--force", action="store_true", default=False,
@@ -234,6 +312,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--debug", action="store_true", help="show tracebacks on errors")
     parser.add_argument("-q", "--quiet", action="store_true",
                         help="no progress bar, no status lines")
+    parser.add_argument("-v", "--verbose", action="store_true",
+                        help="debug lines as well")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name in COMMANDS:
         importlib.import_module(f"{__name__}.{name}").add_parser(
@@ -298,10 +378,14 @@ def _main(argv) -> int:
         print("kinkmap: error: choose a command (start with 'kinkmap run'; see "
               "'kinkmap --help')", file=sys.stderr)
         return EXIT_USAGE
-    ui = UI(quiet=args.quiet)
+    if args.quiet and args.verbose:
+        print("kinkmap: error: give -q/--quiet or -v/--verbose, not both", file=sys.stderr)
+        return EXIT_USAGE
+    ui = UI(quiet=args.quiet, verbose=args.verbose)
     try:
-        with warnings.catch_warnings():
-            warnings.showwarning = _show_warning
+        if not args.quiet:
+            log_seconds()                  # a bad KINKMAP_PROGRESS_SECONDS before any work
+        with logging_to_stderr(ui), program(f"kinkmap {args.command}"):
             return int(args.func(args, ui) or EXIT_OK)
     except (KeyboardInterrupt, BrokenPipeError):
         raise                              # main's: the same line at any moment

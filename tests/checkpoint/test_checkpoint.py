@@ -178,6 +178,16 @@ def test_random_grids_interrupted_anywhere_equal_eager(tmp_path_factory, nd, ns,
     assert_matches_eager(out, kwargs)
 
 
+def test_progress_true_draws_a_tqdm_bar(tmp_path, capsys):
+    out = tmp_path / "m.nc"
+    sweep_to_file(GRID, out, chunk_points=100, progress=True)
+    err = capsys.readouterr().err
+    assert "410/410" in err and "100%" in err and "wrote " in err   # tqdm.auto, on stderr
+    assert_matches_eager(out, GRID)
+    sweep_to_file(GRID, tmp_path / "n.nc", progress=False)           # False: no bar
+    assert capsys.readouterr().err == ""
+
+
 def test_chunks_entry_sets_the_layout(tmp_path):
     kwargs = dict(GRID, chunks={"D": 10})
     rec = Recorder()
