@@ -26,6 +26,7 @@ from .boundary_estimate import estimate_boundary
 from .boundary_plan import BoundaryPlan
 from .estimate import estimate_file
 from .io import open_netcdf
+from .progress import close_progress, progress_callback
 
 __all__ = ["boundary", "run_boundary", "BoundaryPlan", "REASON_NAMES", "BOUNDARY_FORMAT",
            "is_boundary", "open_boundary", "peek_is_boundary", "SLAB"]
@@ -72,10 +73,11 @@ def boundary(D, *, along="sigma1", c=0.0, J=0.0, r=None, salt=None, sigma1_range
         :func:`kinkmap.sweep`: it fixes r, the salt's mechanics must agree with it (or,
         without ``salt``, ``along="eta"`` uses ``SaltModel(**physical.salt_mechanics())``),
         and its values are stored in the ``physical_*`` attributes.
-    progress : callable, optional
+    progress : callable or bool, optional
         ``progress(done, total, what)``: ``done`` of ``total`` points (D values times the
         points of the other axes) traced, called after every :data:`SLAB` D values;
-        ``what`` is ``"sigma1"``, or ``"eta"`` while eta_c is refined.
+        ``what`` is ``"sigma1"``, or ``"eta"`` while eta_c is refined. True draws a
+        ``tqdm.auto`` bar (a widget in a notebook).
     **salt_parameters : float or 1-D array
         For ``along="eta"``: salt-model parameters, each one of
         ``salt.scalar_parameters()`` (e.g. ``sigma0``, ``gamma_max``, ``K`` of a
@@ -146,11 +148,14 @@ def run_boundary(plan: BoundaryPlan, progress=None) -> xr.Dataset:
         For a bad `progress` or a value of the plan's axes :meth:`BoundaryPlan.made`
         refuses.
     """
-    checks.callback("progress", progress)
+    progress = progress_callback("progress", progress)
     # BudgetError before anything of the result's size is made
     estimate_boundary(plan).check()
     made = plan.made()
-    out, searched = plan.trace(progress)
+    try:
+        out, searched = plan.trace(progress)
+    finally:
+        close_progress(progress)
     dims = plan.dims
     shape = (lambda a: a) if np.ndim(made.d_axis) else (lambda a: a[..., 0])
     data = {k: (dims, shape(v), plan.along.variable_attrs(k, searched))

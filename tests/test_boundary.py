@@ -518,3 +518,11 @@ def test_plan_checks_keywords_before_the_budget_and_values_after():
         plan.made()
     with pytest.raises(ValueError, match="salt parameters need along='eta'"):
         BoundaryPlan([0.5], sigma0=[0.07, 0.08]).made()
+
+
+def test_progress_true_draws_a_tqdm_bar(capsys):
+    # progress=True: a tqdm.auto bar on stderr (a widget in a notebook), closed at the end
+    b = kinkmap.boundary(np.linspace(0.2, 0.8, 5), c=0.01, progress=True)
+    assert b.sizes["D"] == 5
+    err = capsys.readouterr().err
+    assert "5/5" in err
