@@ -191,6 +191,7 @@ def execute(args, ui: UI) -> int:
     ui.say(f"kinkmap sweep: {args.config}: {axes_text(kwargs) or 'one point'} "
            f"({total:,} points), method {', '.join(_methods(kwargs))} -> {out}")
     ui.say(f"kinkmap sweep: {est.summary()}")
+    ui.debug(f"estimate: peak memory {est.memory_text()}; disk {est.disk_text()}")
     del est
     try:
         from ..checkpoint import CheckpointError, sweep_to_file

@@ -176,6 +176,7 @@ def test_verbose_shows_debug_lines(tmp_path, capsys, config):
     assert status == 0
     debug = [ln for ln in err.splitlines() if ln.startswith("kinkmap: debug: ")]
     assert "kinkmap: debug: computed chunk 0 (1/3 chunks done)" in debug
+    assert any(ln.startswith("kinkmap: debug: estimate: peak memory ") for ln in debug)
     assert sum(ln.startswith("kinkmap: debug: writing ") for ln in debug) == 1  # not each %
     status, _, err = run(capsys, "sweep", config, "-o", tmp_path / "w.nc", "-q", "-v")
     assert status == 2 and err == ("kinkmap: error: give -q/--quiet or -v/--verbose, "
