@@ -12,14 +12,17 @@ from .. import _codes, variables
 from ..solvers import METHODS
 
 REGIME_COLORS = {
-    "oscillation": "#9ecae1",   # light blue
-    "kink": "#f4a582",          # salmon
-    "equilibrium": "#1b7837",   # green
-    "separatrix": "#762a83",    # purple
-    "unresolved": "#bababa",    # grey
-    "invalid": "#404040",       # dark grey
+    "oscillation": "#c6dbef",   # pale blue      (CIE L* 87)
+    "kink": "#e6550d",          # orange         (L* 55)
+    "equilibrium": "#1b7837",   # green          (L* 44)
+    "separatrix": "#54278f",    # purple         (L* 28)
+    "unresolved": "#a6a6a6",    # grey           (L* 68)
+    "invalid": "#1a1a1a",       # near black     (L* 9)
 }
-"""Colour of each regime, used by every figure (keys: ``kinkmap._codes.REGIME_NAMES``)."""
+"""Colour of each regime, in code order, used by every figure (keys: ``kinkmap._codes.REGIME_NAMES``).
+Their lightnesses lie at least 11 apart in CIE L*, so that the regimes stay apart in
+greyscale (a print, a colour-blind reader); oscillation and kink, the two of nearly every
+map, are 31 apart."""
 
 NAN_COLOR = "#ececec"
 """Colour of a cell with no value (NaN)."""

@@ -237,3 +237,22 @@ def test_save_figure(tmp_path, two_methods):
     with pytest.raises(OSError):
         plot.save_figure(fig, tmp_path / "missing-dir" / "f.png")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["f.png", "f.svg"]  # no temp files
+
+
+def _lightness(colour: str) -> float:
+    """CIE 1976 L* of an sRGB hex colour (D65), written out from the standard."""
+    rgb = [int(colour.lstrip("#")[i:i + 2], 16) / 255 for i in (0, 2, 4)]
+    lin = [c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4 for c in rgb]
+    y = 0.2126 * lin[0] + 0.7152 * lin[1] + 0.0722 * lin[2]
+    return 116 * y ** (1 / 3) - 16 if y > (6 / 29) ** 3 else (29 / 3) ** 3 * y
+
+
+def test_regime_colours_stay_apart_in_greyscale():
+    from kinkmap.plot import REGIME_COLORS
+
+    assert set(REGIME_COLORS) == {"oscillation", "kink", "equilibrium", "separatrix",
+                                  "unresolved", "invalid"}
+    lightness = sorted(_lightness(c) for c in REGIME_COLORS.values())
+    assert min(b - a for a, b in zip(lightness, lightness[1:])) >= 10
+    assert abs(_lightness(REGIME_COLORS["oscillation"]) - _lightness(REGIME_COLORS["kink"])) >= 25
+    assert _lightness("#ffffff") == pytest.approx(100) and _lightness("#000000") == 0
