@@ -100,13 +100,19 @@ def _numeric_scale(values, name: str, *, log=None, cmap=None, var=None) -> _Scal
                          f"{finite.size} finite values is > 0 (they lie in "
                          f"[{finite.min():.6g}, {finite.max():.6g}]); use a linear scale "
                          "(log=False, kinkmap plot --linear)")
-    colormap = _colormap(cmap or ("magma" if var == "ebm_error" else "viridis")
-                         ).with_extremes(bad=NAN_COLOR)
     shown = finite[finite > 0] if log else finite
+    # values of both signs (a signed error, omega_rel_error_*): a diverging map centred on
+    # 0 (pale yellow there, apart from the grey of a cell with no value)
+    signed = bool(not log and shown.size and shown.min() < 0 < shown.max())
+    default = "magma" if var == "ebm_error" else ("RdYlBu_r" if signed else "viridis")
+    colormap = _colormap(cmap or default).with_extremes(bad=NAN_COLOR)
     norm, constant = None, None
     if shown.size:
         lo, hi = float(shown.min()), float(shown.max())
-        if lo == hi:
+        if signed:
+            reach = max(-lo, hi)
+            norm = Normalize(-reach, reach)     # centred on 0, whatever the colour map
+        elif lo == hi:
             constant = lo
             norm = LogNorm(lo / 1.5, lo * 1.5) if log else \
                 Normalize(lo - (0.05 * abs(lo) or 0.05), hi + (0.05 * abs(hi) or 0.05))

@@ -256,3 +256,16 @@ def test_regime_colours_stay_apart_in_greyscale():
     assert min(b - a for a, b in zip(lightness, lightness[1:])) >= 10
     assert abs(_lightness(REGIME_COLORS["oscillation"]) - _lightness(REGIME_COLORS["kink"])) >= 25
     assert _lightness("#ffffff") == pytest.approx(100) and _lightness("#000000") == 0
+
+
+def test_signed_variable_gets_a_diverging_scale_centred_on_zero(two_methods):
+    err = two_methods.omega_rel_error_ebm.values
+    finite = err[np.isfinite(err)]
+    assert finite.min() < 0 < finite.max()           # the EBM errs to both sides here
+    ax, mesh = mesh_of(plot.map_plot(two_methods, "omega_rel_error_ebm"))
+    reach = max(-finite.min(), finite.max())
+    assert (mesh.norm.vmin, mesh.norm.vmax) == (-reach, reach)
+    assert mesh.cmap.name.startswith("RdYlBu_r")
+    ax, mesh = mesh_of(plot.map_plot(two_methods, "omega_exact"))   # one sign: as before
+    assert mesh.cmap.name.startswith("viridis")
+    assert mesh.norm.vmin > 0
