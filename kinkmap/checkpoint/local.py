@@ -30,7 +30,7 @@ from .lock import Lock
 from .output import check_output_path, existing_output, prepare
 from .remote import run_on_cluster
 from .store import (CHECKPOINT_FORMAT, check_chunk, compute_chunk, create_store, open_arrays,
-                    read_sweep_attrs, remove_store)
+                    read_sweep_attrs, remove_store, reopen_store)
 
 __all__ = ["sweep_to_file"]
 
@@ -286,6 +286,8 @@ def _run(plan, template, parts, fingerprint, path, partial, layout_request, fres
         resumed = True
     state["n"] = layout.n
     try:
+        if resumed and record.get("complete"):
+            reopen_store(store, layout.n)          # a finished .zarr output: flags gone
         arrays = open_arrays(store, variables, mode="r+")
         if arrays[ZARR_DONE].shape != (layout.n,):
             raise ValueError(f"{ZARR_DONE} has shape {arrays[ZARR_DONE].shape}, expected "

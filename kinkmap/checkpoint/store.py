@@ -5,6 +5,9 @@ The group attribute ``kinkmap_sweep`` records the sweep's fingerprint and chunk 
 and the array ``kinkmap_done`` one int8 flag per chunk, set to 1 only after that chunk's
 data is written: a chunk whose flag is 0 is computed again, whatever its data. The store
 is created in a temporary directory, then renamed, so it exists complete or not at all.
+Once a ``.zarr`` output is complete (:func:`kinkmap.io.mark_complete`) the flags are gone
+and the record is in the child group ``kinkmap_sweep``; a repeated sweep finds it there
+and makes the flags again, all set (:func:`reopen_store`), to check every chunk.
 """
 
 from __future__ import annotations
@@ -15,11 +18,12 @@ import shutil
 
 import numpy as np
 
-from ..io import ZARR_COMPLETE, ZARR_DONE, ZARR_SWEEP, temporary_path, zarr_encoding
+from ..io import (ZARR_COMPLETE, ZARR_DONE, ZARR_SWEEP, sweep_record, temporary_path,
+                  zarr_encoding)
 from .errors import CheckpointError
 
 __all__ = ["CHECKPOINT_FORMAT", "open_arrays", "read_sweep_attrs", "create_store",
-           "write_chunk", "check_chunk", "compute_chunk", "remove_store"]
+           "reopen_store", "write_chunk", "check_chunk", "compute_chunk", "remove_store"]
 
 CHECKPOINT_FORMAT = 1
 """The version of the store's sweep record."""
@@ -38,17 +42,19 @@ def open_arrays(store, variables, mode="r"):
 
 
 def read_sweep_attrs(store: pathlib.Path):
-    """The ``kinkmap_sweep`` record of the store (None: no store, or not yet created)."""
+    """The ``kinkmap_sweep`` record of the store (None: no store, or not yet created),
+    with ``complete``: whether the store is marked complete."""
     if not (store / "zarr.json").exists():
         return None
     try:
-        attrs = dict(_zarr().open_group(os.fspath(store), mode="r").attrs)
+        group = _zarr().open_group(os.fspath(store), mode="r", use_consolidated=False)
+        attrs = dict(group.attrs)
+        record = sweep_record(group)
     except Exception as exc:               # noqa: BLE001 - any failure: unreadable
         raise CheckpointError(
             f"the checkpoint store {str(store)!r} is unreadable ({type(exc).__name__}: "
             f"{exc}); discard the checkpoint: delete the directory or run again with "
             "fresh=True (kinkmap sweep --fresh)") from exc
-    record = attrs.get(ZARR_SWEEP)
     if record is None:
         return None
     if not isinstance(record, dict) or "fingerprint" not in record:
@@ -84,6 +90,23 @@ def create_store(store: pathlib.Path, template, plan, layout, record):
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
+
+
+def reopen_store(store: pathlib.Path, n: int):
+    """The done flags of the complete store `store` made again, all set, if
+    :func:`kinkmap.io.mark_complete` deleted them: a repeated sweep checks every chunk
+    and recomputes only an unreadable one; marking the store complete again deletes
+    them again."""
+    zarr = _zarr()
+    from zarr.codecs import Crc32cCodec
+
+    group = zarr.open_group(os.fspath(store), mode="r+", use_consolidated=False)
+    if ZARR_DONE in group:
+        return
+    done = group.create_array(ZARR_DONE, shape=(n,), chunks=(1,), dtype="int8",
+                              fill_value=0, compressors=[Crc32cCodec()],
+                              dimension_names=["kinkmap_chunk"])
+    done[...] = 1
 
 
 def _chunk_key_exists(arr, coords) -> bool:

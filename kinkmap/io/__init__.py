@@ -27,7 +27,11 @@ another map), every chunk written even when it equals the fill value, and the gr
 ``kinkmap_complete = true`` written last. A store without it (a sweep still running, or
 killed) or with a chunk missing is refused by :func:`open_map`, so a partial store never
 opens as a map. Sweep stores (:mod:`kinkmap.checkpoint`) also hold ``kinkmap_done``, one
-int8 flag per chunk, and a ``kinkmap_sweep`` attribute; :func:`open_map` drops both.
+int8 flag per chunk, and a ``kinkmap_sweep`` attribute while the sweep runs; once complete
+the array is gone and the record sits in the child group ``kinkmap_sweep`` (stores of
+earlier versions keep both; :func:`open_map` drops them). int8 flag variables have fill
+value -1, declared as ``_FillValue``, so plain xarray shows a chunk not yet written as NaN
+(:func:`open_map` reads the codes unmasked); a complete store's metadata is consolidated.
 
 In a netCDF file, bool variables are stored as int8 with the attribute ``dtype = "bool"``
 (xarray's convention, decoded back to bool by xarray); int8 flag and bool variables are
@@ -76,11 +80,11 @@ from .schema import (FORMAT_NAME, FORMAT_VERSION, ZARR_COMPLETE, ZARR_DONE, ZARR
 from .streaming import distributed_active as _distributed_active  # for the tests
 from .temporary import (KinkmapFileWarning, parse_temporary, remove_stale_temporaries,
                         stale_temporaries, strip_temporaries, temporary_path)
-from .zarr import mark_complete, zarr_encoding
+from .zarr import mark_complete, sweep_record, zarr_encoding
 
 __all__ = ["FORMAT_NAME", "FORMAT_VERSION", "save_map", "open_map", "regime_names",
            "is_zarr_path", "zarr_encoding", "ZARR_COMPLETE", "ZARR_DONE", "ZARR_SWEEP",
-           "mark_complete", "replace_directory", "replace_atomically", "OutputExistsError",
+           "mark_complete", "sweep_record", "replace_directory", "replace_atomically", "OutputExistsError",
            "JOB_ATTR", "job_key", "map_job", "mark_job", "special_file", "check_distinct",
            "FIGURE_FORMATS", "figure_format", "KEYED_FORMATS",
            "temporary_path", "parse_temporary", "stale_temporaries", "remove_stale_temporaries",

@@ -6,8 +6,13 @@ codec, checked on every read: a flipped byte is an error, not another map), ever
 is written even when it equals the fill value, and the group attribute
 :data:`~kinkmap.io.schema.ZARR_COMPLETE` is written last: a store without it (a sweep
 still running, or killed) or with a chunk missing is refused by :func:`open_map_file`, so
-a partial store never opens as a map. The record :data:`kinkmap.io.formats.ZARR`
-gathers these functions. zarr itself is imported only when a store is read or written.
+a partial store never opens as a map. Plain xarray sees the difference too: an int8 flag
+variable's fill value is :data:`FLAG_FILL`, declared as its ``_FillValue``, so a chunk
+not yet written reads as NaN, not as flag code 0; a complete store has consolidated
+metadata, and a sweep's bookkeeping (the ``kinkmap_done`` array, the ``kinkmap_sweep``
+record) is out of its variables and attributes (the record kept in a child group, where
+:func:`sweep_record` finds it). The record :data:`kinkmap.io.formats.ZARR` gathers these
+functions. zarr itself is imported only when a store is read or written.
 """
 
 from __future__ import annotations
@@ -32,6 +37,12 @@ _ZSTD_LEVEL = 5              # blosc's zstd after bit shuffling: about the netCD
 _BLOSC = {"cname": "zstd", "clevel": _ZSTD_LEVEL, "shuffle": "bitshuffle"}
 _CHECKSUM_BYTES = 4          # crc32c, per chunk
 _METADATA = ("zarr.json", ".zgroup")    # a group's metadata: zarr format 3, format 2
+
+FLAG_FILL = -1
+"""The zarr fill value (and CF ``_FillValue``) of int8 flag variables in a store: never a
+flag code (flag_values are 0..n-1), so a chunk not yet written is missing in plain
+xarray; :func:`open_map_file` reads the codes unmasked. (A bool variable has no value to
+spare: its fill value stays False.)"""
 
 
 def is_store(path: str | os.PathLike) -> bool:
@@ -58,9 +69,11 @@ def zarr_encoding(ds: xr.Dataset, chunks: Mapping[Hashable, int] | None = None) 
     Returns
     -------
     dict
-        ``{name: encoding}`` for :meth:`xarray.Dataset.to_zarr`; int8 and bool variables
-        get ``fill_value = None`` (zarr's 0, never read as missing: every chunk is
-        written and checked by :func:`kinkmap.io.open_map`).
+        ``{name: encoding}`` for :meth:`xarray.Dataset.to_zarr`; int8 flag variables get
+        the fill value :data:`FLAG_FILL`, declared as their ``_FillValue`` (a chunk not
+        written is NaN in plain xarray), bool variables ``_FillValue = None`` (zarr's
+        False). Every chunk of a complete store is written and checked by
+        :func:`kinkmap.io.open_map`, so the fill value is never read as data.
     """
     from zarr.codecs import BloscCodec, Crc32cCodec
 
@@ -73,10 +86,18 @@ def zarr_encoding(ds: xr.Dataset, chunks: Mapping[Hashable, int] | None = None) 
                                       for d, n in zip(var.dims, var.shape))
             elif var.chunks is not None:
                 enc["chunks"] = tuple(c[0] if c else 1 for c in var.chunks)
-            if var.dtype == np.int8 or var.dtype == bool:
+            if _is_flag(name, var):
+                enc["_FillValue"] = enc["fill_value"] = FLAG_FILL
+            elif var.dtype == np.int8 or var.dtype == bool:
                 enc["_FillValue"] = None
         encoding[name] = enc
     return encoding
+
+
+def _is_flag(name: Hashable, var) -> bool:
+    """Whether `var` is an int8 flag variable of the schema (codes 0..n-1)."""
+    typed = typed_output(name)
+    return var.dtype == np.int8 and typed is not None and typed.flags is not None
 
 
 def write_map(ds: xr.Dataset, target: str, progress: Callable[[float], Any] | None) -> None:
@@ -97,13 +118,47 @@ def write_map(ds: xr.Dataset, target: str, progress: Callable[[float], Any] | No
 
 
 def mark_complete(store: str | os.PathLike) -> None:
-    """Set the group attribute ``kinkmap_complete = true`` of the zarr store; call only
-    once every chunk is written. (Metadata is not consolidated: zarr format 3 does not
-    specify it, and a store is opened once per map.)"""
+    """Mark the zarr store complete; call only once every chunk is written.
+
+    A sweep's bookkeeping leaves the map: the ``kinkmap_done`` array is deleted and the
+    ``kinkmap_sweep`` record moved into the child group of that name (a resumed or
+    repeated sweep still finds it, :func:`sweep_record`; ``xarray.open_zarr`` does not
+    show it), then the group attribute ``kinkmap_complete = true`` is set and the
+    metadata consolidated (``zarr.consolidate_metadata``), so that plain xarray opens
+    the finished store without a warning. A partial store is never consolidated.
+    """
+    import warnings
+
     import zarr
 
-    group = zarr.open_group(os.fspath(store), mode="r+")
+    group = zarr.open_group(os.fspath(store), mode="r+", use_consolidated=False)
+    record = group.attrs.get(ZARR_SWEEP)
+    if record is not None:
+        child = (group[ZARR_SWEEP] if ZARR_SWEEP in group
+                 else group.create_group(ZARR_SWEEP))
+        child.attrs[ZARR_SWEEP] = record
+        del group.attrs[ZARR_SWEEP]
+    if ZARR_DONE in group:
+        del group[ZARR_DONE]
     group.attrs[ZARR_COMPLETE] = True
+    with warnings.catch_warnings():
+        # "consolidated metadata is not part of the zarr format 3 specification": known
+        warnings.simplefilter("ignore")
+        zarr.consolidate_metadata(os.fspath(store))
+
+
+def sweep_record(group) -> Any:
+    """The ``kinkmap_sweep`` record of the zarr group `group` (a sweep's fingerprint and
+    layout): its attribute while the sweep runs, in its child group once complete
+    (:func:`mark_complete`); None if neither has one."""
+    import zarr
+
+    record = group.attrs.get(ZARR_SWEEP)
+    if record is None and ZARR_SWEEP in group:
+        child = group[ZARR_SWEEP]
+        if isinstance(child, zarr.Group):          # not an array of that name
+            record = child.attrs.get(ZARR_SWEEP)
+    return record
 
 
 # -- reading ----------------------------------------------------------------------------
@@ -117,7 +172,7 @@ def open_map_file(path: str, chunks) -> xr.Dataset:
     if not os.path.isdir(path):
         raise ValueError(f"{path!r} is not a zarr store (a .zarr map is a directory)")
     try:
-        group = zarr.open_group(path, mode="r")
+        group = zarr.open_group(path, mode="r", use_consolidated=False)   # what is there
         attrs = dict(group.attrs)
         arrays = dict(group.arrays())
     except Exception as exc:
@@ -141,14 +196,19 @@ def open_map_file(path: str, chunks) -> xr.Dataset:
     if missing:
         raise ValueError(f"{path!r}: chunks missing from the store, it is truncated or was "
                          f"edited: {', '.join(missing)}")
+    # flag codes unmasked: a store of an earlier kinkmap has fill value 0, a code
+    mask = {name: False for name, arr in arrays.items() if _is_flag(name, arr)}
     try:
         ds = xr.open_zarr(path, chunks=chunks, consolidated=False, zarr_format=3,
-                          mask_and_scale=True, decode_times=False)
+                          mask_and_scale=mask or True, decode_times=False)
     except Exception as exc:
         raise ValueError(f"{path!r} cannot be read as a zarr map, it is truncated or "
                          f"corrupt: {type(exc).__name__}: {exc}") from exc
     ds = ds.drop_vars([ZARR_DONE], errors="ignore")
     ds.attrs = {k: v for k, v in ds.attrs.items() if k not in (ZARR_COMPLETE, ZARR_SWEEP)}
+    for name in mask:
+        if name in ds.variables:
+            ds[name].attrs.pop("_FillValue", None)
     for name, var in ds.data_vars.items():
         # zarr attributes are JSON: flag codes come back as a list of ints
         typed = typed_output(name)
@@ -170,11 +230,11 @@ def _store_summary(path: str) -> str | None:
     """What the zarr store `path` holds, in a few words (None: not a kinkmap store)."""
     import zarr
 
-    group = zarr.open_group(path, mode="r")
+    group = zarr.open_group(path, mode="r", use_consolidated=False)
     attrs = dict(group.attrs)
     if attrs.get("kinkmap_format") != FORMAT_NAME:
         return None
-    record = attrs.get(ZARR_SWEEP)
+    record = sweep_record(group)
     state = "a complete" if attrs.get(ZARR_COMPLETE) is True else "a partial"
     if isinstance(record, dict) and isinstance(record.get("summary"), dict):
         summary = "; ".join(f"{k}: {v}" for k, v in record["summary"].items()

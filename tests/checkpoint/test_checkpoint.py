@@ -321,6 +321,90 @@ def test_existing_map_is_replaced_only_when_complete(tmp_path):
     assert_matches_eager(out, GRID)
 
 
+# -- a .zarr output in plain xarray -------------------------------------------------------
+
+def test_zarr_output_in_plain_xarray(tmp_path):
+    """A killed sweep's store: plain xarray shows the points not computed as NaN (not as
+    regime code 0) and warns of unconsolidated metadata; the finished store opens in
+    plain xarray without a warning and without the sweep's bookkeeping."""
+    import zarr
+    out = tmp_path / "map.zarr"
+    interrupted(GRID, out, after=3, chunk_points=50)           # 3 of 10 rows of 41 points
+    eager = kinkmap.sweep(**GRID)
+    with pytest.warns(RuntimeWarning, match="consolidated metadata"):
+        partial = xr.open_zarr(out)
+    regime = partial["regime"].values
+    missing = np.isnan(regime)
+    assert missing.sum() == 7 * 41 and missing.all(axis=1).sum() == 7
+    assert np.array_equal(regime[~missing], eager["regime"].values[~missing])
+    assert "kinkmap_done" in partial.data_vars and "kinkmap_sweep" in partial.attrs
+    sweep_to_file(GRID, out)
+    for _ in range(2):                                         # finished, then repeated
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            done = xr.open_zarr(out)
+        assert "kinkmap_done" not in done.data_vars and "kinkmap_sweep" not in done.attrs
+        assert done.attrs["kinkmap_complete"] is True
+        assert not np.isnan(done["regime"].values).any()
+        assert np.array_equal(done["regime"].values, eager["regime"].values)
+        assert zarr.open_group(out, mode="r").metadata.consolidated_metadata is not None
+        assert_matches_eager(out, GRID)
+        rec = Recorder()
+        sweep_to_file(GRID, out, progress=rec)                 # its own store: nothing to do
+        assert rec.computed == []
+
+
+def test_finished_zarr_output_with_a_bad_chunk_is_repaired(tmp_path):
+    """A repeated sweep checks every chunk of its finished store, recomputes a damaged
+    one, and leaves the store finished and clean again."""
+    out = tmp_path / "map.zarr"
+    sweep_to_file(GRID, out, chunk_points=50)
+    chunk_file(out, "omega", 4).write_bytes(b"\x00" * 7)
+    rec = Recorder()
+    with pytest.warns(CheckpointWarning, match="chunk 4 .* unreadable"):
+        sweep_to_file(GRID, out, progress=rec)
+    assert [int(m.split()[2]) for m in rec.computed] == [4]
+    assert not (out / "kinkmap_done").exists()
+    assert_matches_eager(out, GRID)
+
+
+def test_zarr_output_of_an_earlier_kinkmap_resumes(tmp_path):
+    """A finished store in the layout of an earlier kinkmap (done flags kept, the record
+    a group attribute, int8 fill value 0, not consolidated) opens, and a repeated sweep
+    computes nothing and brings it to today's layout."""
+    import shutil
+    import zarr
+    out = tmp_path / "map.zarr"
+    interrupted(GRID, out, after=10, chunk_points=50)          # all computed, not marked
+    old = tmp_path / "old.zarr"
+    eager = kinkmap.sweep(**GRID)
+    chunks = dict(zip(eager["regime"].dims, sweep_record(out)["chunk_shape"]))
+    encoding = kinkmap.io.zarr_encoding(eager, chunks)         # today's, but fill value 0
+    flags = [name for name, var in eager.data_vars.items() if var.dtype == np.int8]
+    for name in flags:
+        del encoding[name]["fill_value"]
+        encoding[name]["_FillValue"] = None
+    eager.to_zarr(old, zarr_format=3, consolidated=False, write_empty_chunks=True,
+                  encoding=encoding)
+    shutil.rmtree(out / "kinkmap_done")
+    for name in flags:                                         # the old arrays, same chunks
+        shutil.rmtree(out / name)
+        shutil.copytree(old / name, out / name)
+    group = zarr.open_group(out, mode="r+")
+    group.create_array("kinkmap_done", shape=(10,), chunks=(1,), dtype="int8",
+                       fill_value=0, dimension_names=["kinkmap_chunk"])[...] = 1
+    group.attrs["kinkmap_complete"] = True
+    assert zarr.open_array(out, path="regime", mode="r").fill_value == 0
+    assert "_FillValue" not in zarr.open_array(out, path="regime", mode="r").attrs
+    assert_matches_eager(out, GRID)
+    rec = Recorder()
+    sweep_to_file(GRID, out, progress=rec)
+    assert rec.computed == []
+    assert not (out / "kinkmap_done").exists()
+    assert "kinkmap_sweep" not in xr.open_zarr(out).attrs
+    assert_matches_eager(out, GRID)
+
+
 # -- damaged checkpoints -----------------------------------------------------------------
 
 def test_damaged_chunks_are_recomputed(tmp_path):

@@ -111,7 +111,8 @@ def test_hand_edited_zarr_store(tmp_path):
     assert_matches_eager(out, GRID)
     # the sweep record edited by hand: its fingerprint no longer matches; the map still
     # carries this job's key (as after a numba upgrade): this job's own, computed again
-    meta = out / "zarr.json"
+    # (a complete store keeps the record in its child group kinkmap_sweep)
+    meta = out / "kinkmap_sweep" / "zarr.json"
     doc = json.loads(meta.read_text())
     doc["attributes"]["kinkmap_sweep"]["fingerprint"] = "0" * 64
     meta.write_text(json.dumps(doc))
@@ -121,8 +122,10 @@ def test_hand_edited_zarr_store(tmp_path):
     assert_matches_eager(out, GRID)
     doc = json.loads(meta.read_text())
     doc["attributes"]["kinkmap_sweep"]["fingerprint"] = "0" * 64
-    doc["attributes"]["kinkmap_job"] = "map:0"
     meta.write_text(json.dumps(doc))
+    root = json.loads((out / "zarr.json").read_text())
+    root["attributes"]["kinkmap_job"] = "map:0"
+    (out / "zarr.json").write_text(json.dumps(root))
     with pytest.raises(OutputExistsError, match="of another config: unknown differences"):
         sweep_to_file(GRID, out)
     doc["attributes"]["kinkmap_sweep"] = "garbage"

@@ -192,3 +192,47 @@ def test_info_reads_a_store(tmp_path, capsys):
     save_map(sweep_map(), tmp_path / "m.zarr")
     assert main(["info", str(tmp_path / "m.zarr")]) == 0
     assert "regime_exact" in capsys.readouterr().out
+
+
+def test_flag_fill_value_is_no_code_and_complete_store_is_consolidated(tmp_path):
+    import warnings
+    import zarr
+    ds = make_map(ebm=True)
+    save_map(ds, tmp_path / "m.zarr")
+    for name, var in ds.data_vars.items():
+        arr = zarr.open_array(tmp_path / "m.zarr", path=name, mode="r")
+        if var.dtype == np.int8:          # never a flag code: unwritten is missing
+            assert arr.fill_value == -1 and arr.attrs["_FillValue"] == -1, name
+            assert -1 not in var.attrs["flag_values"]
+        elif var.dtype == bool:           # no value to spare: False, as before
+            assert not arr.fill_value and "_FillValue" not in arr.attrs, name
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")    # consolidated: no warning
+        plain = xr.open_zarr(tmp_path / "m.zarr")
+    assert np.array_equal(plain["regime"].values, ds["regime"].values)
+    got = open_map(tmp_path / "m.zarr")
+    assert_bitwise(got, ds)               # int8 codes, unmasked, no _FillValue attribute
+    assert got["regime"].dtype == np.int8 and "_FillValue" not in got["regime"].attrs
+
+
+def test_store_of_an_earlier_kinkmap_opens(tmp_path):
+    """A complete store written before flag fill values, consolidation and the sweep
+    record's child group: int8 fill value 0, kinkmap_done and kinkmap_sweep kept."""
+    import zarr
+    ds = make_map(ebm=True)
+    encoding = io.zarr_encoding(ds)
+    for name, var in ds.data_vars.items():
+        if var.dtype == np.int8:
+            del encoding[name]["fill_value"]
+            encoding[name]["_FillValue"] = None
+    old = ds.copy()
+    old.attrs["kinkmap_sweep"] = {"fingerprint": "0" * 64}
+    old.to_zarr(tmp_path / "old.zarr", zarr_format=3, consolidated=False,
+                write_empty_chunks=True, encoding=encoding)
+    group = zarr.open_group(tmp_path / "old.zarr", mode="r+")
+    group.create_array("kinkmap_done", shape=(1,), dtype="int8", fill_value=0,
+                       dimension_names=["kinkmap_chunk"])[...] = 1
+    group.attrs["kinkmap_complete"] = True
+    assert zarr.open_array(tmp_path / "old.zarr", path="regime", mode="r").fill_value == 0
+    assert_bitwise(open_map(tmp_path / "old.zarr"), ds)
+    assert "a complete kinkmap" in io.zarr.describe(str(tmp_path / "old.zarr"))
