@@ -2,7 +2,7 @@
 boundary, asked of the map itself (for notebooks)::
 
     ds = kinkmap.open_map("map.nc")
-    print(ds.kinkmap.info())                  # what ``kinkmap info`` says
+    text = ds.kinkmap.info()                  # what ``kinkmap info`` says
     fig = ds.kinkmap.phase_diagram()          # the regimes, the kink boundaries overlaid
     bnd = ds.kinkmap.boundary()               # traced at the map's own c, J, r (and salt)
     fig = ds.kinkmap.plot("omega")            # any variable

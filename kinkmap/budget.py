@@ -38,7 +38,7 @@ import numpy as np
 from . import routes
 from ._kernels._boundary import MAX_BISECTIONS
 from .boundary import run_boundary
-from .boundary_estimate import estimate_boundary as _estimate_boundary
+from . import boundary_estimate
 from .boundary_estimate import is_swept, over_axes
 from .boundary_plan import BoundaryPlan
 from .estimate import (AGG_MAX_PIXELS_PER_SIDE, AXIS_BYTES, DISK_FRACTION,  # noqa: F401
@@ -81,39 +81,15 @@ def estimate_sweep(sweep_kwargs, *, output=None, chunk_points: int | None = None
                    plot: bool = False, route: str | None = None, plan=None) -> Estimate:
     """What a sweep will take: points, peak memory, disk, and (``pilot=True``) time.
 
-    :func:`kinkmap.routes.estimate_sweep` for a :class:`kinkmap.sweep.SweepPlan`.
+    :func:`kinkmap.routes.estimate_sweep` for :func:`kinkmap.sweep`'s plans
+    (:class:`kinkmap.sweep.SweepPlan`, dimensions in :data:`kinkmap.parameters.DIM_ORDER`).
 
     Parameters
     ----------
-    sweep_kwargs : mapping or SweepPlan
-        Keyword arguments of :func:`kinkmap.sweep` (axes as numbers, arrays or
-        :class:`LazyAxis`; ``chunks`` makes it lazy). Checked as the sweep checks them, on
-        the first two values of each axis: nothing of the grid's size is made. Or the
-        sweep's plan, already made.
-    output : path, optional
-        The map of a checkpointed sweep (:func:`kinkmap.checkpoint.sweep_to_file`): a
-        netCDF file (a zarr checkpoint beside it, then the file) or a ``.zarr`` store.
-        Without it the sweep is in memory (or lazy, with ``chunks``).
-    chunk_points : int, optional
-        Points per checkpoint chunk (default as ``sweep_to_file`` chooses).
-    chunks : int or dict, optional
-        Per-dimension chunk sizes (a lazy sweep's, or a checkpoint's instead of
-        `chunk_points`); default ``sweep_kwargs["chunks"]``.
-    scheduler : str, optional
-        A dask scheduler computing the chunks (then only this process's share counts;
-        ``local:N`` starts N worker processes here, counted too).
-    pilot : bool, default False
-        Also run the kernels on a few thousand points of the real grid, warm, for the
-        expected time and the compressed disk size (:func:`measure_sweep`). The axes are
-        made for this, so only once the estimate without a pilot fits.
-    plot : bool, default False
-        The map is drawn afterwards (``kinkmap sweep --plot``): a 2-D slice is loaded.
-    route : str, optional
-        The route, one of :data:`kinkmap.routes.ROUTES` (``"in memory"``, ``"lazy"``,
-        ``"checkpointed"``, ``"cluster"``); default: from `output`, `scheduler` and
-        `chunks`.
-    plan : SweepPlan, optional
-        The sweep's plan, if already made (then nothing is made again).
+    sweep_kwargs, output, chunk_points, chunks, scheduler, pilot, plot, route, plan
+        As for :func:`kinkmap.routes.estimate_sweep`: the sweep's keyword arguments or
+        its plan, where it is written, how it is chunked and run, whether a pilot
+        measures its time and compressed size.
 
     Returns
     -------
@@ -185,7 +161,7 @@ def estimate_boundary(D, *, output=None, pilot: bool = False, **boundary_kwargs)
         :func:`kinkmap.boundary_estimate.estimate_boundary`'s.
     """
     plan = BoundaryPlan.of(D, boundary_kwargs)
-    est = _estimate_boundary(plan, output=output)
+    est = boundary_estimate.estimate_boundary(plan, output=output)
     if pilot:
         est.check()
         _boundary_pilot(est, plan)

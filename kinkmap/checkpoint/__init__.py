@@ -63,7 +63,6 @@ from .fingerprint import fingerprint_parts
 from .local import sweep_to_file
 from .lock import LOCK
 from .output import check_sweep_output
-from .output import prepare as _plan
 from .store import CHECKPOINT_FORMAT, check_chunk, open_arrays, read_sweep_attrs
 
 __all__ = ["sweep_to_file", "checkpoint_dir", "store_path", "CheckpointError", "CheckpointWarning",

@@ -77,7 +77,6 @@ from .reading import open_map
 from .saving import save_csv, save_map, save_netcdf
 from .schema import (FORMAT_NAME, FORMAT_VERSION, ZARR_COMPLETE, ZARR_DONE, ZARR_SWEEP,
                      regime_names)
-from .streaming import distributed_active as _distributed_active  # for the tests
 from .temporary import (KinkmapFileWarning, parse_temporary, remove_stale_temporaries,
                         stale_temporaries, strip_temporaries, temporary_path)
 from .zarr import mark_complete, sweep_record, zarr_encoding

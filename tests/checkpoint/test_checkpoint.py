@@ -141,7 +141,7 @@ CONFIGS = {
 @pytest.mark.parametrize("chunk_points", [1, 37, None])
 def test_identical_to_eager_sweep(tmp_path, name, chunk_points):
     kwargs = CONFIGS[name]
-    if chunk_points == 1 and ck._plan(kwargs)[0].size > 100:
+    if chunk_points == 1 and ck.output.prepare(kwargs)[0].size > 100:
         chunk_points = 7
     out = tmp_path / "map.nc"
     rec = Recorder()
@@ -212,9 +212,9 @@ def test_chunk_shape_slabs():
 
 
 def test_rk4_default_chunks_shrink_with_steps():
-    plan, _, _ = ck._plan(dict(D=[0.5], sigma1=0.0, method="rk4", h=0.005))
+    plan, _, _ = ck.output.prepare(dict(D=[0.5], sigma1=0.0, method="rk4", h=0.005))
     assert ck._default_chunk_points(plan) == 1 << 14            # 10x the default steps
-    plan, _, _ = ck._plan(dict(D=[0.5], sigma1=0.0, method=["exact", "ebm"]))
+    plan, _, _ = ck.output.prepare(dict(D=[0.5], sigma1=0.0, method=["exact", "ebm"]))
     assert ck._default_chunk_points(plan) == ck.DEFAULT_CHUNK_POINTS
 
 

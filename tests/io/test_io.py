@@ -476,13 +476,13 @@ def test_save_under_distributed_client(tmp_path):
     with distributed.LocalCluster(n_workers=2, processes=True, threads_per_worker=1,
                                   dashboard_address=None, silence_logs=logging.ERROR) as cluster, \
             distributed.Client(cluster) as client:
-        assert io._distributed_active()
+        assert io.streaming.distributed_active()
         lazy = client.persist(ds.chunk({"sigma1": 5, "D": 10}))  # chunks live on workers
         save_map(lazy, tmp_path / "persisted.nc")
         save_map(ds.chunk({"D": 7}), tmp_path / "lazy.nc")  # graph sent from the client
         save_map(ds.chunk({"D": 7}), tmp_path / "lazy.nc")  # and overwritten
         save_map(ds, tmp_path / "eager.nc")
-    assert not io._distributed_active()
+    assert not io.streaming.distributed_active()
     for name in ("persisted.nc", "lazy.nc", "eager.nc"):
         xr.testing.assert_identical(open_map(tmp_path / name), ds)
     assert temp_files(tmp_path) == []
