@@ -159,7 +159,8 @@ def map_plot(ds: xr.Dataset, var: str, *, x: str | None = None, y: str | None = 
     ax : matplotlib Axes, optional
     title : str, optional
     cmap : str, optional
-        Matplotlib colormap name (default viridis; magma for ``ebm_error``).
+        Matplotlib colormap name (default viridis; magma for ``ebm_error``; RdYlBu_r,
+        centred on 0, for a variable of both signs).
     sel : mapping, optional
         The value of every further dimension (see :func:`phase_diagram`).
     facet : str, optional
