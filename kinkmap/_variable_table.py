@@ -20,8 +20,13 @@ from . import _codes, parameters
 __all__ = ["Flags", "Variable", "VARIABLES", "COORDINATES", "RECORDS", "REGIME_FLAGS",
            "EBM_STATUS_FLAGS", "RK4_STATUS_FLAGS", "BOUNDARY_REASON_FLAGS", "LENGTH_UNIT_NOTE"]
 
-LENGTH_UNIT_NOTE = ("units: l is the scene's length unit (the seed's r = 1; in metres, the "
-                    "salt model's length_unit), not the litre; concentrations are in mol/L")
+LENGTH_UNIT_NOTE = ("units: lengths are in the scene's length unit l (the seed's r = 1; in "
+                    "metres the physical scene's physical_length_unit_m, else the salt "
+                    "model's salt_length_unit, where the map has one). A variable's "
+                    "scene_units give its unit in l (1/l for a curvature); its units are "
+                    "the same in UDUNITS, in metres where the map fixes l, else 1 (a pure "
+                    "number in l). In memory kinkmap writes the unit in l as units. "
+                    "Concentrations are in mol/L (L the litre).")
 
 
 Flags = _codes.CodeTable
@@ -45,8 +50,8 @@ class Variable:
     long_name : str
         CF ``long_name``.
     units : str
-        CF ``units`` (UDUNITS syntax; ``l`` is the scene's length unit, see
-        :data:`LENGTH_UNIT_NOTE`; "1" where dimensionless).
+        Units in the scene's length unit ``l`` (UDUNITS syntax otherwise; "1" where
+        dimensionless); a file spells them in UDUNITS (:mod:`kinkmap.io.cf`).
     kind : str
         ``"coordinate"``, ``"output"`` (of :func:`kinkmap.sweep`), ``"comparison"`` (a
         multi-method sweep's difference against the reference method), ``"derived"``
@@ -164,13 +169,14 @@ VARIABLES = _table(
              title="Estimated relative error of the exact quadrature",
              nan_reason="regime is invalid"),
     Variable("ebm_status", "validity of the energy balance method's trial function",
-             dtype=np.int8, flags=EBM_STATUS_FLAGS,
+             dtype=np.int8, flags=EBM_STATUS_FLAGS, attrs={"standard_name": "status_flag"},
              title="Validity of the energy balance method's trial function"),
     Variable("rk4_status", "whether the RK4 regime lies within RK4's tolerance of a "
              "degeneracy (near_*: the regime may be wrong)", dtype=np.int8,
              flags=RK4_STATUS_FLAGS,
              title="RK4 regimes within its tolerance of a separatrix or the kink limit",
-             attrs={"comment": "near_*: the exact classifier's relative energy gap to the "
+             attrs={"standard_name": "status_flag",
+                    "comment": "near_*: the exact classifier's relative energy gap to the "
                                "nearest separatrix or kink-limit turning point is below "
                                "max(rtol, 1e-12) (h = 0) or max(10 (h/r)^4, 1e-12) (fixed "
                                "step h); see docs/rk4.md"}),
@@ -208,7 +214,7 @@ VARIABLES = _table(
              description="standard error of the critical concentration",
              nan_reason="see reason; inf where sigma is flat in eta"),
     Variable("reason", "outcome of the exact search", kind="boundary", dtype=np.int8,
-             flags=BOUNDARY_REASON_FLAGS),
+             flags=BOUNDARY_REASON_FLAGS, attrs={"standard_name": "status_flag"}),
     # -- kinkmap.trajectory
     Variable("kappa", "curvature", "1/l", "trajectory", symbol=r"$\kappa$",
              description="curvature"),

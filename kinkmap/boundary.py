@@ -25,8 +25,9 @@ from .boundary_along import SLAB
 from .boundary_estimate import estimate_boundary
 from .boundary_plan import BoundaryPlan
 from .estimate import estimate_file
-from .io import open_netcdf
+from .io import decode_cf, open_netcdf
 from .progress import close_progress, progress_callback
+from .text import history_line
 
 __all__ = ["boundary", "run_boundary", "BoundaryPlan", "REASON_NAMES", "BOUNDARY_FORMAT",
            "is_boundary", "open_boundary", "peek_is_boundary", "SLAB"]
@@ -160,8 +161,13 @@ def run_boundary(plan: BoundaryPlan, progress=None) -> xr.Dataset:
     shape = (lambda a: a) if np.ndim(made.d_axis) else (lambda a: a[..., 0])
     data = {k: (dims, shape(v), plan.along.variable_attrs(k, searched))
             for k, v in out.items()}
-    attrs = {"comment": variables.LENGTH_UNIT_NOTE, "kinkmap_version": __version__,
-             "kinkmap_format": BOUNDARY_FORMAT, **plan.attrs(searched)}
+    attrs = {"title": "kinkmap kink boundary (the onset of r|kappa| = 1 in Eq. 9 of Wang et "
+                      "al. 2016, Genet. Mol. Res. 15(2))",
+             "Conventions": "CF-1.8", "comment": variables.LENGTH_UNIT_NOTE,
+             "kinkmap_version": __version__, "kinkmap_format": BOUNDARY_FORMAT,
+             **plan.attrs(searched),
+             "history": history_line("boundary", {"D": made.d_axis, **made.outer_values},
+                                     f"along={plan.along.name}")}
     d_axis = made.d_axis
     coords = {"D": (("D",) if np.ndim(d_axis) else (), d_axis if np.ndim(d_axis)
                     else float(d_axis), variables.attrs_for("D"))}
@@ -222,7 +228,7 @@ def open_boundary(path) -> xr.Dataset:
     if not is_boundary(ds):
         raise ValueError(f"{path!r} is not a kinkmap boundary (kinkmap_format is "
                          f"{ds.attrs.get('kinkmap_format')!r}, not {BOUNDARY_FORMAT!r})")
-    return ds
+    return decode_cf(ds)
 
 
 def peek_is_boundary(path) -> bool:

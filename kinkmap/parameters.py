@@ -186,7 +186,7 @@ _BUILTIN = (
        symbol=r"$\sigma_0$", description="solvent's interfacial tension"),
     _p("gamma_max", "salt", "mol/m^2", "saturation surface excess (Eq. 12)",
        symbol=r"$\Gamma_\mathrm{max}$", description="saturation surface excess"),
-    _p("increment", "salt", "N/m per mol/L",
+    _p("increment", "salt", "(N/m)/(mol/L)",
        "surface tension increment d sigma/d eta (linear salt law)",
        symbol=r"$d\sigma/d\eta$", text="dsigma/deta", description="surface tension increment"),
     _p("temperature", "mechanics", "K", "temperature (Eq. 12)", symbol="T",

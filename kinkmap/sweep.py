@@ -16,10 +16,8 @@ from __future__ import annotations
 import inspect
 import itertools
 import math
-import os
 import warnings
 from collections.abc import Mapping
-from datetime import datetime, timezone
 
 import numpy as np
 import xarray as xr
@@ -36,7 +34,7 @@ from .progress import close_progress, progress_callback
 from .routes import SLAB, checked_plan
 from .salt import SaltLaw, SaltModel
 from .solvers import COMMON_OUTPUTS, METHODS, get_method
-from .text import points_text, shape_text
+from .text import history_line, points_text, shape_text
 from .units import PhysicalScene
 
 __all__ = ["sweep", "SweepPlan", "DIM_ORDER", "SALT_PARAMETERS"]
@@ -270,8 +268,8 @@ class SweepPlan:
             "kinkmap_version": __version__,
             "methods": " ".join(m.name for m in self.methods),
             "dims_order": " ".join(self.dims),
-            "history": f"{history_time()} "
-                       f"kinkmap {__version__}: {self._describe_call()}",
+            "history": history_line("sweep", self.values, "method=" + ",".join(
+                m.name for m in self.methods)),
         }
         for m in self.methods:
             attrs.update(m.option_attrs(self.options[m.name]))
@@ -504,16 +502,6 @@ class SweepPlan:
                             ("kink", m.name, ref)))
         return out
 
-    def _describe_call(self):
-        parts = []
-        for k, v in self.values.items():
-            if np.ndim(v):
-                parts.append(f"{k}=[{v[0]:.6g} .. {v[-1]:.6g}] ({v.size})")
-            else:
-                parts.append(f"{k}={v:.6g}")
-        parts.append("method=" + ",".join(m.name for m in self.methods))
-        return "sweep(" + ", ".join(parts) + ")"
-
     def _salt_models(self, values):
         """(index, model) for every point of the swept salt parameters in ``values``."""
         salt_dims = [d for d in self.dims if d in SALT_PARAMETERS]
@@ -645,24 +633,6 @@ def _block_kernel(*pieces, plan):
 
 def _pick(block, var):
     return block[var]
-
-
-def history_time() -> str:
-    """The time stamp of a result's ``history`` attribute (UTC, ISO 8601, seconds).
-
-    ``SOURCE_DATE_EPOCH`` (integer seconds since 1970, the reproducible-builds
-    convention) replaces the clock, so that recomputing a map gives the same bytes.
-    """
-    epoch = os.environ.get("SOURCE_DATE_EPOCH", "").strip()
-    if epoch:
-        try:
-            stamp = datetime.fromtimestamp(int(epoch), timezone.utc)
-        except (ValueError, OverflowError, OSError):
-            raise ValueError(f"SOURCE_DATE_EPOCH must be an integer number of seconds since "
-                             f"1970-01-01, got {epoch!r}") from None
-    else:
-        stamp = datetime.now(timezone.utc)
-    return stamp.isoformat(timespec="seconds")
 
 
 @checks.checked

@@ -1,17 +1,25 @@
-"""How kinkmap writes a shape, a duration, a size in bytes and a count of points for people.
+"""How kinkmap writes a shape, a duration, a size in bytes, a count of points and a
+file's ``history`` line for people.
 
 One home for these texts, so that a map's dimensions read the same in ``kinkmap info``,
-in an estimate, in a refusal to replace a file and in what the CLI says it wrote, and a
-time the same in an estimate and on the progress bar. It imports nothing from kinkmap:
-every layer may use it.
+in an estimate, in a refusal to replace a file and in what the CLI says it wrote, a
+time the same in an estimate and on the progress bar, and a map's history like a
+boundary's. It imports nothing from kinkmap but its version: every layer may use it.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
+import os
+from collections.abc import Iterable, Mapping
+from datetime import datetime, timezone
 
-__all__ = ["shape_text", "duration_text", "bytes_text", "points_text"]
+import numpy as np
+
+from ._version import __version__
+
+__all__ = ["shape_text", "duration_text", "bytes_text", "points_text", "history_time",
+           "history_line"]
 
 
 def shape_text(sizes, order: Iterable[str] | None = None, *, none: str = "one point",
@@ -89,3 +97,44 @@ def points_text(n: int, unit: str = "point") -> str:
     """``"1 point"``, ``"2,000 points"``: exact, with thousands separators, however large
     (``"18,446,744,073,709,551,616 points"``)."""
     return f"{int(n):,} {unit}{'' if n == 1 else 's'}"
+
+
+def history_time() -> str:
+    """The time stamp of a file's ``history`` attribute (UTC, ISO 8601, seconds).
+
+    ``SOURCE_DATE_EPOCH`` (integer seconds since 1970, the reproducible-builds
+    convention) replaces the clock, so that recomputing a map gives the same bytes.
+    """
+    epoch = os.environ.get("SOURCE_DATE_EPOCH", "").strip()
+    if epoch:
+        try:
+            stamp = datetime.fromtimestamp(int(epoch), timezone.utc)
+        except (ValueError, OverflowError, OSError):
+            raise ValueError(f"SOURCE_DATE_EPOCH must be an integer number of seconds since "
+                             f"1970-01-01, got {epoch!r}") from None
+    else:
+        stamp = datetime.now(timezone.utc)
+    return stamp.isoformat(timespec="seconds")
+
+
+def history_line(function: str, values: Mapping, *extra: str) -> str:
+    """A CF ``history`` line: ``"<time> kinkmap 0.1.0: sweep(D=[0.01 .. 0.99] (300), ...)"``.
+
+    Parameters
+    ----------
+    function : str
+        The call recorded (``"sweep"``, ``"boundary"``).
+    values : mapping
+        {name: scalar or 1-D array}: a scalar as ``name=value``, an axis by its ends and
+        size (6 significant digits: a record for people, not a key).
+    *extra : str
+        Further ``name=value`` parts, as given.
+    """
+    parts = []
+    for k, v in values.items():
+        if np.ndim(v):     # v[0], v[-1], v.size: a lazy axis is not made whole
+            parts.append(f"{k}=[{v[0]:.6g} .. {v[-1]:.6g}] ({v.size})")
+        else:
+            parts.append(f"{k}={v:.6g}")
+    return (f"{history_time()} kinkmap {__version__}: "
+            f"{function}({', '.join(parts + list(extra))})")

@@ -19,10 +19,11 @@ Units
 -----
 Lengths are in the scene's length unit ``l`` (the seed's r = 1; its size in metres is the
 salt model's ``length_unit``), so curvature D is in 1/l and the interfacial factor
-sigma1 = sigma/A (seed Eq. 9) in 1/l^3. The ``units`` attribute carries these (UDUNITS
-syntax), so that ``xarray.open_dataset(path)[name].plot()`` labels the axes correctly;
-:data:`LENGTH_UNIT_NOTE`, written as the files' ``comment``, says that ``l`` there is the
-scene's length unit and not UDUNITS' litre. Quantities without dimension have units "1".
+sigma1 = sigma/A (seed Eq. 9) in 1/l^3. In memory the ``units`` attribute carries these,
+so that ``ds[name].plot()`` labels the axes in the scene's unit. In a file (UDUNITS reads
+``l`` as the litre) ``units`` are UDUNITS' and ``scene_units`` keeps the unit in ``l``
+(:mod:`kinkmap.io.cf`); :data:`LENGTH_UNIT_NOTE`, the files' ``comment``, says so.
+Quantities without dimension have units "1".
 """
 
 from __future__ import annotations

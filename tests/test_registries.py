@@ -47,8 +47,9 @@ def test_units_are_the_scene_units():
 
 
 def test_units_use_udunits_syntax():
-    # products by a space, quotients by "/", integer powers by "^": no "**", no Unicode
-    allowed = set("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789/^ ")
+    # products by a space, quotients by "/", groups in parentheses, integer powers by "^":
+    # no "**", no "per", no Unicode (tests/io/test_cf.py parses what reaches the files)
+    allowed = set("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789/^ ()")
     for v in list(variables.VARIABLES.values()) + list(variables.COORDINATES.values()):
         assert set(v.units) <= allowed and v.units, v.name
 

@@ -22,7 +22,7 @@ from ..io import (canonical_digest, JOB_ATTR, ZARR_DONE, ZARR_SWEEP, is_zarr_pat
 from ..machine import signals_as_interrupts
 from ..progress import close_progress, progress_callback
 from ..routes import ChunkLayout, checkpoint_dir, chunk_shape, default_chunk_points, store_path
-from ..sweep import history_time
+from ..text import history_time
 from .assemble import ChunkGone, assemble_map
 from .errors import CheckpointError, CheckpointWarning, SweepInterrupted
 from .fingerprint import fingerprint_parts, mismatch_message, plan_summary

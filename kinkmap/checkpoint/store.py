@@ -18,6 +18,7 @@ import shutil
 
 import numpy as np
 
+from ..io import encode_cf
 from ..io import (ZARR_COMPLETE, ZARR_DONE, ZARR_SWEEP, sweep_record, temporary_path,
                   zarr_encoding)
 from .errors import CheckpointError
@@ -77,7 +78,7 @@ def create_store(store: pathlib.Path, template, plan, layout, record):
     tmp = pathlib.Path(temporary_path(store))
     try:
         chunks = dict(zip(plan.dims, layout.chunk))
-        lazy = template.chunk(chunks) if chunks else template
+        lazy = encode_cf(template.chunk(chunks) if chunks else template)
         lazy.to_zarr(os.fspath(tmp), mode="w-", compute=False, zarr_format=3,
                      consolidated=False, write_empty_chunks=True,
                      encoding=zarr_encoding(lazy, chunks))

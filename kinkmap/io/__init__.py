@@ -11,9 +11,11 @@ A kinkmap map is an :class:`xarray.Dataset` with this schema (format version 1):
   :mod:`kinkmap.variables` has its dtype: ``regime*`` and ``ebm_status*`` (the energy
   balance method's validity, seed Eq. 11) int8 with that output's ``flag_values`` and
   ``flag_meanings``, ``kink*`` bool; every other data variable is float64;
-* ``units`` attributes in the scene's length unit ``l`` (``"1/l"`` for curvature); files
-  written by kinkmap 0.1.0 had ``units = "1"`` beside ``scene_units``, which
-  :func:`open_map` reads as the units.
+* ``units`` attributes in the scene's length unit ``l`` (``"1/l"`` for curvature) in
+  memory; in a file (:mod:`~kinkmap.io.cf`) ``units`` are UDUNITS (metres where the
+  map fixes ``l``, else ``"1"``) and ``scene_units`` keeps the unit in ``l``, bools
+  carry CF flag attributes and coordinates no ``_FillValue``; :func:`open_map` reads
+  the in-memory attributes back.
 
 :func:`save_map` checks the schema, writes atomically (temporary file in the same
 directory, fsync, :func:`os.replace`) and streams dask-backed data chunk by chunk;
@@ -42,6 +44,8 @@ The package, one concept per module, each below the ones that use it:
 
 * :mod:`~kinkmap.io.schema`: the schema above, its check, flag codes decoded
   (:func:`regime_names`);
+* :mod:`~kinkmap.io.cf`: the CF attributes of a file (:func:`encode_cf`,
+  :func:`decode_cf`);
 * :mod:`~kinkmap.io.keys`: job keys (:func:`job_key`, :func:`map_job`,
   :func:`mark_job`) and the one canonical hash (:func:`canonical_json`,
   :func:`canonical_digest`, :func:`array_digest`);
@@ -65,6 +69,8 @@ Every name is imported from here (``from kinkmap.io import save_map``).
 from __future__ import annotations
 
 from .atomic import replace_atomically, replace_directory
+from .cf import decode as decode_cf
+from .cf import encode as encode_cf
 from .figures import FIGURE_FORMATS, figure_format, figure_metadata
 from .formats import MAP_FORMATS, MapFormat, is_zarr_path, map_format
 from .keys import (HASH_BLOCK, JOB_ATTR, array_digest, canonical_digest, canonical_json,
@@ -90,4 +96,5 @@ __all__ = ["FORMAT_NAME", "FORMAT_VERSION", "save_map", "open_map", "regime_name
            "KinkmapFileWarning", "file_job", "figure_metadata", "check_replace",
            "check_output", "write_output", "describe_existing", "array_digest", "HASH_BLOCK",
            "MapFormat", "MAP_FORMATS", "map_format", "canonical_json", "canonical_digest",
-           "strip_temporaries", "open_netcdf", "save_netcdf", "save_csv"]
+           "strip_temporaries", "open_netcdf", "save_netcdf", "save_csv", "encode_cf",
+           "decode_cf"]

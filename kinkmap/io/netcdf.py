@@ -5,7 +5,8 @@ Every data variable is compressed (shuffle, then zlib at level 1) and checksumme
 (fletcher32), coordinates checksummed too: a flipped byte is an error, not another map.
 Bool variables are stored as int8 with the attribute ``dtype = "bool"`` (xarray's
 convention); int8 flag and bool variables have no ``_FillValue``, so that every code
-survives unmasked; float variables keep xarray's default ``_FillValue = NaN``. The record
+survives unmasked; float data variables keep xarray's default ``_FillValue = NaN``,
+coordinates have none; the attributes are CF's (:mod:`kinkmap.io.cf`). The record
 :data:`kinkmap.io.formats.NETCDF` gathers these functions. netCDF4 itself is imported only
 when a file is read or written block by block.
 """
@@ -21,8 +22,10 @@ from typing import Any
 import numpy as np
 import xarray as xr
 
-from .keys import JOB_ATTR
 from ..text import shape_text
+from .cf import coordinate_encoding
+from .cf import encode as encode_cf
+from .keys import JOB_ATTR
 from .schema import FORMAT_NAME, methods_text
 from .streaming import write_streamed
 
@@ -52,10 +55,10 @@ def is_netcdf(path: str) -> bool:
 def write_map(ds: xr.Dataset, target: str, progress: Callable[[float], Any] | None) -> None:
     """``ds.to_netcdf(target)`` with the map encoding, streaming dask chunks
     (:func:`kinkmap.io.streaming.write_streamed`); `progress` gets the fraction done."""
-    ds = ds.copy(deep=False)  # shallow: no data copied; encodings below are our own
+    ds = encode_cf(ds)        # shallow: no data copied; encodings below are our own
     for var in ds.variables.values():
         var.encoding = {}
-    encoding = {}
+    encoding = coordinate_encoding(ds)
     for name, var in ds.data_vars.items():
         enc = dict(_COMPRESSION, fletcher32=True)
         if var.dtype == np.int8 or var.dtype == bool:
@@ -64,7 +67,7 @@ def write_map(ds: xr.Dataset, target: str, progress: Callable[[float], Any] | No
     for name, var in ds.coords.items():
         if var.ndim:
             # a checksum, so that a flipped byte in a coordinate is an error, not another map
-            encoding[name] = {"fletcher32": True}
+            encoding[name]["fletcher32"] = True
 
     report = progress if progress is not None else (lambda fraction: None)
     report(0.0)
@@ -107,9 +110,11 @@ def _write_in_order(ds: xr.Dataset, target: str, to_netcdf, report) -> None:
 
 
 def write_netcdf(ds: xr.Dataset, target: str) -> None:
-    """``ds`` into the new netCDF4 file `target` as xarray writes it (no map encoding):
-    a Dataset that is not a map, such as a boundary."""
-    ds.to_netcdf(target, engine=ENGINE, format="NETCDF4")
+    """``ds`` into the new netCDF4 file `target` as xarray writes it (no map encoding,
+    but the CF attributes of :mod:`kinkmap.io.cf`): a Dataset that is not a map, such
+    as a boundary."""
+    ds = encode_cf(ds)
+    ds.to_netcdf(target, engine=ENGINE, format="NETCDF4", encoding=coordinate_encoding(ds))
 
 
 # -- reading ----------------------------------------------------------------------------

@@ -9,6 +9,7 @@ import os
 import xarray as xr
 
 from .. import checks
+from .cf import decode as decode_cf
 from .formats import map_format
 from .keys import JOB_ATTR, mark_job
 from .schema import schema_problems, unknown_codes
@@ -34,8 +35,9 @@ def open_map(path: str | os.PathLike, *, chunks=None) -> xr.Dataset:
     -------
     xarray.Dataset
         The map, with dtypes (int8 flags, bool ``kink*``, float64), coordinates and
-        attributes as written (the units of a kinkmap 0.1.0 file read as today's: its
-        ``scene_units`` become the ``units``). The file's job key (global attribute
+        attributes as in memory (:func:`kinkmap.io.cf.decode`: a file's ``scene_units``
+        become the ``units``, a bool's flag attributes go; kinkmap 0.1.0's files
+        alike). The file's job key (global attribute
         ``kinkmap_job``, see :func:`save_map`) is not among the attributes but in
         ``ds.encoding["kinkmap_job"]``, where :func:`map_job` finds it.
 
@@ -71,15 +73,9 @@ def open_map(path: str | os.PathLike, *, chunks=None) -> xr.Dataset:
         raise
     if chunks is None:
         ds.close()
-    _read_legacy_units(ds)
+    decode_cf(ds)
     job = ds.attrs.pop(JOB_ATTR, None)     # the attributes as they were given to save_map
     if isinstance(job, str) and job:
         mark_job(ds, job)
     return ds
 
-
-def _read_legacy_units(ds: xr.Dataset) -> None:
-    """Units of a kinkmap 0.1.0 file (``units = "1"``, ``scene_units``) as written now."""
-    for var in ds.variables.values():
-        if "scene_units" in var.attrs and var.attrs.get("units") == "1":
-            var.attrs["units"] = var.attrs.pop("scene_units")

@@ -28,6 +28,7 @@ import numpy as np
 import xarray as xr
 
 from ..text import shape_text
+from .cf import encode as encode_cf
 from .keys import JOB_ATTR
 from .schema import (FORMAT_NAME, ZARR_COMPLETE, ZARR_DONE, ZARR_SWEEP, methods_text,
                      typed_output)
@@ -90,6 +91,8 @@ def zarr_encoding(ds: xr.Dataset, chunks: Mapping[Hashable, int] | None = None) 
                 enc["_FillValue"] = enc["fill_value"] = FLAG_FILL
             elif var.dtype == np.int8 or var.dtype == bool:
                 enc["_FillValue"] = None
+        else:
+            enc["_FillValue"] = None      # CF: a coordinate has no fill value
         encoding[name] = enc
     return encoding
 
@@ -103,7 +106,7 @@ def _is_flag(name: Hashable, var) -> bool:
 def write_map(ds: xr.Dataset, target: str, progress: Callable[[float], Any] | None) -> None:
     """``ds.to_zarr(target)`` with the map encoding, streaming dask chunks
     (:func:`kinkmap.io.streaming.write_streamed`), then the complete mark."""
-    ds = ds.copy(deep=False)
+    ds = encode_cf(ds)                  # a shallow copy, with its file's CF attributes
     for var in ds.variables.values():
         var.encoding = {}
     ds.attrs = {k: v for k, v in ds.attrs.items() if k not in (ZARR_COMPLETE, ZARR_SWEEP)}

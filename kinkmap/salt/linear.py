@@ -63,7 +63,7 @@ class LinearSalt(SaltLaw):
         sigma0 = _parameter("sigma0", self.sigma0, "N/m")
         _plausible_tensions(sigma0, lambda i: "sigma0", "sigma0 is in N/m")
         return {"sigma0": sigma0,
-                "increment": _parameter("increment", self.increment, "N/m per mol/L")}
+                "increment": _parameter("increment", self.increment, "(N/m)/(mol/L)")}
 
     @property
     def direction(self) -> int:

@@ -245,7 +245,10 @@ POISON_SCRIPT = textwrap.dedent(r"""
             fh.seek(0)
             fh.write(content)
             fh.truncate()
-    for pos in (633, 844):               # two corrupted versions that fail to open
+    # Two corrupted versions that fail to open: the root group's object header, then its
+    # fractal heap (the second failure is the one that poisons). Found by their HDF5
+    # signatures, not by byte offsets, so a change to the map's attributes cannot move them.
+    for pos in (a.index(b"OHDR"), a.index(b"FRHP")):
         bad = bytearray(a)
         bad[pos] ^= 0xFF
         write_in_place(bytes(bad))
