@@ -15,8 +15,9 @@ from ..config import parse_axis_text
 from ..solvers import boundary_tracer
 from . import EXIT_OK, UI, output_path
 from .progress import ProgressBar
-from .options import (check_clashes, key_value, model_options, number, option_help, pair, path,
-                      salt_from_pairs,
+from .plot import save_drawing
+from .options import (check_clashes, figure_look, figure_options, key_value, look_key,
+                      model_options, number, option_help, pair, path, salt_from_pairs,
                       salt_option)
 
 __all__ = ["add_parser", "execute"]
@@ -54,6 +55,7 @@ def add_parser(subparsers, common) -> None:
     path(p.add_argument("-o", "--output", metavar="FILE",
                         help="write a .nc (netCDF) or .csv file instead of printing the table"))
     path(p.add_argument("--plot", metavar="FIG.png", help="draw the boundary against D"))
+    figure_options(p)
     p.add_argument("--over", type=key_value, action="append", default=[], metavar="NAME=AXIS",
                    help="also trace over c, J, r or a salt parameter (e.g. sigma0=0.06,0.072 "
                         "or c=-0.5:0.5:11; repeatable); the boundary is then N-D and needs "
@@ -111,8 +113,8 @@ def execute(args, ui: UI) -> int:
         if args.plot and "D" in bnd.dims:
             from .. import plot  # matplotlib only when drawing
 
-            plot.save_figure(plot.boundary_plot(bnd), output_path(args.plot),
-                             overwrite=args.force, job=figure_job)
+            save_drawing(lambda: plot.boundary_plot(bnd), Path(args.plot),
+                         look=figure_look(args), overwrite=args.force, job=figure_job)
             ui.say(f"wrote {args.plot}")
         return EXIT_OK
     if bnd["sigma1_critical"].ndim == 0:
@@ -148,10 +150,9 @@ def execute(args, ui: UI) -> int:
     if args.plot:
         from .. import plot  # matplotlib only when drawing
 
-        fig = plot.boundary_plot(bnd)
-        out = output_path(args.plot)
-        plot.save_figure(fig, out, overwrite=args.force, job=figure_job)
-        ui.say(f"wrote {out}")
+        save_drawing(lambda: plot.boundary_plot(bnd), Path(args.plot),
+                     look=figure_look(args), overwrite=args.force, job=figure_job)
+        ui.say(f"wrote {args.plot}")
     return EXIT_OK
 
 
@@ -161,7 +162,7 @@ def _check_outputs(args, D, kwargs) -> tuple[str, str]:
     from ..io import check_distinct, check_output, figure_format, job_key
 
     job = job_key("boundary", {"D": D, **kwargs})
-    figure_job = job_key("figure", {"boundary": job})
+    figure_job = job_key("figure", {"boundary": job, **look_key(figure_look(args))})
     check_distinct({"-o": args.output, "--plot": args.plot})
     if args.plot:
         figure_format(args.plot, "--plot")

@@ -26,7 +26,8 @@ from ..parameters import PARAMETERS
 from ..solvers import METHODS
 
 __all__ = ["StoreGiven", "check_clashes", "number", "number_in", "integer", "positive_int", "dpi", "scale", "pair",
-           "key_value",
+           "key_value", "FIGSIZE_RANGE", "figsize", "style", "figure_options", "DEFAULT_LOOK", "figure_look",
+           "look_key",
            "SCALE_HELP", "MAX_COUNT", "DPI_RANGE", "model_options", "salt_option",
            "salt_from_pairs", "method_flags", "method_options", "method_option_values",
            "option_help", "path"]
@@ -129,6 +130,81 @@ def pair(text: str) -> tuple[float, float]:
     if len(parts) != 2:
         raise argparse.ArgumentTypeError(f"expected LOW,HIGH, got {text!r}")
     return number(parts[0]), number(parts[1])
+
+
+FIGSIZE_RANGE = (1.0, 100.0)
+"""Widths and heights a figure may take, in inches (a page is 8.3 x 11.7)."""
+
+
+def figsize(text: str) -> tuple[float, float]:
+    """``W,H``: a figure's width and height in inches, each in :data:`FIGSIZE_RANGE`
+    (argparse type)."""
+    parts = text.split(",")
+    if len(parts) != 2:
+        raise argparse.ArgumentTypeError(f"expected WIDTH,HEIGHT in inches (e.g. 7,5), got "
+                                         f"{_shown(text)}")
+    low, high = FIGSIZE_RANGE
+    size = tuple(number_in(low, high, name=side)(part)
+                 for side, part in zip(("width", "height"), parts))
+    return size
+
+
+def style(text: str) -> str:
+    """A matplotlib style sheet: a name of ``matplotlib.style.available`` or an existing
+    ``.mplstyle`` file (argparse type; a file is returned as an absolute path)."""
+    from pathlib import Path
+
+    import matplotlib.style
+
+    if Path(text).is_file():
+        return str(Path(text).resolve())
+    names = sorted(matplotlib.style.available) + ["default"]
+    if text in names:
+        return text
+    from ..checks import suggest
+
+    hint = suggest(text, names)
+    raise argparse.ArgumentTypeError(
+        f"{_shown(text)} is neither a matplotlib style nor a style file "
+        + (hint or f"(styles: {', '.join(names)})"))
+
+
+def figure_options(p, *, dpi_flag: bool = True) -> None:
+    """``--dpi``, ``--figsize``, ``--style``: how a command's figures look, spelt alike in
+    every command that draws (read back by :func:`figure_look`)."""
+    g = p.add_argument_group("figure")
+    if dpi_flag:
+        g.add_argument("--dpi", type=dpi, default=150,
+                       help=f"resolution, {DPI_RANGE[0]} to {DPI_RANGE[1]} (default 150)")
+    g.add_argument("--figsize", type=figsize, default=None, metavar="W,H",
+                   help="figure size in inches, e.g. 3.4,2.8 for one column of a paper "
+                        "(default: the figure's own, 7.5,6.2 for one map); the layout and "
+                        "the legend follow")
+    g.add_argument("--style", type=style, default=None, metavar="STYLE",
+                   help="a matplotlib style for fonts, lines and background: a name of "
+                        "matplotlib.style.available (e.g. seaborn-v0_8-paper, "
+                        "seaborn-v0_8-talk, grayscale) or a .mplstyle file; kinkmap's "
+                        "regime colours and colour maps stay")
+
+
+DEFAULT_LOOK = {"dpi": 150, "figsize": None, "style": None}
+"""A figure's look without figure flags: 150 dpi, its own size, matplotlib's rcParams."""
+
+
+def figure_look(args=None) -> dict:
+    """``{"dpi": N, "figsize": [W, H] or None, "style": NAME or None}``: the figure flags
+    (:func:`figure_options`) in `args`, :data:`DEFAULT_LOOK` where a command has none;
+    what :func:`kinkmap.cli.plot.save_drawing` applies."""
+    size = getattr(args, "figsize", None)
+    return {"dpi": getattr(args, "dpi", DEFAULT_LOOK["dpi"]),
+            "figsize": list(size) if size else None, "style": getattr(args, "style", None)}
+
+
+def look_key(look: dict | None) -> dict:
+    """The entries of `look` that differ from :data:`DEFAULT_LOOK`, for a figure's job
+    key: a figure drawn without figure flags keeps the key it had before they existed."""
+    look = {**DEFAULT_LOOK, **(look or {})}
+    return {k: v for k, v in look.items() if v != DEFAULT_LOOK[k]}
 
 
 def key_value(text: str) -> tuple[str, str]:

@@ -3,14 +3,16 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 
-from ..estimate import estimate_figure
 from ..solvers import METHODS, get_method, orbit, reference_method, trajectory
-from . import EXIT_OK, UI, output_path
-from .options import (method_option_values, method_options, model_options, number, path,
-                      salt_from_pairs, salt_option)
+from . import EXIT_OK, UI
+from .plot import save_drawing
+from .options import (figure_look, figure_options, look_key, method_option_values,
+                      method_options, model_options, number, path, salt_from_pairs,
+                      salt_option)
 
 __all__ = ["add_parser", "execute"]
 
@@ -45,6 +47,7 @@ def add_parser(subparsers, common) -> None:
                         "choice)")
     p.add_argument("--periods", type=number, default=2.0,
                    help="arclength drawn by --plot, in periods (default 2)")
+    figure_options(p)
     p.set_defaults(func=execute)
 
 
@@ -78,7 +81,8 @@ def execute(args, ui: UI) -> int:
     if args.plot:                          # refused before anything is computed
         job = job_key("figure", {"orbit": {
             "D": args.D, "sigma1": sigma1, "c": args.c, "J": args.J, "r": args.r,
-            "methods": names, "options": options, "m": args.m, "periods": args.periods}})
+            "methods": names, "options": options, "m": args.m, "periods": args.periods},
+            **look_key(figure_look(args))})
         check_output(args.plot, overwrite=args.force, job=job, parameter="--plot",
                      how="--force")
     rows, periods = [], []
@@ -133,8 +137,6 @@ def _draw(args, sigma1, names, options, ui: UI, job: str, periods) -> None:
         tau = torsion_from_curvature(kappa[ok], args.J, args.m)
         cl = centerline(s_rod[ok], kappa[ok], tau).to_dataset()
         cl.attrs.update({"m": args.m, "method": reference})
-    fig = plot.orbit_figure(trajs, cl)
-    estimate_figure(fig).check()          # its pixels, before rendering (BudgetError)
-    out = output_path(args.plot)
-    plot.save_figure(fig, out, overwrite=args.force, job=job)
-    ui.say(f"wrote {out}")
+    save_drawing(lambda: plot.orbit_figure(trajs, cl), Path(args.plot),
+                 look=figure_look(args), overwrite=args.force, job=job)
+    ui.say(f"wrote {args.plot}")

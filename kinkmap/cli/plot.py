@@ -15,7 +15,7 @@ from . import EXIT_OK, UI, output_path
 from . import options
 from .options import key_value, path
 
-__all__ = ["add_parser", "execute", "draw_map", "plot_job"]
+__all__ = ["add_parser", "execute", "draw_map", "plot_job", "save_drawing"]
 
 
 def add_parser(subparsers, common) -> None:
@@ -29,7 +29,8 @@ def add_parser(subparsers, common) -> None:
                     "such as omega picks omega_exact in a multi-method map.",
         epilog="examples:\n"
                "  kinkmap plot my.nc -o phase.png      # my.nc from 'kinkmap sweep'\n"
-               "  kinkmap plot my.nc --var omega --log -o omega.png")
+               "  kinkmap plot my.nc --var omega --log -o omega.png\n"
+               "  kinkmap plot my.nc --figsize 3.4,2.8 --style seaborn-v0_8-paper -o a.pdf")
     path(p.add_argument("map", metavar="MAP.nc"))
     path(p.add_argument("-o", "--output", metavar="FIG.png",
                         help="the figure (.png, .pdf, .svg; default: MAP's name with .png, or "
@@ -55,32 +56,59 @@ def add_parser(subparsers, common) -> None:
     scale.add_argument("--linear", dest="log", action="store_const", const=False,
                        help="linear colour scale")
     p.add_argument("--title", default=None, help="the figure's title")
-    p.add_argument("--dpi", type=options.dpi, default=150,
-                   help="resolution, 10 to 1200 (default 150)")
+    options.figure_options(p)
     p.set_defaults(func=execute)
 
 
 def plot_job(source: str, *, var=None, x=None, y=None, sel=None, boundary=True, log=None,
-             title=None, dpi=150, facet=None) -> str:
+             title=None, facet=None, look=None) -> str:
     """The job key of a figure of the map (or boundary) whose key is `source`
-    (:func:`kinkmap.io.map_job`), drawn with :func:`draw_map`'s settings: the same
-    command on the same map rewrites its own figure, anything else needs ``--force``."""
+    (:func:`kinkmap.io.map_job`), drawn with :func:`draw_map`'s settings and the figure
+    flags' `look` (:func:`~kinkmap.cli.options.figure_look`): the same command on the
+    same map rewrites its own figure, anything else needs ``--force``."""
     from ..io import job_key
 
     return job_key("figure", {"source": source, "var": var, "x": x, "y": y,
                               "sel": dict(sel or {}), "boundary": boundary, "log": log,
-                              "title": title, "dpi": dpi, "facet": facet})
+                              "title": title, "facet": facet,
+                              "dpi": (look or options.DEFAULT_LOOK)["dpi"],
+                              **options.look_key(look)})
+
+
+def save_drawing(build, out: Path, *, look=None, overwrite=False, job=None,
+                 what: str = "figure", tips=None):
+    """Draw the figure ``build()`` under the `look`'s matplotlib style, give it the
+    look's size, check its pixels (a BudgetError before rendering) and save it to `out`
+    (:func:`kinkmap.plot.save_figure`). Returns the figure."""
+    import contextlib
+
+    import matplotlib.style
+
+    from .. import plot  # matplotlib only when drawing
+
+    look = {**options.DEFAULT_LOOK, **(look or {})}
+    with (matplotlib.style.context(look["style"]) if look["style"]
+          else contextlib.nullcontext()):
+        fig = build()
+        if look["figsize"]:
+            fig.set_size_inches(look["figsize"])
+        estimate_figure(fig, look["dpi"], what=what, tips=tips).check()
+        plot.save_figure(fig, output_path(out), overwrite=overwrite, job=job,
+                         dpi=look["dpi"])
+    return fig
 
 
 def draw_map(ds, out: Path, ui: UI, *, var=None, x=None, y=None, sel=None, boundary=True,
-             log=None, title=None, dpi=150, facet=None, overwrite=False, job=None) -> None:
+             log=None, title=None, facet=None, look=None, overwrite=False,
+             job=None) -> None:
     """Draw variable `var` of map `ds` (default: the phase diagram) into `out`.
 
     A 2-D slice is chosen first (further dimensions at `sel`, or at their first value,
     which a note and the title name), or a 3-D one with `facet` (one panel per value);
     with `boundary` the traced kink boundaries are overlaid (each panel its own). An
     existing `out` is replaced only with `overwrite` or if it carries the key `job`
-    (default :func:`plot_job` of these settings), checked before drawing.
+    (default :func:`plot_job` of these settings), checked before drawing; `look` is
+    the figure flags' (:func:`~kinkmap.cli.options.figure_look`).
     """
     from ..describe import format_number
     from ..io import check_output, map_job
@@ -89,7 +117,7 @@ def draw_map(ds, out: Path, ui: UI, *, var=None, x=None, y=None, sel=None, bound
 
     if job is None:
         job = plot_job(map_job(ds), var=var, x=x, y=y, sel=sel, boundary=boundary, log=log,
-                       title=title, dpi=dpi, facet=facet)
+                       title=title, facet=facet, look=look)
     check_output(out, overwrite=overwrite, job=job, parameter="the figure", how="--force")
     from .. import plot  # matplotlib only when drawing
 
@@ -104,23 +132,24 @@ def draw_map(ds, out: Path, ui: UI, *, var=None, x=None, y=None, sel=None, bound
                 f"--facet {dim}")
     name = var or "regime"
     da = plot.get_variable(ds2, name)
-    if facet is not None:
-        fig = plot.facet_figure(ds2, name, facet=facet, x=x, y=y,
-                                boundary=map_boundary if boundary else None, log=log,
-                                title=title)
-    else:
+
+    def build():
+        if facet is not None:
+            return plot.facet_figure(ds2, name, facet=facet, x=x, y=y,
+                                     boundary=map_boundary if boundary else None, log=log,
+                                     title=title)
         bnd = map_boundary(ds2) if boundary else None
         if is_regime(da):
-            fig = plot.phase_diagram(ds2, name, x=x, y=y, boundary=bnd, title=title)
-        else:
-            fig = plot.map_plot(ds2, name, x=x, y=y, boundary=bnd, log=log, title=title)
+            return plot.phase_diagram(ds2, name, x=x, y=y, boundary=bnd, title=title)
+        return plot.map_plot(ds2, name, x=x, y=y, boundary=bnd, log=log, title=title)
+
+    # BudgetError before the pixels are rendered (a facet figure at 1200 dpi is 361 Mpx)
+    save_drawing(build, out, look=look, overwrite=overwrite, job=job,
+                 what="facet figure" if facet is not None else "figure",
+                 tips=[f"no --facet {facet}, or --sel on it"] if facet else None)
     empty = plot.why_empty(ds2, name, facet=facet)   # the figure's axes say it too
     if empty:
         ui.note(empty)
-    # BudgetError before the pixels are rendered (a facet figure at 1200 dpi is 361 Mpx)
-    estimate_figure(fig, dpi, what="facet figure" if facet is not None else "figure",
-                    tips=[f"no --facet {facet}, or --sel on it"] if facet else None).check()
-    plot.save_figure(fig, output_path(out), overwrite=overwrite, job=job, dpi=dpi)
     ui.say(f"wrote {out} ({da.name})")
 
 
@@ -144,11 +173,10 @@ def execute(args, ui: UI) -> int:
 
         out = Path(args.output) if args.output else Path(args.map).with_suffix(".png")
         bnd = open_boundary(args.map)          # BudgetError before it is read whole
-        job = plot_job(map_job(bnd), title=args.title, dpi=args.dpi)
+        job = plot_job(map_job(bnd), title=args.title, look=options.figure_look(args))
         check_output(out, overwrite=args.force, job=job, parameter=where, how="--force")
-        fig = plot.boundary_plot(bnd, title=args.title)
-        estimate_figure(fig, args.dpi).check()
-        plot.save_figure(fig, output_path(out), overwrite=args.force, job=job, dpi=args.dpi)
+        save_drawing(lambda: plot.boundary_plot(bnd, title=args.title), out,
+                     look=options.figure_look(args), overwrite=args.force, job=job)
         ui.say(f"wrote {out} (boundary)")
         return EXIT_OK
     lazy = open_map(args.map, chunks={})     # its sizes: can it be read whole?
@@ -178,7 +206,8 @@ def _draw_file(args, ui: UI, lazy, where: str) -> int:
         stem = Path(args.map).stem + (f"_{args.var}" if args.var else "")
         out = Path(args.map).with_name(stem + ".png")
     settings = dict(var=args.var, x=args.x, y=args.y, sel=sel, boundary=not args.no_boundary,
-                    log=args.log, title=args.title, dpi=args.dpi, facet=args.facet)
+                    log=args.log, title=args.title, facet=args.facet,
+                    look=options.figure_look(args))
     from .. import plot  # matplotlib only when drawing
 
     whole = plot.estimate_map_plot(lazy, args.var or "regime", x=args.x, y=args.y, sel=sel,

@@ -27,7 +27,8 @@ from .._codes import KINK
 from ..config import AXIS_KEYS, load_sweep_config
 from ..text import shape_text
 from . import EXIT_OK, UI, axes_text, output_path
-from .options import SCALE_HELP, number_in, path, positive_int, scale
+from .options import (SCALE_HELP, figure_look, figure_options, number_in, path, positive_int,
+                      scale)
 from .plot import draw_map, plot_job
 from .progress import ProgressBar
 
@@ -72,6 +73,7 @@ def add_parser(subparsers, common) -> None:
                    help="with --scheduler: give up when the scheduler has had no worker for "
                         "this long (default 300; the chunks done are kept)")
     path(p.add_argument("--plot", metavar="FIG.png", help="also draw the map's phase diagram"))
+    figure_options(p)
     p.add_argument("--dry-run", action="store_true",
                    help="print the estimate (points, peak memory, disk, expected time from a "
                         "pilot of the grid's points) and stop: nothing is computed or written")
@@ -150,7 +152,8 @@ def _check_outputs(args, kwargs: dict, name: str, plan=None) -> str:
             check_output(name, directory=is_zarr_path(name), overwrite=args.force, job=job,
                          parameter="-o", how="--force")
     if args.plot:
-        check_output(args.plot, overwrite=args.force, job=plot_job(job),
+        check_output(args.plot, overwrite=args.force,
+                     job=plot_job(job, look=figure_look(args)),
                      parameter="--plot", how="--force")
     return job
 
@@ -230,7 +233,9 @@ def execute(args, ui: UI) -> int:
         ui.say(f"wrote {out}: {shape_text(ds)}; {_kink_share(ds)}; "
                f"{time.perf_counter() - t0:.1f} s")
         if args.plot:
-            draw_map(ds, Path(args.plot), ui, overwrite=args.force, job=plot_job(job))
+            look = figure_look(args)
+            draw_map(ds, Path(args.plot), ui, overwrite=args.force, look=look,
+                     job=plot_job(job, look=look))
     finally:
         ds.close()
     ui.say(f"next: kinkmap info {out}  |  kinkmap plot {out} -o "

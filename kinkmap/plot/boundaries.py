@@ -17,7 +17,7 @@ from ..solvers import METHODS, boundary_tracer
 from .arguments import check_arguments, check_boundary
 from .frame import Frame, new_axes, note_handle
 from .honest import ascending, titled
-from .labels import axis_label, number_text, salt_note, value_text
+from .labels import axis_label, length_note, number_text, salt_note, value_text
 
 def traced(along: str):
     """(method, variable) of every kink boundary a boundary file may hold, in the order of
@@ -215,12 +215,13 @@ def boundary_plot(bnd: xr.Dataset, *, ax=None, title: str | None = None) -> Figu
     params = [f"{k} = {bnd.attrs[k]:.4g}" for k in ("c", "J", "r") if k in bnd.attrs]
     params += [f"{value_text(k, v, attrs)} (first of {n} values)"
                for k, (v, n, attrs) in fixed.items()]
+    params.append(length_note(bnd.attrs, bnd.attrs.get("r")))
     context = "\n" + ", ".join(params) if params else ""
     if along == "eta" and "salt_law" in bnd.attrs:
         context += "\n" + salt_note(bnd.attrs)
     ax.set_title(titled(title, f"Kink boundary: kink for {variables.short_label(along)} "
-                                f"{where} the curve", context), fontsize=10)
+                                f"{where} the curve", context), fontsize="medium")
     if anything:
-        ax.legend(fontsize=8 if others else 9)
+        ax.legend(fontsize="x-small" if others else "small")
     ax.grid(True, color="0.9", linewidth=0.6)
     return fig

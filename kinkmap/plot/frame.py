@@ -143,9 +143,9 @@ def add_legend(ax, handles, *, own: bool, fig=None):
     if not handles:
         return
     if not own:
-        ax.legend(handles=handles, loc="best", fontsize=8, framealpha=0.85)
+        ax.legend(handles=handles, loc="best", fontsize="small", framealpha=0.85)
         return
     fig = fig if fig is not None else ax.figure
     ncols = 1 if any(len(h.get_label()) > 38 for h in handles) else 2
     fig.legend(handles=handles, loc="outside lower left", frameon=False, ncols=ncols,
-               fontsize=9, handlelength=2.4, columnspacing=2.0)
+               fontsize="small", handlelength=2.4, columnspacing=2.0)

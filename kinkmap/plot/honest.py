@@ -13,7 +13,7 @@ import xarray as xr
 
 from .. import _codes, checks, variables
 from .arguments import check_arguments, check_dim
-from .labels import number_text, params_text, percent, salt_note, value_text
+from .labels import length_note, number_text, params_text, percent, salt_note, value_text
 from .lookup import data_variable, get_variable
 from .slices import SLICE
 from .style import categories
@@ -56,7 +56,9 @@ def title_context(da: xr.DataArray, xname, yname, attrs: Mapping | None = None, 
     lines = []
     if marked:
         lines.append("slice: " + ", ".join(_slice_text(k, v) for k, v in marked.items()))
-    extra = ", ".join(p for p in (params_text(scalars, _PARAMS), ", ".join(others)) if p)
+    extra = ", ".join(p for p in (params_text(scalars, _PARAMS), ", ".join(others),
+                                  length_note(attrs if attrs is not None else da.attrs,
+                                              scalars.get("r"))) if p)
     text = "".join(f"\n{line}" for line in lines) + (f"\n{extra}" if extra else "")
     if "eta" in (xname, yname):
         fixed = {str(k): v.values[()] for k, v in da.coords.items() if v.ndim == 0}
@@ -136,7 +138,7 @@ def say_empty(ax, text: str | None, width: int = 60) -> None:
         kept = re.sub(r" ([<>]=?|=) ", "\xa0\\1\xa0", text)
         lines = textwrap.fill(kept, width).replace("\xa0", " ")
         ax.text(0.5, 0.5, lines, ha="center", va="center",
-                transform=ax.transAxes, fontsize=10, color="0.15", zorder=10,
+                transform=ax.transAxes, fontsize="medium", color="0.15", zorder=10,
                 bbox={"boxstyle": "round", "facecolor": "white", "alpha": 0.9,
                       "edgecolor": "0.6"})
 
@@ -146,7 +148,7 @@ def refuse_panel(ax, text: str) -> None:
     ax.set_axis_off()
     lines = "\n".join(textwrap.fill(part, 44) for part in text.split("\n"))
     ax.text(0.5, 0.5, lines, ha="center", va="center", transform=ax.transAxes,
-            fontsize=9, color="0.25")
+            fontsize="small", color="0.25")
 
 
 @checks.checked

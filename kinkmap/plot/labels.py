@@ -57,6 +57,36 @@ def params_text(values: Mapping, names: Sequence[str]) -> str:
                      if k in values and isinstance(values[k], (int, float, np.number)))
 
 
+def panel_letter(i: int) -> str:
+    """``"(a)"``: the letter of panel `i` (0-based) of a figure of several panels, as a
+    paper's caption names it; past z, ``"(aa)"``, ``"(ab)"``, ..."""
+    letters = "abcdefghijklmnopqrstuvwxyz"
+    text = letters[i % 26]
+    while i >= 26:
+        i = i // 26 - 1
+        text = letters[i % 26] + text
+    return f"({text})"
+
+
+def length_note(attrs: Mapping, r=None) -> str:
+    """What the length unit ``l`` of a figure's units is: ``"l = 0.55 nm"`` where the
+    map fixes it in metres (a physical scene's, else a salt law's), else ``"l = the rod
+    radius"`` (r = 1) or ``"l = rod radius / 2"`` (r = 2), or ``"l: the length unit"``
+    when r is not one number."""
+    from ..io.cf import length_unit_m
+
+    metres = length_unit_m(attrs)
+    if metres is not None:
+        return f"l = {number_text(metres * 1e9)} nm"
+    try:
+        r = float(r)
+    except (TypeError, ValueError):
+        return "l: the length unit"
+    if not (np.isfinite(r) and r > 0):
+        return "l: the length unit"
+    return "l = the rod radius" if r == 1.0 else f"l = rod radius / {number_text(r)}"
+
+
 def percent(n: int, total: int) -> str:
     return f"{100.0 * n / max(total, 1):.3g}%"
 

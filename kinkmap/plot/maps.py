@@ -17,7 +17,7 @@ from .arguments import check_arguments, check_boundary, check_facet_apart
 from .boundaries import overlay_boundary, panel_boundary, resolve_boundary
 from .frame import FIGSIZE, add_legend, dress_axes, make_frame, new_axes
 from .honest import ascending, empty_text, refuse_panel, say_empty, title_context, titled
-from .labels import value_text
+from .labels import panel_letter, value_text
 from .lookup import get_variable
 from .scales import (add_colorbar, categories_or_scale, category_handles, draw_categorical,
                      draw_numeric, numeric_handles)
@@ -128,8 +128,7 @@ def phase_diagram(ds: xr.Dataset, var: str = "regime", *, x: str | None = None,
     add_legend(ax, handles, own=own)
     say_empty(ax, empty_text(ds, da, codes))
     default = f"{variables.title('regime')}{_method_text(da) if rows is None else ''}"
-    ax.set_title(titled(title, default, title_context(da, xname, yname, ds.attrs)),
-                 fontsize=11)
+    ax.set_title(titled(title, default, title_context(da, xname, yname, ds.attrs)))
     return fig
 
 
@@ -214,8 +213,7 @@ def map_plot(ds: xr.Dataset, var: str, *, x: str | None = None, y: str | None = 
     handles += overlay_boundary(ax, resolve_boundary(boundary, ds), frame, da)
     add_legend(ax, handles, own=own)
     say_empty(ax, empty_text(ds, da, values))
-    ax.set_title(titled(title, _map_title(da), title_context(da, xname, yname, ds.attrs)),
-                 fontsize=11)
+    ax.set_title(titled(title, _map_title(da), title_context(da, xname, yname, ds.attrs)))
     return fig
 
 
@@ -289,7 +287,7 @@ def facet_figure(ds: xr.Dataset, var: str = "regime", *, facet: str, x: str | No
     if n == 0:                        # an empty selection: one panel that says so
         fig = Figure(figsize=FIGSIZE, layout="constrained")
         refuse_panel(fig.add_subplot(), empty_text(ds, da, da.values))
-        fig.suptitle(title, fontsize=11)
+        fig.suptitle(title)
         return fig
     ds = ascending(ds, (facet,))     # panels in ascending order of the facet
     panels = [mark_slice(ds.isel({facet: i}), facet, i, n, "facet") for i in range(n)]
@@ -326,8 +324,9 @@ def facet_figure(ds: xr.Dataset, var: str = "regime", *, facet: str, x: str | No
         for h in overlay_boundary(ax, bnd, frame, pda):
             handles_by_label.setdefault(h.get_label(), h)
         say_empty(ax, empty_text(panel, pda, values), width=40)
-        ax.set_title(value_text(facet, float(panel[facet].values), panel[facet].attrs),
-                     fontsize=10)
+        ax.set_title(f"{panel_letter(i)} "
+                     + value_text(facet, float(panel[facet].values), panel[facet].attrs),
+                     fontsize="medium", loc="left")
     for j in range(n, nrows * ncols):
         axes[j // ncols][j % ncols].remove()
     if cats is not None:
@@ -340,5 +339,5 @@ def facet_figure(ds: xr.Dataset, var: str = "regime", *, facet: str, x: str | No
                          axes.ravel()[:n].tolist())
     handles += list(handles_by_label.values())
     add_legend(axes[0][0], handles, own=True, fig=fig)
-    fig.suptitle(title, fontsize=11)
+    fig.suptitle(title)
     return fig

@@ -57,10 +57,10 @@ def seed_figure1(ds: xr.Dataset) -> Figure:
     top.set_ylabel(variables.label("kappa"))
     top.axhline(0.0, color="0.75", linewidth=0.6, zorder=0)
     top.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncols=3, frameon=False,
-               fontsize=9)
+               fontsize="small")
     fig.suptitle(f"Seed Figure 1: EBM and RK4 against the exact solution\n"
                  f"{params_text(ds.attrs, ('sigma1', 'r', 'J', 'c', 'D'))}"
-                 + "".join(f"\n{n}" for n in grouped_notes(notes)), fontsize=11)
+                 + "".join(f"\n{n}" for n in grouped_notes(notes)))
     for m, method in METHODS.items():
         var = variables.variable_name("kappa", m, single=False)
         if method.is_reference or var not in ds:
@@ -78,7 +78,7 @@ def seed_figure1(ds: xr.Dataset) -> Figure:
     bottom.set_yscale("log")
     bottom.set_xlabel(axis_label("s"))
     bottom.set_ylabel(rf"$|\kappa - \kappa_\mathrm{{exact}}|$ ({variables.get('kappa').units})")
-    bottom.legend(loc="lower right", fontsize=9, framealpha=0.9)
+    bottom.legend(loc="lower right", fontsize="small", framealpha=0.9)
     bottom.grid(True, which="major", color="0.9", linewidth=0.6)
     bottom.set_xlim(s[0], s[-1])
     return fig
@@ -103,9 +103,9 @@ def _centerline_axes(ax, ds: xr.Dataset, title: str):
     ax.set_zlabel("z (l)")
     for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
         axis.set_major_locator(MaxNLocator(5))
-    ax.tick_params(labelsize=8)
-    ax.set_title(title, fontsize=10)
-    ax.legend(loc="upper left", fontsize=8, frameon=False)
+    ax.tick_params(labelsize="small")
+    ax.set_title(title, fontsize="medium")
+    ax.legend(loc="upper left", fontsize="small", frameon=False)
 
 
 def _centreline_refusal(ds: xr.Dataset, period: float | None) -> str | None:
@@ -158,7 +158,7 @@ def seed_figure2(datasets: Sequence[xr.Dataset]) -> Figure:
     first = datasets[0].attrs
     common = params_text(first, ("sigma1", "r", "J", "c"))
     fig.suptitle(f"Seed Figure 2: rod centreline from Frenet-Serret\n{common}; "
-                 "m is not given by the seed (our choice)", fontsize=11)
+                 "m is not given by the seed (our choice)")
     return fig
 
 
@@ -215,10 +215,10 @@ def orbit_figure(trajectories: Sequence[xr.Dataset], centreline: xr.Dataset | No
                    label=r"kink limit $r|\kappa| = 1$" if sign == limits[0] else None)
     ax.set_xlabel(axis_label("s"))
     ax.set_ylabel(variables.label("kappa"))
-    ax.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncols=2, fontsize=9,
+    ax.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncols=2, fontsize="small",
               frameon=False)
     fig.suptitle(f"Eq. 9 from rest at D: {params_text(a, ('sigma1', 'r', 'J', 'c', 'D'))}"
-                 + "".join(f"\n{n}" for n in grouped_notes(notes)), fontsize=11)
+                 + "".join(f"\n{n}" for n in grouped_notes(notes)))
     if centreline is not None:
         m = centreline.attrs.get("m", float("nan"))
         period = period_of(a)

@@ -6,6 +6,7 @@ from NaN."""
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Mapping
 
 import matplotlib
@@ -168,12 +169,14 @@ def numeric_handles(counts: Mapping, total: int, scale: _Scale, da: xr.DataArray
     if n:
         what = "= 0" if scale.zero_only else "<= 0"
         handles.append(Patch(facecolor=scale.specials["nonpositive"], edgecolor="0.6",
-                             label=f"{n} values {what} ({percent(n, total)}): a log "
-                                   "scale cannot show them"))
+                             label=f"{n} value{'s' * (n != 1)} {what} "
+                                   f"({percent(n, total)}): a log scale cannot show "
+                                   f"{'them' if n != 1 else 'it'}"))
     for kind in ("+inf", "-inf"):
         if counts.get(kind):
             handles.append(Patch(facecolor=scale.specials[kind], edgecolor="0.6",
-                                 label=f"{counts[kind]} values {kind} "
+                                 label=f"{counts[kind]} value"
+                                       f"{'s' * (counts[kind] != 1)} {kind} "
                                        f"({percent(counts[kind], total)})"))
     if scale.constant is not None and drawn:
         handles.append(note_handle(f"constant: all {drawn} drawn values are "
@@ -191,7 +194,26 @@ def add_colorbar(fig, mappable, scale: _Scale, da: xr.DataArray, ax):
     if scale.constant is not None:
         cbar.set_ticks([scale.constant], labels=[number_text(scale.constant)])
         cbar.ax.yaxis.set_minor_locator(NullLocator())
+    elif scale.log:
+        ticks = log_ticks(scale.norm.vmin, scale.norm.vmax)
+        if ticks is not None:
+            cbar.set_ticks(ticks, labels=[number_text(t) for t in ticks])
     return cbar
+
+
+def log_ticks(lo: float, hi: float, least: int = 3):
+    """Labelled ticks for a log scale on [lo, hi] (0 < lo < hi) that spans too few
+    decades for matplotlib's (one per decade): 1, 2, 5 times the powers of ten, or 1 to
+    9 times, whichever first gives `least` ticks in the range; None when the decades
+    alone give `least` (matplotlib's ticks are then right). A range narrower than
+    that gets `least` ticks spaced evenly in log from lo to hi."""
+    low, high = math.floor(math.log10(lo)), math.ceil(math.log10(hi))
+    decades = [10.0 ** k for k in range(low, high + 1)]
+    for subs in ((1,), (1, 2, 5), (1, 2, 3, 4, 5, 6, 7, 8, 9)):
+        ticks = [m * d for d in decades for m in subs if lo <= m * d <= hi]
+        if len(ticks) >= least:
+            return None if subs == (1,) else ticks
+    return [float(t) for t in np.geomspace(lo, hi, least)]
 
 
 def categories_or_scale(da: xr.DataArray, values, *, log, cmap, var):

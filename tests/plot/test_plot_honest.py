@@ -19,6 +19,7 @@ colour-bar ticks. Two tests run the real command line in a child process.
 from __future__ import annotations
 
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -192,6 +193,7 @@ def test_log_scale_draws_nonpositive_values_apart_from_nan(two_methods):
     np.testing.assert_array_equal(shown_mask(layer(ax, "nonpositive"), v.shape), nonpos)
     labels = legend_labels(fig)
     n, size = int(nonpos.sum()), v.size
+    assert n > 1
     assert f"{n} values <= 0 ({100 * n / size:.3g}%): a log scale cannot show them" in labels
     nan_label = [lab for lab in labels if lab.startswith("no value")]
     assert nan_label == [f"no value ({100 * np.isnan(v).sum() / size:.3g}%): "
@@ -219,7 +221,7 @@ def test_infinities_are_drawn_and_counted_apart_on_every_scale(two_methods):
         np.testing.assert_array_equal(shown_mask(layer(ax, "-inf"), om.shape), om == -np.inf)
         labels = legend_labels(fig)
         assert any(lab.startswith("2 values +inf (") for lab in labels), labels
-        assert any(lab.startswith("1 values -inf (") for lab in labels), labels
+        assert any(lab.startswith("1 value -inf (") for lab in labels), labels
         nan = np.isnan(om).sum()
         assert f"no value ({100 * nan / om.size:.3g}%)" in " ".join(labels)
         assert layer(ax, "+inf").cmap(0.5) != layer(ax, "-inf").cmap(0.5)
@@ -229,7 +231,7 @@ def test_zeros_on_a_log_scale_are_called_zeros(two_methods):
     fig = plot.map_plot(two_methods.assign(
         omega_rel_error_ebm=np.abs(two_methods.omega_rel_error_ebm).where(
             two_methods.D > 0.3, 0.0)), "omega_rel_error_ebm", log=True)
-    assert any(" values = 0 (" in lab for lab in legend_labels(fig))
+    assert any(re.search(r" values? = 0 \(", lab) for lab in legend_labels(fig))
 
 
 def test_special_colours_are_not_in_the_colormap(two_methods):
