@@ -1314,6 +1314,15 @@ def case_284(tmp, capsys):
                              "concentration_unit = \"mmol/LL\"\n[salt]\nmodel = \"seawater\"\n")
 
 
+
+def case_285(tmp, capsys):
+    cli(tmp, "plot", _cube_file(tmp), "--figsize", "0.1,3", capsys=capsys)
+
+
+def case_286(tmp, capsys):
+    cli(tmp, "plot", _cube_file(tmp), "--style", "ggplt", capsys=capsys)
+
+
 CASES = {int(name.split("_")[1]): fn for name, fn in globals().items()
          if re.fullmatch(r"case_\d+", name)}
 
