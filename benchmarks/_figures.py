@@ -1,10 +1,90 @@
-"""Figure helpers of the benchmark study: point labels that do not overlap, Pareto fronts."""
+"""Figure helpers of the benchmark study: one display (label, colour, marker, line
+style) per solver for every figure, point labels that do not overlap, Pareto fronts."""
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
+
+from kinkmap.plot.style import method_style
+
+
+class Display(NamedTuple):
+    """How a solver's line looks in every benchmark figure."""
+    solver: str       # the solver (one colour each); its variants share the colour
+    label: str        # legend label
+    color: str
+    marker: str
+    linestyle: str
+
+
+def _kinkmap_colour(method, fallback):
+    """The colour kinkmap's own figures give `method` (its ``style``), else `fallback`."""
+    return method_style(method).get("color", fallback)
+
+
+# One colour per solver: kinkmap's methods in the colours of kinkmap's map figures
+# (only the colour: their map line styles are not used, since here dashed means "lower
+# bound"), the peers in Dark2 without its orange and grey (too near rk4 and the fronts).
+_EXACT = _kinkmap_colour("exact", "C0")
+_RK4 = _kinkmap_colour("rk4", "C1")
+_EBM = _kinkmap_colour("ebm", "C2")
+_DIFFRAX = "#a6761d"
+
+_LINES = (
+    # (key, solver, colour, marker, line style); key: the line's name in the results'
+    # JSON (peers.json's "family"; work_precision rows via work_precision.solver_key),
+    # also its legend label
+    ("kinkmap exact", "exact", _EXACT, "o", "-"),
+    # rk4's two modes share its colour: square and solid for the controlled default,
+    # diamond and dotted for the fixed step
+    ("kinkmap rk4 controlled", "rk4", _RK4, "s", "-"),
+    ("kinkmap rk4 fixed step", "rk4", _RK4, "D", ":"),
+    # ebm's two variants (single points, no line) share its colour: plus and cross
+    ("kinkmap ebm consistent", "ebm", _EBM, "P", "-"),
+    ("kinkmap ebm published", "ebm", _EBM, "X", "-"),
+    ("scipy DOP853 (events)", "scipy DOP853", "#1b9e77", "^", "-"),
+    ("scipy RK45 (events)", "scipy RK45", "#66a61e", "v", "-"),
+    # dashed: one known half period, no event search (a lower bound on the peer's work)
+    ("CyRK nbsolve_ivp DOP853 (Numba) (lower bound)", "CyRK nbsolve_ivp", "#7570b3", "<",
+     "--"),
+    ("CyRK nbsolve2_ivp DOP853 (Numba -> C++) (lower bound)", "CyRK nbsolve2_ivp",
+     "#e7298a", ">", "--"),
+    ("CyRK pysolve_ivp (events)", "CyRK pysolve_ivp", "#e6ab02", "h", "-"),
+    # diffrax Dopri8: one colour; its batchings and modes by marker, lower bound dashed
+    ("diffrax vmap (events)", "diffrax", _DIFFRAX, "*", "-"),
+    ("diffrax lax.map (events)", "diffrax", _DIFFRAX, "d", "-"),
+    ("diffrax vmap (lower bound)", "diffrax", _DIFFRAX, "p", "--"),
+    ("diffrax lax.map (lower bound)", "diffrax", _DIFFRAX, "8", "--"),
+)
+SOLVERS = {key: Display(solver, key, colour, marker, ls)
+           for key, solver, colour, marker, ls in _LINES}
+"""Every solver line of the benchmark figures: its :class:`Display`, by key."""
+
+# the Pareto fronts: greys, no solver's colour; (label, colour, line style)
+FRONT_ALL = ("Pareto front, all methods", "0.3", ":")
+FRONT_PEERS = ("Pareto front of the peers", "0.6", "-.")
+
+
+class UnknownSolver(KeyError):
+    """A solver name with no entry in :data:`SOLVERS`."""
+
+    def __str__(self):
+        return self.args[0]
+
+
+def display(name: str) -> Display:
+    """The display of solver line `name` (a key of :data:`SOLVERS`); an unknown name
+    raises :class:`UnknownSolver` (a KeyError) naming it and the known ones."""
+    try:
+        return SOLVERS[name]
+    except KeyError:
+        raise UnknownSolver(f"no figure style for solver {name!r}; known: "
+                            + ", ".join(map(repr, SOLVERS))
+                            + " (add it to benchmarks/_figures.py SOLVERS)") from None
+
 
 # candidate label offsets (points) around a marker: a ring, then the same twice and
 # three and four times as far (those get a thin leader line back to their marker)
@@ -17,7 +97,7 @@ def _hits(box, boxes):
                for b in boxes)
 
 
-def place_labels(ax, items, lines=(), fontsize=7):
+def place_labels(ax, items, lines=(), fontsize="x-small"):
     """Annotate points of a drawn axes so that the labels do not overlap.
 
     Each label takes the first offset of ``_OFFSETS`` whose box stays inside the axes
@@ -34,7 +114,8 @@ def place_labels(ax, items, lines=(), fontsize=7):
         The points (data coordinates) and their labels.
     lines : iterable of (xs, ys)
         Polylines drawn on the axes (data coordinates) that labels should not cross.
-    fontsize : float
+    fontsize : float or str
+        matplotlib font size ("x-small": relative to rcParams["font.size"]).
     """
     fig = ax.figure
     fig.canvas.draw()

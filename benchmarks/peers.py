@@ -92,7 +92,7 @@ class Peer:
     def __init__(self, name, rtol, mode, run, warm=None, family="", note=""):
         self.name, self.rtol, self.mode = name, rtol, mode
         self.run, self.warm = run, warm or run
-        self.family = family or name            # the line of the figure
+        self.family = family or name            # the figure's line: a key of _figures.SOLVERS
         self.note = note
 
 
@@ -689,33 +689,32 @@ def plot(lad, path, info):
     import matplotlib.pyplot as plt
     rows = lad["rows"]
     fams = figure_families(rows)
-    markers = "os^vD<>ph*"
-    colors = {f: f"C{k}" for k, f in enumerate(fams)}
+    styles = {f: F.display(f) for f in fams}
     fig, axes = plt.subplots(1, 2, figsize=(14, 7.0), sharey=True)
     drawn = {}
     for ax, key, title in ((axes[0], "median_omega", "median"), (axes[1], "max_omega", "maximum")):
         items, lines, all_pts, peer_pts = [], [], [], []
-        for k, f in enumerate(fams):
+        for f in fams:
+            st = styles[f]
             sel = sorted((r for r in rows if r["family"] == f), key=lambda r: r["rtol"])
             xs = np.array([max(r[key], 1e-17) for r in sel])
             ys = np.array([r["seconds_per_point"] for r in sel])
             ok = np.isfinite(xs) & np.isfinite(ys)
             if not ok.any():
                 continue
-            ls = "--" if "lower bound" in f else "-"
-            ax.plot(xs[ok], ys[ok], marker=markers[k % len(markers)], color=colors[f], ls=ls,
-                    lw=1.2, ms=5, label=f)
+            ax.plot(xs[ok], ys[ok], marker=st.marker, color=st.color, ls=st.linestyle,
+                    lw=1.2, ms=5, label=st.label)
             lines.append((xs[ok], ys[ok]))
             lab = [f"{r['rtol']:.0e}".replace("e-0", "e-") for r in sel]
             gx, gy = xs[ok], ys[ok]
             if gx.size > 2 and gx.max() / gx.min() < 3 and gy.max() / gy.min() < 3:
                 # a tight cluster (exact: its error hardly moves with rtol): one label
                 i = int(np.argmin(gy))
-                items.append((gx[i], gy[i], f"rtol {lab[-1]} .. {lab[0]}", colors[f]))
+                items.append((gx[i], gy[i], f"rtol {lab[0]} .. {lab[-1]}", st.color))
             for r, x, y, good, lb in zip(sel, xs, ys, ok, lab):
                 if good:
                     if not (gx.size > 2 and gx.max() / gx.min() < 3 and gy.max() / gy.min() < 3):
-                        items.append((x, y, lb, colors[f]))
+                        items.append((x, y, lb, st.color))
                     all_pts.append((x, y))
                     if not r["family"].startswith("kinkmap"):
                         peer_pts.append((x, y))
@@ -724,8 +723,7 @@ def plot(lad, path, info):
         lo, hi = math.log10(min(xs_all)), math.log10(max(xs_all))
         ax.set_xlim(10 ** (lo - 0.12 * (hi - lo)), 10 ** (hi + 0.12 * (hi - lo)))
         xmax = ax.get_xlim()[1]
-        for pts, lab, col, ls in ((all_pts, "Pareto front, all methods", "k", ":"),
-                                  (peer_pts, "Pareto front of the peers", "0.45", "-.")):
+        for pts, (lab, col, ls) in ((all_pts, F.FRONT_ALL), (peer_pts, F.FRONT_PEERS)):
             fr = F.pareto_front(pts)
             if fr:
                 fx, fy = zip(*(fr + [(xmax, fr[-1][1])]))
@@ -734,18 +732,20 @@ def plot(lad, path, info):
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xlabel(f"{title} relative error of omega against mpmath (dps 60)")
-        ax.set_title(f"{title} error over {lad['n_points']} oscillation points", fontsize=10)
+        ax.set_title(f"{title} error over {lad['n_points']} oscillation points",
+                     fontsize="medium")
         ax.grid(True, which="major", alpha=0.3)
         ax.margins(y=0.15)
         drawn[ax] = (items, lines)
     axes[0].set_ylabel("warm seconds per oscillation point (one thread)")
     h, lab = axes[1].get_legend_handles_labels()
-    fig.legend(h, lab, loc="lower center", ncol=3, fontsize=8, frameon=False)
+    fig.legend(h, lab, loc="lower center", ncol=3, fontsize="small", frameon=False)
     la = lad["load_average_before"][0], lad["load_average_after"][0]
     fig.suptitle("kinkmap exact against ODE peers, one thread. Point labels: rtol. Dashed: one "
                  "known half period, no event search (lower bound on the peer's work)\n"
                  f"{info['nproc']} CPUs ({info['cpu_model']}), pinned to one; 1-minute load "
-                 f"average {la[0]:.1f} before, {la[1]:.1f} after (shared machine)", fontsize=9)
+                 f"average {la[0]:.1f} before, {la[1]:.1f} after (shared machine)",
+                 fontsize="medium")
     nrows = math.ceil(len(h) / 3)
     fig.tight_layout(rect=(0, 0.035 * nrows + 0.02, 1, 1))
     for ax, (items, lines) in drawn.items():

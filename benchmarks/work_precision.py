@@ -452,26 +452,15 @@ def load_peers(out):
         return None
 
 
-STYLES = {   # method of a work_precision row: (legend name, colour, marker)
-    "exact": ("kinkmap exact", "C0", "o"), "rk4 controlled": ("kinkmap rk4 controlled", "C1", "s"),
-    "rk4 fixed step": ("kinkmap rk4 fixed step", "C5", "D"), "ebm": ("kinkmap ebm", "C2", "P"),
-    "scipy DOP853": ("scipy DOP853 (events)", "C3", "^"),
-    "scipy RK45": ("scipy RK45 (events)", "C4", "v"),
-}
-PEER_STYLES = {   # a peers.py line (by the start of its name): (colour, marker)
-    "kinkmap exact": ("C0", "o"), "kinkmap rk4": ("C1", "s"), "scipy DOP853": ("C3", "^"),
-    "CyRK nbsolve_ivp": ("C6", "<"), "CyRK nbsolve2_ivp": ("C7", ">"),
-    "CyRK pysolve_ivp": ("C8", "h"), "diffrax": ("C9", "*"),
-}
-
-
-def _peer_style(fam):
-    for key, st in PEER_STYLES.items():
-        if fam.startswith(key):
-            if key == "diffrax" and "lower bound" in fam:
-                return "navy", "p"
-            return st
-    return "k", "x"
+def solver_key(row):
+    """The figure line (a key of benchmarks/_figures.py SOLVERS) of a work_precision row:
+    'kinkmap exact', 'kinkmap ebm consistent', 'scipy DOP853 (events)' ..."""
+    method = row["method"]
+    if method.startswith("scipy"):
+        return f"{method} (events)"
+    if method == "ebm":                       # setting 'variant=consistent [valid]'
+        return "kinkmap ebm " + row["setting"].removeprefix("variant=").split()[0]
+    return f"kinkmap {method}"
 
 
 def _max_error(r):
@@ -492,17 +481,18 @@ def _label(setting):
 
 
 def _panel(ax, series, xlabel, title, peer_front=False):
-    """series: list of (family, colour, marker, dashed, [(x, y, label, is_peer)]).
-    Draws lines, labels (no overlaps) and the Pareto fronts; returns nothing."""
+    """series: list of (display, [(x, y, label, is_peer)]), display a _figures.Display.
+    Draws lines and the Pareto fronts; returns the point labels and lines to avoid."""
     items, lines, all_pts, peer_pts = [], [], [], []
-    for fam, col, mk, dashed, pts in series:
+    for st, pts in series:
+        col = st.color
         pts = [p for p in pts if math.isfinite(p[0]) and math.isfinite(p[1])]
         if not pts:
             continue
         xs = np.array([max(p[0], 1e-17) for p in pts])
         ys = np.array([p[1] for p in pts])
-        ax.plot(xs, ys, marker=mk, color=col, ls="--" if dashed else "-", lw=1.2, ms=5,
-                label=fam)
+        ax.plot(xs, ys, marker=st.marker, color=col, ls=st.linestyle, lw=1.2, ms=5,
+                label=st.label)
         lines.append((xs, ys))
         tight = xs.size > 2 and xs.max() / xs.min() < 3 and ys.max() / ys.min() < 3
         if tight:          # a cluster (exact: the error hardly moves with rtol): one label
@@ -518,17 +508,17 @@ def _panel(ax, series, xlabel, title, peer_front=False):
     ax.set_yscale("log")
     ax.set_xlim(10 ** (lo - 0.1 * (hi - lo) - 0.2), 10 ** (hi + 0.1 * (hi - lo) + 0.2))
     xmax = ax.get_xlim()[1]
-    fronts = [(all_pts, "Pareto front, all", "k", ":")]
+    fronts = [(all_pts, F.FRONT_ALL)]
     if peer_pts:
-        fronts.append((peer_pts, "Pareto front of the peers", "0.45", "-."))
-    for pts, lab, col, ls in fronts:
+        fronts.append((peer_pts, F.FRONT_PEERS))
+    for pts, (lab, col, ls) in fronts:
         fr = F.pareto_front(pts)
         if fr:
             fx, fy = zip(*(fr + [(xmax, fr[-1][1])]))
             ax.step(fx, fy, where="post", color=col, ls=ls, lw=1.0, alpha=0.8, label=lab)
             lines.append((np.array(fx), np.array(fy)))
     ax.set_xlabel(xlabel)
-    ax.set_title(title, fontsize=10)
+    ax.set_title(title, fontsize="medium")
     ax.grid(True, which="major", alpha=0.3)
     ax.margins(y=0.12)
     return items, lines
@@ -546,19 +536,12 @@ def plot(wp, peers, path):
     fig, axes = plt.subplots(1, ncols, figsize=(7.2 * ncols, 7.4), squeeze=False)
     axes = axes[0]
     series = []
-    for fam, (name, col, mk) in STYLES.items():
-        sel = [r for r in rows if r["method"] == fam]
-        if fam == "ebm":         # the two variants are settings, not a ladder: markers only
-            for r in sel:
-                series.append((f"{name} {_label(r['setting'])}", col, mk if "consistent" in
-                               r["setting"] else "X", False,
-                               [(_max_error(r), r["seconds_per_point"], _label(r["setting"]),
-                                 False)]))
-            continue
+    for key in dict.fromkeys(map(solver_key, rows)):   # ebm: one point per variant
+        sel = [r for r in rows if solver_key(r) == key]
         sel.sort(key=lambda r: -_max_error(r) if math.isfinite(_max_error(r)) else 0)
-        series.append((name, col, mk, False,
+        series.append((F.display(key),
                        [(_max_error(r), r["seconds_per_point"], _label(r["setting"]),
-                         fam.startswith("scipy")) for r in sel]))
+                         not key.startswith("kinkmap")) for r in sel]))
     m = wp["machine"]
     la = m["load_average_at_start"][0], m.get("load_average_at_end", [math.nan])[0]
     n_ivp = (wp.get("dop853_ratio") or {}).get("n_points", "?")
@@ -575,8 +558,7 @@ def plot(wp, peers, path):
         series = []
         for fam in (f for f in fams if f in keep):
             sel = sorted((r for r in pr if r["family"] == fam), key=lambda r: -r["rtol"])
-            col, mk = _peer_style(fam)
-            series.append((fam, col, mk, "lower bound" in fam,
+            series.append((F.display(fam),
                            [(r["max_omega"], r["seconds_per_point"],
                              f"{r['rtol']:.0e}".replace("e-0", "e-"),
                              not r["family"].startswith("kinkmap")) for r in sel]))
@@ -594,13 +576,16 @@ def plot(wp, peers, path):
             if lab not in labs:
                 hs.append(h)
                 labs.append(lab)
-    fig.legend(hs, labs, loc="lower center", ncol=4 if ncols == 2 else 2, fontsize=8,
+    fronts = {F.FRONT_ALL[0], F.FRONT_PEERS[0]}       # the solvers first, the fronts last
+    order = sorted(range(len(labs)), key=lambda i: labs[i] in fronts)
+    hs, labs = [hs[i] for i in order], [labs[i] for i in order]
+    fig.legend(hs, labs, loc="lower center", ncol=4 if ncols == 2 else 2, fontsize="small",
                frameon=False)
     fig.suptitle("Work against precision: kinkmap and its peers. Point labels: rtol or step h "
                  "(* the default, or the seed's step); dashed: one known half period, no event "
                  "search (a lower bound on the peer's work)\n" + f"{m['nproc']} CPUs "
                  f"({m['cpu_model']}), kinkmap {m['git_commit']}, {m['date_utc'][:10]}",
-                 fontsize=9)
+                 fontsize="medium")
     nrows = math.ceil(len(hs) / (4 if ncols == 2 else 2))
     fig.tight_layout(rect=(0, 0.03 * nrows + 0.02, 1, 1))
     for ax, items, lines in drawn:
