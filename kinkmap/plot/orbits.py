@@ -17,7 +17,7 @@ from .arguments import check_arguments
 from .curves import (MIN_SAMPLES_PER_PERIOD, draw_sampled, grouped_notes, period_of,
                      sampling_of, stops_early, trajectory_period)
 from .honest import refuse_panel
-from .labels import axis_label, params_text
+from .labels import axis_label, length_note, params_text
 from .style import method_label, method_style
 
 
@@ -59,7 +59,8 @@ def seed_figure1(ds: xr.Dataset) -> Figure:
     top.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncols=3, frameon=False,
                fontsize="small")
     fig.suptitle(f"Seed Figure 1: EBM and RK4 against the exact solution\n"
-                 f"{params_text(ds.attrs, ('sigma1', 'r', 'J', 'c', 'D'))}"
+                 f"{params_text(ds.attrs, ('sigma1', 'r', 'J', 'c', 'D'))}, "
+                 f"{length_note(ds.attrs, ds.attrs.get('r'))}"
                  + "".join(f"\n{n}" for n in grouped_notes(notes)))
     for m, method in METHODS.items():
         var = variables.variable_name("kappa", m, single=False)
@@ -142,7 +143,7 @@ def seed_figure2(datasets: Sequence[xr.Dataset]) -> Figure:
         raise ValueError("seed_figure2 needs at least one centreline Dataset")
     n = len(datasets)
     fig = Figure(figsize=(5.2 * n, 5.8))
-    fig.subplots_adjust(left=0.0, right=0.96, bottom=0.02, top=0.84, wspace=0.05)
+    fig.subplots_adjust(left=0.0, right=0.96, bottom=0.02, top=0.81, wspace=0.05)
     for i, ds in enumerate(datasets):
         ax = fig.add_subplot(1, n, i + 1, projection="3d")
         a = ds.attrs
@@ -156,7 +157,8 @@ def seed_figure2(datasets: Sequence[xr.Dataset]) -> Figure:
         _centerline_axes(ax, ds, f"{label}\nm = {a.get('m', float('nan')):.3g}, "
                                  rf"$\tau = m/2 + J/\kappa^2$ = {tau:.3g} 1/l")
     first = datasets[0].attrs
-    common = params_text(first, ("sigma1", "r", "J", "c"))
+    common = f"{params_text(first, ('sigma1', 'r', 'J', 'c'))}, " \
+        f"{length_note(first, first.get('r'))}"
     fig.suptitle(f"Seed Figure 2: rod centreline from Frenet-Serret\n{common}; "
                  "m is not given by the seed (our choice)")
     return fig
@@ -217,7 +219,8 @@ def orbit_figure(trajectories: Sequence[xr.Dataset], centreline: xr.Dataset | No
     ax.set_ylabel(variables.label("kappa"))
     ax.legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncols=2, fontsize="small",
               frameon=False)
-    fig.suptitle(f"Eq. 9 from rest at D: {params_text(a, ('sigma1', 'r', 'J', 'c', 'D'))}"
+    fig.suptitle(f"Eq. 9 from rest at D: {params_text(a, ('sigma1', 'r', 'J', 'c', 'D'))}, "
+                 f"{length_note(a, a.get('r'))}"
                  + "".join(f"\n{n}" for n in grouped_notes(notes)))
     if centreline is not None:
         m = centreline.attrs.get("m", float("nan"))

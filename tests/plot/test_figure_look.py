@@ -103,6 +103,12 @@ def test_the_figure_says_what_the_length_unit_is(three_c):
     assert "l = rod radius / 2" in bnd.axes[0].get_title()
 
 
+def test_orbit_figures_say_what_the_length_unit_is():
+    trajs = [kinkmap.trajectory(0.2, 1e-4, c=0.01, r=2.0, method=m, s=np.linspace(0, 30, 400))
+             for m in ("exact", "ebm")]
+    assert "l = rod radius / 2" in plot.orbit_figure(trajs)._suptitle.get_text()
+
+
 def test_length_note_without_one_radius():
     assert length_note({}, None) == "l: the length unit"
     assert length_note({}, float("nan")) == "l: the length unit"
