@@ -18,9 +18,8 @@ import shutil
 
 import numpy as np
 
-from ..io import encode_cf
-from ..io import (ZARR_COMPLETE, ZARR_DONE, ZARR_SWEEP, sweep_record, temporary_path,
-                  zarr_encoding)
+from ..io import (ZARR_COMPLETE, ZARR_DONE, ZARR_SWEEP, encode_cf, sweep_record,
+                  temporary_path, zarr_encoding)
 from .errors import CheckpointError
 
 __all__ = ["CHECKPOINT_FORMAT", "open_arrays", "read_sweep_attrs", "create_store",

@@ -15,10 +15,10 @@ from ..config import parse_axis_text
 from ..solvers import boundary_tracer
 from . import EXIT_OK, UI, output_path
 from .progress import ProgressBar
-from .plot import save_drawing
 from .options import (check_clashes, figure_look, figure_options, key_value, look_key,
                       model_options, number, option_help, pair, path, salt_from_pairs,
                       salt_option)
+from .plot import save_drawing
 
 __all__ = ["add_parser", "execute"]
 

@@ -9,10 +9,10 @@ import numpy as np
 
 from ..solvers import METHODS, get_method, orbit, reference_method, trajectory
 from . import EXIT_OK, UI
-from .plot import save_drawing
 from .options import (figure_look, figure_options, look_key, method_option_values,
                       method_options, model_options, number, path, salt_from_pairs,
                       salt_option)
+from .plot import save_drawing
 
 __all__ = ["add_parser", "execute"]
 

@@ -326,7 +326,7 @@ def facet_figure(ds: xr.Dataset, var: str = "regime", *, facet: str, x: str | No
         say_empty(ax, empty_text(panel, pda, values), width=40)
         ax.set_title(f"{panel_letter(i)} "
                      + value_text(facet, float(panel[facet].values), panel[facet].attrs),
-                     fontsize="medium", loc="left")
+                     fontsize="medium")
     for j in range(n, nrows * ncols):
         axes[j // ncols][j % ncols].remove()
     if cats is not None:

@@ -55,7 +55,7 @@ def test_every_text_follows_the_rcparams_font_size(three_c, name):
 
 def test_facet_panels_carry_letters_in_order(three_c):
     fig = plot.facet_figure(three_c, "regime", facet="c")
-    titles = [ax.get_title(loc="left") for ax in fig.axes if ax.get_title(loc="left")]
+    titles = [ax.get_title() for ax in fig.axes if ax.get_title()]
     assert [t.split()[0] for t in titles] == ["(a)", "(b)", "(c)"]
     assert "c = 0.01" in titles[1]
 

@@ -335,8 +335,8 @@ def test_boundary_of_other_parameters_or_outside_is_not_listed(two_methods):
 def test_facet_panels_share_one_scale_and_are_titled(cube):
     fig = plot.map_plot(cube, "omega", facet="c")
     panels = [a for a in fig.axes if a.get_title()]
-    assert [a.get_title() for a in panels] == ["c = 0 1/l$^2$", "c = 0.01 1/l$^2$",
-                                               "c = 0.05 1/l$^2$"]
+    assert [a.get_title() for a in panels] == ["(a) c = 0 1/l$^2$", "(b) c = 0.01 1/l$^2$",
+                                               "(c) c = 0.05 1/l$^2$"]
     om = cube.omega.values
     for a in panels:                                    # one scale, from every panel
         norm = layer(a, "values").norm
@@ -367,12 +367,12 @@ def test_facet_phase_diagram_counts_over_all_panels_and_draws_each_boundary(cube
 def test_facet_of_a_4d_map_names_the_remaining_slice(salt_cube):
     fig = plot.facet_figure(salt_cube, "regime", facet="c", sel={"temperature": 310.0})
     assert "slice: T = 310 K (3 of 3 values)" in suptitle(fig)
-    assert [a.get_title() for a in fig.axes if a.get_title()] == ["c = 0 1/l$^2$",
-                                                                  "c = 0.01 1/l$^2$"]
+    assert [a.get_title() for a in fig.axes if a.get_title()] == ["(a) c = 0 1/l$^2$",
+                                                                  "(b) c = 0.01 1/l$^2$"]
     sub, _ = plot.select_2d(salt_cube, facet="temperature")
     fig = plot.facet_figure(sub, "omega", facet="temperature")
     assert "slice: c = 0 1/l$^2$ (first of 2 values)" in suptitle(fig)
-    assert "T = 290 K" in [a.get_title() for a in fig.axes]
+    assert "(a) T = 290 K" in [a.get_title() for a in fig.axes]
 
 
 def test_facet_refusals(cube):
@@ -577,7 +577,8 @@ def test_a_title_of_ones_own_keeps_the_slice(cube, salt_cube, cube_file, tmp_pat
                 plot.map_plot(sub, "omega", title="My figure")):
         first, *rest = fig.axes[0].get_title().split("\n")
         assert first == "My figure"
-        assert "slice: c = 0 1/l$^2$ (first of 3 values)" in rest and "J = 0, r = 1" in rest
+        assert "slice: c = 0 1/l$^2$ (first of 3 values)" in rest
+        assert "J = 0, r = 1, l = the rod radius" in rest
     title = plot.map_plot(cube, "omega", sel={"c": 0.012}, title="T").axes[0].get_title()
     assert title.startswith("T\n") and "(grid value nearest the selected 0.012; 2 of 3)" in title
     fig = plot.facet_figure(salt_cube, "regime", facet="c", sel={"temperature": 310.0},
@@ -754,7 +755,8 @@ def test_strips_facets_and_boundaries_follow_their_coordinates():
         assert code == (1 if _inside(D_SHUFFLED, xe[j], xe[j + 1]) > 0.4 else 0)
     fig = plot.facet_figure(ds, "omega", facet="sigma1", x="D")
     titles = [a.get_title() for a in fig.axes if a.get_title()]
-    assert titles == [rf"$\sigma_1$ = {v:g} 1/l$^3$" for v in np.sort(S_SHUFFLED)]
+    assert titles == [rf"({letter}) $\sigma_1$ = {v:g} 1/l$^3$"
+                      for letter, v in zip("abcdefgh", np.sort(S_SHUFFLED))]
     for a, s in zip([a for a in fig.axes if a.get_title()], np.sort(S_SHUFFLED)):
         m = layer(a, "values")
         xe = m.get_coordinates()[0, :, 0]
