@@ -109,27 +109,8 @@ def estimate_sweep(sweep_kwargs, *, output=None, chunk_points: int | None = None
 
 def checked_plan(sweep_kwargs, **estimate_args):
     """The sweep's plan, made only once its estimate fits, and the estimate:
-    :func:`kinkmap.routes.checked_plan` for a :class:`kinkmap.sweep.SweepPlan`.
-
-    Parameters
-    ----------
-    sweep_kwargs : mapping or SweepPlan
-        Keyword arguments of :func:`kinkmap.sweep` (``chunks`` and ``progress`` say how
-        it runs and are left out of the plan), or its plan.
-    **estimate_args
-        Of :func:`estimate_sweep` (``output``, ``chunk_points``, ``chunks``,
-        ``scheduler``, ``pilot``, ``plot``).
-
-    Returns
-    -------
-    (SweepPlan, Estimate)
-
-    Raises
-    ------
-    BudgetError
-        If the sweep does not fit (:meth:`Estimate.check`), before its axes are made.
-    ValueError
-        For arguments :func:`kinkmap.sweep` refuses.
+    :func:`kinkmap.routes.checked_plan` (its parameters, returns and errors) for a
+    :class:`kinkmap.sweep.SweepPlan`, dimensions in :data:`kinkmap.parameters.DIM_ORDER`.
     """
     return routes.checked_plan(sweep_kwargs, plan_type=SweepPlan, axes=DIM_ORDER,
                                **estimate_args)

@@ -17,17 +17,19 @@ from __future__ import annotations
 
 import argparse
 import math
+from pathlib import Path
 
 import shtab
 
 from .. import parameters
+from ..checks import suggest
 from ..config import salt_model
 from ..parameters import PARAMETERS
 from ..solvers import METHODS
 
 __all__ = ["StoreGiven", "check_clashes", "number", "number_in", "integer", "positive_int", "dpi", "scale", "pair",
            "key_value", "FIGSIZE_RANGE", "figsize", "style", "figure_options", "DEFAULT_LOOK", "figure_look",
-           "look_key",
+           "complete_look", "look_key",
            "SCALE_HELP", "MAX_COUNT", "DPI_RANGE", "model_options", "salt_option",
            "salt_from_pairs", "method_flags", "method_options", "method_option_values",
            "option_help", "path"]
@@ -152,17 +154,13 @@ def figsize(text: str) -> tuple[float, float]:
 def style(text: str) -> str:
     """A matplotlib style sheet: a name of ``matplotlib.style.available`` or an existing
     ``.mplstyle`` file (argparse type; a file is returned as an absolute path)."""
-    from pathlib import Path
-
-    import matplotlib.style
+    import matplotlib.style    # only when the flag is given: not for every --help
 
     if Path(text).is_file():
         return str(Path(text).resolve())
     names = sorted(matplotlib.style.available) + ["default"]
     if text in names:
         return text
-    from ..checks import suggest
-
     hint = suggest(text, names)
     raise argparse.ArgumentTypeError(
         f"{_shown(text)} is neither a matplotlib style nor a style file "
@@ -200,11 +198,15 @@ def figure_look(args=None) -> dict:
             "figsize": list(size) if size else None, "style": getattr(args, "style", None)}
 
 
+def complete_look(look: dict | None) -> dict:
+    """`look` with :data:`DEFAULT_LOOK`'s entries where it has none."""
+    return {**DEFAULT_LOOK, **(look or {})}
+
+
 def look_key(look: dict | None) -> dict:
     """The entries of `look` that differ from :data:`DEFAULT_LOOK`, for a figure's job
     key: a figure drawn without figure flags keeps the key it had before they existed."""
-    look = {**DEFAULT_LOOK, **(look or {})}
-    return {k: v for k, v in look.items() if v != DEFAULT_LOOK[k]}
+    return {k: v for k, v in complete_look(look).items() if v != DEFAULT_LOOK[k]}
 
 
 def key_value(text: str) -> tuple[str, str]:

@@ -71,7 +71,7 @@ def plot_job(source: str, *, var=None, x=None, y=None, sel=None, boundary=True, 
     return job_key("figure", {"source": source, "var": var, "x": x, "y": y,
                               "sel": dict(sel or {}), "boundary": boundary, "log": log,
                               "title": title, "facet": facet,
-                              "dpi": (look or options.DEFAULT_LOOK)["dpi"],
+                              "dpi": options.complete_look(look)["dpi"],
                               **options.look_key(look)})
 
 
@@ -86,7 +86,7 @@ def save_drawing(build, out: Path, *, look=None, overwrite=False, job=None,
 
     from .. import plot  # matplotlib only when drawing
 
-    look = {**options.DEFAULT_LOOK, **(look or {})}
+    look = options.complete_look(look)
     with (matplotlib.style.context(look["style"]) if look["style"]
           else contextlib.nullcontext()):
         fig = build()
@@ -173,10 +173,11 @@ def execute(args, ui: UI) -> int:
 
         out = Path(args.output) if args.output else Path(args.map).with_suffix(".png")
         bnd = open_boundary(args.map)          # BudgetError before it is read whole
-        job = plot_job(map_job(bnd), title=args.title, look=options.figure_look(args))
+        look = options.figure_look(args)
+        job = plot_job(map_job(bnd), title=args.title, look=look)
         check_output(out, overwrite=args.force, job=job, parameter=where, how="--force")
-        save_drawing(lambda: plot.boundary_plot(bnd, title=args.title), out,
-                     look=options.figure_look(args), overwrite=args.force, job=job)
+        save_drawing(lambda: plot.boundary_plot(bnd, title=args.title), out, look=look,
+                     overwrite=args.force, job=job)
         ui.say(f"wrote {out} (boundary)")
         return EXIT_OK
     lazy = open_map(args.map, chunks={})     # its sizes: can it be read whole?

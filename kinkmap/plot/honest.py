@@ -53,16 +53,16 @@ def title_context(da: xr.DataArray, xname, yname, attrs: Mapping | None = None, 
     others = [f"{value_text(k, float(v), da.coords[k].attrs)}" for k, v in scalars.items()
               if k not in _PARAMS and isinstance(v, (int, float, np.number))
               and np.isfinite(v)]
+    attrs = attrs if attrs is not None else da.attrs
     lines = []
     if marked:
         lines.append("slice: " + ", ".join(_slice_text(k, v) for k, v in marked.items()))
     extra = ", ".join(p for p in (params_text(scalars, _PARAMS), ", ".join(others),
-                                  length_note(attrs if attrs is not None else da.attrs,
-                                              scalars.get("r"))) if p)
+                                  length_note(attrs, scalars.get("r"))) if p)
     text = "".join(f"\n{line}" for line in lines) + (f"\n{extra}" if extra else "")
     if "eta" in (xname, yname):
         fixed = {str(k): v.values[()] for k, v in da.coords.items() if v.ndim == 0}
-        note = salt_note(attrs if attrs is not None else da.attrs, fixed)
+        note = salt_note(attrs, fixed)
         # a named law gets a line of its own; the default's note stays where it was
         text += ("; " if note.startswith("salt model Eq. 12, illustrative") and extra
                  else "\n") + note

@@ -10,6 +10,7 @@ import numpy as np
 import xarray as xr
 
 from .. import variables
+from ..io.cf import length_unit_m
 from ..salt import SaltLaw
 
 
@@ -73,8 +74,6 @@ def length_note(attrs: Mapping, r=None) -> str:
     map fixes it in metres (a physical scene's, else a salt law's), else ``"l = the rod
     radius"`` (r = 1) or ``"l = rod radius / 2"`` (r = 2), or ``"l: the length unit"``
     when r is not one number."""
-    from ..io.cf import length_unit_m
-
     metres = length_unit_m(attrs)
     if metres is not None:
         return f"l = {number_text(metres * 1e9)} nm"

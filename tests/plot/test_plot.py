@@ -20,12 +20,6 @@ PNG = b"\x89PNG\r\n\x1a\n"
 
 
 @pytest.fixture(scope="module")
-def two_methods():
-    return kinkmap.sweep(D=np.linspace(0.05, 0.95, 12), sigma1=np.geomspace(1e-4, 1, 10),
-                         c=0.01, method=["exact", "ebm"])
-
-
-@pytest.fixture(scope="module")
 def eta_map():
     salt = kinkmap.SaltModel(gamma_max=2.9e-6, length_unit=5.5e-10)
     return kinkmap.sweep(D=np.linspace(0.05, 0.95, 12), eta=np.geomspace(1e-6, 1, 10),

@@ -71,12 +71,6 @@ def cube():
 
 
 @pytest.fixture(scope="module")
-def two_methods():
-    return kinkmap.sweep(D=np.linspace(0.05, 0.95, 12), sigma1=np.geomspace(1e-4, 1, 10),
-                         c=0.01, method=["exact", "ebm"])
-
-
-@pytest.fixture(scope="module")
 def salt_cube():
     """A 4-D eta map: c and temperature besides (eta, D)."""
     salt = kinkmap.SaltModel(gamma_max=2.9e-6, length_unit=5.5e-10)
